@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.25)
+project(motionkb VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(MOTIONKB_WERROR "Treat warnings as errors" OFF)
+option(MOTIONKB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(MOTIONKB_BUILD_TESTS "Build the test suite" ON)
+
+add_compile_options(-Wall -Wextra)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 reports false -Wrestrict errors inside std::string's operator+ at -O3 (GCC bug 105329).
+  add_compile_options(-Wno-restrict)
+endif()
+if(MOTIONKB_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(MOTIONKB_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+find_package(glm REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(CLI11 REQUIRED)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+
+# Layers, lowest first: db <- importers, query <- api. Includes are rooted at the repository root.
+add_subdirectory(db)
+add_subdirectory(importers)
+add_subdirectory(query)
+add_subdirectory(api)
+
+if(MOTIONKB_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

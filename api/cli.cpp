@@ -1,0 +1,580 @@
+#include "api/cli.h"
+
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "api/bench_import.h"
+#include "api/format.h"
+#include "api/library_import.h"
+#include "db/group_path.h"
+#include "db/library.h"
+#include "importers/bvh_writer.h"
+
+namespace motionkb {
+namespace {
+
+using nlohmann::json;
+
+constexpr int kExitFailure = 1;
+constexpr int kExitUsage = 2;
+
+struct Globals {
+  std::string library = "library.mkb";
+  bool json = false;
+};
+
+int Fail(const std::string& message) {
+  std::fprintf(stderr, "motionkb: %s\n", message.c_str());
+  return kExitFailure;
+}
+int Fail(const Status& status) { return Fail(status.message()); }
+
+Result<std::unique_ptr<Library>> OpenLibrary(const Globals& globals, bool create,
+                                             bool read_only = false) {
+  OpenOptions options;
+  options.create_if_missing = create;
+  options.read_only = read_only;
+  return Library::Open(globals.library, options);
+}
+
+// "k=v" or "k" to a tag.
+Result<std::pair<std::string, std::string>> ParseTag(const std::string& text) {
+  const size_t eq = text.find('=');
+  std::string key = text.substr(0, eq);
+  std::string value = eq == std::string::npos ? "" : text.substr(eq + 1);
+  if (key.empty()) return Status::InvalidArgument("tag '" + text + "' has no key (use key=value)");
+  return std::make_pair(std::move(key), std::move(value));
+}
+
+void PrintJson(const json& value) { std::cout << value.dump(2) << '\n'; }
+
+json TagsJson(const std::map<std::string, std::string>& tags) {
+  json out = json::object();
+  for (const auto& [key, value] : tags) out[key] = value;
+  return out;
+}
+
+std::string TagsText(const std::map<std::string, std::string>& tags) {
+  std::string out;
+  for (const auto& [key, value] : tags) {
+    if (!out.empty()) out += ' ';
+    out += value.empty() ? key : key + "=" + value;
+  }
+  return out.empty() ? "(none)" : out;
+}
+
+std::string UnitName(float scale) {
+  if (scale == 1.0f) return "metres";
+  if (scale == 0.01f) return "centimetres";
+  if (scale == 0.001f) return "millimetres";
+  return std::to_string(scale) + " m per unit";
+}
+
+// ------------------------------------------------------------------ init
+
+int CmdInit(const Globals& g) {
+  if (std::filesystem::exists(g.library)) {
+    return Fail(g.library + " already exists; remove it first or choose another --library");
+  }
+  auto library = OpenLibrary(g, true);
+  if (!library.ok()) return Fail(library.status());
+  std::printf("created library %s (schema version %d)\n", g.library.c_str(),
+              (*library)->schema_version());
+  return 0;
+}
+
+// ------------------------------------------------------------------ import
+
+struct ImportArgs {
+  std::vector<std::string> paths;
+  std::string group;
+  std::string pattern;
+  std::vector<std::string> tags;
+  float scale = 0.0f;
+  std::string up = "y";
+  bool stop_on_error = false;
+  bool replace = false;
+};
+
+int CmdImport(const Globals& g, const ImportArgs& args) {
+  ImportOptions options;
+  auto group = NormalizeGroupPath(args.group);
+  if (!group.ok()) return Fail(group.status());
+  options.group = *group;
+  if (!args.pattern.empty()) {
+    auto pattern = NamePattern::Parse(args.pattern);
+    if (!pattern.ok()) return Fail(pattern.status());
+    options.name_pattern = std::move(pattern).value();
+  }
+  for (const std::string& text : args.tags) {
+    auto tag = ParseTag(text);
+    if (!tag.ok()) return Fail(tag.status());
+    options.tags[tag->first] = tag->second;
+  }
+  options.bvh.scale = args.scale;
+  options.bvh.up = args.up == "z" ? UpAxis::kZ : UpAxis::kY;
+  options.stop_on_error = args.stop_on_error;
+  options.replace = args.replace;
+
+  const bool existed = std::filesystem::exists(g.library);
+  auto library = OpenLibrary(g, true);
+  if (!library.ok()) return Fail(library.status());
+  if (!existed && !g.json) std::fprintf(stderr, "created library %s\n", g.library.c_str());
+
+  const std::vector<std::string> files = CollectMotionFiles(args.paths);
+  if (files.empty()) return Fail("no .bvh files found in " + args.paths.front());
+  const bool terminal = isatty(STDERR_FILENO) != 0;
+  const auto started = std::chrono::steady_clock::now();
+  ImportProgress progress = [&](const FileReport& file, size_t done, size_t total,
+                                int64_t bytes_done, int64_t bytes_total) {
+    if (g.json) return;
+    if (terminal) {
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      const double rate = elapsed > 0 ? bytes_done / elapsed : 0.0;
+      const double left = rate > 0 ? (bytes_total - bytes_done) / rate : 0.0;
+      std::fprintf(stderr, "\r\033[K%zu/%zu files  %s/s  %s left  %s", done, total,
+                   FormatBytes(static_cast<int64_t>(rate)).c_str(), FormatDuration(left).c_str(),
+                   std::filesystem::path(file.path).filename().c_str());
+      if (!file.ok) std::fprintf(stderr, "\r\033[KFAILED %s\n", file.error.c_str());
+      if (done == total) std::fprintf(stderr, "\r\033[K");
+    } else if (file.ok) {
+      std::fprintf(stderr, "%s %s -> %s%s (%d frames)\n", file.unchanged ? "unchanged" : "ok",
+                   file.path.c_str(), file.group.empty() ? "" : (file.group + "/").c_str(),
+                   file.clip_name.c_str(), file.frames);
+    } else {
+      std::fprintf(stderr, "FAILED %s\n", file.error.c_str());
+    }
+  };
+  const ImportReport report = ImportMotionFiles(**library, files, options, progress);
+
+  if (g.json) {
+    json out = {{"library", g.library},
+                {"files", report.files.size()},
+                {"clips", report.clips},
+                {"unchanged", report.unchanged},
+                {"failed", report.failed},
+                {"frames", report.frames},
+                {"bytes", report.bytes},
+                {"seconds", report.seconds},
+                {"stopped_early", report.stopped_early},
+                {"committed", report.commit_status.ok()}};
+    json per_file = json::array();
+    for (const FileReport& file : report.files) {
+      json entry = {{"path", file.path}, {"ok", file.ok}, {"bytes", file.bytes}};
+      if (file.ok) {
+        entry["clip"] = file.clip_name;
+        entry["group"] = file.group;
+        entry["frames"] = file.frames;
+        entry["unchanged"] = file.unchanged;
+      } else {
+        entry["error"] = file.error;
+      }
+      per_file.push_back(std::move(entry));
+    }
+    out["results"] = std::move(per_file);
+    if (!report.commit_status.ok()) out["error"] = report.commit_status.message();
+    PrintJson(out);
+  } else {
+    const double mbps = report.seconds > 0 ? report.bytes / report.seconds / 1e6 : 0.0;
+    std::printf("imported %zu files into %s: %d clips, %lld frames, %s in %.2f s (%.1f MB/s)",
+                report.files.size(), g.library.c_str(), report.clips,
+                static_cast<long long>(report.frames), FormatBytes(report.bytes).c_str(),
+                report.seconds, mbps);
+    if (report.unchanged > 0) std::printf(", %d unchanged", report.unchanged);
+    std::printf(", %d failed\n", report.failed);
+    for (const FileReport& file : report.files) {
+      if (!file.ok) std::printf("  failed: %s\n", file.error.c_str());
+    }
+    if (report.stopped_early) std::printf("stopped at the first failure (--stop-on-error)\n");
+    if (!report.commit_status.ok()) {
+      std::printf("nothing was stored: %s\n", report.commit_status.message().c_str());
+    }
+  }
+  return report.ok() ? 0 : kExitFailure;
+}
+
+// ------------------------------------------------------------------ ls
+
+json GroupJson(const GroupNode& node) {
+  json children = json::array();
+  for (const GroupNode& child : node.children) children.push_back(GroupJson(child));
+  return {{"path", node.path},   {"name", node.name},     {"clips", node.clips},
+          {"own_clips", node.own_clips}, {"frames", node.frames}, {"seconds", node.seconds},
+          {"children", std::move(children)}};
+}
+
+void PrintGroup(const GroupNode& node, int depth, const std::vector<ClipInfo>* clips) {
+  const std::string label =
+      std::string(static_cast<size_t>(depth) * 2, ' ') + (node.path.empty() ? "/" : node.name + "/");
+  std::printf("%-40s %7lld %9lld %12s\n", label.c_str(), static_cast<long long>(node.clips),
+              static_cast<long long>(node.frames), FormatDuration(node.seconds).c_str());
+  for (const GroupNode& child : node.children) PrintGroup(child, depth + 1, clips);
+  if (clips != nullptr) {
+    for (const ClipInfo& clip : *clips) {
+      if (clip.group != node.path) continue;
+      const std::string name = std::string(static_cast<size_t>(depth + 1) * 2, ' ') + clip.name;
+      std::printf("%-40s %7s %9d %12s\n", name.c_str(), "", clip.frame_count,
+                  FormatDuration(clip.duration_seconds()).c_str());
+    }
+  }
+}
+
+int CmdLs(const Globals& g, const std::string& group, bool with_clips) {
+  auto library = OpenLibrary(g, false, true);
+  if (!library.ok()) return Fail(library.status());
+  auto tree = (*library)->GroupTree(group);
+  if (!tree.ok()) return Fail(tree.status());
+  auto skeletons = (*library)->ListSkeletons();
+  if (!skeletons.ok()) return Fail(skeletons.status());
+  std::error_code ec;
+  const auto file_bytes = static_cast<int64_t>(std::filesystem::file_size(g.library, ec));
+  std::vector<ClipInfo> clips;
+  if (with_clips || g.json) {
+    auto listed = (*library)->ListClips(group);
+    if (!listed.ok()) return Fail(listed.status());
+    clips = std::move(listed).value();
+  }
+  if (g.json) {
+    json out = GroupJson(*tree);
+    json clip_list = json::array();
+    for (const ClipInfo& clip : clips) {
+      clip_list.push_back({{"id", clip.id},
+                           {"name", clip.name},
+                           {"group", clip.group},
+                           {"frames", clip.frame_count},
+                           {"fps", clip.fps},
+                           {"seconds", clip.duration_seconds()},
+                           {"tags", TagsJson(clip.tags)}});
+    }
+    out["clip_list"] = std::move(clip_list);
+    out["skeletons"] = skeletons->size();
+    out["library_bytes"] = ec ? 0 : file_bytes;
+    PrintJson(out);
+    return 0;
+  }
+  std::printf("%-40s %7s %9s %12s\n", "GROUP", "CLIPS", "FRAMES", "DURATION");
+  PrintGroup(*tree, 0, with_clips ? &clips : nullptr);
+  std::printf("\n%lld clips, %lld frames, %s; %zu skeletons; library %s\n",
+              static_cast<long long>(tree->clips), static_cast<long long>(tree->frames),
+              FormatDuration(tree->seconds).c_str(), skeletons->size(),
+              FormatBytes(ec ? 0 : file_bytes).c_str());
+  return 0;
+}
+
+// ------------------------------------------------------------------ show
+
+int CmdShow(const Globals& g, const std::string& name) {
+  auto library = OpenLibrary(g, false, true);
+  if (!library.ok()) return Fail(library.status());
+  auto info = (*library)->FindClip(name);
+  if (!info.ok()) return Fail(info.status());
+  auto skeleton = (*library)->GetSkeleton(info->skeleton_id);
+  if (!skeleton.ok()) return Fail(skeleton.status());
+  if (g.json) {
+    json joints = json::array();
+    for (const Joint& joint : skeleton->joints) {
+      joints.push_back({{"name", joint.name},
+                        {"parent", joint.parent},
+                        {"offset", {joint.offset.x, joint.offset.y, joint.offset.z}}});
+    }
+    PrintJson({{"id", info->id},
+               {"name", info->name},
+               {"group", info->group},
+               {"fps", info->fps},
+               {"frames", info->frame_count},
+               {"seconds", info->duration_seconds()},
+               {"tags", TagsJson(info->tags)},
+               {"description", info->description},
+               {"source_file", info->source_file},
+               {"content_hash", info->content_hash},
+               {"has_translations", info->has_translations},
+               {"frames_bytes", info->frames_bytes},
+               {"skeleton",
+                {{"id", skeleton->id},
+                 {"name", skeleton->name},
+                 {"joint_count", skeleton->joint_count()},
+                 {"end_sites", skeleton->end_sites.size()},
+                 {"unit_scale", skeleton->unit_scale},
+                 {"joints", std::move(joints)}}}});
+    return 0;
+  }
+  std::printf("clip          %s (#%lld)\n", info->name.c_str(), static_cast<long long>(info->id));
+  std::printf("group         %s\n", info->group.empty() ? "/" : info->group.c_str());
+  std::printf("frames        %d at %g fps, %s\n", info->frame_count, info->fps,
+              FormatDuration(info->duration_seconds()).c_str());
+  std::printf("skeleton      #%lld %s: %d joints, %zu end sites, imported from %s\n",
+              static_cast<long long>(skeleton->id), skeleton->name.c_str(),
+              skeleton->joint_count(), skeleton->end_sites.size(),
+              UnitName(skeleton->unit_scale).c_str());
+  std::string joint_names;
+  for (const Joint& joint : skeleton->joints) {
+    if (!joint_names.empty()) joint_names += ' ';
+    joint_names += joint.name;
+  }
+  std::printf("joints        %s\n", joint_names.c_str());
+  std::printf("animates      %s\n", info->has_translations
+                                        ? "rotations and translations of every joint"
+                                        : "rotations of every joint, root position");
+  std::printf("tags          %s\n", TagsText(info->tags).c_str());
+  if (!info->description.empty()) std::printf("description   %s\n", info->description.c_str());
+  std::printf("source        %s (%s)\n", info->source_file.c_str(), info->content_hash.c_str());
+  std::printf("stored        %s of frames\n", FormatBytes(info->frames_bytes).c_str());
+  return 0;
+}
+
+// ------------------------------------------------------------------ export
+
+int CmdExport(const Globals& g, const std::string& name, const std::string& format,
+              const std::string& output, const std::string& order_name, float scale) {
+  if (format != "bvh") return Fail("unknown export format '" + format + "' (this build writes bvh)");
+  auto order = ParseEulerOrder(order_name);
+  if (!order) return Fail("unknown rotation order '" + order_name + "' (use XYZ, ZXY, ...)");
+  auto library = OpenLibrary(g, false, true);
+  if (!library.ok()) return Fail(library.status());
+  auto info = (*library)->FindClip(name);
+  if (!info.ok()) return Fail(info.status());
+  auto clip = (*library)->ReadClip(info->id);
+  if (!clip.ok()) return Fail(clip.status());
+  auto skeleton = (*library)->GetSkeleton(info->skeleton_id);
+  if (!skeleton.ok()) return Fail(skeleton.status());
+  std::string text;
+  Status written = WriteBvh(*skeleton, *clip, {.rotation_order = *order, .scale = scale}, text);
+  if (!written.ok()) return Fail(written);
+  if (output == "-") {
+    std::fwrite(text.data(), 1, text.size(), stdout);
+    return 0;
+  }
+  const std::string path = output.empty() ? info->name + ".bvh" : output;
+  // Write beside the target and rename, so a failed export never leaves half a file.
+  const std::string temporary = path + ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::binary);
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    if (!out) {
+      std::filesystem::remove(temporary);
+      return Fail(path + ": cannot write");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(temporary, path, ec);
+  if (ec) return Fail(path + ": " + ec.message());
+  std::fprintf(stderr, "wrote %s (%d frames, %s)\n", path.c_str(), clip->frame_count(),
+               FormatBytes(static_cast<int64_t>(text.size())).c_str());
+  return 0;
+}
+
+// ------------------------------------------------------------------ mv, rm, tag
+
+int CmdMv(const Globals& g, const std::string& name, const std::string& group,
+          const std::string& new_name) {
+  auto library = OpenLibrary(g, false);
+  if (!library.ok()) return Fail(library.status());
+  auto info = (*library)->FindClip(name);
+  if (!info.ok()) return Fail(info.status());
+  auto transaction = (*library)->BeginTransaction();
+  if (!transaction.ok()) return Fail(transaction.status());
+  Status moved = (*library)->MoveClip(info->id, group);
+  if (!moved.ok()) return Fail(moved);
+  if (!new_name.empty()) {
+    Status renamed = (*library)->RenameClip(info->id, new_name);
+    if (!renamed.ok()) return Fail(renamed);
+  }
+  Status committed = transaction->Commit();
+  if (!committed.ok()) return Fail(committed);
+  auto normalized = NormalizeGroupPath(group);
+  std::printf("moved %s to %s/%s\n", info->name.c_str(), normalized->c_str(),
+              new_name.empty() ? info->name.c_str() : new_name.c_str());
+  return 0;
+}
+
+int CmdRm(const Globals& g, const std::vector<std::string>& names, const std::string& group) {
+  if (names.empty() == group.empty()) return Fail("name clips to remove, or one --group");
+  auto library = OpenLibrary(g, false);
+  if (!library.ok()) return Fail(library.status());
+  if (!group.empty()) {
+    Status removed = (*library)->RemoveGroup(group);
+    if (!removed.ok()) return Fail(removed);
+    std::printf("removed group %s\n", group.c_str());
+    return 0;
+  }
+  // All named clips or none.
+  auto transaction = (*library)->BeginTransaction();
+  if (!transaction.ok()) return Fail(transaction.status());
+  for (const std::string& name : names) {
+    auto info = (*library)->FindClip(name);
+    if (!info.ok()) return Fail(info.status().message() + "; nothing was removed");
+    Status removed = (*library)->RemoveClip(info->id);
+    if (!removed.ok()) return Fail(removed);
+  }
+  Status committed = transaction->Commit();
+  if (!committed.ok()) return Fail(committed);
+  std::printf("removed %zu clip%s\n", names.size(), names.size() == 1 ? "" : "s");
+  return 0;
+}
+
+int CmdTag(const Globals& g, const std::string& name, const std::vector<std::string>& set_tags,
+           const std::vector<std::string>& remove) {
+  std::map<std::string, std::string> set;
+  for (const std::string& text : set_tags) {
+    auto tag = ParseTag(text);
+    if (!tag.ok()) return Fail(tag.status());
+    set[tag->first] = tag->second;
+  }
+  auto library = OpenLibrary(g, false);
+  if (!library.ok()) return Fail(library.status());
+  auto info = (*library)->FindClip(name);
+  if (!info.ok()) return Fail(info.status());
+  Status updated = (*library)->UpdateTags(info->id, set, remove);
+  if (!updated.ok()) return Fail(updated);
+  auto after = (*library)->GetClipInfo(info->id);
+  if (!after.ok()) return Fail(after.status());
+  std::printf("%s: %s\n", after->name.c_str(), TagsText(after->tags).c_str());
+  return 0;
+}
+
+// ------------------------------------------------------------------ check
+
+int CmdCheck(const Globals& g) {
+  auto library = OpenLibrary(g, false, true);
+  if (!library.ok()) return Fail(library.status());
+  auto report = (*library)->Check();
+  if (!report.ok()) return Fail(report.status());
+  if (g.json) {
+    PrintJson({{"ok", report->ok()},
+               {"clips_checked", report->clips_checked},
+               {"skeletons_checked", report->skeletons_checked},
+               {"problems", report->problems}});
+  } else {
+    for (const std::string& problem : report->problems) std::printf("problem: %s\n", problem.c_str());
+    std::printf("%s: %lld clips and %lld skeletons checked, %zu problem%s\n", g.library.c_str(),
+                static_cast<long long>(report->clips_checked),
+                static_cast<long long>(report->skeletons_checked), report->problems.size(),
+                report->problems.size() == 1 ? "" : "s");
+  }
+  return report->ok() ? 0 : kExitFailure;
+}
+
+}  // namespace
+
+int RunCli(int argc, char** argv) {
+  CLI::App app{"motionkb: a knowledge base of human motion (skeletons, clips, motion groups)",
+               "motionkb"};
+  app.require_subcommand(1);
+  app.fallthrough();
+  Globals g;
+  if (const char* env = std::getenv("MOTIONKB_LIBRARY"); env != nullptr && *env != '\0') {
+    g.library = env;
+  }
+  app.add_option("--library", g.library,
+                 "library file (default: $MOTIONKB_LIBRARY, else ./library.mkb)");
+  std::function<int()> run;
+
+  auto* init = app.add_subcommand("init", "create an empty library");
+  init->callback([&] { run = [&] { return CmdInit(g); }; });
+
+  ImportArgs import_args;
+  auto* import = app.add_subcommand("import", "import BVH files or folders (recursively)");
+  import->add_option("paths", import_args.paths, "files and folders")->required();
+  import->add_option("--group", import_args.group, "group for the clips (a/b/c)");
+  import->add_option("--group-from-name", import_args.pattern,
+                     "file-name pattern, e.g. 'dataset-1_{group}_{style}_{_}': {group} is the "
+                     "group (below --group), {name} the clip name, {_} ignored, any other "
+                     "{key} the tag key=value");
+  import->add_option("--tag", import_args.tags, "tag every clip key=value (repeatable)");
+  import->add_option("--scale", import_args.scale,
+                     "metres per file unit (default: detect from the rest pose)")
+      ->check(CLI::PositiveNumber);
+  import->add_option("--up", import_args.up, "the files' up axis")
+      ->check(CLI::IsMember({"y", "z"}));
+  import->add_flag("--stop-on-error", import_args.stop_on_error,
+                   "stop at the first failed file (earlier files are kept)");
+  import->add_flag("--replace", import_args.replace, "replace clips that have the same name");
+  import->add_flag("--json", g.json, "print the report as JSON");
+  import->callback([&] { run = [&] { return CmdImport(g, import_args); }; });
+
+  std::string ls_group;
+  bool ls_clips = false;
+  auto* ls = app.add_subcommand("ls", "show the group tree with clip counts, frames, duration");
+  ls->add_option("group", ls_group, "show only this group and below");
+  ls->add_flag("--clips", ls_clips, "list the clips in each group too");
+  ls->add_flag("--json", g.json, "print JSON");
+  ls->callback([&] { run = [&] { return CmdLs(g, ls_group, ls_clips); }; });
+
+  std::string show_name;
+  auto* show = app.add_subcommand("show", "show one clip: skeleton, frames, group, tags, source");
+  show->add_option("clip", show_name, "clip name or #id")->required();
+  show->add_flag("--json", g.json, "print JSON");
+  show->callback([&] { run = [&] { return CmdShow(g, show_name); }; });
+
+  std::string export_name, export_format = "bvh", export_output, export_order = "ZXY";
+  float export_scale = 0.0f;
+  auto* exp = app.add_subcommand("export", "write a clip to a file");
+  exp->add_option("clip", export_name, "clip name or #id")->required();
+  exp->add_option("--format", export_format, "file format")->check(CLI::IsMember({"bvh"}));
+  exp->add_option("-o,--output", export_output, "output file, - for standard output "
+                                               "(default: CLIP.bvh)");
+  exp->add_option("--rotation-order", export_order, "BVH rotation channel order (default ZXY)");
+  exp->add_option("--scale", export_scale,
+                  "metres per written unit (default: the units it was imported in)")
+      ->check(CLI::PositiveNumber);
+  exp->callback([&] {
+    run = [&] {
+      return CmdExport(g, export_name, export_format, export_output, export_order, export_scale);
+    };
+  });
+
+  std::string mv_name, mv_group, mv_rename;
+  auto* mv = app.add_subcommand("mv", "move a clip to another group (and optionally rename it)");
+  mv->add_option("clip", mv_name, "clip name or #id")->required();
+  mv->add_option("group", mv_group, "destination group ('' or / for the top level)")->required();
+  mv->add_option("--rename", mv_rename, "new clip name");
+  mv->callback([&] { run = [&] { return CmdMv(g, mv_name, mv_group, mv_rename); }; });
+
+  std::vector<std::string> rm_names;
+  std::string rm_group;
+  auto* rm = app.add_subcommand("rm", "remove clips (all or none), or an empty group");
+  rm->add_option("clips", rm_names, "clip names or #ids");
+  rm->add_option("--group", rm_group, "remove this empty group instead");
+  rm->callback([&] { run = [&] { return CmdRm(g, rm_names, rm_group); }; });
+
+  std::string tag_name;
+  std::vector<std::string> tag_set, tag_remove;
+  auto* tag = app.add_subcommand("tag", "set or remove a clip's tags");
+  tag->add_option("clip", tag_name, "clip name or #id")->required();
+  tag->add_option("tags", tag_set, "key=value tags to set");
+  tag->add_option("--remove", tag_remove, "tag keys to remove (repeatable)");
+  tag->callback([&] { run = [&] { return CmdTag(g, tag_name, tag_set, tag_remove); }; });
+
+  auto* check = app.add_subcommand("check", "check SQLite integrity and the library's invariants");
+  check->add_flag("--json", g.json, "print JSON");
+  check->callback([&] { run = [&] { return CmdCheck(g); }; });
+
+  BenchImportArgs bench_args;
+  auto* bench = app.add_subcommand("bench", "benchmarks that print JSON");
+  bench->require_subcommand(1);
+  auto* bench_import = bench->add_subcommand(
+      "import", "BVH parse and parse+store throughput over a folder, against a from_chars loop");
+  bench_import->add_option("dir", bench_args.dir, "folder of .bvh files")->required();
+  bench_import->add_option("--repeat", bench_args.repeat, "runs per measurement (median reported)")
+      ->check(CLI::Range(1, 1000));
+  bench_import->callback([&] { run = [&] { return RunImportBenchmark(bench_args); }; });
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kExitUsage;
+  }
+  return run ? run() : kExitUsage;
+}
+
+}  // namespace motionkb

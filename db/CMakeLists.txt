@@ -1,0 +1,16 @@
+# db: the data model, forward kinematics and the SQLite store. Knows nothing of file formats.
+add_library(motionkb_db
+  clip.cpp
+  content_hash.cpp
+  euler.cpp
+  forward_kinematics.cpp
+  frame_blob.cpp
+  group_path.cpp
+  library.cpp
+  library_schema.cpp
+  skeleton.cpp
+  sqlite.cpp
+  status.cpp
+)
+target_include_directories(motionkb_db PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(motionkb_db PUBLIC glm::glm SQLite::SQLite3 PRIVATE PkgConfig::XXHASH)

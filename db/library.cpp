@@ -1,0 +1,805 @@
+#include "db/library.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <functional>
+#include <unordered_map>
+
+#include "db/content_hash.h"
+#include "db/frame_blob.h"
+#include "db/group_path.h"
+#include "db/library_schema.h"
+
+namespace motionkb {
+namespace {
+
+// Hash of what must match exactly for two skeletons to share a record.
+std::string StructureKey(const Skeleton& skeleton) {
+  std::string text;
+  for (const Joint& joint : skeleton.joints) {
+    text += joint.name;
+    text += '\x1f';
+    text += std::to_string(joint.parent);
+    text += '\x1e';
+  }
+  text += "end_sites:";
+  for (const EndSite& site : skeleton.end_sites) {
+    text += std::to_string(site.parent);
+    text += ',';
+  }
+  return ContentHash(text);
+}
+
+std::string_view LastSegment(std::string_view path) {
+  const size_t slash = path.rfind('/');
+  return slash == std::string_view::npos ? path : path.substr(slash + 1);
+}
+
+std::optional<int64_t> ParseId(std::string_view text) {
+  if (!text.empty() && text.front() == '#') text.remove_prefix(1);
+  int64_t id = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), id);
+  if (ec != std::errc() || end != text.data() + text.size() || id <= 0) return std::nullopt;
+  return id;
+}
+
+Status CheckClipName(std::string_view name) {
+  if (name.empty()) return Status::InvalidArgument("clip name is empty");
+  if (name.size() > 512) return Status::InvalidArgument("clip name is longer than 512 bytes");
+  for (char c : name) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      return Status::InvalidArgument("clip name '" + std::string(name) +
+                                     "' has a control character");
+    }
+  }
+  if (name.front() == '#') {
+    return Status::InvalidArgument("clip name '" + std::string(name) +
+                                   "' starts with '#', which names clips by id");
+  }
+  return Status::Ok();
+}
+
+Status CheckTag(const std::string& key, const std::string& value) {
+  if (key.empty()) return Status::InvalidArgument("tag key is empty");
+  for (char c : key) {
+    if (c == '=' || static_cast<unsigned char>(c) <= 0x20 || c == 0x7f) {
+      return Status::InvalidArgument("tag key '" + key +
+                                     "' may not contain '=', white space or control characters");
+    }
+  }
+  for (char c : value) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      return Status::InvalidArgument("tag '" + key + "' has a control character in its value");
+    }
+  }
+  return Status::Ok();
+}
+
+constexpr std::string_view kClipInfoSelect =
+    "SELECT c.id, c.name, g.path, c.skeleton_id, c.joint_count, c.frame_count, c.fps, "
+    "c.has_translations, c.description, c.source_file, c.content_hash, "
+    "(SELECT length(data) FROM clip_frames f WHERE f.clip_id = c.id) "
+    "FROM clips c JOIN groups g ON g.id = c.group_id ";
+
+ClipInfo ClipInfoFromRow(const sqlite::Statement& row) {
+  ClipInfo info;
+  info.id = row.ColumnInt(0);
+  info.name = row.ColumnText(1);
+  info.group = row.ColumnText(2);
+  info.skeleton_id = row.ColumnInt(3);
+  info.joint_count = static_cast<int>(row.ColumnInt(4));
+  info.frame_count = static_cast<int>(row.ColumnInt(5));
+  info.fps = row.ColumnDouble(6);
+  info.has_translations = row.ColumnInt(7) != 0;
+  info.description = row.ColumnText(8);
+  info.source_file = row.ColumnText(9);
+  info.content_hash = row.ColumnText(10);
+  info.frames_bytes = row.ColumnInt(11);
+  return info;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- open and migrate
+
+Result<std::unique_ptr<Library>> Library::Open(const std::string& path,
+                                               const OpenOptions& options) {
+  auto db = sqlite::Database::Open(path, options.create_if_missing, options.read_only);
+  if (!db.ok()) return db.status();
+  std::unique_ptr<Library> library(new Library(std::move(db).value()));
+  sqlite::Database& conn = library->db_;
+  MOTIONKB_RETURN_IF_ERROR(conn.Exec("PRAGMA busy_timeout = 5000; PRAGMA foreign_keys = ON;"));
+  if (!options.read_only) {
+    // WAL: readers never block the writer; FULL: a commit survives power loss.
+    MOTIONKB_RETURN_IF_ERROR(conn.Exec("PRAGMA journal_mode = WAL; PRAGMA synchronous = FULL;"));
+  }
+  MOTIONKB_RETURN_IF_ERROR(library->Migrate(options.read_only));
+  return library;
+}
+
+Library::~Library() = default;
+
+Status Library::Migrate(bool read_only) {
+  // A file that is not SQLite fails here, on the first read.
+  auto probe = db_.Prepare("SELECT count(*) FROM sqlite_master WHERE name = 'schema_version'");
+  if (!probe.ok()) {
+    return Status::InvalidArgument(path() + ": not a motionkb library (" +
+                                   probe.status().message() + ")");
+  }
+  Status status;
+  if (!probe->Step(&status)) {
+    return Status::InvalidArgument(path() + ": not a motionkb library (" + status.message() + ")");
+  }
+  const bool has_version_table = probe->ColumnInt(0) > 0;
+  probe->Reset();
+  if (has_version_table) {
+    auto version = db_.Prepare("SELECT version FROM schema_version");
+    if (!version.ok()) return version.status();
+    if (!version->Step(&status)) {
+      return Status::Corruption(path() + ": schema_version table is empty");
+    }
+    schema_version_ = static_cast<int>(version->ColumnInt(0));
+  } else {
+    auto any = db_.Prepare("SELECT count(*) FROM sqlite_master");
+    if (!any.ok()) return any.status();
+    any->Step(&status);
+    if (any->ColumnInt(0) > 0) {
+      return Status::InvalidArgument(path() +
+                                     ": an SQLite file but not a motionkb library (no "
+                                     "schema_version table)");
+    }
+    schema_version_ = 0;
+  }
+  const auto migrations = LibraryMigrations();
+  if (schema_version_ > static_cast<int>(migrations.size())) {
+    return Status::FailedPrecondition(
+        path() + ": written by a newer motionkb (schema version " +
+        std::to_string(schema_version_) + "; this build knows up to " +
+        std::to_string(migrations.size()) + ")");
+  }
+  if (schema_version_ == static_cast<int>(migrations.size())) return Status::Ok();
+  if (read_only) {
+    return Status::FailedPrecondition(path() + ": schema version " +
+                                      std::to_string(schema_version_) +
+                                      " needs a migration, which a read-only open cannot do");
+  }
+  MOTIONKB_RETURN_IF_ERROR(db_.Exec("BEGIN IMMEDIATE"));
+  Status result;
+  if (schema_version_ == 0) {
+    result = db_.Exec("CREATE TABLE schema_version (version INTEGER NOT NULL);"
+                      "INSERT INTO schema_version VALUES (0);");
+  }
+  for (size_t v = schema_version_; result.ok() && v < migrations.size(); ++v) {
+    result = db_.Exec(migrations[v]);
+    if (result.ok()) {
+      result = db_.Exec("UPDATE schema_version SET version = " + std::to_string(v + 1));
+    }
+  }
+  if (!result.ok()) {
+    (void)db_.Exec("ROLLBACK");
+    return result;
+  }
+  MOTIONKB_RETURN_IF_ERROR(db_.Exec("COMMIT"));
+  schema_version_ = static_cast<int>(migrations.size());
+  return Status::Ok();
+}
+
+// ---------------------------------------------------------------- transactions
+
+Library::Transaction::Transaction(Transaction&& other) noexcept
+    : library_(std::exchange(other.library_, nullptr)) {}
+
+Library::Transaction::~Transaction() {
+  if (library_ != nullptr) (void)library_->db_.Exec("ROLLBACK");
+}
+
+Status Library::Transaction::Commit() {
+  if (library_ == nullptr) return Status::FailedPrecondition("transaction already ended");
+  Status status = library_->db_.Exec("COMMIT");
+  if (!status.ok()) (void)library_->db_.Exec("ROLLBACK");
+  library_ = nullptr;
+  return status;
+}
+
+Result<Library::Transaction> Library::BeginTransaction() {
+  // IMMEDIATE takes the write lock now, so a busy library fails here rather than mid-import.
+  MOTIONKB_RETURN_IF_ERROR(db_.Exec("BEGIN IMMEDIATE"));
+  return Transaction(this);
+}
+
+Library::Savepoint::Savepoint(Savepoint&& other) noexcept
+    : library_(std::exchange(other.library_, nullptr)), name_(std::move(other.name_)) {}
+
+Library::Savepoint::~Savepoint() {
+  if (library_ != nullptr) {
+    (void)library_->db_.Exec("ROLLBACK TO " + name_);
+    (void)library_->db_.Exec("RELEASE " + name_);
+  }
+}
+
+Status Library::Savepoint::Release() {
+  if (library_ == nullptr) return Status::FailedPrecondition("savepoint already ended");
+  Status status = library_->db_.Exec("RELEASE " + name_);
+  if (status.ok()) library_ = nullptr;
+  return status;
+}
+
+Result<Library::Savepoint> Library::BeginSavepoint() {
+  std::string name = "mkb_sp" + std::to_string(++savepoint_counter_);
+  MOTIONKB_RETURN_IF_ERROR(db_.Exec("SAVEPOINT " + name));
+  return Savepoint(this, std::move(name));
+}
+
+// ---------------------------------------------------------------- skeletons
+
+Result<int64_t> Library::FindSkeletonLike(const Skeleton& skeleton,
+                                          const std::string& structure_key) {
+  auto candidates = db_.Prepare("SELECT id FROM skeletons WHERE structure_key = ? ORDER BY id");
+  if (!candidates.ok()) return candidates.status();
+  candidates->Bind(1, std::string_view(structure_key));
+  std::vector<int64_t> ids;
+  Status status;
+  while (candidates->Step(&status)) ids.push_back(candidates->ColumnInt(0));
+  if (!status.ok()) return status;
+  for (int64_t id : ids) {
+    auto stored = GetSkeleton(id);
+    if (!stored.ok()) return stored.status();
+    if (stored->unit_scale == skeleton.unit_scale &&
+        stored->SameStructure(skeleton, kSkeletonTolerance)) {
+      return id;
+    }
+  }
+  return int64_t{0};
+}
+
+Result<int64_t> Library::PutSkeleton(const Skeleton& skeleton) {
+  MOTIONKB_RETURN_IF_ERROR(skeleton.Validate());
+  const std::string key = StructureKey(skeleton);
+  auto existing = FindSkeletonLike(skeleton, key);
+  if (!existing.ok() || *existing != 0) return existing;
+
+  auto savepoint = BeginSavepoint();
+  if (!savepoint.ok()) return savepoint.status();
+  auto insert = db_.Prepare(
+      "INSERT INTO skeletons (name, joint_count, unit_scale, structure_key) VALUES (?, ?, ?, ?)");
+  if (!insert.ok()) return insert.status();
+  insert->Bind(1, std::string_view(skeleton.name))
+      .Bind(2, int64_t{skeleton.joint_count()})
+      .Bind(3, double{skeleton.unit_scale})
+      .Bind(4, std::string_view(key));
+  MOTIONKB_RETURN_IF_ERROR(insert->Run());
+  const int64_t id = db_.LastInsertRowId();
+
+  auto joint = db_.Prepare(
+      "INSERT INTO joints (skeleton_id, idx, name, parent, offset_x, offset_y, offset_z, "
+      "limit_order, limit_min_0, limit_min_1, limit_min_2, limit_max_0, limit_max_1, "
+      "limit_max_2) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  if (!joint.ok()) return joint.status();
+  for (int j = 0; j < skeleton.joint_count(); ++j) {
+    const Joint& jt = skeleton.joints[j];
+    joint->Bind(1, id)
+        .Bind(2, int64_t{j})
+        .Bind(3, std::string_view(jt.name))
+        .Bind(4, int64_t{jt.parent})
+        .Bind(5, double{jt.offset.x})
+        .Bind(6, double{jt.offset.y})
+        .Bind(7, double{jt.offset.z});
+    if (jt.limits) {
+      joint->Bind(8, EulerOrderName(jt.limits->order));
+      for (int a = 0; a < 3; ++a) {
+        joint->Bind(9 + a, double{jt.limits->min[a]}).Bind(12 + a, double{jt.limits->max[a]});
+      }
+    }
+    MOTIONKB_RETURN_IF_ERROR(joint->Run());
+  }
+  auto site = db_.Prepare(
+      "INSERT INTO end_sites (skeleton_id, idx, parent, offset_x, offset_y, offset_z) "
+      "VALUES (?, ?, ?, ?, ?, ?)");
+  if (!site.ok()) return site.status();
+  for (size_t s = 0; s < skeleton.end_sites.size(); ++s) {
+    const EndSite& es = skeleton.end_sites[s];
+    site->Bind(1, id)
+        .Bind(2, static_cast<int64_t>(s))
+        .Bind(3, int64_t{es.parent})
+        .Bind(4, double{es.offset.x})
+        .Bind(5, double{es.offset.y})
+        .Bind(6, double{es.offset.z});
+    MOTIONKB_RETURN_IF_ERROR(site->Run());
+  }
+  MOTIONKB_RETURN_IF_ERROR(savepoint->Release());
+  return id;
+}
+
+Result<Skeleton> Library::GetSkeleton(int64_t id) {
+  auto head = db_.Prepare("SELECT name, joint_count, unit_scale FROM skeletons WHERE id = ?");
+  if (!head.ok()) return head.status();
+  head->Bind(1, id);
+  Status status;
+  if (!head->Step(&status)) {
+    if (!status.ok()) return status;
+    return Status::NotFound("skeleton " + std::to_string(id) + " does not exist");
+  }
+  Skeleton skeleton;
+  skeleton.id = id;
+  skeleton.name = head->ColumnText(0);
+  const int64_t joint_count = head->ColumnInt(1);
+  skeleton.unit_scale = static_cast<float>(head->ColumnDouble(2));
+
+  auto joints = db_.Prepare(
+      "SELECT idx, name, parent, offset_x, offset_y, offset_z, limit_order, limit_min_0, "
+      "limit_min_1, limit_min_2, limit_max_0, limit_max_1, limit_max_2 FROM joints "
+      "WHERE skeleton_id = ? ORDER BY idx");
+  if (!joints.ok()) return joints.status();
+  joints->Bind(1, id);
+  while (joints->Step(&status)) {
+    if (joints->ColumnInt(0) != static_cast<int64_t>(skeleton.joints.size())) {
+      return Status::Corruption("skeleton " + std::to_string(id) + " has a gap in its joints");
+    }
+    Joint joint;
+    joint.name = joints->ColumnText(1);
+    joint.parent = static_cast<int>(joints->ColumnInt(2));
+    joint.offset = {static_cast<float>(joints->ColumnDouble(3)),
+                    static_cast<float>(joints->ColumnDouble(4)),
+                    static_cast<float>(joints->ColumnDouble(5))};
+    if (!joints->ColumnIsNull(6)) {
+      auto order = ParseEulerOrder(joints->ColumnText(6));
+      if (!order) {
+        return Status::Corruption("skeleton " + std::to_string(id) + " joint '" + joint.name +
+                                  "' has an unknown limit order");
+      }
+      JointLimits limits;
+      limits.order = *order;
+      for (int a = 0; a < 3; ++a) {
+        limits.min[a] = static_cast<float>(joints->ColumnDouble(7 + a));
+        limits.max[a] = static_cast<float>(joints->ColumnDouble(10 + a));
+      }
+      joint.limits = limits;
+    }
+    skeleton.joints.push_back(std::move(joint));
+  }
+  if (!status.ok()) return status;
+  if (static_cast<int64_t>(skeleton.joints.size()) != joint_count) {
+    return Status::Corruption("skeleton " + std::to_string(id) + " lists " +
+                              std::to_string(joint_count) + " joints but stores " +
+                              std::to_string(skeleton.joints.size()));
+  }
+  auto sites = db_.Prepare(
+      "SELECT parent, offset_x, offset_y, offset_z FROM end_sites WHERE skeleton_id = ? "
+      "ORDER BY idx");
+  if (!sites.ok()) return sites.status();
+  sites->Bind(1, id);
+  while (sites->Step(&status)) {
+    skeleton.end_sites.push_back({static_cast<int>(sites->ColumnInt(0)),
+                                  {static_cast<float>(sites->ColumnDouble(1)),
+                                   static_cast<float>(sites->ColumnDouble(2)),
+                                   static_cast<float>(sites->ColumnDouble(3))}});
+  }
+  if (!status.ok()) return status;
+  return skeleton;
+}
+
+Result<std::vector<SkeletonInfo>> Library::ListSkeletons() {
+  auto rows = db_.Prepare(
+      "SELECT s.id, s.name, s.joint_count, s.unit_scale, "
+      "(SELECT count(*) FROM clips c WHERE c.skeleton_id = s.id) FROM skeletons s ORDER BY s.id");
+  if (!rows.ok()) return rows.status();
+  std::vector<SkeletonInfo> out;
+  Status status;
+  while (rows->Step(&status)) {
+    out.push_back({rows->ColumnInt(0), rows->ColumnText(1), static_cast<int>(rows->ColumnInt(2)),
+                   static_cast<float>(rows->ColumnDouble(3)), rows->ColumnInt(4)});
+  }
+  if (!status.ok()) return status;
+  return out;
+}
+
+// ---------------------------------------------------------------- groups
+
+Result<int64_t> Library::GroupId(std::string_view normalized_path, bool create) {
+  auto find = db_.Prepare("SELECT id FROM groups WHERE path = ?");
+  if (!find.ok()) return find.status();
+  find->Bind(1, normalized_path);
+  Status status;
+  if (find->Step(&status)) return find->ColumnInt(0);
+  if (!status.ok()) return status;
+  if (!create || normalized_path.empty()) {
+    return Status::NotFound("group '" + std::string(normalized_path) + "' does not exist");
+  }
+  auto parent = GroupId(GroupParent(normalized_path), true);
+  if (!parent.ok()) return parent;
+  auto insert = db_.Prepare("INSERT INTO groups (path, parent_id) VALUES (?, ?)");
+  if (!insert.ok()) return insert.status();
+  insert->Bind(1, normalized_path).Bind(2, *parent);
+  MOTIONKB_RETURN_IF_ERROR(insert->Run());
+  return db_.LastInsertRowId();
+}
+
+Status Library::CreateGroup(std::string_view path) {
+  auto normalized = NormalizeGroupPath(path);
+  if (!normalized.ok()) return normalized.status();
+  auto savepoint = BeginSavepoint();
+  if (!savepoint.ok()) return savepoint.status();
+  auto id = GroupId(*normalized, true);
+  if (!id.ok()) return id.status();
+  return savepoint->Release();
+}
+
+Status Library::RemoveGroup(std::string_view path) {
+  auto normalized = NormalizeGroupPath(path);
+  if (!normalized.ok()) return normalized.status();
+  if (normalized->empty()) return Status::InvalidArgument("the top-level group cannot be removed");
+  auto id = GroupId(*normalized, false);
+  if (!id.ok()) return id.status();
+  auto busy = db_.Prepare(
+      "SELECT (SELECT count(*) FROM clips WHERE group_id = ?1), "
+      "(SELECT count(*) FROM groups WHERE parent_id = ?1)");
+  if (!busy.ok()) return busy.status();
+  busy->Bind(1, *id);
+  Status status;
+  busy->Step(&status);
+  if (!status.ok()) return status;
+  if (busy->ColumnInt(0) > 0 || busy->ColumnInt(1) > 0) {
+    return Status::FailedPrecondition("group '" + *normalized + "' is not empty (" +
+                                      std::to_string(busy->ColumnInt(0)) + " clips, " +
+                                      std::to_string(busy->ColumnInt(1)) + " subgroups)");
+  }
+  busy->Reset();
+  auto remove = db_.Prepare("DELETE FROM groups WHERE id = ?");
+  if (!remove.ok()) return remove.status();
+  remove->Bind(1, *id);
+  return remove->Run();
+}
+
+Result<GroupNode> Library::GroupTree(std::string_view path) {
+  auto normalized = NormalizeGroupPath(path);
+  if (!normalized.ok()) return normalized.status();
+  auto rows = db_.Prepare(
+      "SELECT g.path, g.description, count(c.id), coalesce(sum(c.frame_count), 0), "
+      "coalesce(sum((c.frame_count - 1) / c.fps), 0.0) "
+      "FROM groups g LEFT JOIN clips c ON c.group_id = g.id GROUP BY g.id ORDER BY g.path");
+  if (!rows.ok()) return rows.status();
+  // Flat nodes by path; children are linked after all are read.
+  std::map<std::string, GroupNode> nodes;
+  Status status;
+  while (rows->Step(&status)) {
+    std::string group_path = rows->ColumnText(0);
+    if (!GroupIsWithin(group_path, *normalized)) continue;
+    GroupNode node;
+    node.path = group_path;
+    node.name = std::string(LastSegment(group_path));
+    node.description = rows->ColumnText(1);
+    node.own_clips = node.clips = rows->ColumnInt(2);
+    node.frames = rows->ColumnInt(3);
+    node.seconds = rows->ColumnDouble(4);
+    nodes.emplace(std::move(group_path), std::move(node));
+  }
+  if (!status.ok()) return status;
+  if (!nodes.count(*normalized)) {
+    return Status::NotFound("group '" + *normalized + "' does not exist");
+  }
+  // Deepest first, so each node is complete before it moves into its parent.
+  std::vector<std::string> paths;
+  for (const auto& [p, node] : nodes) paths.push_back(p);
+  std::sort(paths.begin(), paths.end(), [](const std::string& a, const std::string& b) {
+    const auto depth = [](const std::string& s) { return std::count(s.begin(), s.end(), '/'); };
+    const auto da = a.empty() ? -1 : depth(a);
+    const auto db = b.empty() ? -1 : depth(b);
+    return da != db ? da > db : a > b;
+  });
+  for (const std::string& p : paths) {
+    if (p == *normalized) break;
+    GroupNode& node = nodes.at(p);
+    GroupNode& parent = nodes.at(std::string(GroupParent(p)));
+    parent.clips += node.clips;
+    parent.frames += node.frames;
+    parent.seconds += node.seconds;
+    parent.children.push_back(std::move(node));
+  }
+  GroupNode root = std::move(nodes.at(*normalized));
+  std::function<void(GroupNode&)> sort_children = [&](GroupNode& node) {
+    std::sort(node.children.begin(), node.children.end(),
+              [](const GroupNode& a, const GroupNode& b) { return a.name < b.name; });
+    for (GroupNode& child : node.children) sort_children(child);
+  };
+  sort_children(root);
+  return root;
+}
+
+// ---------------------------------------------------------------- clips
+
+Status Library::InsertClipRows(const Clip& clip, int64_t group_id) {
+  auto insert = db_.Prepare(
+      "INSERT INTO clips (name, group_id, skeleton_id, fps, frame_count, joint_count, "
+      "has_translations, description, source_file, content_hash) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  if (!insert.ok()) return insert.status();
+  insert->Bind(1, std::string_view(clip.name))
+      .Bind(2, group_id)
+      .Bind(3, clip.skeleton_id)
+      .Bind(4, clip.fps)
+      .Bind(5, int64_t{clip.frame_count()})
+      .Bind(6, int64_t{clip.joint_count})
+      .Bind(7, int64_t{clip.has_translations() ? 1 : 0})
+      .Bind(8, std::string_view(clip.description))
+      .Bind(9, std::string_view(clip.source_file))
+      .Bind(10, std::string_view(clip.content_hash));
+  MOTIONKB_RETURN_IF_ERROR(insert->Run());
+  const int64_t id = db_.LastInsertRowId();
+
+  auto tag = db_.Prepare("INSERT INTO clip_tags (clip_id, key, value) VALUES (?, ?, ?)");
+  if (!tag.ok()) return tag.status();
+  for (const auto& [key, value] : clip.tags) {
+    tag->Bind(1, id).Bind(2, std::string_view(key)).Bind(3, std::string_view(value));
+    MOTIONKB_RETURN_IF_ERROR(tag->Run());
+  }
+
+  EncodeFrameBlob(clip, blob_buffer_);
+  auto frames =
+      db_.Prepare("INSERT INTO clip_frames (clip_id, layout_version, data) VALUES (?, ?, ?)");
+  if (!frames.ok()) return frames.status();
+  frames->Bind(1, id).Bind(2, int64_t{kFrameBlobVersion}).BindBlob(3, blob_buffer_);
+  return frames->Run();
+}
+
+Result<int64_t> Library::PutClip(const Clip& clip, const PutClipOptions& options) {
+  MOTIONKB_RETURN_IF_ERROR(CheckClipName(clip.name));
+  for (const auto& [key, value] : clip.tags) MOTIONKB_RETURN_IF_ERROR(CheckTag(key, value));
+  auto group = NormalizeGroupPath(clip.group);
+  if (!group.ok()) return group.status();
+  auto skeleton = GetSkeleton(clip.skeleton_id);
+  if (!skeleton.ok()) return skeleton.status();
+  MOTIONKB_RETURN_IF_ERROR(clip.Validate(*skeleton));
+
+  auto savepoint = BeginSavepoint();
+  if (!savepoint.ok()) return savepoint.status();
+  auto existing = ClipInfoWhere("WHERE c.name = ?", 0, clip.name);
+  if (existing.ok()) {
+    if (!options.replace) {
+      return Status::AlreadyExists("clip '" + clip.name + "' already exists (from '" +
+                                   existing->source_file + "')");
+    }
+    MOTIONKB_RETURN_IF_ERROR(RemoveClip(existing->id));
+  } else if (existing.status().code() != StatusCode::kNotFound) {
+    return existing.status();
+  }
+  auto group_id = GroupId(*group, true);
+  if (!group_id.ok()) return group_id.status();
+  MOTIONKB_RETURN_IF_ERROR(InsertClipRows(clip, *group_id));
+  const int64_t id = db_.LastInsertRowId() == 0 ? 0 : 0;  // replaced below
+  (void)id;
+  auto stored = ClipInfoWhere("WHERE c.name = ?", 0, clip.name);
+  if (!stored.ok()) return stored.status();
+  MOTIONKB_RETURN_IF_ERROR(savepoint->Release());
+  return stored->id;
+}
+
+Result<ClipInfo> Library::ClipInfoWhere(std::string_view where, int64_t id,
+                                        std::string_view name) {
+  auto row = db_.Prepare(std::string(kClipInfoSelect) + std::string(where));
+  if (!row.ok()) return row.status();
+  if (name.empty()) {
+    row->Bind(1, id);
+  } else {
+    row->Bind(1, name);
+  }
+  Status status;
+  if (!row->Step(&status)) {
+    if (!status.ok()) return status;
+    return Status::NotFound(name.empty() ? "clip #" + std::to_string(id) + " does not exist"
+                                         : "clip '" + std::string(name) + "' does not exist");
+  }
+  ClipInfo info = ClipInfoFromRow(*row);
+  row->Reset();
+  auto tags = db_.Prepare("SELECT key, value FROM clip_tags WHERE clip_id = ? ORDER BY key");
+  if (!tags.ok()) return tags.status();
+  tags->Bind(1, info.id);
+  while (tags->Step(&status)) info.tags.emplace(tags->ColumnText(0), tags->ColumnText(1));
+  if (!status.ok()) return status;
+  return info;
+}
+
+Result<ClipInfo> Library::FindClip(std::string_view name_or_id) {
+  if (name_or_id.empty()) return Status::InvalidArgument("clip name is empty");
+  if (name_or_id.front() != '#') {
+    auto by_name = ClipInfoWhere("WHERE c.name = ?", 0, name_or_id);
+    if (by_name.ok() || by_name.status().code() != StatusCode::kNotFound) return by_name;
+  }
+  if (auto id = ParseId(name_or_id)) return GetClipInfo(*id);
+  return Status::NotFound("clip '" + std::string(name_or_id) + "' does not exist");
+}
+
+Result<ClipInfo> Library::GetClipInfo(int64_t id) { return ClipInfoWhere("WHERE c.id = ?", id, ""); }
+
+Result<Clip> Library::ReadClip(int64_t id) {
+  auto info = GetClipInfo(id);
+  if (!info.ok()) return info.status();
+  Clip clip;
+  clip.id = info->id;
+  clip.name = info->name;
+  clip.group = info->group;
+  clip.skeleton_id = info->skeleton_id;
+  clip.fps = info->fps;
+  clip.tags = info->tags;
+  clip.description = info->description;
+  clip.source_file = info->source_file;
+  clip.content_hash = info->content_hash;
+  auto frames = db_.Prepare("SELECT layout_version, data FROM clip_frames WHERE clip_id = ?");
+  if (!frames.ok()) return frames.status();
+  frames->Bind(1, id);
+  Status status;
+  if (!frames->Step(&status)) {
+    if (!status.ok()) return status;
+    return Status::Corruption("clip '" + clip.name + "' has no frames stored");
+  }
+  MOTIONKB_RETURN_IF_ERROR(DecodeFrameBlob(frames->ColumnBlob(1), info->joint_count, clip));
+  if (clip.frame_count() != info->frame_count || clip.has_translations() != info->has_translations) {
+    return Status::Corruption("clip '" + clip.name + "': stored frames hold " +
+                              std::to_string(clip.frame_count()) + " frames; its record says " +
+                              std::to_string(info->frame_count));
+  }
+  return clip;
+}
+
+Result<std::vector<ClipInfo>> Library::ListClips(std::string_view group) {
+  auto normalized = NormalizeGroupPath(group);
+  if (!normalized.ok()) return normalized.status();
+  auto rows = db_.Prepare(std::string(kClipInfoSelect) +
+                          "WHERE ?1 = '' OR g.path = ?1 OR substr(g.path, 1, length(?1) + 1) = "
+                          "?1 || '/' ORDER BY g.path, c.name");
+  if (!rows.ok()) return rows.status();
+  rows->Bind(1, std::string_view(*normalized));
+  std::vector<ClipInfo> out;
+  std::unordered_map<int64_t, size_t> index;
+  Status status;
+  while (rows->Step(&status)) {
+    index[rows->ColumnInt(0)] = out.size();
+    out.push_back(ClipInfoFromRow(*rows));
+  }
+  if (!status.ok()) return status;
+  auto tags = db_.Prepare("SELECT clip_id, key, value FROM clip_tags");
+  if (!tags.ok()) return tags.status();
+  while (tags->Step(&status)) {
+    auto it = index.find(tags->ColumnInt(0));
+    if (it != index.end()) out[it->second].tags.emplace(tags->ColumnText(1), tags->ColumnText(2));
+  }
+  if (!status.ok()) return status;
+  return out;
+}
+
+Status Library::MoveClip(int64_t id, std::string_view new_group) {
+  auto normalized = NormalizeGroupPath(new_group);
+  if (!normalized.ok()) return normalized.status();
+  auto info = GetClipInfo(id);
+  if (!info.ok()) return info.status();
+  auto savepoint = BeginSavepoint();
+  if (!savepoint.ok()) return savepoint.status();
+  auto group_id = GroupId(*normalized, true);
+  if (!group_id.ok()) return group_id.status();
+  auto update = db_.Prepare("UPDATE clips SET group_id = ? WHERE id = ?");
+  if (!update.ok()) return update.status();
+  update->Bind(1, *group_id).Bind(2, id);
+  MOTIONKB_RETURN_IF_ERROR(update->Run());
+  return savepoint->Release();
+}
+
+Status Library::RenameClip(int64_t id, std::string_view new_name) {
+  MOTIONKB_RETURN_IF_ERROR(CheckClipName(new_name));
+  auto info = GetClipInfo(id);
+  if (!info.ok()) return info.status();
+  auto taken = ClipInfoWhere("WHERE c.name = ?", 0, new_name);
+  if (taken.ok() && taken->id != id) {
+    return Status::AlreadyExists("clip '" + std::string(new_name) + "' already exists");
+  }
+  auto update = db_.Prepare("UPDATE clips SET name = ? WHERE id = ?");
+  if (!update.ok()) return update.status();
+  update->Bind(1, new_name).Bind(2, id);
+  return update->Run();
+}
+
+Status Library::RemoveClip(int64_t id) {
+  auto info = GetClipInfo(id);
+  if (!info.ok()) return info.status();
+  auto remove = db_.Prepare("DELETE FROM clips WHERE id = ?");
+  if (!remove.ok()) return remove.status();
+  remove->Bind(1, id);
+  return remove->Run();  // tags and frames go with it (ON DELETE CASCADE)
+}
+
+Status Library::UpdateTags(int64_t id, const std::map<std::string, std::string>& set,
+                           const std::vector<std::string>& remove) {
+  for (const auto& [key, value] : set) MOTIONKB_RETURN_IF_ERROR(CheckTag(key, value));
+  auto info = GetClipInfo(id);
+  if (!info.ok()) return info.status();
+  auto savepoint = BeginSavepoint();
+  if (!savepoint.ok()) return savepoint.status();
+  auto upsert = db_.Prepare(
+      "INSERT INTO clip_tags (clip_id, key, value) VALUES (?, ?, ?) "
+      "ON CONFLICT (clip_id, key) DO UPDATE SET value = excluded.value");
+  if (!upsert.ok()) return upsert.status();
+  for (const auto& [key, value] : set) {
+    upsert->Bind(1, id).Bind(2, std::string_view(key)).Bind(3, std::string_view(value));
+    MOTIONKB_RETURN_IF_ERROR(upsert->Run());
+  }
+  auto erase = db_.Prepare("DELETE FROM clip_tags WHERE clip_id = ? AND key = ?");
+  if (!erase.ok()) return erase.status();
+  for (const std::string& key : remove) {
+    erase->Bind(1, id).Bind(2, std::string_view(key));
+    MOTIONKB_RETURN_IF_ERROR(erase->Run());
+  }
+  return savepoint->Release();
+}
+
+// ---------------------------------------------------------------- check
+
+Result<CheckReport> Library::Check() {
+  CheckReport report;
+  Status status;
+  auto integrity = db_.Prepare("PRAGMA integrity_check");
+  if (!integrity.ok()) return integrity.status();
+  while (integrity->Step(&status)) {
+    std::string line = integrity->ColumnText(0);
+    if (line != "ok") report.problems.push_back("SQLite integrity: " + line);
+  }
+  if (!status.ok()) return status;
+  auto foreign = db_.Prepare("PRAGMA foreign_key_check");
+  if (!foreign.ok()) return foreign.status();
+  while (foreign->Step(&status)) {
+    report.problems.push_back("foreign key: table " + foreign->ColumnText(0) + " row " +
+                              std::to_string(foreign->ColumnInt(1)) + " refers to a missing " +
+                              foreign->ColumnText(2) + " row");
+  }
+  if (!status.ok()) return status;
+  auto groups = db_.Prepare(
+      "SELECT g.path, p.path FROM groups g LEFT JOIN groups p ON p.id = g.parent_id");
+  if (!groups.ok()) return groups.status();
+  while (groups->Step(&status)) {
+    const std::string path = groups->ColumnText(0);
+    const bool has_parent = !groups->ColumnIsNull(1);
+    if (path.empty() ? has_parent
+                     : (!has_parent || groups->ColumnText(1) != GroupParent(path))) {
+      report.problems.push_back("group '" + path + "' is not linked to its parent group");
+    }
+  }
+  if (!status.ok()) return status;
+
+  auto skeletons = ListSkeletons();
+  if (!skeletons.ok()) return skeletons.status();
+  std::map<int64_t, Skeleton> by_id;
+  for (const SkeletonInfo& info : *skeletons) {
+    ++report.skeletons_checked;
+    auto skeleton = GetSkeleton(info.id);
+    if (!skeleton.ok()) {
+      report.problems.push_back("skeleton " + std::to_string(info.id) + ": " +
+                                skeleton.status().message());
+      continue;
+    }
+    Status valid = skeleton->Validate();
+    if (!valid.ok()) {
+      report.problems.push_back("skeleton " + std::to_string(info.id) + ": " + valid.message());
+    }
+    by_id.emplace(info.id, std::move(skeleton).value());
+  }
+  auto clips = ListClips("");
+  if (!clips.ok()) return clips.status();
+  for (const ClipInfo& info : *clips) {
+    ++report.clips_checked;
+    auto skeleton = by_id.find(info.skeleton_id);
+    if (skeleton == by_id.end()) {
+      report.problems.push_back("clip '" + info.name + "' refers to skeleton " +
+                                std::to_string(info.skeleton_id) + " which cannot be read");
+      continue;
+    }
+    auto clip = ReadClip(info.id);
+    if (!clip.ok()) {
+      report.problems.push_back(clip.status().message());
+      continue;
+    }
+    clip->skeleton_id = info.skeleton_id;
+    Status valid = clip->Validate(skeleton->second);
+    if (!valid.ok()) report.problems.push_back(valid.message());
+  }
+  return report;
+}
+
+}  // namespace motionkb

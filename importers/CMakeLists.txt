@@ -1,0 +1,7 @@
+# importers: files in and out (BVH now). Depends on db only; knows nothing of SQLite.
+add_library(motionkb_importers
+  bvh_reader.cpp
+  bvh_writer.cpp
+  name_pattern.cpp
+)
+target_link_libraries(motionkb_importers PUBLIC motionkb_db)

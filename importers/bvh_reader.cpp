@@ -1,0 +1,486 @@
+#include "importers/bvh_reader.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <glm/gtc/quaternion.hpp>
+#include <unordered_set>
+
+#include "db/content_hash.h"
+
+namespace motionkb {
+namespace {
+
+constexpr float kDegreesToRadians = 3.14159265358979323846f / 180.0f;
+constexpr int kMaxJoints = 10'000;
+
+bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v'; }
+bool IsLineSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+
+// "'TOKEN'" with unprintable bytes escaped and long tokens cut, or "end of file".
+std::string Quote(std::string_view token) {
+  if (token.empty()) return "end of file";
+  std::string out = "'";
+  const size_t shown = std::min<size_t>(token.size(), 32);
+  for (size_t i = 0; i < shown; ++i) {
+    const unsigned char c = static_cast<unsigned char>(token[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", c);
+      out += hex;
+    }
+  }
+  if (token.size() > shown) out += "...";
+  return out + "'";
+}
+
+// Walks the HIERARCHY section token by token, counting lines.
+class Cursor {
+ public:
+  Cursor(std::string_view text, std::string_view label) : text_(text), label_(label) {}
+
+  // The next white-space separated token (empty at the end); does not consume it.
+  std::string_view Peek() {
+    SkipSpace();
+    size_t end = pos_;
+    while (end < text_.size() && !IsSpace(text_[end])) ++end;
+    return text_.substr(pos_, end - pos_);
+  }
+  std::string_view Next() {
+    std::string_view token = Peek();
+    pos_ += token.size();
+    return token;
+  }
+  // The rest of the current line, trimmed (for joint names, which may contain spaces).
+  std::string_view RestOfLine() {
+    while (pos_ < text_.size() && IsLineSpace(text_[pos_])) ++pos_;
+    size_t end = pos_;
+    while (end < text_.size() && text_[end] != '\n') ++end;
+    std::string_view rest = text_.substr(pos_, end - pos_);
+    while (!rest.empty() && IsSpace(rest.back())) rest.remove_suffix(1);
+    pos_ += rest.size();
+    return rest;
+  }
+  // "file:line: expected X, found Y" at the line of the next token.
+  Status Expected(std::string_view what) {
+    std::string_view found = Peek();
+    return Error("expected " + std::string(what) + ", found " + Quote(found));
+  }
+  Status Error(const std::string& message) const {
+    return Status::InvalidArgument(std::string(label_) + ":" + std::to_string(line_) + ": " +
+                                   message);
+  }
+  Status Expect(std::string_view keyword) {
+    if (Peek() != keyword) return Expected("'" + std::string(keyword) + "'");
+    Next();
+    return Status::Ok();
+  }
+  template <class T>
+  Status Number(std::string_view what, T* out) {
+    std::string_view token = Peek();
+    const char* begin = token.data();
+    const char* end = token.data() + token.size();
+    if (begin != end && *begin == '+') ++begin;
+    auto [ptr, ec] = std::from_chars(begin, end, *out);
+    if (token.empty() || ec != std::errc() || ptr != end) return Expected(what);
+    if constexpr (std::is_floating_point_v<T>) {
+      if (!std::isfinite(*out)) return Expected(what);
+    }
+    Next();
+    return Status::Ok();
+  }
+
+  size_t position() const { return pos_; }
+  int line() const { return line_; }
+
+ private:
+  void SkipSpace() {
+    while (pos_ < text_.size() && IsSpace(text_[pos_])) {
+      if (text_[pos_] == '\n') ++line_;
+      ++pos_;
+    }
+  }
+
+  std::string_view text_;
+  std::string_view label_;
+  size_t pos_ = 0;
+  int line_ = 1;
+};
+
+struct ChannelName {
+  std::string_view name;
+  bool rotation;
+  int axis;
+};
+constexpr ChannelName kChannelNames[] = {
+    {"Xposition", false, 0}, {"Yposition", false, 1}, {"Zposition", false, 2},
+    {"Xrotation", true, 0},  {"Yrotation", true, 1},  {"Zrotation", true, 2},
+};
+
+// Z-up to Y-up: a rotation of -90 degrees about X maps (x, y, z) to (x, z, -y).
+const glm::quat kZUpToYUp = glm::angleAxis(-3.14159265358979323846f / 2.0f, glm::vec3(1, 0, 0));
+
+void ConvertZUpToYUp(ImportedMotion& motion) {
+  const glm::quat r = kZUpToYUp;
+  const glm::quat r_inv = glm::conjugate(r);
+  for (Joint& joint : motion.skeleton.joints) joint.offset = r * joint.offset;
+  for (EndSite& site : motion.skeleton.end_sites) site.offset = r * site.offset;
+  for (glm::vec3& p : motion.clip.root_positions) p = r * p;
+  for (glm::vec3& t : motion.clip.translations) t = r * t;
+  for (glm::quat& q : motion.clip.rotations) q = r * q * r_inv;
+}
+
+}  // namespace
+
+float DetectUnitScale(const Skeleton& skeleton) {
+  // down[j]: the longest path from joint j down to a leaf below it; best: the longest
+  // leaf-to-leaf path found so far, through a joint with at least two branches.
+  const int n = skeleton.joint_count();
+  std::vector<float> down(n, 0.0f), first(n, -1.0f), second(n, -1.0f);
+  auto offer = [&](int joint, float branch) {
+    if (branch > first[joint]) {
+      second[joint] = first[joint];
+      first[joint] = branch;
+    } else if (branch > second[joint]) {
+      second[joint] = branch;
+    }
+  };
+  for (const EndSite& site : skeleton.end_sites) offer(site.parent, glm::length(site.offset));
+  float best = 0.0f;
+  for (int j = n - 1; j >= 0; --j) {
+    down[j] = std::max(first[j], 0.0f);
+    if (second[j] >= 0.0f) best = std::max(best, first[j] + second[j]);
+    if (j > 0) offer(skeleton.joints[j].parent, down[j] + glm::length(skeleton.joints[j].offset));
+  }
+  if (best == 0.0f) best = down[0];  // an unbranched chain: its length
+  if (best < 10.0f) return 1.0f;
+  if (best < 1000.0f) return 0.01f;
+  return 0.001f;
+}
+
+Result<ImportedMotion> BvhReader::ReadFile(const std::string& path,
+                                           const BvhImportOptions& options) {
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (file == nullptr) {
+    return Status::IoError(path + ": cannot open: " + std::strerror(errno));
+  }
+  std::fseek(file, 0, SEEK_END);
+  const long size = std::ftell(file);
+  std::fseek(file, 0, SEEK_SET);
+  if (size < 0) {
+    std::fclose(file);
+    return Status::IoError(path + ": cannot tell its size");
+  }
+  file_bytes_.resize(static_cast<size_t>(size));
+  const size_t read = std::fread(file_bytes_.data(), 1, file_bytes_.size(), file);
+  std::fclose(file);
+  if (read != file_bytes_.size()) return Status::IoError(path + ": short read");
+
+  auto motion = Parse(file_bytes_, path, options);
+  if (!motion.ok()) return motion;
+  const std::filesystem::path fs_path(path);
+  motion->clip.name = fs_path.stem().string();
+  motion->clip.source_file = fs_path.filename().string();
+  motion->clip.content_hash = ContentHash(file_bytes_);
+  motion->skeleton.name = motion->clip.source_file;
+  return motion;
+}
+
+Result<ImportedMotion> BvhReader::Parse(std::string_view text, std::string_view label,
+                                        const BvhImportOptions& options) {
+  ImportedMotion motion;
+  Skeleton& skeleton = motion.skeleton;
+  channels_.clear();
+  open_joints_.clear();
+  Cursor in(text, label);
+
+  // ---- HIERARCHY
+  MOTIONKB_RETURN_IF_ERROR(in.Expect("HIERARCHY"));
+  if (in.Peek() != "ROOT") return in.Expected("'ROOT'");
+  std::unordered_set<std::string_view> names;
+  int value_count = 0;
+  bool has_non_root_positions = false;
+  // Each iteration reads one of: ROOT/JOINT name {, End Site {, OFFSET, CHANNELS, }.
+  bool in_end_site = false;
+  int end_site_line = 0;
+  while (true) {
+    std::string_view token = in.Peek();
+    if (token == "ROOT" || token == "JOINT") {
+      if (in_end_site) return in.Expected("'}' closing the End Site");
+      const bool is_root = token == "ROOT";
+      if (is_root != skeleton.joints.empty()) {
+        return skeleton.joints.empty() ? in.Expected("'ROOT'")
+                                       : in.Error("a second ROOT; only one skeleton per file "
+                                                  "is supported");
+      }
+      if (!is_root && open_joints_.empty()) return in.Expected("'MOTION'");
+      in.Next();
+      std::string_view name = in.RestOfLine();
+      // Some writers put the brace on the joint's line: "JOINT Spine {".
+      const bool brace_on_line = !name.empty() && name.back() == '{';
+      if (brace_on_line) {
+        name.remove_suffix(1);
+        while (!name.empty() && IsSpace(name.back())) name.remove_suffix(1);
+      }
+      if (name.empty()) return in.Error("expected a joint name after " + std::string(token));
+      if (!names.insert(name).second) {
+        return in.Error("duplicate joint name " + Quote(name));
+      }
+      if (skeleton.joints.size() >= kMaxJoints) {
+        return in.Error("more than " + std::to_string(kMaxJoints) + " joints");
+      }
+      Joint joint;
+      joint.name = std::string(name);
+      joint.parent = open_joints_.empty() ? -1 : open_joints_.back();
+      open_joints_.push_back(static_cast<int>(skeleton.joints.size()));
+      skeleton.joints.push_back(std::move(joint));
+      channels_.emplace_back();
+      if (!brace_on_line) MOTIONKB_RETURN_IF_ERROR(in.Expect("{"));
+    } else if (token == "End") {
+      if (in_end_site) return in.Expected("'}' closing the End Site");
+      if (open_joints_.empty()) return in.Expected("'MOTION'");
+      in.Next();
+      MOTIONKB_RETURN_IF_ERROR(in.Expect("Site"));
+      end_site_line = in.line();
+      MOTIONKB_RETURN_IF_ERROR(in.Expect("{"));
+      in_end_site = true;
+      skeleton.end_sites.push_back({open_joints_.back(), glm::vec3(0.0f)});
+    } else if (token == "OFFSET") {
+      if (open_joints_.empty()) return in.Expected("'MOTION'");
+      in.Next();
+      glm::vec3 offset;
+      for (int a = 0; a < 3; ++a) MOTIONKB_RETURN_IF_ERROR(in.Number("an OFFSET number", &offset[a]));
+      if (in_end_site) {
+        skeleton.end_sites.back().offset = offset;
+      } else {
+        skeleton.joints[open_joints_.back()].offset = offset;
+      }
+    } else if (token == "CHANNELS") {
+      if (open_joints_.empty()) return in.Expected("'MOTION'");
+      if (in_end_site) return in.Error("an End Site cannot have CHANNELS");
+      in.Next();
+      int count = 0;
+      MOTIONKB_RETURN_IF_ERROR(in.Number("a channel count from 0 to 6", &count));
+      if (count < 0 || count > 6) {
+        return in.Error("expected a channel count from 0 to 6, found " + std::to_string(count));
+      }
+      const int joint = open_joints_.back();
+      JointChannels& channels = channels_[joint];
+      channels = JointChannels{};
+      channels.first_value = value_count;
+      bool seen[6] = {};
+      for (int c = 0; c < count; ++c) {
+        std::string_view name = in.Peek();
+        int which = -1;
+        for (int k = 0; k < 6; ++k) {
+          if (kChannelNames[k].name == name) which = k;
+        }
+        if (which < 0) {
+          return in.Expected("a channel name (Xposition, Yposition, Zposition, Xrotation, "
+                             "Yrotation, Zrotation)");
+        }
+        if (seen[which]) return in.Error("channel " + Quote(name) + " appears twice");
+        seen[which] = true;
+        in.Next();
+        const ChannelName& channel = kChannelNames[which];
+        if (channel.rotation) {
+          channels.rotation_axis[channels.rotation_count] = channel.axis;
+          channels.rotation_value[channels.rotation_count] = value_count;
+          ++channels.rotation_count;
+        } else {
+          channels.position[channel.axis] = value_count;
+          if (joint != 0) has_non_root_positions = true;
+        }
+        ++value_count;
+      }
+    } else if (token == "}") {
+      in.Next();
+      if (in_end_site) {
+        in_end_site = false;
+      } else if (open_joints_.empty()) {
+        return in.Error("unexpected '}' with no joint open");
+      } else {
+        open_joints_.pop_back();
+      }
+    } else if (token == "MOTION") {
+      if (in_end_site) {
+        return in.Error("expected '}' closing the End Site opened on line " +
+                        std::to_string(end_site_line) + ", found 'MOTION'");
+      }
+      if (!open_joints_.empty()) {
+        return in.Error("expected '}' closing joint " +
+                        Quote(skeleton.joints[open_joints_.back()].name) + ", found 'MOTION'");
+      }
+      in.Next();
+      break;
+    } else {
+      if (open_joints_.empty()) return in.Expected("'MOTION'");
+      return in.Expected("'JOINT', 'End Site', 'OFFSET', 'CHANNELS' or '}'");
+    }
+  }
+  if (value_count == 0) return in.Error("no joint has channels, so there is no motion to read");
+
+  // ---- MOTION header
+  MOTIONKB_RETURN_IF_ERROR(in.Expect("Frames:"));
+  int64_t frames = 0;
+  MOTIONKB_RETURN_IF_ERROR(in.Number("a whole number of frames", &frames));
+  if (frames < 1 || frames > options.max_frames) {
+    return in.Error("Frames: " + std::to_string(frames) + " is outside 1 to " +
+                    std::to_string(options.max_frames));
+  }
+  MOTIONKB_RETURN_IF_ERROR(in.Expect("Frame"));
+  MOTIONKB_RETURN_IF_ERROR(in.Expect("Time:"));
+  double frame_time = 0.0;
+  MOTIONKB_RETURN_IF_ERROR(in.Number("a frame time in seconds", &frame_time));
+  if (!(frame_time > 0.0) || frame_time > 3600.0) {
+    return in.Error("Frame Time must be positive seconds, found " + std::to_string(frame_time));
+  }
+  // Each value needs at least one digit and one separator, so a count the bytes cannot hold
+  // is caught before anything is allocated.
+  const size_t remaining = text.size() - in.position();
+  const uint64_t max_lines = (remaining + 1) / (2 * static_cast<uint64_t>(value_count));
+  if (static_cast<uint64_t>(frames) > max_lines) {
+    return in.Error("Frames: " + std::to_string(frames) + " but the rest of the file holds at " +
+                    "most " + std::to_string(max_lines) + " frame lines of " +
+                    std::to_string(value_count) + " values (truncated file?)");
+  }
+
+  // ---- units
+  Status valid = skeleton.Validate();
+  if (!valid.ok()) return Status::InvalidArgument(std::string(label) + ": " + valid.message());
+  float scale = options.scale;
+  if (scale == 0.0f) {
+    scale = DetectUnitScale(skeleton);
+    motion.scale_detected = true;
+  } else if (!(scale > 0.0f) || !std::isfinite(scale)) {
+    return Status::InvalidArgument("scale must be a positive number of metres per unit");
+  }
+  skeleton.unit_scale = scale;
+  for (Joint& joint : skeleton.joints) joint.offset *= scale;
+  for (EndSite& site : skeleton.end_sites) site.offset *= scale;
+
+  // ---- frames: one line each, values parsed in place into a reused buffer.
+  Clip& clip = motion.clip;
+  const int joints = skeleton.joint_count();
+  clip.joint_count = joints;
+  // Snap 0.0333333 to exactly 30 fps: files print the frame time with few digits.
+  double fps = 1.0 / frame_time;
+  if (std::abs(fps - std::round(fps)) < 1e-4 * fps) fps = std::round(fps);
+  clip.fps = fps;
+  clip.root_positions.resize(frames);
+  clip.rotations.resize(static_cast<size_t>(frames) * joints);
+  if (has_non_root_positions) clip.translations.resize(static_cast<size_t>(frames) * joints);
+  values_.resize(value_count);
+
+  // The first frame line starts after the Frame Time line.
+  const char* p = text.data() + in.position();
+  const char* const text_end = text.data() + text.size();
+  while (p < text_end && *p != '\n') {
+    if (!IsLineSpace(*p)) {
+      return in.Error("expected the end of the Frame Time line, found " +
+                      Quote(std::string_view(p, std::find_if(p, text_end, IsSpace) - p)));
+    }
+    ++p;
+  }
+  int line = in.line();
+  auto line_error = [&](const std::string& message) {
+    return Status::InvalidArgument(std::string(label) + ":" + std::to_string(line) + ": " +
+                                   message);
+  };
+  float* const values = values_.data();
+  for (int64_t f = 0; f < frames;) {
+    if (p >= text_end) {
+      return line_error("expected frame " + std::to_string(f + 1) + " of " +
+                        std::to_string(frames) + ", found end of file (truncated MOTION section)");
+    }
+    ++p;  // the '\n' that ended the previous line
+    ++line;
+    const char* line_end = static_cast<const char*>(std::memchr(p, '\n', text_end - p));
+    if (line_end == nullptr) line_end = text_end;
+    const char* q = p;
+    while (q < line_end && IsLineSpace(*q)) ++q;
+    if (q == line_end) {  // a blank line between frames
+      p = line_end;
+      continue;
+    }
+    for (int v = 0; v < value_count; ++v) {
+      while (q < line_end && IsLineSpace(*q)) ++q;
+      if (q == line_end) {
+        return line_error("expected " + std::to_string(value_count) + " values on frame " +
+                          std::to_string(f + 1) + ", found " + std::to_string(v));
+      }
+      const char* start = q;
+      if (*q == '+') ++q;
+      auto [next, ec] = std::from_chars(q, line_end, values[v]);
+      if (ec != std::errc() || (next < line_end && !IsLineSpace(*next)) ||
+          !std::isfinite(values[v])) {
+        const char* token_end = std::find_if(start, line_end, IsLineSpace);
+        return line_error("expected a number for value " + std::to_string(v + 1) + " of frame " +
+                          std::to_string(f + 1) + ", found " +
+                          Quote(std::string_view(start, token_end - start)));
+      }
+      q = next;
+    }
+    while (q < line_end && IsLineSpace(*q)) ++q;
+    if (q != line_end) {
+      int extra = 0;
+      while (q < line_end) {
+        ++extra;
+        while (q < line_end && !IsLineSpace(*q)) ++q;
+        while (q < line_end && IsLineSpace(*q)) ++q;
+      }
+      return line_error("expected " + std::to_string(value_count) + " values on frame " +
+                        std::to_string(f + 1) + ", found " + std::to_string(value_count + extra));
+    }
+
+    // Channel values to the local pose of each joint.
+    glm::quat* rotations = clip.rotations.data() + static_cast<size_t>(f) * joints;
+    glm::vec3* translations =
+        has_non_root_positions ? clip.translations.data() + static_cast<size_t>(f) * joints
+                               : nullptr;
+    for (int j = 0; j < joints; ++j) {
+      const JointChannels& ch = channels_[j];
+      glm::quat q_joint(1.0f, 0.0f, 0.0f, 0.0f);
+      for (int r = 0; r < ch.rotation_count; ++r) {
+        const float half = values[ch.rotation_value[r]] * (0.5f * kDegreesToRadians);
+        glm::quat axis_rotation(std::cos(half), 0.0f, 0.0f, 0.0f);
+        axis_rotation[ch.rotation_axis[r]] = std::sin(half);
+        q_joint = q_joint * axis_rotation;
+      }
+      rotations[j] = q_joint;
+      glm::vec3 t = skeleton.joints[j].offset;
+      for (int a = 0; a < 3; ++a) {
+        if (ch.position[a] >= 0) t[a] = values[ch.position[a]] * scale;
+      }
+      if (j == 0) {
+        clip.root_positions[f] = t;
+      } else if (translations != nullptr) {
+        translations[j] = t;
+      }
+    }
+    if (translations != nullptr) translations[0] = glm::vec3(0.0f);
+    p = line_end;
+    ++f;
+  }
+  // Only white space may follow the last frame.
+  while (p < text_end) {
+    if (*p == '\n') {
+      ++line;
+    } else if (!IsLineSpace(*p)) {
+      return line_error("expected the end of the file after " + std::to_string(frames) +
+                        " frames (Frames: " + std::to_string(frames) + "), found more data " +
+                        Quote(std::string_view(p, std::find_if(p, text_end, IsSpace) - p)));
+    }
+    ++p;
+  }
+
+  if (options.up == UpAxis::kZ) ConvertZUpToYUp(motion);
+  return motion;
+}
+
+}  // namespace motionkb
