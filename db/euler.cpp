@@ -48,26 +48,28 @@ glm::quat QuatFromEuler(EulerOrder order, const glm::vec3& angles) {
 }
 
 glm::vec3 EulerFromQuat(EulerOrder order, const glm::quat& q) {
-  // R = R_i(a) R_j(b) R_k(c) with (i, j, k) a permutation of (0, 1, 2). Writing M = R, the
-  // element M[i][k] (row i, column k) is sign * sin(b), where sign = +1 for an even permutation.
-  // The remaining angles follow from the row i and column k entries (Shoemake's method).
+  // R = R_i(a) R_j(b) R_k(c) with (i, j, k) a permutation of (0, 1, 2). The element
+  // R[i][k] (row i, column k) is sign * sin(b), where sign = +1 for an even permutation; the
+  // other angles follow from row i and column k (Shoemake's method). Double precision and
+  // atan2 for b keep angles near gimbal lock accurate to well under 1e-6 rad.
   const auto& axes = kAxes[static_cast<int>(order)];
   const int i = axes[0], j = axes[1], k = axes[2];
-  const float sign = ((j - i + 3) % 3 == 1) ? 1.0f : -1.0f;
-  const glm::mat3 m = glm::mat3_cast(glm::normalize(q));
+  const double sign = ((j - i + 3) % 3 == 1) ? 1.0 : -1.0;
+  const glm::dmat3 m = glm::mat3_cast(glm::normalize(glm::dquat(q)));
   auto at = [&m](int row, int col) { return m[col][row]; };  // glm is column-major
-  const float sb = std::clamp(sign * at(i, k), -1.0f, 1.0f);
-  float a, b, c;
-  b = std::asin(sb);
-  if (std::abs(sb) < 0.9999999f) {
+  const double sb = sign * at(i, k);
+  const double cb = std::sqrt(at(i, i) * at(i, i) + at(i, j) * at(i, j));
+  double a, b, c;
+  b = std::atan2(sb, cb);
+  if (cb > 1e-9) {
     a = std::atan2(-sign * at(j, k), at(k, k));
     c = std::atan2(-sign * at(i, j), at(i, i));
   } else {
     // Gimbal lock: only a + c (or a - c) is defined; put it all in a.
-    c = 0.0f;
+    c = 0.0;
     a = std::atan2(sign * at(k, j), at(j, j));
   }
-  return {a, b, c};
+  return {static_cast<float>(a), static_cast<float>(b), static_cast<float>(c)};
 }
 
 }  // namespace motionkb

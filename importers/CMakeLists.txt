@@ -2,6 +2,7 @@
 add_library(motionkb_importers
   bvh_reader.cpp
   bvh_writer.cpp
+  float_text.cpp
   name_pattern.cpp
 )
 target_link_libraries(motionkb_importers PUBLIC motionkb_db)

@@ -10,6 +10,7 @@
 #include <unordered_set>
 
 #include "db/content_hash.h"
+#include "importers/float_text.h"
 
 namespace motionkb {
 namespace {
@@ -415,9 +416,8 @@ Result<ImportedMotion> BvhReader::Parse(std::string_view text, std::string_view 
                           std::to_string(f + 1) + ", found " + std::to_string(v));
       }
       const char* start = q;
-      if (*q == '+') ++q;
-      auto [next, ec] = std::from_chars(q, line_end, values[v]);
-      if (ec != std::errc() || (next < line_end && !IsLineSpace(*next)) ||
+      const char* next = ParseFloat(q, line_end, &values[v]);
+      if (next == nullptr || (next < line_end && !IsLineSpace(*next)) ||
           !std::isfinite(values[v])) {
         const char* token_end = std::find_if(start, line_end, IsLineSpace);
         return line_error("expected a number for value " + std::to_string(v + 1) + " of frame " +

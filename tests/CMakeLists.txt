@@ -1,2 +1,56 @@
 find_package(GTest REQUIRED)
+find_package(assimp REQUIRED)
 include(GoogleTest)
+find_program(MOTIONKB_NODE node)
+if(NOT MOTIONKB_NODE)
+  set(MOTIONKB_NODE "")
+endif()
+
+# One test binary per layer keeps rebuilds small; all share test_support.
+add_library(motionkb_test_support STATIC test_support.cpp)
+target_link_libraries(motionkb_test_support PUBLIC motionkb_db GTest::gtest)
+target_compile_definitions(motionkb_test_support PRIVATE
+  MOTIONKB_BINARY="$<TARGET_FILE:motionkb>"
+  MOTIONKB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(motionkb_test_support motionkb)
+
+function(motionkb_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE motionkb_test_support GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+# db/: model, math, store.
+motionkb_test(db_tests
+  euler_test.cpp
+  forward_kinematics_test.cpp
+  frame_blob_test.cpp
+  group_path_test.cpp
+  library_test.cpp
+  skeleton_test.cpp
+)
+
+# importers/: BVH in and out, file-name patterns.
+motionkb_test(importers_tests
+  bvh_reader_test.cpp
+  bvh_writer_test.cpp
+  float_text_test.cpp
+  name_pattern_test.cpp
+)
+target_link_libraries(importers_tests PRIVATE motionkb_importers)
+
+# api/: folder import and the command line (runs the real binary).
+motionkb_test(api_tests
+  cli_test.cpp
+  library_import_test.cpp
+)
+target_link_libraries(api_tests PRIVATE motionkb_api)
+
+# Real motion capture and external readers (Assimp, three.js).
+motionkb_test(mocap_tests
+  assimp_reference.cpp
+  bandai_test.cpp
+  reference_readers_test.cpp
+)
+target_link_libraries(mocap_tests PRIVATE motionkb_api assimp::assimp)
+target_compile_definitions(mocap_tests PRIVATE MOTIONKB_NODE="${MOTIONKB_NODE}")

@@ -1,0 +1,45 @@
+#pragma once
+// Shared test helpers: temporary folders, the mocap data set, small synthetic skeletons.
+
+#include <cstdlib>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+namespace motionkb::testing {
+
+// A fresh folder under the system temp dir, removed with everything in it on destruction.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+  std::string File(const std::string& name) const { return (path_ / name).string(); }
+  // Writes `text` to a file in this folder and returns its path.
+  std::string Write(const std::string& name, const std::string& text) const;
+
+ private:
+  std::filesystem::path path_;
+};
+
+// $MOTIONKB_MOCAP_DIR, else ../shared/mocap beside the repository. nullopt when absent.
+std::optional<std::filesystem::path> MocapDir();
+// MocapDir()/bandai-namco-1 when it holds .bvh files.
+std::optional<std::filesystem::path> BandaiDir();
+// The message tests print when they skip for lack of the data set.
+std::string MocapSkipMessage();
+
+// Path of the built `motionkb` binary (set by CMake).
+std::string MotionkbBinary();
+// The repository root (set by CMake).
+std::filesystem::path SourceDir();
+
+}  // namespace motionkb::testing
+
+// Skips the current test, saying why, when the Bandai data set is absent.
+#define MOTIONKB_REQUIRE_BANDAI(dir_var)                                       \
+  auto dir_var##_optional = ::motionkb::testing::BandaiDir();                  \
+  if (!dir_var##_optional) GTEST_SKIP() << ::motionkb::testing::MocapSkipMessage(); \
+  const std::filesystem::path dir_var = *dir_var##_optional
