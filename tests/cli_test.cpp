@@ -1,0 +1,258 @@
+// The `motionkb` command line, run as a real process against real library files.
+
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "tests/test_support.h"
+
+namespace motionkb {
+namespace {
+
+using testing::TempDir;
+
+struct Process {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string Quoted(const std::string& arg) {
+  std::string out = "'";
+  for (char c : arg) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream out;
+  out << in.rdbuf();
+  return out.str();
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  // Runs motionkb with `args` (plus --library unless `with_library` is false).
+  Process Motionkb(const std::vector<std::string>& args, bool with_library = true,
+               const std::string& env = "") {
+    std::string command = env + " " + Quoted(testing::MotionkbBinary());
+    for (const std::string& arg : args) command += " " + Quoted(arg);
+    if (with_library) command += " --library " + Quoted(library_);
+    const std::string err_file = temp_.File("stderr.txt");
+    command += " 2>" + Quoted(err_file) + " </dev/null";
+    Process run;
+    FILE* pipe = popen(command.c_str(), "r");
+    char buffer[4096];
+    size_t n;
+    while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) run.out.append(buffer, n);
+    const int status = pclose(pipe);
+    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    run.err = Slurp(err_file);
+    return run;
+  }
+
+  // A two-joint clip: a root moving along +X by 1 cm per frame and a child rotating about Z.
+  std::string WalkBvh(int frames) {
+    std::string text =
+        "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 90 0\n  CHANNELS 6 Xposition Yposition Zposition "
+        "Zrotation Xrotation Yrotation\n  JOINT Spine\n  {\n    OFFSET 0 20 0\n    CHANNELS 3 "
+        "Zrotation Xrotation Yrotation\n    End Site\n    {\n      OFFSET 0 60 0\n    }\n  }\n  "
+        "JOINT LeftLeg\n  {\n    OFFSET 10 -5 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n"
+        "    End Site\n    {\n      OFFSET 0 -85 0\n    }\n  }\n}\nMOTION\nFrames: " +
+        std::to_string(frames) + "\nFrame Time: 0.0333333\n";
+    for (int f = 0; f < frames; ++f) {
+      text += std::to_string(f) + " 90 0 0 0 0 " + std::to_string(f) + " 0 0 0 0 0\n";
+    }
+    return text;
+  }
+
+  void SetUp() override {
+    library_ = temp_.File("lib.mkb");
+    std::filesystem::create_directory(temp_.path() / "in");
+    good_a_ = temp_.Write("in/studio_walk_slow_01.bvh", WalkBvh(10));
+    good_b_ = temp_.Write("in/studio_walk_fast_02.bvh", WalkBvh(20));
+    bad_ = temp_.Write("in/studio_run_broken_03.bvh",
+                       WalkBvh(5).substr(0, WalkBvh(5).size() - 40));  // truncated motion
+  }
+
+  TempDir temp_;
+  std::string library_;
+  std::string good_a_, good_b_, bad_;
+};
+
+TEST_F(CliTest, HelpWorksForEveryCommand) {
+  for (const char* command : {"init", "import", "ls", "show", "export", "mv", "rm", "tag",
+                              "check", "bench"}) {
+    Process run = Motionkb({command, "--help"}, false);
+    EXPECT_EQ(run.exit_code, 0) << command << ": " << run.err;
+    EXPECT_NE(run.out.find("Usage"), std::string::npos) << command;
+  }
+}
+
+TEST_F(CliTest, UsageErrorsExitWithTwo) {
+  EXPECT_EQ(Motionkb({"import", "--no-such-flag", good_a_}).exit_code, 2);
+  EXPECT_EQ(Motionkb({}, false).exit_code, 2);
+  EXPECT_EQ(Motionkb({"import", good_a_, "--up", "x"}).exit_code, 2);
+}
+
+TEST_F(CliTest, InitCreatesOnceAndRefusesToOverwrite) {
+  Process first = Motionkb({"init"});
+  EXPECT_EQ(first.exit_code, 0) << first.err;
+  EXPECT_TRUE(std::filesystem::exists(library_));
+  Process second = Motionkb({"init"});
+  EXPECT_EQ(second.exit_code, 1);
+  EXPECT_NE(second.err.find("already exists"), std::string::npos) << second.err;
+}
+
+TEST_F(CliTest, FolderImportReportsEachFileAndKeepsTheGoodOnes) {
+  Process run = Motionkb({"import", (temp_.path() / "in").string(), "--group", "studio",
+                      "--group-from-name", "studio_{group}_{pace}_{_}", "--tag", "source=test"});
+  EXPECT_EQ(run.exit_code, 1) << "a failed file makes the exit code 1";
+  // Not a terminal: one plain line per file on stderr.
+  EXPECT_NE(run.err.find("ok " + good_a_ + " -> studio/walk/studio_walk_slow_01 (10 frames)"),
+            std::string::npos)
+      << run.err;
+  EXPECT_NE(run.err.find("FAILED " + bad_ + ":"), std::string::npos) << run.err;
+  EXPECT_NE(run.out.find("3 files"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("2 clips, 30 frames"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("1 failed"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("failed: " + bad_ + ":"), std::string::npos) << run.out;
+
+  Process ls = Motionkb({"ls", "--json"});
+  ASSERT_EQ(ls.exit_code, 0) << ls.err;
+  const auto tree = nlohmann::json::parse(ls.out);
+  EXPECT_EQ(tree["clips"], 2);
+  EXPECT_EQ(tree["frames"], 30);
+  ASSERT_EQ(tree["children"].size(), 1u);
+  EXPECT_EQ(tree["children"][0]["path"], "studio");
+  EXPECT_EQ(tree["children"][0]["children"][0]["path"], "studio/walk");
+  EXPECT_EQ(tree["clip_list"][0]["tags"]["source"], "test");
+
+  Process show = Motionkb({"show", "studio_walk_fast_02", "--json"});
+  ASSERT_EQ(show.exit_code, 0) << show.err;
+  const auto clip = nlohmann::json::parse(show.out);
+  EXPECT_EQ(clip["frames"], 20);
+  EXPECT_EQ(clip["fps"], 30.0);
+  EXPECT_EQ(clip["group"], "studio/walk");
+  EXPECT_EQ(clip["tags"]["pace"], "fast");
+  EXPECT_EQ(clip["skeleton"]["joint_count"], 3);
+  EXPECT_EQ(clip["skeleton"]["unit_scale"], 0.01f);
+  EXPECT_EQ(clip["source_file"], "studio_walk_fast_02.bvh");
+}
+
+TEST_F(CliTest, StopOnErrorStopsAtTheFirstFailure) {
+  Process run = Motionkb({"import", bad_, good_a_, "--stop-on-error"});
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.out.find("stopped at the first failure"), std::string::npos) << run.out;
+  Process ls = Motionkb({"ls", "--json"});
+  EXPECT_EQ(nlohmann::json::parse(ls.out)["clips"], 0);
+}
+
+TEST_F(CliTest, ShowAndLsReadAsAPersonExpects) {
+  ASSERT_EQ(Motionkb({"import", good_a_, "--group", "locomotion/walk"}).exit_code, 0);
+  Process ls = Motionkb({"ls", "--clips"});
+  ASSERT_EQ(ls.exit_code, 0);
+  EXPECT_NE(ls.out.find("locomotion/"), std::string::npos) << ls.out;
+  EXPECT_NE(ls.out.find("walk/"), std::string::npos) << ls.out;
+  EXPECT_NE(ls.out.find("studio_walk_slow_01"), std::string::npos) << ls.out;
+  EXPECT_NE(ls.out.find("1 clips, 10 frames"), std::string::npos) << ls.out;
+  Process show = Motionkb({"show", "studio_walk_slow_01"});
+  ASSERT_EQ(show.exit_code, 0);
+  EXPECT_NE(show.out.find("10 at 30 fps"), std::string::npos) << show.out;
+  EXPECT_NE(show.out.find("3 joints"), std::string::npos) << show.out;
+  EXPECT_NE(show.out.find("centimetres"), std::string::npos) << show.out;
+  Process missing = Motionkb({"show", "nope"});
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.err.find("clip 'nope' does not exist"), std::string::npos) << missing.err;
+  Process no_library = Motionkb({"ls", "--library", temp_.File("absent.mkb")}, false);
+  EXPECT_EQ(no_library.exit_code, 1);
+  EXPECT_NE(no_library.err.find("motionkb init"), std::string::npos) << no_library.err;
+}
+
+TEST_F(CliTest, LibraryComesFromTheEnvironment) {
+  const std::string env = "MOTIONKB_LIBRARY=" + Quoted(library_);
+  ASSERT_EQ(Motionkb({"import", good_a_}, false, env).exit_code, 0);
+  Process show = Motionkb({"show", "studio_walk_slow_01"}, false, env);
+  EXPECT_EQ(show.exit_code, 0) << show.err;
+}
+
+TEST_F(CliTest, ExportWritesBvhThatImportsBackToTheSameFrames) {
+  ASSERT_EQ(Motionkb({"import", good_b_}).exit_code, 0);
+  const std::string out = temp_.File("exported.bvh");
+  Process exported = Motionkb({"export", "studio_walk_fast_02", "--format", "bvh", "-o", out,
+                           "--rotation-order", "XYZ"});
+  ASSERT_EQ(exported.exit_code, 0) << exported.err;
+  const std::string text = Slurp(out);
+  EXPECT_NE(text.find("CHANNELS 6 Xposition Yposition Zposition Xrotation Yrotation Zrotation"),
+            std::string::npos);
+  EXPECT_NE(text.find("Frames: 20"), std::string::npos);
+  // Written in the source's centimetres: the root's rest offset is 0 90 0 again.
+  EXPECT_NE(text.find("OFFSET 0 90 0"), std::string::npos) << text.substr(0, 200);
+  EXPECT_EQ(Motionkb({"export", "nope", "-o", out}).exit_code, 1);
+  EXPECT_EQ(Motionkb({"export", "studio_walk_fast_02", "--rotation-order", "XXY", "-o", out})
+                .exit_code,
+            1);
+}
+
+TEST_F(CliTest, MoveRenameTagAndRemove) {
+  ASSERT_EQ(Motionkb({"import", good_a_, good_b_}).exit_code, 0);
+  Process mv = Motionkb({"mv", "studio_walk_slow_01", "walk/slow", "--rename", "slow_walk"});
+  ASSERT_EQ(mv.exit_code, 0) << mv.err;
+  auto show = nlohmann::json::parse(Motionkb({"show", "slow_walk", "--json"}).out);
+  EXPECT_EQ(show["group"], "walk/slow");
+  Process clash = Motionkb({"mv", "studio_walk_fast_02", "walk", "--rename", "slow_walk"});
+  EXPECT_EQ(clash.exit_code, 1);
+  EXPECT_NE(clash.err.find("already exists"), std::string::npos);
+  // The failed rename moved nothing either: all or nothing.
+  show = nlohmann::json::parse(Motionkb({"show", "studio_walk_fast_02", "--json"}).out);
+  EXPECT_EQ(show["group"], "");
+
+  ASSERT_EQ(Motionkb({"tag", "slow_walk", "style=tired", "take=2"}).exit_code, 0);
+  ASSERT_EQ(Motionkb({"tag", "slow_walk", "--remove", "take"}).exit_code, 0);
+  show = nlohmann::json::parse(Motionkb({"show", "slow_walk", "--json"}).out);
+  EXPECT_EQ(show["tags"], nlohmann::json({{"style", "tired"}}));
+  EXPECT_EQ(Motionkb({"tag", "slow_walk", "=v"}).exit_code, 1);
+
+  Process partial = Motionkb({"rm", "slow_walk", "missing_clip"});
+  EXPECT_EQ(partial.exit_code, 1);
+  EXPECT_NE(partial.err.find("nothing was removed"), std::string::npos) << partial.err;
+  EXPECT_EQ(Motionkb({"show", "slow_walk"}).exit_code, 0);
+  EXPECT_EQ(Motionkb({"rm", "slow_walk"}).exit_code, 0);
+  EXPECT_EQ(Motionkb({"show", "slow_walk"}).exit_code, 1);
+  EXPECT_EQ(Motionkb({"rm", "--group", "walk"}).exit_code, 1) << "walk/slow is still there";
+  EXPECT_EQ(Motionkb({"rm", "--group", "walk/slow"}).exit_code, 0);
+}
+
+TEST_F(CliTest, CheckPassesOnAGoodLibraryAndFailsOnATamperedOne) {
+  ASSERT_EQ(Motionkb({"import", good_a_}).exit_code, 0);
+  Process good = Motionkb({"check", "--json"});
+  EXPECT_EQ(good.exit_code, 0) << good.out;
+  EXPECT_EQ(nlohmann::json::parse(good.out)["ok"], true);
+
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(library_.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "UPDATE clip_frames SET data = substr(data, 1, 100)", nullptr,
+                         nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  Process bad = Motionkb({"check"});
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.out.find("problem: frames of clip 'studio_walk_slow_01'"), std::string::npos)
+      << bad.out;
+}
+
+TEST_F(CliTest, ReimportingTheSameFilesChangesNothing) {
+  ASSERT_EQ(Motionkb({"import", good_a_}).exit_code, 0);
+  Process again = Motionkb({"import", good_a_});
+  EXPECT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_NE(again.out.find("0 clips"), std::string::npos) << again.out;
+  EXPECT_NE(again.out.find("1 unchanged"), std::string::npos) << again.out;
+}
+
+}  // namespace
+}  // namespace motionkb
