@@ -100,9 +100,9 @@ int RunImportBenchmark(const BenchImportArgs& args) {
     frames = run_frames;
 
     // A fresh library file each run, in a temporary folder.
-    const fs::path folder = fs::temp_directory_path() /
-                            ("motionkb-bench-" + std::to_string(::getpid()) + "-" +
-                             std::to_string(run));
+    const fs::path folder =
+        fs::temp_directory_path() /
+        ("motionkb-bench-" + std::to_string(::getpid()) + "-" + std::to_string(run));
     fs::create_directories(folder);
     const auto store_start = Clock::now();
     {

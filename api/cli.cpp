@@ -207,14 +207,18 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
 json GroupJson(const GroupNode& node) {
   json children = json::array();
   for (const GroupNode& child : node.children) children.push_back(GroupJson(child));
-  return {{"path", node.path},   {"name", node.name},     {"clips", node.clips},
-          {"own_clips", node.own_clips}, {"frames", node.frames}, {"seconds", node.seconds},
+  return {{"path", node.path},
+          {"name", node.name},
+          {"clips", node.clips},
+          {"own_clips", node.own_clips},
+          {"frames", node.frames},
+          {"seconds", node.seconds},
           {"children", std::move(children)}};
 }
 
 void PrintGroup(const GroupNode& node, int depth, const std::vector<ClipInfo>* clips) {
-  const std::string label =
-      std::string(static_cast<size_t>(depth) * 2, ' ') + (node.path.empty() ? "/" : node.name + "/");
+  const std::string label = std::string(static_cast<size_t>(depth) * 2, ' ') +
+                            (node.path.empty() ? "/" : node.name + "/");
   std::printf("%-40s %7lld %9lld %12s\n", label.c_str(), static_cast<long long>(node.clips),
               static_cast<long long>(node.frames), FormatDuration(node.seconds).c_str());
   for (const GroupNode& child : node.children) PrintGroup(child, depth + 1, clips);
@@ -312,9 +316,8 @@ int CmdShow(const Globals& g, const std::string& name) {
   std::printf("frames        %d at %g fps, %s\n", info->frame_count, info->fps,
               FormatDuration(info->duration_seconds()).c_str());
   std::printf("skeleton      #%lld %s: %d joints, %zu end sites, imported from %s\n",
-              static_cast<long long>(skeleton->id), skeleton->name.c_str(),
-              skeleton->joint_count(), skeleton->end_sites.size(),
-              UnitName(skeleton->unit_scale).c_str());
+              static_cast<long long>(skeleton->id), skeleton->name.c_str(), skeleton->joint_count(),
+              skeleton->end_sites.size(), UnitName(skeleton->unit_scale).c_str());
   std::string joint_names;
   for (const Joint& joint : skeleton->joints) {
     if (!joint_names.empty()) joint_names += ' ';
@@ -335,7 +338,8 @@ int CmdShow(const Globals& g, const std::string& name) {
 
 int CmdExport(const Globals& g, const std::string& name, const std::string& format,
               const std::string& output, const std::string& order_name, float scale) {
-  if (format != "bvh") return Fail("unknown export format '" + format + "' (this build writes bvh)");
+  if (format != "bvh")
+    return Fail("unknown export format '" + format + "' (this build writes bvh)");
   auto order = ParseEulerOrder(order_name);
   if (!order) return Fail("unknown rotation order '" + order_name + "' (use XYZ, ZXY, ...)");
   auto library = OpenLibrary(g, false, true);
@@ -454,7 +458,8 @@ int CmdCheck(const Globals& g) {
                {"skeletons_checked", report->skeletons_checked},
                {"problems", report->problems}});
   } else {
-    for (const std::string& problem : report->problems) std::printf("problem: %s\n", problem.c_str());
+    for (const std::string& problem : report->problems)
+      std::printf("problem: %s\n", problem.c_str());
     std::printf("%s: %lld clips and %lld skeletons checked, %zu problem%s\n", g.library.c_str(),
                 static_cast<long long>(report->clips_checked),
                 static_cast<long long>(report->skeletons_checked), report->problems.size(),
@@ -490,8 +495,9 @@ int RunCli(int argc, char** argv) {
                      "group (below --group), {name} the clip name, {_} ignored, any other "
                      "{key} the tag key=value");
   import->add_option("--tag", import_args.tags, "tag every clip key=value (repeatable)");
-  import->add_option("--scale", import_args.scale,
-                     "metres per file unit (default: detect from the rest pose)")
+  import
+      ->add_option("--scale", import_args.scale,
+                   "metres per file unit (default: detect from the rest pose)")
       ->check(CLI::PositiveNumber);
   import->add_option("--up", import_args.up, "the files' up axis")
       ->check(CLI::IsMember({"y", "z"}));
@@ -499,82 +505,86 @@ int RunCli(int argc, char** argv) {
                    "stop at the first failed file (earlier files are kept)");
   import->add_flag("--replace", import_args.replace, "replace clips that have the same name");
   import->add_flag("--json", g.json, "print the report as JSON");
-  import->callback([&] { run = [&] { return CmdImport(g, import_args); }; });
+  import->callback([&] { run = [&] { return CmdImport(g, import_args);
+};
+}  // namespace motionkb
+);
 
-  std::string ls_group;
-  bool ls_clips = false;
-  auto* ls = app.add_subcommand("ls", "show the group tree with clip counts, frames, duration");
-  ls->add_option("group", ls_group, "show only this group and below");
-  ls->add_flag("--clips", ls_clips, "list the clips in each group too");
-  ls->add_flag("--json", g.json, "print JSON");
-  ls->callback([&] { run = [&] { return CmdLs(g, ls_group, ls_clips); }; });
+std::string ls_group;
+bool ls_clips = false;
+auto* ls = app.add_subcommand("ls", "show the group tree with clip counts, frames, duration");
+ls->add_option("group", ls_group, "show only this group and below");
+ls->add_flag("--clips", ls_clips, "list the clips in each group too");
+ls->add_flag("--json", g.json, "print JSON");
+ls->callback([&] { run = [&] { return CmdLs(g, ls_group, ls_clips); }; });
 
-  std::string show_name;
-  auto* show = app.add_subcommand("show", "show one clip: skeleton, frames, group, tags, source");
-  show->add_option("clip", show_name, "clip name or #id")->required();
-  show->add_flag("--json", g.json, "print JSON");
-  show->callback([&] { run = [&] { return CmdShow(g, show_name); }; });
+std::string show_name;
+auto* show = app.add_subcommand("show", "show one clip: skeleton, frames, group, tags, source");
+show->add_option("clip", show_name, "clip name or #id")->required();
+show->add_flag("--json", g.json, "print JSON");
+show->callback([&] { run = [&] { return CmdShow(g, show_name); }; });
 
-  std::string export_name, export_format = "bvh", export_output, export_order = "ZXY";
-  float export_scale = 0.0f;
-  auto* exp = app.add_subcommand("export", "write a clip to a file");
-  exp->add_option("clip", export_name, "clip name or #id")->required();
-  exp->add_option("--format", export_format, "file format")->check(CLI::IsMember({"bvh"}));
-  exp->add_option("-o,--output", export_output, "output file, - for standard output "
-                                               "(default: CLIP.bvh)");
-  exp->add_option("--rotation-order", export_order, "BVH rotation channel order (default ZXY)");
-  exp->add_option("--scale", export_scale,
-                  "metres per written unit (default: the units it was imported in)")
-      ->check(CLI::PositiveNumber);
-  exp->callback([&] {
-    run = [&] {
-      return CmdExport(g, export_name, export_format, export_output, export_order, export_scale);
-    };
-  });
+std::string export_name, export_format = "bvh", export_output, export_order = "ZXY";
+float export_scale = 0.0f;
+auto* exp = app.add_subcommand("export", "write a clip to a file");
+exp->add_option("clip", export_name, "clip name or #id")->required();
+exp->add_option("--format", export_format, "file format")->check(CLI::IsMember({"bvh"}));
+exp->add_option("-o,--output", export_output,
+                "output file, - for standard output "
+                "(default: CLIP.bvh)");
+exp->add_option("--rotation-order", export_order, "BVH rotation channel order (default ZXY)");
+exp->add_option("--scale", export_scale,
+                "metres per written unit (default: the units it was imported in)")
+    ->check(CLI::PositiveNumber);
+exp->callback([&] {
+  run = [&] {
+    return CmdExport(g, export_name, export_format, export_output, export_order, export_scale);
+  };
+});
 
-  std::string mv_name, mv_group, mv_rename;
-  auto* mv = app.add_subcommand("mv", "move a clip to another group (and optionally rename it)");
-  mv->add_option("clip", mv_name, "clip name or #id")->required();
-  mv->add_option("group", mv_group, "destination group ('' or / for the top level)")->required();
-  mv->add_option("--rename", mv_rename, "new clip name");
-  mv->callback([&] { run = [&] { return CmdMv(g, mv_name, mv_group, mv_rename); }; });
+std::string mv_name, mv_group, mv_rename;
+auto* mv = app.add_subcommand("mv", "move a clip to another group (and optionally rename it)");
+mv->add_option("clip", mv_name, "clip name or #id")->required();
+mv->add_option("group", mv_group, "destination group ('' or / for the top level)")->required();
+mv->add_option("--rename", mv_rename, "new clip name");
+mv->callback([&] { run = [&] { return CmdMv(g, mv_name, mv_group, mv_rename); }; });
 
-  std::vector<std::string> rm_names;
-  std::string rm_group;
-  auto* rm = app.add_subcommand("rm", "remove clips (all or none), or an empty group");
-  rm->add_option("clips", rm_names, "clip names or #ids");
-  rm->add_option("--group", rm_group, "remove this empty group instead");
-  rm->callback([&] { run = [&] { return CmdRm(g, rm_names, rm_group); }; });
+std::vector<std::string> rm_names;
+std::string rm_group;
+auto* rm = app.add_subcommand("rm", "remove clips (all or none), or an empty group");
+rm->add_option("clips", rm_names, "clip names or #ids");
+rm->add_option("--group", rm_group, "remove this empty group instead");
+rm->callback([&] { run = [&] { return CmdRm(g, rm_names, rm_group); }; });
 
-  std::string tag_name;
-  std::vector<std::string> tag_set, tag_remove;
-  auto* tag = app.add_subcommand("tag", "set or remove a clip's tags");
-  tag->add_option("clip", tag_name, "clip name or #id")->required();
-  tag->add_option("tags", tag_set, "key=value tags to set");
-  tag->add_option("--remove", tag_remove, "tag keys to remove (repeatable)");
-  tag->callback([&] { run = [&] { return CmdTag(g, tag_name, tag_set, tag_remove); }; });
+std::string tag_name;
+std::vector<std::string> tag_set, tag_remove;
+auto* tag = app.add_subcommand("tag", "set or remove a clip's tags");
+tag->add_option("clip", tag_name, "clip name or #id")->required();
+tag->add_option("tags", tag_set, "key=value tags to set");
+tag->add_option("--remove", tag_remove, "tag keys to remove (repeatable)");
+tag->callback([&] { run = [&] { return CmdTag(g, tag_name, tag_set, tag_remove); }; });
 
-  auto* check = app.add_subcommand("check", "check SQLite integrity and the library's invariants");
-  check->add_flag("--json", g.json, "print JSON");
-  check->callback([&] { run = [&] { return CmdCheck(g); }; });
+auto* check = app.add_subcommand("check", "check SQLite integrity and the library's invariants");
+check->add_flag("--json", g.json, "print JSON");
+check->callback([&] { run = [&] { return CmdCheck(g); }; });
 
-  BenchImportArgs bench_args;
-  auto* bench = app.add_subcommand("bench", "benchmarks that print JSON");
-  bench->require_subcommand(1);
-  auto* bench_import = bench->add_subcommand(
-      "import", "BVH parse and parse+store throughput over a folder, against a from_chars loop");
-  bench_import->add_option("dir", bench_args.dir, "folder of .bvh files")->required();
-  bench_import->add_option("--repeat", bench_args.repeat, "runs per measurement (median reported)")
-      ->check(CLI::Range(1, 1000));
-  bench_import->callback([&] { run = [&] { return RunImportBenchmark(bench_args); }; });
+BenchImportArgs bench_args;
+auto* bench = app.add_subcommand("bench", "benchmarks that print JSON");
+bench->require_subcommand(1);
+auto* bench_import = bench->add_subcommand(
+    "import", "BVH parse and parse+store throughput over a folder, against a from_chars loop");
+bench_import->add_option("dir", bench_args.dir, "folder of .bvh files")->required();
+bench_import->add_option("--repeat", bench_args.repeat, "runs per measurement (median reported)")
+    ->check(CLI::Range(1, 1000));
+bench_import->callback([&] { run = [&] { return RunImportBenchmark(bench_args); }; });
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : kExitUsage;
-  }
-  return run ? run() : kExitUsage;
+try {
+  app.parse(argc, argv);
+} catch (const CLI::ParseError& e) {
+  const int code = app.exit(e);
+  return code == 0 ? 0 : kExitUsage;
+}
+return run ? run() : kExitUsage;
 }
 
 }  // namespace motionkb

@@ -14,7 +14,8 @@ namespace fs = std::filesystem;
 
 bool IsBvh(const fs::path& path) {
   std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   return ext == ".bvh";
 }
 
@@ -163,8 +164,7 @@ ImportReport ImportMotionFiles(Library& library, const std::vector<std::string>&
     report.clips = 0;
     report.frames = 0;
   }
-  report.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
 }
 

@@ -38,7 +38,7 @@ struct FileReport {
 
 struct ImportReport {
   std::vector<FileReport> files;
-  int clips = 0;     // clips written
+  int clips = 0;  // clips written
   int unchanged = 0;
   int failed = 0;
   int64_t frames = 0;

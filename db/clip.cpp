@@ -36,10 +36,9 @@ Status Clip::Validate(const Skeleton& skeleton) const {
                                    std::to_string(joint_count) + " joints");
   }
   if (!translations.empty() && translations.size() != frames * joint_count) {
-    return Status::InvalidArgument("clip '" + name + "' has " +
-                                   std::to_string(translations.size()) + " translations for " +
-                                   std::to_string(frames) + " frames of " +
-                                   std::to_string(joint_count) + " joints");
+    return Status::InvalidArgument(
+        "clip '" + name + "' has " + std::to_string(translations.size()) + " translations for " +
+        std::to_string(frames) + " frames of " + std::to_string(joint_count) + " joints");
   }
   for (size_t f = 0; f < frames; ++f) {
     if (!Finite(root_positions[f])) {

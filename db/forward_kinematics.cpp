@@ -7,10 +7,9 @@ namespace {
 
 Status CheckShapes(const Skeleton& skeleton, const Clip& clip) {
   if (clip.joint_count != skeleton.joint_count()) {
-    return Status::InvalidArgument("clip '" + clip.name + "' has " +
-                                   std::to_string(clip.joint_count) +
-                                   " joints but the skeleton has " +
-                                   std::to_string(skeleton.joint_count()));
+    return Status::InvalidArgument(
+        "clip '" + clip.name + "' has " + std::to_string(clip.joint_count) +
+        " joints but the skeleton has " + std::to_string(skeleton.joint_count()));
   }
   return Status::Ok();
 }

@@ -58,8 +58,7 @@ size_t FrameBlobSize(int frame_count, int joint_count, bool has_translations) {
 
 void EncodeFrameBlob(const Clip& clip, std::vector<uint8_t>& out) {
   const size_t frames = clip.root_positions.size();
-  out.assign(FrameBlobSize(static_cast<int>(frames), clip.joint_count, clip.has_translations()),
-             0);
+  out.assign(FrameBlobSize(static_cast<int>(frames), clip.joint_count, clip.has_translations()), 0);
   uint8_t* p = out.data();
   std::memcpy(p, kMagic, 4);
   PutU32(p + 4, kFrameBlobVersion);
@@ -100,10 +99,10 @@ Status DecodeFrameBlob(std::span<const uint8_t> blob, int joint_count, Clip& cli
   const bool has_translations = (flags & kFlagTranslations) != 0;
   if (frames == 0 || frames > (1u << 28) ||
       blob.size() != FrameBlobSize(static_cast<int>(frames), joint_count, has_translations)) {
-    return Status::Corruption("frames of clip '" + clip.name + "' are " +
-                              std::to_string(blob.size()) + " bytes; the header implies " +
-                              std::to_string(FrameBlobSize(static_cast<int>(frames), joint_count,
-                                                           has_translations)));
+    return Status::Corruption(
+        "frames of clip '" + clip.name + "' are " + std::to_string(blob.size()) +
+        " bytes; the header implies " +
+        std::to_string(FrameBlobSize(static_cast<int>(frames), joint_count, has_translations)));
   }
   const size_t joint_frames = static_cast<size_t>(frames) * joints;
   clip.joint_count = joint_count;

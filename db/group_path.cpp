@@ -12,8 +12,7 @@ Result<std::string> NormalizeGroupPath(std::string_view path) {
     if (end == std::string_view::npos) end = path.size();
     std::string_view segment = path.substr(start, end - start);
     if (segment.empty()) {
-      return Status::InvalidArgument("group path '" + std::string(path) +
-                                     "' has an empty segment");
+      return Status::InvalidArgument("group path '" + std::string(path) + "' has an empty segment");
     }
     if (segment == "." || segment == "..") {
       return Status::InvalidArgument("group path '" + std::string(path) + "' has a '" +

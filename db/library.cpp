@@ -110,11 +110,12 @@ Result<std::unique_ptr<Library>> Library::Open(const std::string& path,
   std::unique_ptr<Library> library(new Library(std::move(db).value()));
   sqlite::Database& conn = library->db_;
   MOTIONKB_RETURN_IF_ERROR(conn.Exec("PRAGMA busy_timeout = 5000; PRAGMA foreign_keys = ON;"));
+  // Migrate first: it recognizes files that are not libraries before anything writes to them.
+  MOTIONKB_RETURN_IF_ERROR(library->Migrate(options.read_only));
   if (!options.read_only) {
     // WAL: readers never block the writer; FULL: a commit survives power loss.
     MOTIONKB_RETURN_IF_ERROR(conn.Exec("PRAGMA journal_mode = WAL; PRAGMA synchronous = FULL;"));
   }
-  MOTIONKB_RETURN_IF_ERROR(library->Migrate(options.read_only));
   return library;
 }
 
@@ -153,10 +154,10 @@ Status Library::Migrate(bool read_only) {
   }
   const auto migrations = LibraryMigrations();
   if (schema_version_ > static_cast<int>(migrations.size())) {
-    return Status::FailedPrecondition(
-        path() + ": written by a newer motionkb (schema version " +
-        std::to_string(schema_version_) + "; this build knows up to " +
-        std::to_string(migrations.size()) + ")");
+    return Status::FailedPrecondition(path() + ": written by a newer motionkb (schema version " +
+                                      std::to_string(schema_version_) +
+                                      "; this build knows up to " +
+                                      std::to_string(migrations.size()) + ")");
   }
   if (schema_version_ == static_cast<int>(migrations.size())) return Status::Ok();
   if (read_only) {
@@ -167,8 +168,9 @@ Status Library::Migrate(bool read_only) {
   MOTIONKB_RETURN_IF_ERROR(db_.Exec("BEGIN IMMEDIATE"));
   Status result;
   if (schema_version_ == 0) {
-    result = db_.Exec("CREATE TABLE schema_version (version INTEGER NOT NULL);"
-                      "INSERT INTO schema_version VALUES (0);");
+    result = db_.Exec(
+        "CREATE TABLE schema_version (version INTEGER NOT NULL);"
+        "INSERT INTO schema_version VALUES (0);");
   }
   for (size_t v = schema_version_; result.ok() && v < migrations.size(); ++v) {
     result = db_.Exec(migrations[v]);
@@ -370,10 +372,10 @@ Result<Skeleton> Library::GetSkeleton(int64_t id) {
   if (!sites.ok()) return sites.status();
   sites->Bind(1, id);
   while (sites->Step(&status)) {
-    skeleton.end_sites.push_back({static_cast<int>(sites->ColumnInt(0)),
-                                  {static_cast<float>(sites->ColumnDouble(1)),
-                                   static_cast<float>(sites->ColumnDouble(2)),
-                                   static_cast<float>(sites->ColumnDouble(3))}});
+    skeleton.end_sites.push_back(
+        {static_cast<int>(sites->ColumnInt(0)),
+         {static_cast<float>(sites->ColumnDouble(1)), static_cast<float>(sites->ColumnDouble(2)),
+          static_cast<float>(sites->ColumnDouble(3))}});
   }
   if (!status.ok()) return status;
   return skeleton;
@@ -480,6 +482,7 @@ Result<GroupNode> Library::GroupTree(std::string_view path) {
   }
   // Deepest first, so each node is complete before it moves into its parent.
   std::vector<std::string> paths;
+  paths.reserve(nodes.size());
   for (const auto& [p, node] : nodes) paths.push_back(p);
   std::sort(paths.begin(), paths.end(), [](const std::string& a, const std::string& b) {
     const auto depth = [](const std::string& s) { return std::count(s.begin(), s.end(), '/'); };
@@ -508,7 +511,7 @@ Result<GroupNode> Library::GroupTree(std::string_view path) {
 
 // ---------------------------------------------------------------- clips
 
-Status Library::InsertClipRows(const Clip& clip, int64_t group_id) {
+Result<int64_t> Library::InsertClipRows(const Clip& clip, int64_t group_id) {
   auto insert = db_.Prepare(
       "INSERT INTO clips (name, group_id, skeleton_id, fps, frame_count, joint_count, "
       "has_translations, description, source_file, content_hash) "
@@ -539,7 +542,8 @@ Status Library::InsertClipRows(const Clip& clip, int64_t group_id) {
       db_.Prepare("INSERT INTO clip_frames (clip_id, layout_version, data) VALUES (?, ?, ?)");
   if (!frames.ok()) return frames.status();
   frames->Bind(1, id).Bind(2, int64_t{kFrameBlobVersion}).BindBlob(3, blob_buffer_);
-  return frames->Run();
+  MOTIONKB_RETURN_IF_ERROR(frames->Run());
+  return id;
 }
 
 Result<int64_t> Library::PutClip(const Clip& clip, const PutClipOptions& options) {
@@ -565,17 +569,13 @@ Result<int64_t> Library::PutClip(const Clip& clip, const PutClipOptions& options
   }
   auto group_id = GroupId(*group, true);
   if (!group_id.ok()) return group_id.status();
-  MOTIONKB_RETURN_IF_ERROR(InsertClipRows(clip, *group_id));
-  const int64_t id = db_.LastInsertRowId() == 0 ? 0 : 0;  // replaced below
-  (void)id;
-  auto stored = ClipInfoWhere("WHERE c.name = ?", 0, clip.name);
-  if (!stored.ok()) return stored.status();
+  auto id = InsertClipRows(clip, *group_id);
+  if (!id.ok()) return id;
   MOTIONKB_RETURN_IF_ERROR(savepoint->Release());
-  return stored->id;
+  return id;
 }
 
-Result<ClipInfo> Library::ClipInfoWhere(std::string_view where, int64_t id,
-                                        std::string_view name) {
+Result<ClipInfo> Library::ClipInfoWhere(std::string_view where, int64_t id, std::string_view name) {
   auto row = db_.Prepare(std::string(kClipInfoSelect) + std::string(where));
   if (!row.ok()) return row.status();
   if (name.empty()) {
@@ -609,7 +609,9 @@ Result<ClipInfo> Library::FindClip(std::string_view name_or_id) {
   return Status::NotFound("clip '" + std::string(name_or_id) + "' does not exist");
 }
 
-Result<ClipInfo> Library::GetClipInfo(int64_t id) { return ClipInfoWhere("WHERE c.id = ?", id, ""); }
+Result<ClipInfo> Library::GetClipInfo(int64_t id) {
+  return ClipInfoWhere("WHERE c.id = ?", id, "");
+}
 
 Result<Clip> Library::ReadClip(int64_t id) {
   auto info = GetClipInfo(id);
@@ -633,7 +635,8 @@ Result<Clip> Library::ReadClip(int64_t id) {
     return Status::Corruption("clip '" + clip.name + "' has no frames stored");
   }
   MOTIONKB_RETURN_IF_ERROR(DecodeFrameBlob(frames->ColumnBlob(1), info->joint_count, clip));
-  if (clip.frame_count() != info->frame_count || clip.has_translations() != info->has_translations) {
+  if (clip.frame_count() != info->frame_count ||
+      clip.has_translations() != info->has_translations) {
     return Status::Corruption("clip '" + clip.name + "': stored frames hold " +
                               std::to_string(clip.frame_count()) + " frames; its record says " +
                               std::to_string(info->frame_count));
@@ -750,14 +753,13 @@ Result<CheckReport> Library::Check() {
                               foreign->ColumnText(2) + " row");
   }
   if (!status.ok()) return status;
-  auto groups = db_.Prepare(
-      "SELECT g.path, p.path FROM groups g LEFT JOIN groups p ON p.id = g.parent_id");
+  auto groups =
+      db_.Prepare("SELECT g.path, p.path FROM groups g LEFT JOIN groups p ON p.id = g.parent_id");
   if (!groups.ok()) return groups.status();
   while (groups->Step(&status)) {
     const std::string path = groups->ColumnText(0);
     const bool has_parent = !groups->ColumnIsNull(1);
-    if (path.empty() ? has_parent
-                     : (!has_parent || groups->ColumnText(1) != GroupParent(path))) {
+    if (path.empty() ? has_parent : (!has_parent || groups->ColumnText(1) != GroupParent(path))) {
       report.problems.push_back("group '" + path + "' is not linked to its parent group");
     }
   }

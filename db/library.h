@@ -39,10 +39,10 @@ struct GroupNode {
   std::string path;  // "" for the top level
   std::string name;  // last segment of the path
   std::string description;
-  int64_t own_clips = 0;  // clips directly in this group
-  int64_t clips = 0;      // clips in this group and below
-  int64_t frames = 0;     // frames in this group and below
-  double seconds = 0.0;   // duration in this group and below
+  int64_t own_clips = 0;            // clips directly in this group
+  int64_t clips = 0;                // clips in this group and below
+  int64_t frames = 0;               // frames in this group and below
+  double seconds = 0.0;             // duration in this group and below
   std::vector<GroupNode> children;  // sorted by name
 };
 
@@ -147,7 +147,7 @@ class Library {
   Result<int64_t> GroupId(std::string_view normalized_path, bool create);
   Result<int64_t> FindSkeletonLike(const Skeleton& skeleton, const std::string& structure_key);
   Result<ClipInfo> ClipInfoWhere(std::string_view where, int64_t id, std::string_view name);
-  Status InsertClipRows(const Clip& clip, int64_t group_id);
+  Result<int64_t> InsertClipRows(const Clip& clip, int64_t group_id);
 
   sqlite::Database db_;
   int schema_version_ = 0;

@@ -31,8 +31,7 @@ Status Skeleton::Validate() const {
     if (!names.insert(joint.name).second) {
       return Status::InvalidArgument("duplicate joint name '" + joint.name + "'");
     }
-    if (i == 0 ? joint.parent != -1
-               : (joint.parent < 0 || joint.parent >= static_cast<int>(i))) {
+    if (i == 0 ? joint.parent != -1 : (joint.parent < 0 || joint.parent >= static_cast<int>(i))) {
       return Status::InvalidArgument("joint '" + joint.name + "' has parent " +
                                      std::to_string(joint.parent) +
                                      "; parents must come before children and only joint 0 is "

@@ -30,8 +30,8 @@ struct Joint {
 
 // A BVH "End Site": a leaf point below a joint with no channels of its own.
 struct EndSite {
-  int parent = -1;          // joint index
-  glm::vec3 offset{0.0f};   // metres
+  int parent = -1;         // joint index
+  glm::vec3 offset{0.0f};  // metres
 };
 
 struct Skeleton {

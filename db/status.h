@@ -27,7 +27,9 @@ class [[nodiscard]] Status {
   Status(StatusCode code, std::string message) : code_(code), message_(std::move(message)) {}
 
   static Status Ok() { return {}; }
-  static Status InvalidArgument(std::string m) { return {StatusCode::kInvalidArgument, std::move(m)}; }
+  static Status InvalidArgument(std::string m) {
+    return {StatusCode::kInvalidArgument, std::move(m)};
+  }
   static Status NotFound(std::string m) { return {StatusCode::kNotFound, std::move(m)}; }
   static Status AlreadyExists(std::string m) { return {StatusCode::kAlreadyExists, std::move(m)}; }
   static Status FailedPrecondition(std::string m) {
@@ -52,7 +54,7 @@ class [[nodiscard]] Status {
 template <class T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : value_(std::move(value)) {}  // NOLINT(google-explicit-constructor)
+  Result(T value) : value_(std::move(value)) {}         // NOLINT(google-explicit-constructor)
   Result(Status status) : status_(std::move(status)) {  // NOLINT(google-explicit-constructor)
     if (status_.ok()) status_ = Status::Internal("Result constructed from an OK status");
   }
@@ -75,8 +77,8 @@ class [[nodiscard]] Result {
 }  // namespace motionkb
 
 // Returns the status from the enclosing function when it is not OK.
-#define MOTIONKB_RETURN_IF_ERROR(expr)          \
-  do {                                          \
-    ::motionkb::Status motionkb_status_ = (expr); \
+#define MOTIONKB_RETURN_IF_ERROR(expr)                   \
+  do {                                                   \
+    ::motionkb::Status motionkb_status_ = (expr);        \
     if (!motionkb_status_.ok()) return motionkb_status_; \
   } while (0)

@@ -18,7 +18,9 @@ namespace {
 constexpr float kDegreesToRadians = 3.14159265358979323846f / 180.0f;
 constexpr int kMaxJoints = 10'000;
 
-bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v'; }
+bool IsSpace(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v';
+}
 bool IsLineSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
 
 // "'TOKEN'" with unprintable bytes escaped and long tokens cut, or "end of file".
@@ -86,7 +88,10 @@ class Cursor {
     std::string_view token = Peek();
     const char* begin = token.data();
     const char* end = token.data() + token.size();
-    if (begin != end && *begin == '+') ++begin;
+    if (begin != end && *begin == '+') {
+      ++begin;
+      if (begin != end && *begin == '-') return Expected(what);  // "+-5" is not a number
+    }
     auto [ptr, ec] = std::from_chars(begin, end, *out);
     if (token.empty() || ec != std::errc() || ptr != end) return Expected(what);
     if constexpr (std::is_floating_point_v<T>) {
@@ -166,6 +171,11 @@ float DetectUnitScale(const Skeleton& skeleton) {
 
 Result<ImportedMotion> BvhReader::ReadFile(const std::string& path,
                                            const BvhImportOptions& options) {
+  // A folder opens, but ftell then reports a huge size that resize() throws on.
+  std::error_code dir_ec;
+  if (std::filesystem::is_directory(path, dir_ec)) {
+    return Status::IoError(path + ": is a folder, not a file");
+  }
   std::FILE* file = std::fopen(path.c_str(), "rb");
   if (file == nullptr) {
     return Status::IoError(path + ": cannot open: " + std::strerror(errno));
@@ -216,8 +226,9 @@ Result<ImportedMotion> BvhReader::Parse(std::string_view text, std::string_view 
       const bool is_root = token == "ROOT";
       if (is_root != skeleton.joints.empty()) {
         return skeleton.joints.empty() ? in.Expected("'ROOT'")
-                                       : in.Error("a second ROOT; only one skeleton per file "
-                                                  "is supported");
+                                       : in.Error(
+                                             "a second ROOT; only one skeleton per file "
+                                             "is supported");
       }
       if (!is_root && open_joints_.empty()) return in.Expected("'MOTION'");
       in.Next();
@@ -255,7 +266,8 @@ Result<ImportedMotion> BvhReader::Parse(std::string_view text, std::string_view 
       if (open_joints_.empty()) return in.Expected("'MOTION'");
       in.Next();
       glm::vec3 offset;
-      for (int a = 0; a < 3; ++a) MOTIONKB_RETURN_IF_ERROR(in.Number("an OFFSET number", &offset[a]));
+      for (int a = 0; a < 3; ++a)
+        MOTIONKB_RETURN_IF_ERROR(in.Number("an OFFSET number", &offset[a]));
       if (in_end_site) {
         skeleton.end_sites.back().offset = offset;
       } else {
@@ -282,8 +294,9 @@ Result<ImportedMotion> BvhReader::Parse(std::string_view text, std::string_view 
           if (kChannelNames[k].name == name) which = k;
         }
         if (which < 0) {
-          return in.Expected("a channel name (Xposition, Yposition, Zposition, Xrotation, "
-                             "Yrotation, Zrotation)");
+          return in.Expected(
+              "a channel name (Xposition, Yposition, Zposition, Xrotation, "
+              "Yrotation, Zrotation)");
         }
         if (seen[which]) return in.Error("channel " + Quote(name) + " appears twice");
         seen[which] = true;
@@ -440,9 +453,9 @@ Result<ImportedMotion> BvhReader::Parse(std::string_view text, std::string_view 
 
     // Channel values to the local pose of each joint.
     glm::quat* rotations = clip.rotations.data() + static_cast<size_t>(f) * joints;
-    glm::vec3* translations =
-        has_non_root_positions ? clip.translations.data() + static_cast<size_t>(f) * joints
-                               : nullptr;
+    glm::vec3* translations = has_non_root_positions
+                                  ? clip.translations.data() + static_cast<size_t>(f) * joints
+                                  : nullptr;
     for (int j = 0; j < joints; ++j) {
       const JointChannels& ch = channels_[j];
       glm::quat q_joint(1.0f, 0.0f, 0.0f, 0.0f);

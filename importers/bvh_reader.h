@@ -45,7 +45,7 @@ class BvhReader {
 
  private:
   struct JointChannels {
-    int first_value = 0;   // index of the joint's first channel value in a frame line
+    int first_value = 0;             // index of the joint's first channel value in a frame line
     int position[3] = {-1, -1, -1};  // value index of X/Y/Z position, -1 when absent
     int rotation_count = 0;
     int rotation_axis[3] = {0, 0, 0};   // 0 = X, 1 = Y, 2 = Z, in listed order

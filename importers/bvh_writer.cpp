@@ -121,8 +121,8 @@ Status WriteBvh(const Skeleton& skeleton, const Clip& clip, const BvhExportOptio
           AppendFloat(out, t[a] * units);
         }
       }
-      const glm::vec3 angles = EulerFromQuat(
-          options.rotation_order, clip.rotations[static_cast<size_t>(f) * joints + j]);
+      const glm::vec3 angles = EulerFromQuat(options.rotation_order,
+                                             clip.rotations[static_cast<size_t>(f) * joints + j]);
       for (int a = 0; a < 3; ++a) {
         if (!first) out += ' ';
         first = false;

@@ -16,7 +16,10 @@ bool IsDigit(char c) { return static_cast<unsigned>(c - '0') < 10u; }
 
 const char* ParseFloat(const char* first, const char* last, float* value) {
   const char* p = first;
-  if (p < last && *p == '+') ++p;
+  if (p < last && *p == '+') {
+    ++p;
+    if (p < last && *p == '-') return nullptr;  // "+-5" is not a number
+  }
   const char* number = p;  // where std::from_chars starts (it reads '-' itself)
   const bool negative = p < last && *p == '-';
   if (negative) ++p;

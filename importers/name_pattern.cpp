@@ -21,7 +21,8 @@ Result<NamePattern> NamePattern::Parse(std::string_view pattern) {
       ++i;
     } else if (c == '{') {
       const size_t close = pattern.find('}', i);
-      if (close == std::string_view::npos) return error("'{' at " + std::to_string(i + 1) + " is not closed");
+      if (close == std::string_view::npos)
+        return error("'{' at " + std::to_string(i + 1) + " is not closed");
       std::string field(pattern.substr(i + 1, close - i - 1));
       if (field.empty()) return error("empty field '{}' at " + std::to_string(i + 1));
       for (char f : field) {

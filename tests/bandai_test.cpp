@@ -46,7 +46,8 @@ std::vector<fs::path> BandaiFiles(const fs::path& dir) {
 // product is not: float resolution near 1 alone is ~7e-4 rad).
 float AngleBetween(const glm::quat& a, const glm::quat& b) {
   const glm::dquat d = glm::conjugate(glm::dquat(a)) * glm::dquat(b);
-  return static_cast<float>(2.0 * std::atan2(glm::length(glm::dvec3(d.x, d.y, d.z)), std::abs(d.w)));
+  return static_cast<float>(2.0 *
+                            std::atan2(glm::length(glm::dvec3(d.x, d.y, d.z)), std::abs(d.w)));
 }
 
 TEST(Bandai, EveryFileImportsWithHeaderFrameCounts) {
@@ -116,9 +117,9 @@ void ExpectRoundTrip(const fs::path& file, EulerOrder order) {
     for (int j = 0; j < joints; ++j) {
       const size_t k = static_cast<size_t>(f) * joints + j;
       worst_angle = std::max(worst_angle, AngleBetween(c1.rotations[k], c2.rotations[k]));
-      worst_translation =
-          std::max(worst_translation, glm::length(c1.LocalTranslation(s1, f, j) -
-                                                  c2.LocalTranslation(second->skeleton, f, j)));
+      worst_translation = std::max(
+          worst_translation,
+          glm::length(c1.LocalTranslation(s1, f, j) - c2.LocalTranslation(second->skeleton, f, j)));
     }
   }
   std::vector<JointTransform> w1(static_cast<size_t>(c1.frame_count()) * joints);
@@ -173,12 +174,15 @@ TEST(Bandai, StoredClipsReadBackBitExactAfterReopen) {
   const Clip& b = *clip;
   ASSERT_EQ(a.rotations.size(), b.rotations.size());
   ASSERT_EQ(a.translations.size(), b.translations.size());
-  EXPECT_EQ(std::memcmp(a.rotations.data(), b.rotations.data(),
-                        a.rotations.size() * sizeof(glm::quat)), 0);
+  EXPECT_EQ(
+      std::memcmp(a.rotations.data(), b.rotations.data(), a.rotations.size() * sizeof(glm::quat)),
+      0);
   EXPECT_EQ(std::memcmp(a.translations.data(), b.translations.data(),
-                        a.translations.size() * sizeof(glm::vec3)), 0);
+                        a.translations.size() * sizeof(glm::vec3)),
+            0);
   EXPECT_EQ(std::memcmp(a.root_positions.data(), b.root_positions.data(),
-                        a.root_positions.size() * sizeof(glm::vec3)), 0);
+                        a.root_positions.size() * sizeof(glm::vec3)),
+            0);
   EXPECT_EQ(b.content_hash, a.content_hash);
 }
 

@@ -39,7 +39,7 @@ class CliTest : public ::testing::Test {
  protected:
   // Runs motionkb with `args` (plus --library unless `with_library` is false).
   Process Motionkb(const std::vector<std::string>& args, bool with_library = true,
-               const std::string& env = "") {
+                   const std::string& env = "") {
     std::string command = env + " " + Quoted(testing::MotionkbBinary());
     for (const std::string& arg : args) command += " " + Quoted(arg);
     if (with_library) command += " --library " + Quoted(library_);
@@ -86,8 +86,8 @@ class CliTest : public ::testing::Test {
 };
 
 TEST_F(CliTest, HelpWorksForEveryCommand) {
-  for (const char* command : {"init", "import", "ls", "show", "export", "mv", "rm", "tag",
-                              "check", "bench"}) {
+  for (const char* command :
+       {"init", "import", "ls", "show", "export", "mv", "rm", "tag", "check", "bench"}) {
     Process run = Motionkb({command, "--help"}, false);
     EXPECT_EQ(run.exit_code, 0) << command << ": " << run.err;
     EXPECT_NE(run.out.find("Usage"), std::string::npos) << command;
@@ -110,8 +110,9 @@ TEST_F(CliTest, InitCreatesOnceAndRefusesToOverwrite) {
 }
 
 TEST_F(CliTest, FolderImportReportsEachFileAndKeepsTheGoodOnes) {
-  Process run = Motionkb({"import", (temp_.path() / "in").string(), "--group", "studio",
-                      "--group-from-name", "studio_{group}_{pace}_{_}", "--tag", "source=test"});
+  Process run =
+      Motionkb({"import", (temp_.path() / "in").string(), "--group", "studio", "--group-from-name",
+                "studio_{group}_{pace}_{_}", "--tag", "source=test"});
   EXPECT_EQ(run.exit_code, 1) << "a failed file makes the exit code 1";
   // Not a terminal: one plain line per file on stderr.
   EXPECT_NE(run.err.find("ok " + good_a_ + " -> studio/walk/studio_walk_slow_01 (10 frames)"),
@@ -184,8 +185,8 @@ TEST_F(CliTest, LibraryComesFromTheEnvironment) {
 TEST_F(CliTest, ExportWritesBvhThatImportsBackToTheSameFrames) {
   ASSERT_EQ(Motionkb({"import", good_b_}).exit_code, 0);
   const std::string out = temp_.File("exported.bvh");
-  Process exported = Motionkb({"export", "studio_walk_fast_02", "--format", "bvh", "-o", out,
-                           "--rotation-order", "XYZ"});
+  Process exported = Motionkb(
+      {"export", "studio_walk_fast_02", "--format", "bvh", "-o", out, "--rotation-order", "XYZ"});
   ASSERT_EQ(exported.exit_code, 0) << exported.err;
   const std::string text = Slurp(out);
   EXPECT_NE(text.find("CHANNELS 6 Xposition Yposition Zposition Xrotation Yrotation Zrotation"),
@@ -194,9 +195,9 @@ TEST_F(CliTest, ExportWritesBvhThatImportsBackToTheSameFrames) {
   // Written in the source's centimetres: the root's rest offset is 0 90 0 again.
   EXPECT_NE(text.find("OFFSET 0 90 0"), std::string::npos) << text.substr(0, 200);
   EXPECT_EQ(Motionkb({"export", "nope", "-o", out}).exit_code, 1);
-  EXPECT_EQ(Motionkb({"export", "studio_walk_fast_02", "--rotation-order", "XXY", "-o", out})
-                .exit_code,
-            1);
+  EXPECT_EQ(
+      Motionkb({"export", "studio_walk_fast_02", "--rotation-order", "XXY", "-o", out}).exit_code,
+      1);
 }
 
 TEST_F(CliTest, MoveRenameTagAndRemove) {
@@ -236,8 +237,8 @@ TEST_F(CliTest, CheckPassesOnAGoodLibraryAndFailsOnATamperedOne) {
 
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(library_.c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(db, "UPDATE clip_frames SET data = substr(data, 1, 100)", nullptr,
-                         nullptr, nullptr),
+  ASSERT_EQ(sqlite3_exec(db, "UPDATE clip_frames SET data = substr(data, 1, 100)", nullptr, nullptr,
+                         nullptr),
             SQLITE_OK);
   sqlite3_close(db);
   Process bad = Motionkb({"check"});

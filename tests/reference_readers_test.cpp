@@ -64,8 +64,8 @@ TEST(ReferenceReaders, AssimpAgreesOnEveryBandaiFileWithinATenthOfAMillimetre) {
         // File units are centimetres here: 0.1 mm = 0.01 units, scaled to metres generally.
         const double distance_mm = glm::length(mine - theirs) * skeleton.unit_scale * 1000.0;
         worst_mm = std::max(worst_mm, distance_mm);
-        ASSERT_LT(distance_mm, 0.1) << file << " frame " << frame << " joint "
-                                    << reference.joint_names[r];
+        ASSERT_LT(distance_mm, 0.1)
+            << file << " frame " << frame << " joint " << reference.joint_names[r];
       }
     }
   }
@@ -77,8 +77,9 @@ bool RunThreeJs(const std::string& bvh, nlohmann::json* out, std::string* why) {
   const fs::path script = testing::SourceDir() / "tests" / "js" / "bvh_world_positions.mjs";
   const fs::path three = testing::SourceDir() / "tests" / "js" / "node_modules" / "three";
   if (std::string(MOTIONKB_NODE).empty() || !fs::exists(three)) {
-    *why = "node or the pinned three.js package is missing (./run test installs them with npm "
-           "ci in tests/js)";
+    *why =
+        "node or the pinned three.js package is missing (./run test installs them with npm "
+        "ci in tests/js)";
     return false;
   }
   const std::string command =

@@ -13,9 +13,9 @@ namespace fs = std::filesystem;
 TempDir::TempDir() {
   std::random_device device;
   for (int attempt = 0; attempt < 100; ++attempt) {
-    fs::path candidate = fs::temp_directory_path() /
-                         ("motionkb-test-" + std::to_string(::getpid()) + "-" +
-                          std::to_string(device()));
+    fs::path candidate =
+        fs::temp_directory_path() /
+        ("motionkb-test-" + std::to_string(::getpid()) + "-" + std::to_string(device()));
     if (fs::create_directory(candidate)) {
       path_ = candidate;
       return;
@@ -38,8 +38,8 @@ std::string TempDir::Write(const std::string& name, const std::string& text) con
 
 std::optional<fs::path> MocapDir() {
   const char* env = std::getenv("MOTIONKB_MOCAP_DIR");
-  fs::path dir = env != nullptr && *env != '\0' ? fs::path(env)
-                                                : SourceDir() / ".." / "shared" / "mocap";
+  fs::path dir =
+      env != nullptr && *env != '\0' ? fs::path(env) : SourceDir() / ".." / "shared" / "mocap";
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return std::nullopt;
   return dir;

@@ -39,7 +39,7 @@ std::filesystem::path SourceDir();
 }  // namespace motionkb::testing
 
 // Skips the current test, saying why, when the Bandai data set is absent.
-#define MOTIONKB_REQUIRE_BANDAI(dir_var)                                       \
-  auto dir_var##_optional = ::motionkb::testing::BandaiDir();                  \
+#define MOTIONKB_REQUIRE_BANDAI(dir_var)                                            \
+  auto dir_var##_optional = ::motionkb::testing::BandaiDir();                       \
   if (!dir_var##_optional) GTEST_SKIP() << ::motionkb::testing::MocapSkipMessage(); \
   const std::filesystem::path dir_var = *dir_var##_optional
