@@ -174,15 +174,9 @@ TEST(Bandai, StoredClipsReadBackBitExactAfterReopen) {
   const Clip& b = *clip;
   ASSERT_EQ(a.rotations.size(), b.rotations.size());
   ASSERT_EQ(a.translations.size(), b.translations.size());
-  EXPECT_EQ(
-      std::memcmp(a.rotations.data(), b.rotations.data(), a.rotations.size() * sizeof(glm::quat)),
-      0);
-  EXPECT_EQ(std::memcmp(a.translations.data(), b.translations.data(),
-                        a.translations.size() * sizeof(glm::vec3)),
-            0);
-  EXPECT_EQ(std::memcmp(a.root_positions.data(), b.root_positions.data(),
-                        a.root_positions.size() * sizeof(glm::vec3)),
-            0);
+  testing::ExpectSameBits(a.rotations, b.rotations, "rotations");
+  testing::ExpectSameBits(a.translations, b.translations, "translations");
+  testing::ExpectSameBits(a.root_positions, b.root_positions, "root positions");
   EXPECT_EQ(b.content_hash, a.content_hash);
 }
 

@@ -10,8 +10,12 @@
 #include <string>
 #include <vector>
 
+#include "tests/test_support.h"
+
 namespace motionkb {
 namespace {
+
+using testing::ExpectSameBits;
 
 // A clip of `frames` x `joints` whose floats are all different and include awkward values.
 Clip MakeClip(int frames, int joints, bool translations) {
@@ -43,12 +47,6 @@ Clip MakeClip(int frames, int joints, bool translations) {
       clip.translations.push_back({value(), value(), value()});
   }
   return clip;
-}
-
-template <class T>
-void ExpectSameBits(const std::vector<T>& a, const std::vector<T>& b, const char* what) {
-  ASSERT_EQ(a.size(), b.size()) << what;
-  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(T)), 0) << what;
 }
 
 // Little-endian writers, written out byte by byte, for building expected BLOBs by hand.

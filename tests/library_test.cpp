@@ -26,6 +26,7 @@ namespace motionkb {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::ExpectSameBits;
 
 // ---------------------------------------------------------------- helpers
 
@@ -147,12 +148,6 @@ Clip MakeClip(const std::string& name, const std::string& group, int64_t skeleto
   clip.source_file = name + ".bvh";
   clip.content_hash = "xxh3-128:00112233445566778899aabbccddeeff";
   return clip;
-}
-
-template <class T>
-void ExpectSameBits(const std::vector<T>& a, const std::vector<T>& b, const std::string& what) {
-  ASSERT_EQ(a.size(), b.size()) << what;
-  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(T)), 0) << what;
 }
 
 // Everything ReadClip returns must equal what PutClip was given.

@@ -1,10 +1,14 @@
 #pragma once
 // Shared test helpers: temporary folders, the mocap data set, small synthetic skeletons.
 
+#include <gtest/gtest.h>
+
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace motionkb::testing {
 
@@ -30,6 +34,14 @@ std::optional<std::filesystem::path> MocapDir();
 std::optional<std::filesystem::path> BandaiDir();
 // The message tests print when they skip for lack of the data set.
 std::string MocapSkipMessage();
+
+// The two arrays hold the same bytes (floats compared bit for bit, -0.0 and NaNs included).
+template <class T>
+void ExpectSameBits(const std::vector<T>& a, const std::vector<T>& b, const std::string& what) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  if (a.empty()) return;  // memcmp must not see the null data() of an empty vector
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(T)), 0) << what;
+}
 
 // Path of the built `motionkb` binary (set by CMake).
 std::string MotionkbBinary();
