@@ -1,0 +1,289 @@
+#include "query/search.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "db/group_path.h"
+
+namespace motionkb {
+namespace {
+
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+
+// a - b wrapped to [-pi, pi].
+double AngleDelta(double a, double b) { return std::remainder(a - b, kTwoPi); }
+// a wrapped to [0, 2pi).
+double Turn(double a) {
+  a = std::fmod(a, kTwoPi);
+  return a < 0.0 ? a + kTwoPi : a;
+}
+
+struct ActiveRange {
+  int fact;
+  bool angle;
+  double lo, hi;  // linear bounds, or for angles lo and the arc's width in hi
+};
+
+struct ActiveTarget {
+  int fact;
+  bool angle;
+  double value;
+  double scale;  // weight / spread^2
+};
+
+// A candidate hit: what ranking and tie-breaking need.
+struct Candidate {
+  double score2;
+  int32_t clip;  // ordinal: name order
+  uint8_t kind;
+  int32_t first;
+  uint32_t entry;
+};
+
+// Best first: lower score, then clip name, clips before segments, earlier frames.
+bool Better(const Candidate& a, const Candidate& b) {
+  if (a.score2 != b.score2) return a.score2 < b.score2;
+  if (a.clip != b.clip) return a.clip < b.clip;
+  if (a.kind != b.kind) return a.kind < b.kind;
+  return a.first < b.first;
+}
+
+std::string FactLabel(int f) { return FactName(static_cast<Fact>(f)); }
+
+}  // namespace
+
+bool GroupHasType(std::string_view path, std::string_view type) {
+  if (type.empty()) return true;
+  for (size_t pos = path.find(type); pos != std::string_view::npos;
+       pos = path.find(type, pos + 1)) {
+    const size_t end = pos + type.size();
+    if ((pos == 0 || path[pos - 1] == '/') && (end == path.size() || path[end] == '/')) {
+      return true;
+    }
+  }
+  return false;
+}
+
+Status ValidateQuery(const SearchQuery& q) {
+  for (const std::string& type : q.types) {
+    auto normalized = NormalizeGroupPath(type);
+    if (!normalized.ok()) {
+      return Status::InvalidArgument("type '" + type + "': " + normalized.status().message());
+    }
+  }
+  for (const auto* list : {&q.with_tags, &q.without_tags}) {
+    for (const TagFilter& tag : *list) {
+      if (tag.key.empty()) return Status::InvalidArgument("a tag filter has no key");
+    }
+  }
+  for (int f = 0; f < kFactCount; ++f) {
+    if (!q.ranges[f]) continue;
+    const FactRange& r = *q.ranges[f];
+    if (std::isnan(r.lo) || std::isnan(r.hi)) {
+      return Status::InvalidArgument(FactLabel(f) + " range has a bound that is not a number");
+    }
+    if (FactIsAngle(static_cast<Fact>(f))) {
+      if (!std::isfinite(r.lo) || !std::isfinite(r.hi)) {
+        return Status::InvalidArgument(FactLabel(f) +
+                                       " range needs both ends (an arc from one angle to another)");
+      }
+    } else if (r.lo > r.hi) {
+      return Status::InvalidArgument(FactLabel(f) + " range " + std::to_string(r.lo) + ".." +
+                                     std::to_string(r.hi) +
+                                     " is empty (its low end is above its high end)");
+    }
+  }
+  for (const FactTarget& t : q.targets) {
+    if (!std::isfinite(t.value)) {
+      return Status::InvalidArgument("the " + std::string(FactName(t.fact)) +
+                                     " target is not a finite number");
+    }
+    if (!std::isfinite(t.weight) || t.weight < 0.0) {
+      return Status::InvalidArgument("the " + std::string(FactName(t.fact)) +
+                                     " weight must be a number >= 0");
+    }
+  }
+  if (q.limit < 1) {
+    return Status::InvalidArgument("limit must be at least 1 (got " + std::to_string(q.limit) +
+                                   ")");
+  }
+  return Status::Ok();
+}
+
+Result<SearchResult> Search(const ClipIndex& index, const SearchQuery& q,
+                            std::span<const int64_t> text_clips) {
+  MOTIONKB_RETURN_IF_ERROR(ValidateQuery(q));
+  SearchResult result;
+
+  // Groups of the wanted types.
+  const int groups = index.group_count();
+  std::vector<uint8_t> group_ok(groups, q.types.empty() ? 1 : 0);
+  if (!q.types.empty()) {
+    std::vector<std::string> types;
+    for (const std::string& type : q.types) types.push_back(*NormalizeGroupPath(type));
+    for (int g = 0; g < groups; ++g) {
+      for (const std::string& type : types) {
+        if (GroupHasType(index.group_path(g), type)) group_ok[g] = 1;
+      }
+    }
+  }
+
+  // Clips that pass the tag and text filters.
+  std::vector<uint8_t> clip_ok;
+  const int clips = index.clip_count();
+  if (!q.with_tags.empty() || !q.without_tags.empty() || !q.text.empty()) {
+    clip_ok.assign(clips, 0);
+    if (q.with_tags.empty()) {
+      std::fill(clip_ok.begin(), clip_ok.end(), 1);
+    } else {
+      std::vector<int> tags;
+      for (const TagFilter& t : q.with_tags) {
+        const int tag = index.FindTag(t.key, t.value);
+        if (tag < 0) return result;  // no clip has it
+        tags.push_back(tag);
+      }
+      // Count memberships; a clip passes when it is in every list.
+      std::vector<uint16_t> count(clips, 0);
+      for (int tag : tags) {
+        for (int32_t c : index.TagClips(tag)) ++count[c];
+      }
+      for (int c = 0; c < clips; ++c) clip_ok[c] = count[c] == tags.size() ? 1 : 0;
+    }
+    for (const TagFilter& t : q.without_tags) {
+      const int tag = index.FindTag(t.key, t.value);
+      if (tag < 0) continue;
+      for (int32_t c : index.TagClips(tag)) clip_ok[c] = 0;
+    }
+    if (!q.text.empty()) {
+      std::vector<uint8_t> text_ok(clips, 0);
+      for (int64_t id : text_clips) {
+        const int c = index.ClipOrdinal(id);
+        if (c >= 0) text_ok[c] = 1;
+      }
+      for (int c = 0; c < clips; ++c) clip_ok[c] &= text_ok[c];
+    }
+  }
+
+  bool gait_ok[kGaitClassCount];
+  for (int g = 0; g < kGaitClassCount; ++g) gait_ok[g] = q.gaits.empty();
+  for (GaitClass g : q.gaits) gait_ok[static_cast<int>(g)] = true;
+
+  const int speed = static_cast<int>(Fact::kSpeed);
+  std::optional<FactRange> speed_range = q.ranges[speed];
+  std::vector<ActiveRange> ranges;
+  for (int f = 0; f < kFactCount; ++f) {
+    if (!q.ranges[f] || f == speed) continue;
+    const FactRange& r = *q.ranges[f];
+    if (FactIsAngle(static_cast<Fact>(f))) {
+      const double width = r.hi - r.lo >= kTwoPi ? kTwoPi : Turn(r.hi - r.lo);
+      ranges.push_back({f, true, r.lo, width});
+    } else {
+      ranges.push_back({f, false, r.lo, r.hi});
+    }
+  }
+  std::vector<ActiveTarget> targets;
+  for (const FactTarget& t : q.targets) {
+    const int f = static_cast<int>(t.fact);
+    const double spread = index.spread(t.fact);
+    targets.push_back({f, FactIsAngle(t.fact), t.value, t.weight / (spread * spread)});
+  }
+  std::array<const float*, kFactCount> column{};
+  for (int f = 0; f < kFactCount; ++f) column[f] = index.column(static_cast<Fact>(f)).data();
+  const int32_t* entry_clip = index.clip_column().data();
+  const uint8_t* entry_gait = index.gait_column().data();
+
+  const size_t limit = static_cast<size_t>(q.limit);
+  std::vector<Candidate> best;  // a max-heap under Better: the worst kept hit on top
+  best.reserve(limit + 1);
+  auto consider = [&](const Candidate& c) {
+    if (best.size() < limit) {
+      best.push_back(c);
+      std::push_heap(best.begin(), best.end(), Better);
+    } else if (Better(c, best.front())) {
+      std::pop_heap(best.begin(), best.end(), Better);
+      best.back() = c;
+      std::push_heap(best.begin(), best.end(), Better);
+    }
+  };
+
+  for (EntryKind kind : {EntryKind::kClip, EntryKind::kSegment}) {
+    if (q.level == SearchLevel::kClips && kind != EntryKind::kClip) continue;
+    if (q.level == SearchLevel::kSegments && kind != EntryKind::kSegment) continue;
+    for (int g = 0; g < groups; ++g) {
+      if (!group_ok[g]) continue;
+      auto [begin, end] = index.GroupRange(kind, g);
+      if (begin == end) continue;
+      const float* speeds = column[speed];
+      if (speed_range) {
+        // Within a group entries are ordered by speed, missing speeds last.
+        const double lo = speed_range->lo, hi = speed_range->hi;
+        begin = static_cast<size_t>(
+            std::partition_point(speeds + begin, speeds + end, [&](float x) { return x < lo; }) -
+            speeds);
+        end = static_cast<size_t>(
+            std::partition_point(speeds + begin, speeds + end,
+                                 [&](float x) { return x <= hi && !std::isnan(x); }) -
+            speeds);
+      }
+      for (size_t i = begin; i < end; ++i) {
+        const int32_t c = entry_clip[i];
+        if (!clip_ok.empty() && !clip_ok[c]) continue;
+        if (!gait_ok[entry_gait[i]]) continue;
+        bool pass = true;
+        for (const ActiveRange& r : ranges) {
+          const double x = column[r.fact][i];
+          if (r.angle) {
+            pass = !std::isnan(x) && Turn(x - r.lo) <= r.hi + 1e-9;
+          } else {
+            pass = x >= r.lo && x <= r.hi;  // false for NaN
+          }
+          if (!pass) break;
+        }
+        if (!pass) continue;
+        double score2 = 0.0;
+        for (const ActiveTarget& t : targets) {
+          const double x = column[t.fact][i];
+          if (std::isnan(x)) {
+            pass = false;
+            break;
+          }
+          const double d = t.angle ? AngleDelta(x, t.value) : x - t.value;
+          score2 += t.scale * d * d;
+        }
+        if (!pass) continue;
+        ++result.matched;
+        consider({score2, c, static_cast<uint8_t>(kind), index.first_frame(i),
+                  static_cast<uint32_t>(i)});
+      }
+    }
+  }
+
+  std::sort(best.begin(), best.end(), Better);
+  result.hits.reserve(best.size());
+  for (const Candidate& c : best) {
+    SearchHit hit;
+    const size_t i = c.entry;
+    hit.kind = index.kind(i);
+    hit.clip_id = index.clip_id(c.clip);
+    hit.clip_name = index.clip_name(c.clip);
+    hit.group = index.group_path(index.clip_group(c.clip));
+    hit.segment = index.segment_index(i);
+    hit.first_frame = index.first_frame(i);
+    hit.last_frame = index.last_frame(i);
+    hit.gait = index.gait(i);
+    for (int f = 0; f < kFactCount; ++f) hit.facts[f] = column[f][i];
+    hit.score = std::sqrt(c.score2);
+    result.hits.push_back(std::move(hit));
+  }
+  return result;
+}
+
+Result<SearchResult> Search(Library& library, const ClipIndex& index, const SearchQuery& query) {
+  if (query.text.empty()) return Search(index, query);
+  auto ids = library.MatchClipText(query.text);
+  if (!ids.ok()) return ids.status();
+  return Search(index, query, *ids);
+}
+
+}  // namespace motionkb
