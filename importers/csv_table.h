@@ -1,0 +1,54 @@
+#pragma once
+// Joint-angle tables: a clip as CSV and back (the format is in docs/csv.md).
+//
+// Long layout (the default), one row per joint per frame, joints in skeleton order:
+//   frame,time,joint,rz_deg,rx_deg,ry_deg,tx_m,ty_m,tz_m
+// Wide layout, one row per frame:
+//   frame,time,Hips.tx_m,Hips.ty_m,Hips.tz_m,Hips.rz_deg,Hips.rx_deg,Hips.ry_deg,Spine.rz_deg,...
+// The rotation columns are listed in the Euler order of the rotation, R = R(first) * R(second)
+// * R(third) (the BVH rule), so the header alone says the order; angles are degrees of the
+// joint's rotation local to its parent. tx_m..tz_m: the root's position in the world, in
+// metres; for other joints their local translation when the clip animates it, else empty
+// (long) or absent (wide). time is frame / fps in seconds.
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "db/clip.h"
+#include "db/euler.h"
+#include "db/skeleton.h"
+#include "db/status.h"
+#include "importers/imported_motion.h"
+
+namespace motionkb {
+
+enum class CsvLayout { kLong, kWide };
+
+struct CsvExportOptions {
+  EulerOrder order = EulerOrder::kZXY;
+  CsvLayout layout = CsvLayout::kLong;
+};
+
+Status WriteCsvTable(const Skeleton& skeleton, const Clip& clip, const CsvExportOptions& options,
+                     std::string& out);
+
+struct CsvImportOptions {
+  double fps = 0.0;  // 0: from the time column (30 for a one-frame table)
+  int64_t max_rows = 100'000'000;
+};
+
+// The joint names a table animates, in the order first seen; `label` prefixes errors. Lets a
+// caller find the stored skeleton the table belongs to.
+Result<std::vector<std::string>> CsvJointNames(std::string_view text, std::string_view label);
+
+// Parses a table of `skeleton`'s joints. Joints the table does not list keep the rest pose.
+// The clip is named after the file stem of `label` and carries its name and content hash.
+Result<ImportedMotion> ParseCsvTable(std::string_view text, std::string_view label,
+                                     const Skeleton& skeleton,
+                                     const CsvImportOptions& options = {});
+
+// Reads the file's bytes (for CsvJointNames and ParseCsvTable).
+Result<std::string> ReadTextFile(const std::string& path);
+
+}  // namespace motionkb

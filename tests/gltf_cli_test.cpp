@@ -1,0 +1,227 @@
+// The command line for glTF, CSV and meshes: `motionkb import FILE.glb|.gltf|.csv`,
+// `motionkb export CLIP --format glb|gltf|bvh|csv [--mesh ...]`, `export --group G`, and
+// `bench gltf`, run as the real binary.
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "importers/gltf_reader.h"
+#include "importers/mannequin.h"
+#include "importers/mesh_skinning.h"
+#include "tests/gltf_test_fixtures.h"
+#include "tests/test_support.h"
+
+namespace motionkb {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string Quoted(const std::string& arg) {
+  std::string out = "'";
+  for (char c : arg) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream out;
+  out << in.rdbuf();
+  return out.str();
+}
+
+// A two-clip walk in centimetres, as BVH.
+std::string WalkBvh(int frames, double step) {
+  std::string text =
+      "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 90 0\n"
+      "  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+      "  JOINT Spine\n  {\n    OFFSET 0 20 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n"
+      "    End Site\n    {\n      OFFSET 0 60 0\n    }\n  }\n"
+      "  JOINT LeftLeg\n  {\n    OFFSET 10 -5 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n"
+      "    End Site\n    {\n      OFFSET 0 -85 0\n    }\n  }\n}\n"
+      "MOTION\nFrames: " +
+      std::to_string(frames) + "\nFrame Time: 0.0333333\n";
+  for (int f = 0; f < frames; ++f) {
+    text += std::to_string(f * step) + " 90 0 " + std::to_string(f % 7) + " 2 0 " +
+            std::to_string(f) + " 0 0 0 " + std::to_string(-f) + " 0\n";
+  }
+  return text;
+}
+
+class GltfCliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    library_ = temp_.File("lib.mkb");
+    walk_ = temp_.Write("studio_walk.bvh", WalkBvh(30, 1.0));
+    run_ = temp_.Write("studio_run.bvh", WalkBvh(20, 3.0));
+  }
+  Outcome Motionkb(const std::vector<std::string>& args, const std::string& library = "") {
+    std::string command = Quoted(testing::MotionkbBinary());
+    for (const std::string& arg : args) command += " " + Quoted(arg);
+    command += " --library " + Quoted(library.empty() ? library_ : library);
+    const std::string err_file = temp_.File("stderr.txt");
+    command += " 2>" + Quoted(err_file) + " </dev/null";
+    Outcome run;
+    FILE* pipe = popen(command.c_str(), "r");
+    char buffer[4096];
+    size_t n;
+    while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) run.out.append(buffer, n);
+    const int status = pclose(pipe);
+    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    run.err = Slurp(err_file);
+    return run;
+  }
+
+  testing::TempDir temp_;
+  std::string library_, walk_, run_;
+};
+
+TEST_F(GltfCliTest, ExportsEveryFormatAndImportsGltfBackIntoAnotherLibrary) {
+  ASSERT_EQ(Motionkb({"import", walk_, run_, "--group", "studio", "--tag", "actor=kim"}).exit_code,
+            0);
+  const std::string glb = temp_.File("walk.glb");
+  Outcome exported = Motionkb({"export", "studio_walk", "--format", "glb", "-o", glb});
+  ASSERT_EQ(exported.exit_code, 0) << exported.err;
+  EXPECT_NE(exported.err.find("wrote " + glb + " (1 clip of 1 skeleton, 30 frames"),
+            std::string::npos)
+      << exported.err;
+  EXPECT_EQ(Slurp(glb).substr(0, 4), "glTF");
+  // The format also follows from the output's extension; --mesh none leaves the body out.
+  const std::string gltf = temp_.File("walk.gltf");
+  ASSERT_EQ(
+      Motionkb({"export", "studio_walk", "--mesh", "none", "--interpolation", "step", "-o", gltf})
+          .exit_code,
+      0);
+  const nlohmann::json document = nlohmann::json::parse(Slurp(gltf));
+  EXPECT_FALSE(document.contains("meshes"));
+  EXPECT_EQ(document["animations"][0]["samplers"][0]["interpolation"], "STEP");
+  EXPECT_EQ(document["animations"][0]["extras"]["motionkb"]["tags"]["actor"], "kim");
+  EXPECT_EQ(document["animations"][0]["extras"]["motionkb"]["group"], "studio");
+
+  const std::string csv = temp_.File("walk.csv");
+  ASSERT_EQ(
+      Motionkb({"export", "studio_walk", "--format", "csv", "--rotation-order", "XYZ", "-o", csv})
+          .exit_code,
+      0);
+  EXPECT_EQ(Slurp(csv).substr(0, 55), "frame,time,joint,rx_deg,ry_deg,rz_deg,tx_m,ty_m,tz_m\n0,");
+  const std::string wide = temp_.File("wide.csv");
+  ASSERT_EQ(Motionkb({"export", "studio_walk", "--format", "csv", "--layout", "wide", "-o", wide})
+                .exit_code,
+            0);
+  EXPECT_EQ(Slurp(wide).substr(0, 40), "frame,time,Hips.tx_m,Hips.ty_m,Hips.tz_m");
+  ASSERT_EQ(
+      Motionkb({"export", "studio_walk", "--format", "bvh", "-o", temp_.File("w.bvh")}).exit_code,
+      0);
+
+  // A user mesh from a file.
+  auto skeleton_motion = testing::SyntheticClip("m", 2);
+  const std::string obj = temp_.File("body.obj");
+  {
+    const Clip* clips[] = {&skeleton_motion.clip};
+    auto body = BuildMannequin(skeleton_motion.skeleton, clips);
+    ASSERT_TRUE(body.ok());
+    ASSERT_TRUE(WriteBodyMesh(*body, obj).ok());
+  }
+  const std::string with_mesh = temp_.File("mesh.glb");
+  Outcome meshed = Motionkb({"export", "studio_walk", "--mesh", obj, "-o", with_mesh});
+  ASSERT_EQ(meshed.exit_code, 0) << meshed.err;
+  Outcome missing_mesh = Motionkb(
+      {"export", "studio_walk", "--mesh", temp_.File("no.obj"), "-o", temp_.File("never.glb")});
+  EXPECT_EQ(missing_mesh.exit_code, 1);
+  EXPECT_NE(missing_mesh.err.find("no.obj: no such mesh file"), std::string::npos);
+  EXPECT_FALSE(fs::exists(temp_.File("never.glb")));
+
+  // Import the GLB and the CSV (naming the clip whose skeleton the table animates) elsewhere.
+  const std::string second = temp_.File("second.mkb");
+  Outcome imported = Motionkb({"import", glb, "--json"}, second);
+  ASSERT_EQ(imported.exit_code, 0) << imported.err;
+  const nlohmann::json report = nlohmann::json::parse(imported.out);
+  EXPECT_EQ(report["clips"], 1);
+  EXPECT_EQ(report["results"][0]["clips"], nlohmann::json::array({"studio_walk"}));
+  Outcome show = Motionkb({"show", "studio_walk", "--json"}, second);
+  ASSERT_EQ(show.exit_code, 0);
+  const nlohmann::json clip = nlohmann::json::parse(show.out);
+  EXPECT_EQ(clip["group"], "studio");
+  EXPECT_EQ(clip["tags"]["actor"], "kim");
+  EXPECT_EQ(clip["source_file"], "studio_walk.bvh");
+  EXPECT_EQ(clip["skeleton"]["unit_scale"], 0.009999999776482582);  // centimetres, as imported
+  Outcome table =
+      Motionkb({"import", csv, "--skeleton", "studio_walk", "--group", "tables"}, second);
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  Outcome shown = Motionkb({"show", "walk", "--json"}, second);
+  ASSERT_EQ(shown.exit_code, 0) << shown.err;
+  EXPECT_EQ(nlohmann::json::parse(shown.out)["group"], "tables");
+  EXPECT_EQ(nlohmann::json::parse(shown.out)["frames"], 30);
+}
+
+TEST_F(GltfCliTest, ExportsAGroupAsOneFileAndRefusesWhatDoesNotFit) {
+  ASSERT_EQ(Motionkb({"import", walk_, run_, "--group", "studio"}).exit_code, 0);
+  const std::string out = temp_.File("studio.glb");
+  Outcome group = Motionkb({"export", "--group", "studio", "--format", "glb", "-o", out});
+  ASSERT_EQ(group.exit_code, 0) << group.err;
+  EXPECT_NE(group.err.find("(2 clips of 1 skeleton, 50 frames"), std::string::npos) << group.err;
+  auto motions = ReadGltfFile(out);
+  ASSERT_TRUE(motions.ok()) << motions.status().ToString();
+  ASSERT_EQ(motions->clips.size(), 2u);
+  EXPECT_EQ(motions->clips[0].name, "studio_run");
+  EXPECT_EQ(motions->clips[1].name, "studio_walk");
+  // Several named clips into one file too.
+  ASSERT_EQ(
+      Motionkb({"export", "studio_walk", "studio_run", "-o", temp_.File("two.glb")}).exit_code, 0);
+
+  Outcome bvh =
+      Motionkb({"export", "--group", "studio", "--format", "bvh", "-o", temp_.File("x.bvh")});
+  EXPECT_EQ(bvh.exit_code, 1);
+  EXPECT_NE(bvh.err.find("BVH holds one clip, and 2 were named"), std::string::npos) << bvh.err;
+  Outcome empty = Motionkb({"export", "--group", "nowhere", "--format", "glb", "-o", out});
+  EXPECT_EQ(empty.exit_code, 1);
+  EXPECT_NE(empty.err.find("group 'nowhere' holds no clips"), std::string::npos) << empty.err;
+  Outcome both = Motionkb({"export", "studio_walk", "--group", "studio", "-o", out});
+  EXPECT_EQ(both.exit_code, 1);
+  EXPECT_NE(both.err.find("name the clips to export, or one --group"), std::string::npos);
+  EXPECT_EQ(Motionkb({"export", "studio_walk", "--format", "fbx"}).exit_code, 2);
+  EXPECT_EQ(Motionkb({"export", "studio_walk", "--interpolation", "cubic"}).exit_code, 2);
+}
+
+TEST_F(GltfCliTest, ImportingABadGlbFailsNamingItAndStoresNothing) {
+  testing::GltfBuilder b;
+  b.AddNode("Hips", {0, 1, 0});
+  b.AddChannel(0, "translation", {0.0f, 1.0f, 0.5f}, {0, 0, 0, 1, 1, 1, 2, 2, 2});
+  const std::string bad = temp_.Write("bad.glb", b.Glb());
+  Outcome run = Motionkb({"import", bad, walk_});
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.out.find("failed: " + bad +
+                         ": accessor 0 (animation 0 ('anim') sampler 0 input): "
+                         "times do not increase at key 2"),
+            std::string::npos)
+      << run.out;
+  Outcome ls = Motionkb({"ls", "--json"});
+  ASSERT_EQ(ls.exit_code, 0);
+  EXPECT_EQ(nlohmann::json::parse(ls.out)["clips"], 1);  // only the BVH
+}
+
+TEST_F(GltfCliTest, BenchGltfPrintsMediansAsJson) {
+  Outcome bench = Motionkb({"bench", "gltf", "--frames", "100", "--repeat", "3"});
+  ASSERT_EQ(bench.exit_code, 0) << bench.err;
+  const nlohmann::json out = nlohmann::json::parse(bench.out);
+  EXPECT_EQ(out["benchmark"], "gltf");
+  EXPECT_EQ(out["statistic"], "median");
+  EXPECT_EQ(out["input"]["frames"], 100);
+  EXPECT_EQ(out["input"]["joints"], 24);
+  EXPECT_EQ(out["imported_frames"], 100);
+  EXPECT_GT(out["export_glb_with_mannequin_ms"].get<double>(), 0.0);
+  EXPECT_GT(out["import_glb_ms"].get<double>(), 0.0);
+}
+
+}  // namespace
+}  // namespace motionkb
