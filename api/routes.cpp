@@ -1,0 +1,1463 @@
+// The service's route handlers. Each returns a Problem (nothing on success) and fills the
+// response; the framework in api/server.cpp has already checked the query parameters, the
+// caller's role and read the body where the route takes one.
+
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "api/library_export.h"
+#include "api/library_import.h"
+#include "api/server_internal.h"
+#include "db/content_hash.h"
+#include "db/frame_blob.h"
+#include "db/group_path.h"
+#include "importers/bvh_reader.h"
+#include "importers/gltf_reader.h"
+#include "query/search.h"
+
+namespace motionkb {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+constexpr double kPi = 3.14159265358979323846;
+double Degrees(double radians) { return radians * 180.0 / kPi; }
+double Radians(double degrees) { return degrees * kPi / 180.0; }
+
+void SendJson(httplib::Response& res, const json& body, int status = 200) {
+  res.status = status;
+  res.set_content(body.dump(), "application/json");
+}
+
+// The query parameter, or nullopt when absent.
+using Query = std::multimap<std::string, std::string>;
+
+std::optional<std::string> Param(const Query& query, const char* name) {
+  auto it = query.find(name);
+  if (it == query.end()) return std::nullopt;
+  return it->second;
+}
+
+Problem IntParam(const Query& req, const char* name, int64_t min, int64_t max, int64_t& out) {
+  auto text = Param(req, name);
+  if (!text) return {};
+  int64_t v = 0;
+  auto [ptr, ec] = std::from_chars(text->data(), text->data() + text->size(), v);
+  if (ec != std::errc() || ptr != text->data() + text->size()) {
+    return BadRequest(
+        "query parameter '" + std::string(name) + "': expected an integer, found '" + *text + "'",
+        name);
+  }
+  if (v < min || v > max) {
+    return BadRequest("query parameter '" + std::string(name) + "': " + *text +
+                          " is out of range [" + std::to_string(min) + ", " + std::to_string(max) +
+                          "]",
+                      name);
+  }
+  out = v;
+  return {};
+}
+
+Problem NumberParam(const Query& req, const char* name, double min, double max, double& out) {
+  auto text = Param(req, name);
+  if (!text) return {};
+  char* end = nullptr;
+  const double v = std::strtod(text->c_str(), &end);
+  if (text->empty() || end != text->c_str() + text->size() || !std::isfinite(v)) {
+    return BadRequest(
+        "query parameter '" + std::string(name) + "': expected a number, found '" + *text + "'",
+        name);
+  }
+  if (v < min || v > max) {
+    return BadRequest("query parameter '" + std::string(name) + "': " + *text + " is out of range",
+                      name);
+  }
+  out = v;
+  return {};
+}
+
+Problem BoolParam(const Query& req, const char* name, bool& out) {
+  auto text = Param(req, name);
+  if (!text) return {};
+  if (*text == "true" || *text == "1" || text->empty()) {
+    out = true;
+  } else if (*text == "false" || *text == "0") {
+    out = false;
+  } else {
+    return BadRequest("query parameter '" + std::string(name) + "': expected true or false", name);
+  }
+  return {};
+}
+
+// tag=key or tag=key=value, repeatable.
+Problem TagParams(const Query& req,
+                  std::vector<std::pair<std::string, std::optional<std::string>>>& out) {
+  auto range = req.equal_range("tag");
+  for (auto it = range.first; it != range.second; ++it) {
+    const std::string& text = it->second;
+    const size_t eq = text.find('=');
+    std::string key = text.substr(0, eq);
+    if (key.empty()) return BadRequest("query parameter 'tag': '" + text + "' has no key", "tag");
+    if (eq == std::string::npos) {
+      out.emplace_back(std::move(key), std::nullopt);
+    } else {
+      out.emplace_back(std::move(key), text.substr(eq + 1));
+    }
+  }
+  return {};
+}
+
+json TagsJson(const std::map<std::string, std::string>& tags) {
+  json out = json::object();
+  for (const auto& [key, value] : tags) out[key] = value;
+  return out;
+}
+
+json GroupJson(const GroupNode& node) {
+  json children = json::array();
+  for (const GroupNode& child : node.children) children.push_back(GroupJson(child));
+  return {{"path", node.path},
+          {"name", node.name},
+          {"description", node.description},
+          {"clips", node.clips},
+          {"own_clips", node.own_clips},
+          {"frames", node.frames},
+          {"seconds", node.seconds},
+          {"children", std::move(children)}};
+}
+
+json ClipSummaryJson(const ClipInfo& info) {
+  return {{"id", info.id},
+          {"name", info.name},
+          {"group", info.group},
+          {"skeleton_id", info.skeleton_id},
+          {"frame_count", info.frame_count},
+          {"fps", info.fps},
+          {"duration_seconds", info.duration_seconds()},
+          {"tags", TagsJson(info.tags)}};
+}
+
+json ClipJson(const ClipInfo& info, int64_t revision) {
+  json out = ClipSummaryJson(info);
+  const std::string base = "/v1/clips/" + std::to_string(info.id);
+  out["joint_count"] = info.joint_count;
+  out["has_translations"] = info.has_translations;
+  out["description"] = info.description;
+  out["source_file"] = info.source_file;
+  out["content_hash"] = info.content_hash;
+  out["frames_bytes"] = info.frames_bytes;
+  out["revision"] = revision;
+  out["etag"] = ClipETag(info.id, revision);
+  out["links"] = {{"self", base},
+                  {"frames", base + "/frames"},
+                  {"revisions", base + "/revisions"},
+                  {"export", base + "/export"},
+                  {"skeleton", "/v1/skeletons/" + std::to_string(info.skeleton_id)}};
+  return out;
+}
+
+json SkeletonJson(const Skeleton& skeleton, int64_t clip_count) {
+  json joints = json::array();
+  for (size_t j = 0; j < skeleton.joints.size(); ++j) {
+    const Joint& joint = skeleton.joints[j];
+    json limits = nullptr;
+    if (joint.limits) {
+      limits = {{"order", std::string(EulerOrderName(joint.limits->order))},
+                {"min_deg",
+                 {Degrees(joint.limits->min[0]), Degrees(joint.limits->min[1]),
+                  Degrees(joint.limits->min[2])}},
+                {"max_deg",
+                 {Degrees(joint.limits->max[0]), Degrees(joint.limits->max[1]),
+                  Degrees(joint.limits->max[2])}}};
+    }
+    joints.push_back({{"index", j},
+                      {"name", joint.name},
+                      {"parent", joint.parent},
+                      {"offset", {joint.offset.x, joint.offset.y, joint.offset.z}},
+                      {"limits", std::move(limits)}});
+  }
+  json sites = json::array();
+  for (const EndSite& site : skeleton.end_sites) {
+    sites.push_back(
+        {{"parent", site.parent}, {"offset", {site.offset.x, site.offset.y, site.offset.z}}});
+  }
+  return {{"id", skeleton.id},
+          {"name", skeleton.name},
+          {"joint_count", skeleton.joint_count()},
+          {"unit_scale", skeleton.unit_scale},
+          {"clip_count", clip_count},
+          {"joints", std::move(joints)},
+          {"end_sites", std::move(sites)}};
+}
+
+std::optional<int64_t> ParseId(std::string_view text) {
+  int64_t id = 0;
+  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), id);
+  if (ec != std::errc() || ptr != text.data() + text.size() || id <= 0) return std::nullopt;
+  return id;
+}
+
+// The opaque paging cursor: base64url of "after:ID".
+std::string EncodeCursor(int64_t after_id) {
+  static constexpr char kAlphabet[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_";
+  const std::string text = "after:" + std::to_string(after_id);
+  std::string out;
+  uint32_t buffer = 0;
+  int bits = 0;
+  for (unsigned char c : text) {
+    buffer = (buffer << 8) | c;
+    bits += 8;
+    while (bits >= 6) {
+      bits -= 6;
+      out += kAlphabet[(buffer >> bits) & 0x3f];
+    }
+  }
+  if (bits > 0) out += kAlphabet[(buffer << (6 - bits)) & 0x3f];
+  return out;
+}
+
+std::optional<int64_t> DecodeCursor(std::string_view cursor) {
+  std::string text;
+  uint32_t buffer = 0;
+  int bits = 0;
+  for (char c : cursor) {
+    int v = -1;
+    if (c >= 'A' && c <= 'Z') v = c - 'A';
+    if (c >= 'a' && c <= 'z') v = c - 'a' + 26;
+    if (c >= '0' && c <= '9') v = c - '0' + 52;
+    if (c == '-') v = 62;
+    if (c == '_') v = 63;
+    if (v < 0) return std::nullopt;
+    buffer = (buffer << 6) | static_cast<uint32_t>(v);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      text += static_cast<char>((buffer >> bits) & 0xff);
+    }
+  }
+  if (text.rfind("after:", 0) != 0) return std::nullopt;
+  const std::string_view digits = std::string_view(text).substr(6);
+  int64_t id = 0;
+  auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), id);
+  if (ec != std::errc() || ptr != digits.data() + digits.size() || id < 0) return std::nullopt;
+  return id;
+}
+
+// A file name as a client gave it, reduced to its last path segment; "" when unusable.
+std::string SafeFileName(std::string_view name) {
+  const size_t slash = name.find_last_of("/\\");
+  std::string base(slash == std::string_view::npos ? name : name.substr(slash + 1));
+  if (base == "." || base == ".." || base.size() > 255) return "";
+  for (char c : base) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return "";
+  }
+  return base;
+}
+
+// A private temporary folder removed with its contents on destruction.
+class UploadDir {
+ public:
+  UploadDir() {
+    std::string pattern = (fs::temp_directory_path() / "motionkb-upload-XXXXXX").string();
+    if (mkdtemp(pattern.data()) != nullptr) path_ = pattern;
+  }
+  ~UploadDir() {
+    std::error_code ec;
+    if (!path_.empty()) fs::remove_all(path_, ec);
+  }
+  UploadDir(const UploadDir&) = delete;
+  UploadDir& operator=(const UploadDir&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+// A motion body parsed into a skeleton and one clip.
+struct ParsedMotion {
+  Skeleton skeleton;
+  Clip clip;
+};
+
+Problem ParseMotionBody(const std::string& body, const std::string& media,
+                        const std::string& file_name, const BvhImportOptions& bvh,
+                        int64_t max_frames, ParsedMotion& out) {
+  const bool gltf = media == "model/gltf-binary" || media == "model/gltf+json";
+  if (gltf) {
+    GltfImportOptions options;
+    options.max_frames = max_frames;
+    auto motions = ParseGltf(body, file_name, "", options);
+    if (!motions.ok()) return FromStatus(motions.status());
+    if (motions->clips.size() != 1) {
+      return BadRequest(file_name + ": holds " + std::to_string(motions->clips.size()) +
+                        " animations; POST /v1/import stores files with several clips");
+    }
+    out.skeleton = std::move(motions->skeleton);
+    out.clip = std::move(motions->clips.front());
+  } else {
+    BvhReader reader;
+    BvhImportOptions options = bvh;
+    options.max_frames = max_frames;
+    auto motion = reader.Parse(body, file_name, options);
+    if (!motion.ok()) return FromStatus(motion.status());
+    out.skeleton = std::move(motion->skeleton);
+    out.clip = std::move(motion->clip);
+  }
+  out.clip.content_hash = ContentHash(body);
+  out.clip.source_file = file_name;
+  if (out.clip.name.empty()) out.clip.name = fs::path(file_name).stem().string();
+  if (out.skeleton.name.empty()) out.skeleton.name = file_name;
+  return {};
+}
+
+std::string MediaTypeOf(const httplib::Request& req) {
+  std::string out = req.get_header_value("Content-Type");
+  out = out.substr(0, out.find(';'));
+  while (!out.empty() && out.back() == ' ') out.pop_back();
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+Problem MotionParams(const Query& req, BvhImportOptions& bvh) {
+  double scale = 0.0;
+  if (Problem p = NumberParam(req, "scale", 1e-6, 1e6, scale)) return p;
+  bvh.scale = static_cast<float>(scale);
+  if (auto up = Param(req, "up")) {
+    if (*up != "y" && *up != "z") return BadRequest("query parameter 'up': expected y or z", "up");
+    bvh.up = *up == "z" ? UpAxis::kZ : UpAxis::kY;
+  }
+  return {};
+}
+
+json FactValue(float value, bool angle = false) {
+  if (std::isnan(value)) return nullptr;
+  return angle ? Degrees(value) : static_cast<double>(value);
+}
+
+// Facts with angles in degrees (*_deg), unmeasured ones null.
+json FactsJson(const MotionFacts& f) {
+  return {{"speed", FactValue(f.speed)},
+          {"stride", FactValue(f.stride)},
+          {"cadence", FactValue(f.cadence)},
+          {"turn_rate_deg", FactValue(f.turn_rate, true)},
+          {"travel_heading_deg", FactValue(f.travel_heading, true)},
+          {"travel_direction_deg", FactValue(f.travel_direction, true)},
+          {"vertical_range", FactValue(f.vertical_range)}};
+}
+
+json AnalysisJson(const ClipAnalysis& a) {
+  json segments = json::array();
+  for (size_t i = 0; i < a.cycles.size(); ++i) {
+    const GaitCycle& c = a.cycles[i];
+    segments.push_back({{"index", i},
+                        {"foot", c.foot == Side::kLeft ? "left" : "right"},
+                        {"first_frame", c.first},
+                        {"last_frame", c.last},
+                        {"gait", GaitClassName(c.gait)},
+                        {"facts", FactsJson(c.facts)}});
+  }
+  return {{"version", a.version},
+          {"gait", GaitClassName(a.gait)},
+          {"feet", FeetSourceName(a.feet)},
+          {"note", a.note},
+          {"leg_length", FactValue(a.leg_length)},
+          {"facts", FactsJson(a.facts)},
+          {"speed_min", FactValue(a.speed_min)},
+          {"speed_max", FactValue(a.speed_max)},
+          {"facing_start_deg", FactValue(a.facing_start, true)},
+          {"facing_end_deg", FactValue(a.facing_end, true)},
+          {"turn_angle_deg", FactValue(a.turn_angle, true)},
+          {"step_count", a.step_count},
+          {"contacts", a.contacts.size()},
+          {"segments", std::move(segments)}};
+}
+
+// One fact of a search request: {"min", "max"} filter (an arc for angles), {"target",
+// "weight"} ranking, or both. Angles come in degrees.
+Problem ReadFactQuery(const json& body, const char* key, Fact fact, bool angle, double scale,
+                      SearchQuery& query) {
+  if (!body.contains(key)) return {};
+  const json& v = body[key];
+  if (Problem p = CheckObject(v, key, {"min", "max", "target", "weight"})) return p;
+  const double limit = angle ? 3600.0 : 1e9;
+  auto read = [&](const char* name, double& out) -> Problem {
+    double value = 0.0;
+    if (Problem p = ReadNumber(v[name], FieldPath(key, name), -limit, limit, value)) return p;
+    out = angle ? Radians(value) : value * scale;
+    return {};
+  };
+  if (v.contains("min") || v.contains("max")) {
+    FactRange range;
+    if (v.contains("min")) {
+      if (Problem p = read("min", range.lo)) return p;
+    }
+    if (v.contains("max")) {
+      if (Problem p = read("max", range.hi)) return p;
+    }
+    if (!angle && range.lo > range.hi) {
+      return BadRequest("field '" + std::string(key) + "': min is greater than max", key);
+    }
+    query.ranges[static_cast<int>(fact)] = range;
+  }
+  if (v.contains("target")) {
+    FactTarget target;
+    target.fact = fact;
+    if (Problem p = read("target", target.value)) return p;
+    if (v.contains("weight")) {
+      if (Problem p = ReadNumber(v["weight"], FieldPath(key, "weight"), 0.0, 1e6, target.weight)) {
+        return p;
+      }
+    }
+    query.targets.push_back(target);
+  } else if (v.contains("weight")) {
+    return BadRequest("field '" + FieldPath(key, "weight") + "' needs a target",
+                      FieldPath(key, "weight"));
+  }
+  return {};
+}
+
+Problem ReadTags(const json& body, const char* key, std::vector<TagFilter>& out) {
+  if (!body.contains(key)) return {};
+  const json& list = body[key];
+  if (!list.is_array()) {
+    return BadRequest(
+        "field '" + std::string(key) + "': expected an array of \"key\" or \"key=value\"", key);
+  }
+  for (size_t i = 0; i < list.size(); ++i) {
+    std::string text;
+    const std::string field = std::string(key) + "[" + std::to_string(i) + "]";
+    if (Problem p = ReadString(list[i], field, 1024, text)) return p;
+    const size_t eq = text.find('=');
+    TagFilter tag;
+    tag.key = text.substr(0, eq);
+    if (eq != std::string::npos) tag.value = text.substr(eq + 1);
+    if (tag.key.empty()) return BadRequest("field '" + field + "': the tag has no key", field);
+    out.push_back(std::move(tag));
+  }
+  return {};
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------ the route table
+
+std::vector<Service::Impl::Route> Service::Impl::MakeRoutes() {
+  using I = Service::Impl;
+  const std::vector<std::string> none;
+  return {
+      {"GET", "/v1/health", Role::kNone, Body::kNone, none, &I::Health, {}, {}},
+      {"GET", "/v1/openapi.json", Role::kNone, Body::kNone, none, &I::OpenApi, {}, {}},
+      {"GET", "/v1/stats", Role::kReader, Body::kNone, none, &I::Stats, {}, {}},
+      {"GET", "/v1/groups", Role::kReader, Body::kNone, none, &I::ListGroups, {}, {}},
+      {"GET", "/v1/groups/{path}", Role::kReader, Body::kNone, none, &I::GetGroup, {}, {}},
+      {"PUT", "/v1/groups/{path}", Role::kAdmin, Body::kJsonOptional, none, &I::PutGroup, {}, {}},
+      {"DELETE", "/v1/groups/{path}", Role::kAdmin, Body::kNone, none, &I::DeleteGroup, {}, {}},
+      {"GET", "/v1/skeletons", Role::kReader, Body::kNone, none, &I::ListSkeletons, {}, {}},
+      {"GET", "/v1/skeletons/{id}", Role::kReader, Body::kNone, none, &I::GetSkeleton, {}, {}},
+      {"PUT", "/v1/skeletons/{id}/limits", Role::kAdmin, Body::kJson, none, &I::PutLimits, {}, {}},
+      {"GET",
+       "/v1/clips",
+       Role::kReader,
+       Body::kNone,
+       {"group", "tag", "q", "limit", "cursor"},
+       &I::ListClips,
+       {},
+       {}},
+      {"POST",
+       "/v1/clips",
+       Role::kAuthor,
+       Body::kMotion,
+       {"name", "group", "tag", "description", "filename", "scale", "up"},
+       &I::PostClip,
+       {},
+       {}},
+      {"GET", "/v1/clips/{id}", Role::kReader, Body::kNone, none, &I::GetClip, {}, {}},
+      {"PUT",
+       "/v1/clips/{id}",
+       Role::kAuthor,
+       Body::kMotion,
+       {"filename", "scale", "up"},
+       &I::PutClip,
+       {},
+       {}},
+      {"DELETE", "/v1/clips/{id}", Role::kAdmin, Body::kNone, none, &I::DeleteClip, {}, {}},
+      {"GET",
+       "/v1/clips/{id}/frames",
+       Role::kReader,
+       Body::kNone,
+       {"from", "to", "format"},
+       &I::GetFrames,
+       {},
+       {}},
+      {"GET",
+       "/v1/clips/{id}/revisions",
+       Role::kReader,
+       Body::kNone,
+       none,
+       &I::ListRevisions,
+       {},
+       {}},
+      {"GET",
+       "/v1/clips/{id}/export",
+       Role::kReader,
+       Body::kNone,
+       {"format", "rotation_order", "scale"},
+       &I::ExportClip,
+       {},
+       {}},
+      {"POST", "/v1/search", Role::kReader, Body::kJson, none, &I::SearchClips, {}, {}},
+      {"POST",
+       "/v1/import",
+       Role::kAdmin,
+       Body::kImport,
+       {"group", "pattern", "tag", "scale", "up", "replace", "stop_on_error", "filename"},
+       &I::Import,
+       {},
+       {}},
+  };
+}
+
+// ------------------------------------------------------------------ service facts
+
+Problem Service::Impl::Health(Call& call) {
+  SendJson(call.res,
+           {{"status", "ok"},
+            {"service", "motionkb"},
+            {"schema_version", writer_->schema_version()},
+            {"uptime_seconds",
+             std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count()}});
+  return {};
+}
+
+Problem Service::Impl::OpenApi(Call& call) {
+  call.res.set_content(std::string(OpenApiDocument()), "application/json");
+  return {};
+}
+
+Problem Service::Impl::Stats(Call& call) {
+  std::optional<ReaderPool::Lease> lease;
+  std::optional<Library::Transaction> snapshot;
+  if (Problem p = ReadSnapshot(lease, snapshot)) return p;
+  auto counts = (*lease)->Counts();
+  if (!counts.ok()) return FromStatus(counts.status());
+  std::error_code ec;
+  const auto file_bytes = fs::file_size(options_.library, ec);
+  const auto wal_bytes = fs::file_size(options_.library + "-wal", ec);
+  json by_route = json::object();
+  uint64_t total = 0;
+  {
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    for (const auto& [label, statuses] : counts_) {
+      json entry = json::object();
+      for (const auto& [status, n] : statuses) entry[std::to_string(status)] = n;
+      by_route[label] = std::move(entry);
+    }
+    total = requests_total_;
+  }
+  SendJson(
+      call.res,
+      {{"uptime_seconds",
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count()},
+       {"started_at",
+        [&] {
+          const auto t = std::chrono::system_clock::to_time_t(started_wall_);
+          char text[32];
+          std::tm tm{};
+          gmtime_r(&t, &tm);
+          std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
+          return std::string(text);
+        }()},
+       {"library",
+        {{"path", options_.library},
+         {"bytes", ec ? 0 : file_bytes},
+         {"wal_bytes", fs::exists(options_.library + "-wal") ? wal_bytes : 0},
+         {"schema_version", writer_->schema_version()},
+         {"clips", counts->clips},
+         {"groups", counts->groups},
+         {"skeletons", counts->skeletons},
+         {"frames", counts->frames},
+         {"frame_bytes", counts->frame_bytes}}},
+       {"requests", {{"total", total}, {"in_flight", in_flight_.load()}, {"by_route", by_route}}}});
+  return {};
+}
+
+// ------------------------------------------------------------------ groups
+
+Problem Service::Impl::ListGroups(Call& call) {
+  std::optional<ReaderPool::Lease> lease;
+  std::optional<Library::Transaction> snapshot;
+  if (Problem p = ReadSnapshot(lease, snapshot)) return p;
+  auto tree = (*lease)->GroupTree("");
+  if (!tree.ok()) return FromStatus(tree.status());
+  SendJson(call.res, GroupJson(*tree));
+  return {};
+}
+
+Problem Service::Impl::GetGroup(Call& call) {
+  std::optional<ReaderPool::Lease> lease;
+  std::optional<Library::Transaction> snapshot;
+  if (Problem p = ReadSnapshot(lease, snapshot)) return p;
+  auto tree = (*lease)->GroupTree(call.params[0]);
+  if (!tree.ok()) return FromStatus(tree.status());
+  SendJson(call.res, GroupJson(*tree));
+  return {};
+}
+
+Problem Service::Impl::PutGroup(Call& call) {
+  auto path = NormalizeGroupPath(call.params[0]);
+  if (!path.ok()) return FromStatus(path.status());
+  if (path->empty()) return BadRequest("the top-level group always exists", "path");
+  std::optional<std::string> description;
+  if (!call.body.empty()) {
+    Problem problem;
+    auto body = ParseJsonBody(call.body, problem);
+    if (!body) return problem;
+    if (Problem p = CheckObject(*body, "", {"description"})) return p;
+    if (body->contains("description")) {
+      std::string text;
+      if (Problem p = ReadString((*body)["description"], "description", 10000, text)) return p;
+      description = std::move(text);
+    }
+  }
+  std::unique_lock<std::timed_mutex> lock;
+  if (Problem p = LockWriter(lock, call.res)) return p;
+  auto transaction = writer_->BeginTransaction();
+  if (!transaction.ok()) return FromStatus(transaction.status());
+  auto before = writer_->GroupTree(*path);
+  const bool existed = before.ok();
+  if (!existed && before.status().code() != StatusCode::kNotFound) {
+    return FromStatus(before.status());
+  }
+  if (Status s = writer_->CreateGroup(*path); !s.ok()) return FromStatus(s);
+  if (description) {
+    if (Status s = writer_->SetGroupDescription(*path, *description); !s.ok()) return FromStatus(s);
+  }
+  auto tree = writer_->GroupTree(*path);
+  if (!tree.ok()) return FromStatus(tree.status());
+  if (Status s = transaction->Commit(); !s.ok()) return FromStatus(s);
+  if (Status s = ReloadIndex(); !s.ok()) return FromStatus(s);
+  if (!existed) call.res.set_header("Location", "/v1/groups/" + *path);
+  SendJson(call.res, GroupJson(*tree), existed ? 200 : 201);
+  return {};
+}
+
+Problem Service::Impl::DeleteGroup(Call& call) {
+  std::unique_lock<std::timed_mutex> lock;
+  if (Problem p = LockWriter(lock, call.res)) return p;
+  if (Status s = writer_->RemoveGroup(call.params[0]); !s.ok()) return FromStatus(s);
+  if (Status s = ReloadIndex(); !s.ok()) return FromStatus(s);
+  call.res.status = 204;
+  return {};
+}
+
+// ------------------------------------------------------------------ skeletons
+
+Problem Service::Impl::ListSkeletons(Call& call) {
+  std::optional<ReaderPool::Lease> lease;
+  std::optional<Library::Transaction> snapshot;
+  if (Problem p = ReadSnapshot(lease, snapshot)) return p;
+  auto list = (*lease)->ListSkeletons();
+  if (!list.ok()) return FromStatus(list.status());
+  json out = json::array();
+  for (const SkeletonInfo& info : *list) {
+    out.push_back({{"id", info.id},
+                   {"name", info.name},
+                   {"joint_count", info.joint_count},
+                   {"unit_scale", info.unit_scale},
+                   {"clip_count", info.clip_count},
+                   {"links", {{"self", "/v1/skeletons/" + std::to_string(info.id)}}}});
+  }
+  SendJson(call.res, {{"skeletons", std::move(out)}});
+  return {};
+}
+
+Problem Service::Impl::GetSkeleton(Call& call) {
+  auto id = ParseId(call.params[0]);
+  if (!id) return MakeProblem(404, "skeleton '" + call.params[0] + "' does not exist");
+  std::optional<ReaderPool::Lease> lease;
+  std::optional<Library::Transaction> snapshot;
+  if (Problem p = ReadSnapshot(lease, snapshot)) return p;
+  auto skeleton = (*lease)->GetSkeleton(*id);
+  if (!skeleton.ok()) return FromStatus(skeleton.status());
+  int64_t clip_count = 0;
+  auto list = (*lease)->ListSkeletons();
+  if (!list.ok()) return FromStatus(list.status());
+  for (const SkeletonInfo& info : *list) {
+    if (info.id == *id) clip_count = info.clip_count;
+  }
+  SendJson(call.res, SkeletonJson(*skeleton, clip_count));
+  return {};
+}
+
+Problem Service::Impl::PutLimits(Call& call) {
+  auto id = ParseId(call.params[0]);
+  if (!id) return MakeProblem(404, "skeleton '" + call.params[0] + "' does not exist");
+  Problem problem;
+  auto body = ParseJsonBody(call.body, problem);
+  if (!body) return problem;
+  if (Problem p = CheckObject(*body, "", {"joints"})) return p;
+  if (!body->contains("joints")) return BadRequest("field 'joints' is required", "joints");
+  const json& joints = (*body)["joints"];
+  if (Problem p = CheckObject(joints, "joints", {})) {
+    if (!joints.is_object()) return p;  // unknown names are checked against the skeleton below
+  }
+  std::map<std::string, std::optional<JointLimits>> limits;
+  for (const auto& [name, value] : joints.items()) {
+    const std::string where = FieldPath("joints", name);
+    if (value.is_null()) {
+      limits[name] = std::nullopt;
+      continue;
+    }
+    if (Problem p = CheckObject(value, where, {"order", "min_deg", "max_deg"})) return p;
+    JointLimits limit;
+    std::string order = "ZXY";
+    if (value.contains("order")) {
+      if (Problem p = ReadString(value["order"], FieldPath(where, "order"), 3, order)) return p;
+    }
+    auto parsed = ParseEulerOrder(order);
+    if (!parsed) {
+      return BadRequest("field '" + FieldPath(where, "order") + "': '" + order +
+                            "' is not an Euler order (XYZ, XZY, YXZ, YZX, ZXY, ZYX)",
+                        FieldPath(where, "order"));
+    }
+    limit.order = *parsed;
+    for (const char* key : {"min_deg", "max_deg"}) {
+      const std::string field = FieldPath(where, key);
+      if (!value.contains(key)) return BadRequest("field '" + field + "' is required", field);
+      const json& angles = value[key];
+      if (!angles.is_array() || angles.size() != 3) {
+        return BadRequest("field '" + field + "': expected an array of 3 angles in degrees", field);
+      }
+      for (int a = 0; a < 3; ++a) {
+        double deg = 0.0;
+        const std::string item = field + "[" + std::to_string(a) + "]";
+        if (Problem p = ReadNumber(angles[a], item, -360.0, 360.0, deg)) return p;
+        (std::strcmp(key, "min_deg") == 0 ? limit.min : limit.max)[a] =
+            static_cast<float>(Radians(deg));
+      }
+    }
+    for (int a = 0; a < 3; ++a) {
+      if (limit.min[a] > limit.max[a]) {
+        Problem p = BadRequest("joint '" + name + "': min_deg[" + std::to_string(a) +
+                                   "] is greater than max_deg[" + std::to_string(a) + "]",
+                               where);
+        p.extra["joint"] = name;
+        return p;
+      }
+    }
+    limits[name] = limit;
+  }
+  std::unique_lock<std::timed_mutex> lock;
+  if (Problem p = LockWriter(lock, call.res)) return p;
+  auto skeleton = writer_->GetSkeleton(*id);
+  if (!skeleton.ok()) return FromStatus(skeleton.status());
+  for (const auto& [name, limit] : limits) {
+    if (skeleton->FindJoint(name) < 0) {
+      Problem p = BadRequest("skeleton " + std::to_string(*id) + " has no joint '" + name + "'",
+                             FieldPath("joints", name));
+      p.extra["joint"] = name;
+      return p;
+    }
+  }
+  if (Status s = writer_->SetJointLimits(*id, limits); !s.ok()) return FromStatus(s);
+  auto after = writer_->GetSkeleton(*id);
+  if (!after.ok()) return FromStatus(after.status());
+  SendJson(call.res, SkeletonJson(*after, 0));
+  return {};
+}
+
+// ------------------------------------------------------------------ clips
+
+Problem Service::Impl::ListClips(Call& call) {
+  ClipQuery query;
+  if (auto group = Param(call.query, "group")) {
+    auto normalized = NormalizeGroupPath(*group);
+    if (!normalized.ok()) {
+      return BadRequest("query parameter 'group': " + normalized.status().message(), "group");
+    }
+    query.group = *normalized;
+  }
+  if (Problem p = TagParams(call.query, query.tags)) return p;
+  if (auto q = Param(call.query, "q")) query.text = *q;
+  int64_t limit = options_.limits.default_page_size;
+  if (Problem p = IntParam(call.query, "limit", 1, options_.limits.max_page_size, limit)) return p;
+  if (auto cursor = Param(call.query, "cursor")) {
+    auto after = DecodeCursor(*cursor);
+    if (!after)
+      return BadRequest("query parameter 'cursor' is not a cursor this service gave", "cursor");
+    query.after_id = *after;
+  }
+  query.limit = static_cast<int>(limit) + 1;  // one more tells whether another page follows
+  std::optional<ReaderPool::Lease> lease;
+  std::optional<Library::Transaction> snapshot;
+  if (Problem p = ReadSnapshot(lease, snapshot)) return p;
+  auto clips = (*lease)->QueryClips(query);
+  if (!clips.ok()) return FromStatus(clips.status());
+  const bool more = static_cast<int64_t>(clips->size()) > limit;
+  if (more) clips->pop_back();
+  json list = json::array();
+  for (const ClipInfo& info : *clips) {
+    json entry = ClipSummaryJson(info);
+    entry["links"] = {{"self", "/v1/clips/" + std::to_string(info.id)}};
+    list.push_back(std::move(entry));
+  }
+  json out = {{"clips", std::move(list)}, {"next_cursor", nullptr}};
+  if (more) out["next_cursor"] = EncodeCursor(clips->back().id);
+  SendJson(call.res, out);
+  return {};
+}
+
+Problem Service::Impl::GetClip(Call& call) {
+  std::optional<ReaderPool::Lease> lease;
+  std::optional<Library::Transaction> snapshot;
+  if (Problem p = ReadSnapshot(lease, snapshot)) return p;
+  auto info = (*lease)->FindClip(call.params[0]);
+  if (!info.ok()) return FromStatus(info.status());
+  auto revision = (*lease)->CurrentRevision(info->id);
+  if (!revision.ok()) return FromStatus(revision.status());
+  const std::string etag = ClipETag(info->id, *revision);
+  call.res.set_header("ETag", etag);
+  if (ETagListMatches(call.req.get_header_value("If-None-Match"), etag)) {
+    call.res.status = 304;
+    return {};
+  }
+  json out = ClipJson(*info, *revision);
+  auto analysis = (*lease)->GetClipAnalysis(info->id);
+  if (analysis.ok()) {
+    out["analysis"] = AnalysisJson(*analysis);
+  } else if (analysis.status().code() == StatusCode::kNotFound) {
+    out["analysis"] = nullptr;
+  } else {
+    return FromStatus(analysis.status());
+  }
+  SendJson(call.res, out);
+  return {};
+}
+
+Problem Service::Impl::PostClip(Call& call) {
+  BvhImportOptions bvh;
+  if (Problem p = MotionParams(call.query, bvh)) return p;
+  std::string file_name = SafeFileName(Param(call.query, "filename").value_or(""));
+  auto name = Param(call.query, "name");
+  if (file_name.empty()) file_name = name.value_or("upload") + ".bvh";
+  ParsedMotion motion;
+  if (Problem p = ParseMotionBody(call.body, MediaTypeOf(call.req), file_name, bvh,
+                                  options_.limits.max_frames_per_clip, motion)) {
+    return p;
+  }
+  Clip& clip = motion.clip;
+  if (name) clip.name = *name;
+  if (auto group = Param(call.query, "group")) {
+    auto normalized = NormalizeGroupPath(*group);
+    if (!normalized.ok()) {
+      return BadRequest("query parameter 'group': " + normalized.status().message(), "group");
+    }
+    clip.group = *normalized;
+  }
+  std::vector<std::pair<std::string, std::optional<std::string>>> tags;
+  if (Problem p = TagParams(call.query, tags)) return p;
+  for (auto& [key, value] : tags) clip.tags[key] = value.value_or("");
+  if (auto description = Param(call.query, "description")) clip.description = *description;
+
+  std::unique_lock<std::timed_mutex> lock;
+  if (Problem p = LockWriter(lock, call.res)) return p;
+  auto transaction = writer_->BeginTransaction();
+  if (!transaction.ok()) return FromStatus(transaction.status());
+  auto skeleton_id = writer_->PutSkeleton(motion.skeleton);
+  if (!skeleton_id.ok()) return FromStatus(skeleton_id.status());
+  clip.skeleton_id = *skeleton_id;
+  auto id = writer_->PutClip(clip);
+  if (!id.ok()) return FromStatus(id.status());
+  auto info = writer_->GetClipInfo(*id);
+  if (!info.ok()) return FromStatus(info.status());
+  if (Status s = transaction->Commit(); !s.ok()) return FromStatus(s);
+  if (Status s = ReloadIndex(); !s.ok()) return FromStatus(s);
+  call.res.set_header("Location", "/v1/clips/" + std::to_string(*id));
+  call.res.set_header("ETag", ClipETag(*id, 1));
+  SendJson(call.res, ClipJson(*info, 1), 201);
+  return {};
+}
+
+Problem Service::Impl::PutClip(Call& call) {
+  const std::string if_match = call.req.get_header_value("If-Match");
+  if (if_match.empty()) {
+    return MakeProblem(428,
+                       "PUT /v1/clips/{id} needs an If-Match header with the clip's current "
+                       "ETag (from GET /v1/clips/{id})");
+  }
+  BvhImportOptions bvh;
+  if (Problem p = MotionParams(call.query, bvh)) return p;
+  std::unique_lock<std::timed_mutex> lock;
+  if (Problem p = LockWriter(lock, call.res)) return p;
+  auto transaction = writer_->BeginTransaction();
+  if (!transaction.ok()) return FromStatus(transaction.status());
+  auto info = writer_->FindClip(call.params[0]);
+  if (!info.ok()) return FromStatus(info.status());
+  auto revision = writer_->CurrentRevision(info->id);
+  if (!revision.ok()) return FromStatus(revision.status());
+  const std::string etag = ClipETag(info->id, *revision);
+  if (!ETagListMatches(if_match, etag)) {
+    call.res.set_header("ETag", etag);
+    Problem p =
+        MakeProblem(412, "clip '" + info->name + "' is at revision " + std::to_string(*revision) +
+                             " (ETag " + etag + "); If-Match was " + if_match);
+    p.extra["current_etag"] = etag;
+    return p;
+  }
+  std::string file_name = SafeFileName(Param(call.query, "filename").value_or(""));
+  if (file_name.empty()) file_name = info->name + ".bvh";
+  ParsedMotion motion;
+  if (Problem p = ParseMotionBody(call.body, MediaTypeOf(call.req), file_name, bvh,
+                                  options_.limits.max_frames_per_clip, motion)) {
+    return p;
+  }
+  auto skeleton_id = writer_->PutSkeleton(motion.skeleton);
+  if (!skeleton_id.ok()) return FromStatus(skeleton_id.status());
+  motion.clip.skeleton_id = *skeleton_id;
+  auto next = writer_->ReviseClip(info->id, *revision, motion.clip, call.who.name);
+  if (!next.ok()) return FromStatus(next.status());
+  auto after = writer_->GetClipInfo(info->id);
+  if (!after.ok()) return FromStatus(after.status());
+  if (Status s = transaction->Commit(); !s.ok()) return FromStatus(s);
+  if (Status s = ReloadIndex(); !s.ok()) return FromStatus(s);
+  call.res.set_header("ETag", ClipETag(info->id, *next));
+  SendJson(call.res, ClipJson(*after, *next));
+  return {};
+}
+
+Problem Service::Impl::DeleteClip(Call& call) {
+  std::unique_lock<std::timed_mutex> lock;
+  if (Problem p = LockWriter(lock, call.res)) return p;
+  auto transaction = writer_->BeginTransaction();
+  if (!transaction.ok()) return FromStatus(transaction.status());
+  auto info = writer_->FindClip(call.params[0]);
+  if (!info.ok()) return FromStatus(info.status());
+  const std::string if_match = call.req.get_header_value("If-Match");
+  if (!if_match.empty()) {
+    auto revision = writer_->CurrentRevision(info->id);
+    if (!revision.ok()) return FromStatus(revision.status());
+    if (!ETagListMatches(if_match, ClipETag(info->id, *revision))) {
+      return MakeProblem(412, "clip '" + info->name + "' is at revision " +
+                                  std::to_string(*revision) + "; If-Match was " + if_match);
+    }
+  }
+  if (Status s = writer_->RemoveClip(info->id); !s.ok()) return FromStatus(s);
+  if (Status s = transaction->Commit(); !s.ok()) return FromStatus(s);
+  if (Status s = ReloadIndex(); !s.ok()) return FromStatus(s);
+  call.res.status = 204;
+  return {};
+}
+
+Problem Service::Impl::GetFrames(Call& call) {
+  const std::string format = Param(call.query, "format").value_or("json");
+  if (format != "json" && format != "f32") {
+    return BadRequest("query parameter 'format': expected json or f32, found '" + format + "'",
+                      "format");
+  }
+  std::optional<ReaderPool::Lease> lease;
+  std::optional<Library::Transaction> snapshot;
+  if (Problem p = ReadSnapshot(lease, snapshot)) return p;
+  auto info = (*lease)->FindClip(call.params[0]);
+  if (!info.ok()) return FromStatus(info.status());
+  auto revision = (*lease)->CurrentRevision(info->id);
+  if (!revision.ok()) return FromStatus(revision.status());
+  const int64_t frames = info->frame_count;
+  int64_t from = 0, to = frames;
+  if (Problem p = IntParam(call.query, "from", 0, frames - 1, from)) return p;
+  if (Problem p = IntParam(call.query, "to", 1, frames, to)) return p;
+  if (to <= from) {
+    return BadRequest("query parameters 'from' and 'to': the range [" + std::to_string(from) +
+                          ", " + std::to_string(to) + ") holds no frames",
+                      "to");
+  }
+  const std::string etag = ClipETag(info->id, *revision);
+  call.res.set_header("ETag", etag);
+  if (ETagListMatches(call.req.get_header_value("If-None-Match"), etag)) {
+    call.res.status = 304;
+    return {};
+  }
+  const size_t joints = static_cast<size_t>(info->joint_count);
+  const size_t total = static_cast<size_t>(frames);
+  const bool translations = info->has_translations;
+  const size_t n = static_cast<size_t>(to - from);
+  const size_t first = static_cast<size_t>(from);
+  // Offsets of the three arrays in the stored BLOB (docs/frame-blob.md).
+  const size_t roots_at = kFrameBlobHeaderBytes;
+  const size_t rotations_at = roots_at + 12 * total;
+  const size_t locals_at = rotations_at + 16 * total * joints;
+  Library& library = **lease;
+  uint8_t header[kFrameBlobHeaderBytes];
+  if (Status s = library.ReadFrameBlobBytes(info->id, 0, header); !s.ok()) return FromStatus(s);
+  const auto u32 = [&](int at) {
+    return uint32_t{header[at]} | uint32_t{header[at + 1]} << 8 | uint32_t{header[at + 2]} << 16 |
+           uint32_t{header[at + 3]} << 24;
+  };
+  if (std::memcmp(header, "MKBF", 4) != 0 || u32(4) != kFrameBlobVersion ||
+      u32(8) != static_cast<uint32_t>(frames) || u32(12) != static_cast<uint32_t>(joints)) {
+    return FromStatus(Status::Corruption("clip '" + info->name +
+                                         "': the frames BLOB's header does not match its record"));
+  }
+
+  if (format == "f32") {
+    // A frames BLOB (docs/frame-blob.md) of the requested frames, read range by range.
+    std::string body(FrameBlobSize(static_cast<int>(n), info->joint_count, translations), '\0');
+    uint8_t* out = reinterpret_cast<uint8_t*>(body.data());
+    std::memcpy(out, header, kFrameBlobHeaderBytes);
+    const uint32_t count = static_cast<uint32_t>(n);
+    for (int i = 0; i < 4; ++i) out[8 + i] = static_cast<uint8_t>(count >> (8 * i));
+    size_t at = kFrameBlobHeaderBytes;
+    auto copy = [&](size_t offset, size_t bytes) {
+      Status s = library.ReadFrameBlobBytes(info->id, offset, {out + at, bytes});
+      at += bytes;
+      return s;
+    };
+    Status s = copy(roots_at + 12 * first, 12 * n);
+    if (s.ok()) s = copy(rotations_at + 16 * joints * first, 16 * joints * n);
+    if (s.ok() && translations) s = copy(locals_at + 12 * joints * first, 12 * joints * n);
+    if (!s.ok()) return FromStatus(s);
+    call.res.set_header("Motionkb-Frame-Count", std::to_string(n));
+    call.res.set_header("Motionkb-Joint-Count", std::to_string(joints));
+    call.res.set_header("Motionkb-First-Frame", std::to_string(from));
+    call.res.set_header("Motionkb-Fps", json(info->fps).dump());
+    call.res.set_content(std::move(body), "application/octet-stream");
+    return {};
+  }
+  std::vector<uint8_t> blob;
+  if (Status s = library.ReadFrameBlob(info->id, blob); !s.ok()) return FromStatus(s);
+  if (blob.size() != FrameBlobSize(info->frame_count, info->joint_count, translations)) {
+    return FromStatus(Status::Corruption("clip '" + info->name +
+                                         "': frames BLOB size does not match its record"));
+  }
+  const uint8_t* roots = blob.data() + roots_at;
+  const uint8_t* rotations = blob.data() + rotations_at;
+  const uint8_t* locals = blob.data() + locals_at;
+  if (static_cast<int64_t>(n) > options_.limits.max_json_frames) {
+    return BadRequest("the range holds " + std::to_string(n) +
+                          " frames; format=json returns at most " +
+                          std::to_string(options_.limits.max_json_frames) +
+                          " (page with from/to, or use format=f32)",
+                      "to");
+  }
+  auto floats = [](const uint8_t* p, size_t count) {
+    json out = json::array();
+    for (size_t i = 0; i < count; ++i) {
+      float v;
+      std::memcpy(&v, p + 4 * i, 4);
+      out.push_back(v);
+    }
+    return out;
+  };
+  json root_positions = json::array(), rotation_frames = json::array(),
+       local_frames = json::array();
+  for (size_t f = static_cast<size_t>(from); f < static_cast<size_t>(to); ++f) {
+    root_positions.push_back(floats(roots + 12 * f, 3));
+    json rot = json::array();
+    for (size_t j = 0; j < joints; ++j) rot.push_back(floats(rotations + 16 * (f * joints + j), 4));
+    rotation_frames.push_back(std::move(rot));
+    if (translations) {
+      json loc = json::array();
+      for (size_t j = 0; j < joints; ++j) loc.push_back(floats(locals + 12 * (f * joints + j), 3));
+      local_frames.push_back(std::move(loc));
+    }
+  }
+  json out = {{"clip_id", info->id},
+              {"revision", *revision},
+              {"fps", info->fps},
+              {"joint_count", info->joint_count},
+              {"from", from},
+              {"to", to},
+              {"root_positions", std::move(root_positions)},
+              {"rotations", std::move(rotation_frames)}};
+  if (translations) out["translations"] = std::move(local_frames);
+  SendJson(call.res, out);
+  return {};
+}
+
+Problem Service::Impl::ListRevisions(Call& call) {
+  std::optional<ReaderPool::Lease> lease;
+  std::optional<Library::Transaction> snapshot;
+  if (Problem p = ReadSnapshot(lease, snapshot)) return p;
+  auto info = (*lease)->FindClip(call.params[0]);
+  if (!info.ok()) return FromStatus(info.status());
+  auto revisions = (*lease)->ListRevisions(info->id);
+  if (!revisions.ok()) return FromStatus(revisions.status());
+  json list = json::array();
+  for (const ClipRevision& r : *revisions) {
+    list.push_back({{"revision", r.revision},
+                    {"etag", ClipETag(info->id, r.revision)},
+                    {"current", r.current},
+                    {"created_at", r.created_at},
+                    {"author", r.author},
+                    {"skeleton_id", r.skeleton_id},
+                    {"fps", r.fps},
+                    {"frame_count", r.frame_count},
+                    {"joint_count", r.joint_count},
+                    {"has_translations", r.has_translations},
+                    {"source_file", r.source_file},
+                    {"content_hash", r.content_hash},
+                    {"frames_kept", r.frames_kept}});
+  }
+  SendJson(call.res, {{"clip_id", info->id}, {"revisions", std::move(list)}});
+  return {};
+}
+
+Problem Service::Impl::ExportClip(Call& call) {
+  const std::string format_name = Param(call.query, "format").value_or("bvh");
+  auto format = ParseExportFormat(format_name);
+  if (!format) {
+    return BadRequest(
+        "query parameter 'format': expected bvh, glb, gltf or csv, found '" + format_name + "'",
+        "format");
+  }
+  ExportOptions options;
+  options.format = *format;
+  if (auto order = Param(call.query, "rotation_order")) {
+    auto parsed = ParseEulerOrder(*order);
+    if (!parsed) {
+      return BadRequest("query parameter 'rotation_order': '" + *order +
+                            "' is not an Euler order (XYZ, XZY, YXZ, YZX, ZXY, ZYX)",
+                        "rotation_order");
+    }
+    options.rotation_order = *parsed;
+  }
+  double scale = 0.0;
+  if (Problem p = NumberParam(call.query, "scale", 1e-6, 1e6, scale)) return p;
+  options.bvh_scale = static_cast<float>(scale);
+  std::optional<ReaderPool::Lease> lease;
+  std::optional<Library::Transaction> snapshot;
+  if (Problem p = ReadSnapshot(lease, snapshot)) return p;
+  auto info = (*lease)->FindClip(call.params[0]);
+  if (!info.ok()) return FromStatus(info.status());
+  auto file = ExportClips(**lease, {"#" + std::to_string(info->id)}, "", options);
+  if (!file.ok()) return FromStatus(file.status());
+  const char* type = "application/octet-stream";
+  switch (*format) {
+    case ExportFormat::kBvh:
+      type = "application/x-bvh";
+      break;
+    case ExportFormat::kGlb:
+      type = "model/gltf-binary";
+      break;
+    case ExportFormat::kGltf:
+      type = "model/gltf+json";
+      break;
+    case ExportFormat::kCsv:
+      type = "text/csv";
+      break;
+  }
+  call.res.set_header("Content-Disposition",
+                      "attachment; filename=\"" + SafeFileName(file->default_name) + "\"");
+  call.res.set_content(std::move(file->bytes), type);
+  return {};
+}
+
+// ------------------------------------------------------------------ search
+
+Problem Service::Impl::SearchClips(Call& call) {
+  Problem problem;
+  auto body = ParseJsonBody(call.body, problem);
+  if (!body) return problem;
+  if (Problem p = CheckObject(
+          *body, "",
+          {"types", "tags", "without_tags", "gaits", "speed", "stride", "cadence", "turn_rate_deg",
+           "heading_deg", "travel_direction_deg", "duration", "text", "level", "limit"})) {
+    return p;
+  }
+  SearchQuery query;
+  if (body->contains("types")) {
+    const json& types = (*body)["types"];
+    if (!types.is_array())
+      return BadRequest("field 'types': expected an array of group paths", "types");
+    for (size_t i = 0; i < types.size(); ++i) {
+      std::string text;
+      const std::string field = "types[" + std::to_string(i) + "]";
+      if (Problem p = ReadString(types[i], field, 1024, text)) return p;
+      auto normalized = NormalizeGroupPath(text);
+      if (!normalized.ok())
+        return BadRequest("field '" + field + "': " + normalized.status().message(), field);
+      query.types.push_back(*normalized);
+    }
+  }
+  if (Problem p = ReadTags(*body, "tags", query.with_tags)) return p;
+  if (Problem p = ReadTags(*body, "without_tags", query.without_tags)) return p;
+  if (body->contains("gaits")) {
+    const json& gaits = (*body)["gaits"];
+    if (!gaits.is_array()) return BadRequest("field 'gaits': expected an array", "gaits");
+    for (size_t i = 0; i < gaits.size(); ++i) {
+      std::string text;
+      const std::string field = "gaits[" + std::to_string(i) + "]";
+      if (Problem p = ReadString(gaits[i], field, 64, text)) return p;
+      auto gait = ParseGaitClass(text);
+      if (!gait.ok()) return BadRequest("field '" + field + "': " + gait.status().message(), field);
+      query.gaits.push_back(*gait);
+    }
+  }
+  if (Problem p = ReadFactQuery(*body, "speed", Fact::kSpeed, false, 1.0, query)) return p;
+  if (Problem p = ReadFactQuery(*body, "stride", Fact::kStride, false, 1.0, query)) return p;
+  if (Problem p = ReadFactQuery(*body, "cadence", Fact::kCadence, false, 1.0, query)) return p;
+  if (Problem p = ReadFactQuery(*body, "turn_rate_deg", Fact::kTurnRate, true, 1.0, query))
+    return p;
+  if (Problem p = ReadFactQuery(*body, "heading_deg", Fact::kTravelHeading, true, 1.0, query)) {
+    return p;
+  }
+  if (Problem p =
+          ReadFactQuery(*body, "travel_direction_deg", Fact::kTravelDirection, true, 1.0, query)) {
+    return p;
+  }
+  if (Problem p = ReadFactQuery(*body, "duration", Fact::kDuration, false, 1.0, query)) return p;
+  if (body->contains("text")) {
+    if (Problem p = ReadString((*body)["text"], "text", 1024, query.text)) return p;
+  }
+  if (body->contains("level")) {
+    std::string level;
+    if (Problem p = ReadString((*body)["level"], "level", 16, level)) return p;
+    if (level == "clips") {
+      query.level = SearchLevel::kClips;
+    } else if (level == "segments") {
+      query.level = SearchLevel::kSegments;
+    } else if (level == "all") {
+      query.level = SearchLevel::kAll;
+    } else {
+      return BadRequest("field 'level': expected clips, segments or all, found '" + level + "'",
+                        "level");
+    }
+  }
+  if (body->contains("limit")) {
+    int64_t limit = 0;
+    if (Problem p =
+            ReadInteger((*body)["limit"], "limit", 1, options_.limits.max_page_size, limit)) {
+      return p;
+    }
+    query.limit = static_cast<int>(limit);
+  }
+  if (Status s = ValidateQuery(query); !s.ok()) return FromStatus(s);
+  const std::shared_ptr<const ClipIndex> index = Index();
+  Result<SearchResult> result = Status::Internal("not searched");
+  if (query.text.empty()) {
+    result = Search(*index, query);  // the index alone: no library read
+  } else {
+    std::optional<ReaderPool::Lease> lease;
+    std::optional<Library::Transaction> snapshot;
+    if (Problem p = ReadSnapshot(lease, snapshot)) return p;
+    result = Search(**lease, *index, query);
+  }
+  if (!result.ok()) return FromStatus(result.status());
+  json hits = json::array();
+  for (const SearchHit& hit : result->hits) {
+    const auto fact = [&](Fact f) { return hit.facts[static_cast<int>(f)]; };
+    hits.push_back({{"kind", hit.kind == EntryKind::kClip ? "clip" : "segment"},
+                    {"clip_id", hit.clip_id},
+                    {"clip_name", hit.clip_name},
+                    {"group", hit.group},
+                    {"segment", hit.segment},
+                    {"first_frame", hit.first_frame},
+                    {"last_frame", hit.last_frame},
+                    {"gait", GaitClassName(hit.gait)},
+                    {"facts",
+                     {{"speed", FactValue(fact(Fact::kSpeed))},
+                      {"stride", FactValue(fact(Fact::kStride))},
+                      {"cadence", FactValue(fact(Fact::kCadence))},
+                      {"turn_rate_deg", FactValue(fact(Fact::kTurnRate), true)},
+                      {"travel_heading_deg", FactValue(fact(Fact::kTravelHeading), true)},
+                      {"travel_direction_deg", FactValue(fact(Fact::kTravelDirection), true)},
+                      {"duration", FactValue(fact(Fact::kDuration))}}},
+                    {"score", hit.score},
+                    {"links", {{"clip", "/v1/clips/" + std::to_string(hit.clip_id)}}}});
+  }
+  SendJson(call.res, {{"matched", result->matched}, {"hits", std::move(hits)}});
+  return {};
+}
+
+// ------------------------------------------------------------------ import
+
+Problem Service::Impl::Import(Call& call) {
+  ImportOptions options;
+  if (auto group = Param(call.query, "group")) {
+    auto normalized = NormalizeGroupPath(*group);
+    if (!normalized.ok()) {
+      return BadRequest("query parameter 'group': " + normalized.status().message(), "group");
+    }
+    options.group = *normalized;
+  }
+  if (auto pattern = Param(call.query, "pattern")) {
+    auto parsed = NamePattern::Parse(*pattern);
+    if (!parsed.ok()) {
+      return BadRequest("query parameter 'pattern': " + parsed.status().message(), "pattern");
+    }
+    options.name_pattern = std::move(parsed).value();
+  }
+  std::vector<std::pair<std::string, std::optional<std::string>>> tags;
+  if (Problem p = TagParams(call.query, tags)) return p;
+  for (auto& [key, value] : tags) options.tags[key] = value.value_or("");
+  if (Problem p = MotionParams(call.query, options.bvh)) return p;
+  if (Problem p = BoolParam(call.query, "replace", options.replace)) return p;
+  if (Problem p = BoolParam(call.query, "stop_on_error", options.stop_on_error)) return p;
+  options.bvh.max_frames = options_.limits.max_frames_per_clip;
+  options.gltf.max_frames = options_.limits.max_frames_per_clip;
+
+  const size_t limit = options_.limits.max_upload_bytes;
+  const std::string length_header = call.req.get_header_value("Content-Length");
+  if (!length_header.empty()) {
+    uint64_t length = 0;
+    auto [ptr, ec] =
+        std::from_chars(length_header.data(), length_header.data() + length_header.size(), length);
+    if (ec == std::errc() && length > limit) {
+      call.res.set_header("Connection", "close");
+      return MakeProblem(413, "the request body has " + length_header + " bytes; an import takes " +
+                                  std::to_string(limit) + " at most");
+    }
+  }
+  UploadDir dir;
+  if (dir.path().empty()) return FromStatus(Status::IoError("cannot create an upload folder"));
+  // Uploaded files, each in a folder of its own so that equal names do not collide.
+  std::vector<std::string> files, names;
+  std::ofstream current;
+  size_t received = 0;
+  bool too_large = false, too_slow = false, bad_name = false;
+  std::string bad_part;
+  const auto deadline = std::chrono::steady_clock::now() + options_.limits.body_timeout;
+  auto open_file = [&](const std::string& name) {
+    const std::string folder = dir.path() + "/" + std::to_string(files.size());
+    fs::create_directory(folder);
+    files.push_back(folder + "/" + name);
+    names.push_back(name);
+    current.close();
+    current.open(files.back(), std::ios::binary);
+  };
+  auto append = [&](const char* data, size_t length) {
+    received += length;
+    if (received > limit) {
+      too_large = true;
+      return false;
+    }
+    if (std::chrono::steady_clock::now() > deadline) {
+      too_slow = true;
+      return false;
+    }
+    current.write(data, static_cast<std::streamsize>(length));
+    return true;
+  };
+  bool read = true;
+  if (call.reader == nullptr) return BadRequest("the request body is empty; expected motion files");
+  if (call.req.is_multipart_form_data()) {
+    call.body_read = true;
+    read = (*call.reader)(
+        [&](const httplib::MultipartFormData& part) {
+          const std::string name = SafeFileName(part.filename);
+          if (name.empty()) {
+            bad_name = true;
+            bad_part = part.name;
+            return false;
+          }
+          open_file(name);
+          return true;
+        },
+        append);
+  } else {
+    const std::string media = MediaTypeOf(call.req);
+    const std::string name = SafeFileName(Param(call.query, "filename").value_or(""));
+    if (name.empty()) {
+      return BadRequest("a raw import body needs ?filename=NAME.bvh (or send multipart/form-data)",
+                        "filename");
+    }
+    if (media == "application/json") {
+      return MakeProblem(415, "POST /v1/import takes motion files, not JSON");
+    }
+    open_file(name);
+    call.body_read = true;
+    read = (*call.reader)(append);
+  }
+  current.close();
+  if (too_large) {
+    call.res.set_header("Connection", "close");
+    return MakeProblem(413, "the import is larger than " + std::to_string(limit) + " bytes");
+  }
+  if (too_slow) {
+    call.res.set_header("Connection", "close");
+    return MakeProblem(408, "the import did not arrive within " +
+                                std::to_string(options_.limits.body_timeout.count()) + " s");
+  }
+  if (bad_name) {
+    call.res.set_header("Connection", "close");
+    return BadRequest("multipart part '" + bad_part + "' has no usable filename", bad_part);
+  }
+  if (!read) {
+    call.res.set_header("Connection", "close");
+    return BadRequest("the request body could not be read (connection closed or bad multipart)");
+  }
+  if (files.empty()) return BadRequest("the import holds no files");
+
+  std::unique_lock<std::timed_mutex> lock;
+  if (Problem p = LockWriter(lock, call.res)) return p;
+  const ImportReport report = ImportMotionFiles(*writer_, files, options);
+  if (report.clips > 0) {
+    if (Status s = ReloadIndex(); !s.ok()) return FromStatus(s);
+  }
+  lock.unlock();
+
+  // Report paths as the client named them, never as the temporary folder.
+  auto client_text = [&](std::string text) {
+    for (size_t i = 0; i < files.size(); ++i) {
+      for (size_t at = text.find(files[i]); at != std::string::npos; at = text.find(files[i])) {
+        text.replace(at, files[i].size(), names[i]);
+      }
+    }
+    return text;
+  };
+  json results = json::array();
+  std::string first_error;
+  for (size_t i = 0; i < report.files.size(); ++i) {
+    const FileReport& file = report.files[i];
+    json entry = {{"file", names[i]}, {"ok", file.ok}, {"bytes", file.bytes}};
+    if (file.ok) {
+      entry["clips"] = file.clips;
+      entry["group"] = file.group;
+      entry["frames"] = file.frames;
+      entry["unchanged"] = file.unchanged;
+      json notes = json::array();
+      for (const std::string& note : file.notes) notes.push_back(client_text(note));
+      entry["notes"] = std::move(notes);
+    } else {
+      entry["error"] = client_text(file.error);
+      if (first_error.empty()) first_error = client_text(file.error);
+    }
+    results.push_back(std::move(entry));
+  }
+  json body = {{"files", report.files.size()},
+               {"clips", report.clips},
+               {"unchanged", report.unchanged},
+               {"failed", report.failed},
+               {"frames", report.frames},
+               {"bytes", report.bytes},
+               {"seconds", report.seconds},
+               {"stopped_early", report.stopped_early},
+               {"committed", report.commit_status.ok()},
+               {"results", std::move(results)}};
+  if (!report.commit_status.ok()) {
+    Problem p = FromStatus(report.commit_status);
+    p.detail = "nothing was stored: " + report.commit_status.message();
+    p.extra["report"] = std::move(body);
+    return p;
+  }
+  if (report.failed > 0) {
+    Problem p = MakeProblem(
+        422, std::to_string(report.failed) + " of " + std::to_string(report.files.size()) +
+                 " files failed and stored nothing; the others were stored. First: " + first_error);
+    p.extra["report"] = std::move(body);
+    Problem from = FromStatus(Status::InvalidArgument(first_error));
+    if (from.extra.contains("line")) p.extra["line"] = from.extra["line"];
+    return p;
+  }
+  SendJson(call.res, body);
+  return {};
+}
+
+}  // namespace motionkb

@@ -1,0 +1,719 @@
+#include "api/server.h"
+
+#include <malloc.h>
+#include <pthread.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <charconv>
+#include <condition_variable>
+#include <cstring>
+#include <ctime>
+#include <iostream>
+#include <map>
+#include <thread>
+
+#include "api/server_internal.h"
+
+namespace motionkb {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Per-thread state of the request a worker is handling (httplib runs one request at a time on
+// each worker thread, from the pre-routing handler to the logger).
+struct RequestState {
+  Clock::time_point start{};
+  const Service::Impl::Route* route = nullptr;
+  Role role = Role::kNone;
+  bool active = false;
+};
+thread_local RequestState t_request;
+
+std::vector<std::string> SplitPath(std::string_view path) {
+  std::vector<std::string> out;
+  size_t pos = 0;
+  if (!path.empty() && path.front() == '/') pos = 1;
+  while (pos <= path.size()) {
+    const size_t slash = std::min(path.find('/', pos), path.size());
+    out.emplace_back(path.substr(pos, slash - pos));
+    pos = slash + 1;
+  }
+  return out;
+}
+
+// Matches `segments` against a route's template; captures go to `params`. The group path
+// parameter ("{path}" as the last segment of /v1/groups/...) takes every remaining segment.
+bool MatchRoute(const Service::Impl::Route& route, const std::vector<std::string>& segments,
+                std::vector<std::string>& params) {
+  params.clear();
+  const auto& tmpl = route.segments;
+  for (size_t i = 0; i < tmpl.size(); ++i) {
+    const std::string& t = tmpl[i];
+    const bool capture = t.size() > 2 && t.front() == '{' && t.back() == '}';
+    if (capture && t == "{path}" && i + 1 == tmpl.size()) {
+      if (segments.size() <= i) return false;
+      std::string rest;
+      for (size_t j = i; j < segments.size(); ++j) rest += (j > i ? "/" : "") + segments[j];
+      if (rest.empty()) return false;
+      params.push_back(std::move(rest));
+      return true;
+    }
+    if (i >= segments.size()) return false;
+    if (capture) {
+      if (segments[i].empty()) return false;
+      params.push_back(segments[i]);
+    } else if (t != segments[i]) {
+      return false;
+    }
+  }
+  return segments.size() == tmpl.size();
+}
+
+std::string IsoTime(std::chrono::system_clock::time_point when) {
+  const auto millis =
+      std::chrono::duration_cast<std::chrono::milliseconds>(when.time_since_epoch()).count();
+  const std::time_t seconds = static_cast<std::time_t>(millis / 1000);
+  std::tm tm{};
+  gmtime_r(&seconds, &tm);
+  char text[96];
+  std::snprintf(text, sizeof text, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900,
+                tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec,
+                static_cast<int>(millis % 1000));
+  return text;
+}
+
+// Log-safe text: control characters and spaces become %XX.
+std::string LogSafe(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  static constexpr char kHex[] = "0123456789ABCDEF";
+  for (unsigned char c : text) {
+    if (c <= 0x20 || c == 0x7f || c == '%') {
+      out += '%';
+      out += kHex[c >> 4];
+      out += kHex[c & 0xf];
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out;
+}
+
+std::optional<uint64_t> ParseU64(std::string_view text) {
+  uint64_t v = 0;
+  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || ptr != text.data() + text.size()) return std::nullopt;
+  return v;
+}
+
+int HexValue(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+std::string PercentDecode(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '+') {
+      out += ' ';
+    } else if (text[i] == '%' && i + 2 < text.size() && HexValue(text[i + 1]) >= 0 &&
+               HexValue(text[i + 2]) >= 0) {
+      out += static_cast<char>(HexValue(text[i + 1]) * 16 + HexValue(text[i + 2]));
+      i += 2;
+    } else {
+      out += text[i];
+    }
+  }
+  return out;
+}
+
+// The query string of a request target, decoded. Only the first '=' separates a key from its
+// value, so "tag=style=tired" is the tag "style=tired".
+std::multimap<std::string, std::string> ParseQuery(std::string_view target) {
+  std::multimap<std::string, std::string> out;
+  const size_t question = target.find('?');
+  if (question == std::string_view::npos) return out;
+  std::string_view rest = target.substr(question + 1);
+  while (!rest.empty()) {
+    const size_t amp = std::min(rest.find('&'), rest.size());
+    const std::string_view item = rest.substr(0, amp);
+    rest.remove_prefix(std::min(amp + 1, rest.size()));
+    if (item.empty()) continue;
+    const size_t eq = item.find('=');
+    out.emplace(PercentDecode(item.substr(0, eq)),
+                eq == std::string_view::npos ? std::string() : PercentDecode(item.substr(eq + 1)));
+  }
+  return out;
+}
+
+// True when the request carries a body (a positive Content-Length, or chunked).
+bool HasBody(const httplib::Request& req) {
+  if (req.has_header("Transfer-Encoding")) return true;
+  const std::string& length = req.get_header_value("Content-Length");
+  return !length.empty() && length != "0";
+}
+
+// The media type of a Content-Type header, lowercased, without parameters.
+std::string MediaType(std::string_view header) {
+  std::string out(header.substr(0, header.find(';')));
+  while (!out.empty() && (out.back() == ' ' || out.back() == '\t')) out.pop_back();
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------ reader pool, access log
+
+ReaderPool::Lease::~Lease() {
+  if (library_ == nullptr) return;
+  std::lock_guard<std::mutex> lock(pool_->mutex_);
+  pool_->idle_.push_back(std::move(library_));
+}
+
+Result<ReaderPool::Lease> ReaderPool::Acquire() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!idle_.empty()) {
+      std::unique_ptr<Library> library = std::move(idle_.back());
+      idle_.pop_back();
+      return Lease(this, std::move(library));
+    }
+  }
+  OpenOptions options;
+  options.create_if_missing = false;
+  options.read_only = true;
+  auto library = Library::Open(path_, options);
+  if (!library.ok()) return library.status();
+  return Lease(this, std::move(library).value());
+}
+
+void ReaderPool::Close() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  idle_.clear();
+}
+
+Status AccessLog::Open(const std::string& target) {
+  if (target == "off" || target.empty()) return Status::Ok();
+  if (target == "-") {
+    file_ = stderr;
+    return Status::Ok();
+  }
+  file_ = std::fopen(target.c_str(), "ae");
+  if (file_ == nullptr) return Status::IoError(target + ": " + std::strerror(errno));
+  owned_ = true;
+  return Status::Ok();
+}
+
+AccessLog::~AccessLog() {
+  Flush();
+  if (owned_ && file_ != nullptr) std::fclose(file_);
+}
+
+void AccessLog::Write(std::string_view line) {
+  if (file_ == nullptr) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  buffer_.append(line);
+  buffer_ += '\n';
+  const auto now = Clock::now();
+  if (buffer_.size() > (64u << 10) || now - last_flush_ > std::chrono::milliseconds(500)) {
+    std::fwrite(buffer_.data(), 1, buffer_.size(), file_);
+    std::fflush(file_);
+    buffer_.clear();
+    last_flush_ = now;
+  }
+}
+
+void AccessLog::Flush() {
+  if (file_ == nullptr) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::fwrite(buffer_.data(), 1, buffer_.size(), file_);
+  std::fflush(file_);
+  buffer_.clear();
+  last_flush_ = Clock::now();
+}
+
+// ------------------------------------------------------------------ etags
+
+std::string ClipETag(int64_t id, int64_t revision) {
+  return "\"clip-" + std::to_string(id) + "-r" + std::to_string(revision) + "\"";
+}
+
+bool ETagListMatches(std::string_view header, std::string_view etag) {
+  size_t pos = 0;
+  while (pos < header.size()) {
+    size_t comma = header.find(',', pos);
+    if (comma == std::string_view::npos) comma = header.size();
+    std::string_view item = header.substr(pos, comma - pos);
+    while (!item.empty() && (item.front() == ' ' || item.front() == '\t')) item.remove_prefix(1);
+    while (!item.empty() && (item.back() == ' ' || item.back() == '\t')) item.remove_suffix(1);
+    if (item == "*" || item == etag) return true;
+    pos = comma + 1;
+  }
+  return false;
+}
+
+// ------------------------------------------------------------------ service
+
+Service::Impl::Impl(ServiceOptions options)
+    : options_(std::move(options)), readers_(options_.library), routes_(MakeRoutes()) {
+  for (Route& route : routes_) {
+    route.segments = SplitPath(route.path);
+    route.label = route.method + " " + route.path;
+  }
+}
+
+Status Service::Impl::Open() {
+  OpenOptions open;
+  open.create_if_missing = false;
+  std::error_code ec;
+  if (!std::filesystem::exists(options_.library, ec)) {
+    return Status::NotFound(options_.library +
+                            ": no such library (create one with motionkb init or import)");
+  }
+  auto writer = Library::Open(options_.library, open);  // migrates an older file
+  if (!writer.ok()) return writer.status();
+  writer_ = std::move(writer).value();
+  // Readers open lazily, but one now proves that read-only opens work on this file.
+  {
+    auto probe = readers_.Acquire();
+    if (!probe.ok()) return probe.status();
+  }
+  if (!options_.tokens_file.empty()) {
+    auto verifier = TokenVerifier::FromFile(options_.tokens_file);
+    if (!verifier.ok()) return verifier.status();
+    tokens_ = std::move(verifier).value();
+  } else {
+    tokens_ = TokenVerifier::FromLibrary([this](const std::string& hash) -> Result<TokenRecord> {
+      auto lease = readers_.Acquire();
+      if (!lease.ok()) return lease.status();
+      return (*lease)->FindToken(hash);
+    });
+  }
+  MOTIONKB_RETURN_IF_ERROR(log_.Open(options_.access_log));
+  MOTIONKB_RETURN_IF_ERROR(ReloadIndex());
+
+  const ServiceLimits& limits = options_.limits;
+  int threads = options_.threads;
+  if (threads <= 0) {
+    threads = std::max(8, 4 * static_cast<int>(std::thread::hardware_concurrency()));
+  }
+  http_.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  http_.set_tcp_nodelay(true);
+  http_.set_payload_max_length(std::max(limits.max_upload_bytes, limits.max_json_bytes));
+  http_.set_read_timeout(limits.io_timeout.count(), 0);
+  http_.set_write_timeout(limits.io_timeout.count(), 0);
+  http_.set_keep_alive_timeout(limits.keep_alive_timeout.count());
+  http_.set_keep_alive_max_count(static_cast<size_t>(std::max(1, limits.keep_alive_max_requests)));
+
+  // GET and HEAD are answered here, before httplib's regex routing; other methods go through
+  // the catch-all handlers below so that bodies can be streamed with a limit.
+  http_.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+    if (t_request.active) --in_flight_;  // the last request on this thread never logged
+    t_request = {Clock::now(), nullptr, Role::kNone, true};
+    ++in_flight_;
+    if (req.method == "GET" || req.method == "HEAD") {
+      Dispatch(req, res, nullptr);
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    return httplib::Server::HandlerResponse::Unhandled;
+  });
+  auto with_reader = [this](const httplib::Request& req, httplib::Response& res,
+                            const httplib::ContentReader& reader) { Dispatch(req, res, &reader); };
+  auto without_reader = [this](const httplib::Request& req, httplib::Response& res) {
+    Dispatch(req, res, nullptr);
+  };
+  http_.Post(".*", with_reader);
+  http_.Put(".*", with_reader);
+  http_.Patch(".*", with_reader);
+  http_.Delete(".*", with_reader);
+  http_.Post(".*", without_reader);
+  http_.Put(".*", without_reader);
+  http_.Patch(".*", without_reader);
+  http_.Delete(".*", without_reader);
+  http_.Options(".*", without_reader);
+  // Errors httplib produces itself (a malformed request line, a body over the limit).
+  http_.set_error_handler(httplib::Server::HandlerWithResponse([](const httplib::Request& req,
+                                                                  httplib::Response& res) {
+    if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+    WriteProblem(res,
+                 MakeProblem(res.status, res.status == 413
+                                             ? "the request body is larger than the service accepts"
+                                             : "the request could not be read as HTTP"),
+                 req.path);
+    return httplib::Server::HandlerResponse::Handled;
+  }));
+  http_.set_exception_handler(
+      [](const httplib::Request& req, httplib::Response& res, std::exception_ptr error) {
+        std::string what = "unknown exception";
+        try {
+          if (error) std::rethrow_exception(error);
+        } catch (const std::exception& e) {
+          what = e.what();
+        } catch (...) {
+        }
+        WriteProblem(res, MakeProblem(500, "internal error: " + what), req.path);
+      });
+  http_.set_logger(
+      [this](const httplib::Request& req, const httplib::Response& res) { OnResponse(req, res); });
+
+  if (options_.port == 0) {
+    port_ = http_.bind_to_any_port(options_.bind);
+    if (port_ < 0) return Status::IoError("cannot bind " + options_.bind);
+  } else {
+    if (!http_.bind_to_port(options_.bind, options_.port)) {
+      return Status::IoError("cannot bind " + options_.bind + ":" + std::to_string(options_.port) +
+                             " (in use?)");
+    }
+    port_ = options_.port;
+  }
+  started_ = Clock::now();
+  started_wall_ = std::chrono::system_clock::now();
+  return Status::Ok();
+}
+
+void Service::Impl::Dispatch(const httplib::Request& req, httplib::Response& res,
+                             const httplib::ContentReader* reader) {
+  const std::string_view method = req.method == "HEAD" ? std::string_view("GET") : req.method;
+  const std::vector<std::string> segments = SplitPath(req.path);
+  const Route* route = nullptr;
+  std::vector<std::string> params;
+  std::string allow;
+  for (const Route& candidate : routes_) {
+    std::vector<std::string> captured;
+    if (!MatchRoute(candidate, segments, captured)) continue;
+    if (candidate.method == method) {
+      route = &candidate;
+      params = std::move(captured);
+      break;
+    }
+    if (allow.find(candidate.method) == std::string::npos) {
+      allow += (allow.empty() ? "" : ", ") + candidate.method;
+    }
+  }
+  if (route == nullptr) {
+    if (allow.empty()) {
+      WriteProblem(res, MakeProblem(404, "no route " + req.path + " (see /v1/openapi.json)"),
+                   req.path);
+    } else {
+      res.set_header("Allow", allow);
+      WriteProblem(res,
+                   MakeProblem(405, req.method + " is not allowed on " + req.path +
+                                        " (allowed: " + allow + ")"),
+                   req.path);
+    }
+    return;
+  }
+  t_request.route = route;
+  Call call{req, res, reader, std::move(params), {}, {}, ParseQuery(req.target), false};
+  if (!HasBody(req)) call.reader = nullptr;
+  Problem problem = Prepare(call, *route);
+  if (!problem) problem = (this->*(route->handler))(call);
+  if (call.reader != nullptr && !call.body_read) {
+    // A body nobody read would be taken for the next request on this connection: read small
+    // ones away, and close the connection after large ones.
+    auto length = ParseU64(req.get_header_value("Content-Length"));
+    if (length && *length <= (64u << 10)) {
+      (*call.reader)([](const char*, size_t) { return true; });
+    } else {
+      res.set_header("Connection", "close");
+    }
+  }
+  if (problem) {
+    if (problem.status == 401) res.set_header("WWW-Authenticate", "Bearer realm=\"motionkb\"");
+    WriteProblem(res, problem, req.path);
+  }
+  t_request.role = call.who.role;
+}
+
+Problem Service::Impl::Prepare(Call& call, const Route& route) {
+  // Query parameters: only the documented ones, each once (tag may repeat).
+  for (const auto& [key, value] : call.query) {
+    bool known = false;
+    for (const std::string& name : route.query) known = known || key == name;
+    if (!known) {
+      std::string names;
+      for (const std::string& name : route.query) names += (names.empty() ? "" : ", ") + name;
+      return BadRequest(
+          "unknown query parameter '" + key + "'" +
+              (names.empty() ? " (this route takes none)" : " (known: " + names + ")"),
+          key);
+    }
+    if (key != "tag" && call.query.count(key) > 1) {
+      return BadRequest("query parameter '" + key + "' is given more than once", key);
+    }
+  }
+  Problem problem = Authenticate(call, route.role);
+  if (problem) return problem;
+  return ReadBody(call, route);
+}
+
+Problem Service::Impl::Authenticate(Call& call, Role needed) {
+  const std::string& header = call.req.get_header_value("Authorization");
+  if (!header.empty()) {
+    constexpr std::string_view kBearer = "Bearer ";
+    if (header.size() <= kBearer.size() || header.compare(0, kBearer.size(), kBearer) != 0) {
+      return MakeProblem(401, "the Authorization header must be 'Bearer TOKEN'");
+    }
+    std::string_view token = std::string_view(header).substr(kBearer.size());
+    while (!token.empty() && token.front() == ' ') token.remove_prefix(1);
+    call.who = tokens_->Verify(token);
+    if (call.who.role == Role::kNone) return MakeProblem(401, "the bearer token is not valid");
+  }
+  if (needed == Role::kReader && options_.open_reads) needed = Role::kNone;
+  if (needed == Role::kNone) return {};
+  if (call.who.role == Role::kNone) {
+    return MakeProblem(401, "this route needs a bearer token with role " +
+                                std::string(RoleName(needed)) + " or higher");
+  }
+  if (call.who.role < needed) {
+    Problem p = MakeProblem(403, "token '" + call.who.name + "' has role " +
+                                     std::string(RoleName(call.who.role)) + "; this route needs " +
+                                     std::string(RoleName(needed)));
+    p.extra["role"] = std::string(RoleName(call.who.role));
+    p.extra["required_role"] = std::string(RoleName(needed));
+    return p;
+  }
+  return {};
+}
+
+Problem Service::Impl::ReadBody(Call& call, const Route& route) {
+  if (route.body == Body::kNone || route.body == Body::kImport) return {};
+  const bool json = route.body == Body::kJson || route.body == Body::kJsonOptional;
+  const size_t limit = json ? options_.limits.max_json_bytes : options_.limits.max_upload_bytes;
+  const std::string& length_header = call.req.get_header_value("Content-Length");
+  const bool has_body = call.reader != nullptr;
+  if (!has_body) {
+    if (route.body == Body::kJsonOptional) return {};
+    return BadRequest(json ? "the request body is empty; expected a JSON object"
+                           : "the request body is empty; expected a motion file");
+  }
+  if (!length_header.empty()) {
+    auto length = ParseU64(length_header);
+    if (length && *length > limit) {
+      call.res.set_header("Connection", "close");
+      return MakeProblem(413, "the request body has " + length_header +
+                                  " bytes; this route takes " + std::to_string(limit) + " at most");
+    }
+  }
+  const std::string media = MediaType(call.req.get_header_value("Content-Type"));
+  if (json && media != "application/json") {
+    call.res.set_header("Connection", "close");
+    return MakeProblem(415, "expected Content-Type application/json, found '" + media + "'");
+  }
+  if (!json && media != "application/x-bvh" && media != "text/plain" &&
+      media != "application/octet-stream" && media != "model/gltf-binary") {
+    call.res.set_header("Connection", "close");
+    Problem p = MakeProblem(
+        415,
+        "expected a BVH file (Content-Type application/x-bvh, text/plain or "
+        "application/octet-stream) or a GLB file (model/gltf-binary), found '" +
+            media + "'" +
+            (media == "application/json" ? "; JSON clip forms are not supported by this build"
+                                         : ""));
+    return p;
+  }
+  call.body_read = true;
+  bool too_large = false, too_slow = false;
+  const auto deadline = t_request.start + options_.limits.body_timeout;
+  const bool read = (*call.reader)([&](const char* data, size_t length) {
+    if (call.body.size() + length > limit) {
+      too_large = true;
+      return false;
+    }
+    call.body.append(data, length);
+    if (Clock::now() > deadline) {
+      too_slow = true;
+      return false;
+    }
+    return true;
+  });
+  call.reader = nullptr;
+  if (too_large) {
+    call.res.set_header("Connection", "close");
+    return MakeProblem(413, "the request body is larger than " + std::to_string(limit) +
+                                " bytes, the most this route takes");
+  }
+  if (too_slow) {
+    call.res.set_header("Connection", "close");
+    return MakeProblem(408, "the request body did not arrive within " +
+                                std::to_string(options_.limits.body_timeout.count()) + " s");
+  }
+  if (!read) {
+    call.res.set_header("Connection", "close");
+    return BadRequest("the request body could not be read (connection closed or bad encoding)");
+  }
+  return {};
+}
+
+std::shared_ptr<const ClipIndex> Service::Impl::Index() {
+  std::lock_guard<std::mutex> lock(index_mutex_);
+  return index_;
+}
+
+Status Service::Impl::ReloadIndex() {
+  auto index = ClipIndex::Load(*writer_);
+  if (!index.ok()) return index.status();
+  auto fresh = std::make_shared<const ClipIndex>(std::move(index).value());
+  std::lock_guard<std::mutex> lock(index_mutex_);
+  index_ = std::move(fresh);
+  return Status::Ok();
+}
+
+Problem Service::Impl::LockWriter(std::unique_lock<std::timed_mutex>& lock,
+                                  httplib::Response& res) {
+  lock = std::unique_lock<std::timed_mutex>(writer_mutex_, std::defer_lock);
+  if (!lock.try_lock_for(options_.limits.writer_wait)) {
+    res.set_header("Retry-After", "5");
+    return MakeProblem(503, "the library is busy with another write; try again");
+  }
+  return {};
+}
+
+Problem Service::Impl::ReadSnapshot(std::optional<ReaderPool::Lease>& lease,
+                                    std::optional<Library::Transaction>& transaction) {
+  auto acquired = readers_.Acquire();
+  if (!acquired.ok()) return FromStatus(acquired.status());
+  lease.emplace(std::move(acquired).value());
+  auto begun = (*lease)->BeginReadTransaction();
+  if (!begun.ok()) return FromStatus(begun.status());
+  transaction.emplace(std::move(begun).value());
+  return {};
+}
+
+void Service::Impl::OnResponse(const httplib::Request& req, const httplib::Response& res) {
+  const bool known_start = t_request.active;
+  const auto micros =
+      known_start
+          ? std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - t_request.start)
+                .count()
+          : 0;
+  const std::string& label = t_request.route != nullptr ? t_request.route->label : "unmatched";
+  {
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    ++counts_[label][res.status];
+    ++requests_total_;
+  }
+  if (log_.enabled()) {
+    std::string line = IsoTime(std::chrono::system_clock::now());
+    line += ' ';
+    line += LogSafe(req.method);
+    line += ' ';
+    line += LogSafe(req.path);
+    line += ' ';
+    line += std::to_string(res.status);
+    line += ' ';
+    line += std::to_string(micros);
+    line += "us role=";
+    line += RoleName(t_request.role);
+    line += " bytes=";
+    line += std::to_string(res.body.size());
+    log_.Write(line);
+  }
+  if (known_start) --in_flight_;
+  t_request = {};
+}
+
+// ------------------------------------------------------------------ public face
+
+Service::Service(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Service::~Service() = default;
+
+Result<std::unique_ptr<Service>> Service::Create(const ServiceOptions& options) {
+  auto impl = std::make_unique<Impl>(options);
+  MOTIONKB_RETURN_IF_ERROR(impl->Open());
+  return std::unique_ptr<Service>(new Service(std::move(impl)));
+}
+
+int Service::port() const { return impl_->port_; }
+
+Status Service::Run() {
+  impl_->http_.listen_after_bind();
+  // listen_after_bind returns once stop() closed the socket and every worker finished.
+  impl_->log_.Flush();
+  impl_->readers_.Close();
+  std::lock_guard<std::timed_mutex> lock(impl_->writer_mutex_);
+  return impl_->writer_->Checkpoint();
+}
+
+void Service::Stop() { impl_->http_.stop(); }
+
+std::vector<RouteInfo> Service::Routes() {
+  std::vector<RouteInfo> out;
+  for (const Impl::Route& route : Impl::MakeRoutes()) {
+    out.push_back({route.method, route.path, std::string(RoleName(route.role))});
+  }
+  return out;
+}
+
+// ------------------------------------------------------------------ motionkb serve
+
+int RunServe(const ServiceOptions& options) {
+  // Signals go to one thread that waits for them; every other thread (the workers httplib
+  // starts inherit this mask) has them blocked.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  ::signal(SIGPIPE, SIG_IGN);  // a client that hangs up mid-response must not kill the service
+  // Responses of a few hundred KB (frames) would otherwise be mmap'ed and unmapped each time,
+  // page-faulting on every request: keep such buffers in the heap and do not trim it.
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+
+  auto service = Service::Create(options);
+  if (!service.ok()) {
+    std::fprintf(stderr, "motionkb: %s\n", service.status().message().c_str());
+    return 1;
+  }
+  std::mutex mutex;
+  std::condition_variable stopped_cv;
+  bool stopped = false;
+  std::thread watcher([&] {
+    const timespec tick{0, 200'000'000};
+    while (true) {
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (stopped) return;
+      }
+      const int sig = sigtimedwait(&signals, nullptr, &tick);
+      if (sig != SIGINT && sig != SIGTERM) continue;
+      std::fprintf(stderr, "motionkb: %s: stopping (finishing requests in flight)\n",
+                   sig == SIGINT ? "SIGINT" : "SIGTERM");
+      (*service)->Stop();
+      std::unique_lock<std::mutex> lock(mutex);
+      if (!stopped_cv.wait_for(lock, options.limits.shutdown_grace, [&] { return stopped; })) {
+        std::fprintf(stderr,
+                     "motionkb: requests still running after %lld s; exiting without them "
+                     "(their writes are rolled back)\n",
+                     static_cast<long long>(options.limits.shutdown_grace.count()));
+        std::fflush(stderr);
+        std::_Exit(1);
+      }
+      return;
+    }
+  });
+  std::printf("listening on http://%s:%d\n", options.bind.c_str(), (*service)->port());
+  std::fflush(stdout);
+  Status status = (*service)->Run();
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    stopped = true;
+  }
+  stopped_cv.notify_all();
+  watcher.join();
+  service->reset();
+  if (!status.ok()) {
+    std::fprintf(stderr, "motionkb: checkpoint at shutdown failed: %s\n", status.message().c_str());
+    return 1;
+  }
+  std::fprintf(stderr, "motionkb: stopped\n");
+  return 0;
+}
+
+}  // namespace motionkb

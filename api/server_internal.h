@@ -1,0 +1,178 @@
+#pragma once
+// The service's insides, shared by api/server.cpp (the framework: routing, roles, limits,
+// bodies, logging, counters, shutdown) and api/routes.cpp (the route handlers).
+
+#include <httplib.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "api/auth.h"
+#include "api/problem.h"
+#include "api/server.h"
+#include "db/clip_index.h"
+#include "db/library.h"
+
+namespace motionkb {
+
+// Read-only library connections, one per concurrent reader, re-used across requests.
+class ReaderPool {
+ public:
+  explicit ReaderPool(std::string path) : path_(std::move(path)) {}
+
+  class Lease {
+   public:
+    Lease(ReaderPool* pool, std::unique_ptr<Library> library)
+        : pool_(pool), library_(std::move(library)) {}
+    Lease(Lease&&) = default;
+    Lease& operator=(Lease&&) = delete;
+    ~Lease();
+    Library* operator->() { return library_.get(); }
+    Library& operator*() { return *library_; }
+
+   private:
+    ReaderPool* pool_;
+    std::unique_ptr<Library> library_;
+  };
+
+  Result<Lease> Acquire();
+  // Closes the idle connections (at shutdown, before the WAL checkpoint).
+  void Close();
+
+ private:
+  std::string path_;
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<Library>> idle_;
+};
+
+// Access log lines, buffered: written out once 64 KiB gather or half a second has passed since
+// the last write-out (checked on each line), and at shutdown.
+class AccessLog {
+ public:
+  // "-" standard error, "off" nothing, else a file appended to.
+  Status Open(const std::string& target);
+  ~AccessLog();
+  void Write(std::string_view line);
+  void Flush();
+  bool enabled() const { return file_ != nullptr; }
+
+ private:
+  std::mutex mutex_;
+  FILE* file_ = nullptr;
+  bool owned_ = false;
+  std::string buffer_;
+  std::chrono::steady_clock::time_point last_flush_{};
+};
+
+class Service::Impl {
+ public:
+  enum class Body {
+    kNone,          // no body expected (one sent is ignored)
+    kJson,          // application/json, at most max_json_bytes
+    kJsonOptional,  // as kJson, or no body at all
+    kMotion,        // a motion file (BVH), at most max_upload_bytes
+    kImport,        // multipart/form-data or one raw file; the handler reads it
+  };
+
+  struct Call {
+    const httplib::Request& req;
+    httplib::Response& res;
+    const httplib::ContentReader* reader = nullptr;  // set when the body is not read yet
+    std::vector<std::string> params;                 // path captures in template order
+    TokenEntry who;                                  // the caller (role kNone: anonymous)
+    std::string body;                                // read for kJson and kMotion routes
+    std::multimap<std::string, std::string> query;   // decoded; "a=b=c" is a -> "b=c"
+    bool body_read = false;                          // the reader was used
+  };
+
+  using Handler = Problem (Impl::*)(Call&);
+
+  struct Route {
+    std::string method;
+    std::string path;
+    Role role;
+    Body body;
+    std::vector<std::string> query;  // the query parameters it accepts
+    Handler handler;
+    std::vector<std::string> segments;  // path split on '/'
+    std::string label;                  // "GET /v1/clips/{id}" for counters
+  };
+
+  explicit Impl(ServiceOptions options);
+  Status Open();
+  static std::vector<Route> MakeRoutes();
+
+  // --- framework (server.cpp)
+  void Dispatch(const httplib::Request& req, httplib::Response& res,
+                const httplib::ContentReader* reader);
+  Problem Prepare(Call& call, const Route& route);
+  Problem Authenticate(Call& call, Role needed);
+  Problem ReadBody(Call& call, const Route& route);
+  void OnResponse(const httplib::Request& req, const httplib::Response& res);
+  // Waits for the writer connection; 503 after limits.writer_wait.
+  Problem LockWriter(std::unique_lock<std::timed_mutex>& lock, httplib::Response& res);
+  // A reader connection inside a read transaction (one snapshot for the whole request).
+  Problem ReadSnapshot(std::optional<ReaderPool::Lease>& lease,
+                       std::optional<Library::Transaction>& transaction);
+
+  // --- handlers (routes.cpp)
+  Problem Health(Call& call);
+  Problem OpenApi(Call& call);
+  Problem Stats(Call& call);
+  Problem ListGroups(Call& call);
+  Problem GetGroup(Call& call);
+  Problem PutGroup(Call& call);
+  Problem DeleteGroup(Call& call);
+  Problem ListSkeletons(Call& call);
+  Problem GetSkeleton(Call& call);
+  Problem PutLimits(Call& call);
+  Problem ListClips(Call& call);
+  Problem GetClip(Call& call);
+  Problem PostClip(Call& call);
+  Problem PutClip(Call& call);
+  Problem DeleteClip(Call& call);
+  Problem GetFrames(Call& call);
+  Problem ListRevisions(Call& call);
+  Problem ExportClip(Call& call);
+  Problem Import(Call& call);
+  Problem SearchClips(Call& call);
+
+  // The search index, replaced as a whole after every committed write (readers keep the one
+  // they took). Call ReloadIndex with the writer lock held.
+  std::shared_ptr<const ClipIndex> Index();
+  Status ReloadIndex();
+
+  ServiceOptions options_;
+  httplib::Server http_;
+  int port_ = 0;
+  std::unique_ptr<Library> writer_;
+  std::timed_mutex writer_mutex_;
+  ReaderPool readers_;
+  std::unique_ptr<TokenVerifier> tokens_;
+  AccessLog log_;
+  std::vector<Route> routes_;
+  std::chrono::steady_clock::time_point started_;
+  std::chrono::system_clock::time_point started_wall_;
+
+  std::mutex index_mutex_;
+  std::shared_ptr<const ClipIndex> index_;
+
+  std::mutex stats_mutex_;
+  std::map<std::string, std::map<int, uint64_t>> counts_;  // route label -> status -> count
+  uint64_t requests_total_ = 0;
+  std::atomic<int> in_flight_{0};
+};
+
+// Shared helpers for handlers.
+std::string ClipETag(int64_t id, int64_t revision);
+// True when an If-Match / If-None-Match header value lists `etag` (or is "*").
+bool ETagListMatches(std::string_view header, std::string_view etag);
+
+}  // namespace motionkb

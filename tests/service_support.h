@@ -1,0 +1,48 @@
+#pragma once
+// Helpers for the service's integration tests: a real `motionkb serve` process on a free
+// loopback port, a client for it, and small BVH files.
+
+#include <httplib.h>
+#include <sys/types.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace motionkb::testing {
+
+// A `motionkb serve` child process. Start() waits until it prints its port and answers
+// /v1/health; the destructor kills it if it still runs.
+class ServerProcess {
+ public:
+  ServerProcess() = default;
+  ~ServerProcess();
+  ServerProcess(const ServerProcess&) = delete;
+  ServerProcess& operator=(const ServerProcess&) = delete;
+
+  // `args` follow `motionkb serve --port 0 --bind 127.0.0.1`. False (with a message in
+  // `error`) when it did not come up.
+  bool Start(const std::string& library, const std::vector<std::string>& args, std::string* error);
+  int port() const { return port_; }
+  pid_t pid() const { return pid_; }
+  // A client with short timeouts, keep-alive on.
+  std::unique_ptr<httplib::Client> Client() const;
+  // Sends `signal` and waits for the exit; returns the exit code (-1 if killed by a signal or
+  // still running after `timeout_seconds`, in which case it is killed).
+  int Stop(int signal, double timeout_seconds = 20.0);
+  // What the server wrote on standard error so far.
+  std::string Stderr() const;
+  const std::string& stderr_path() const { return stderr_path_; }
+
+ private:
+  pid_t pid_ = -1;
+  int port_ = 0;
+  std::string stderr_path_;
+};
+
+// A three-joint BVH clip: the root at x = `marker` metres (in centimetres in the file) and
+// y = 0.9 m on every frame, z advancing 1 cm per frame; the spine rotates by `marker` degrees
+// about Z.
+std::string MarkedBvh(int frames, double marker);
+
+}  // namespace motionkb::testing

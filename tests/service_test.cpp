@@ -1,0 +1,964 @@
+// The HTTP service: the real `motionkb serve` binary on a free loopback port, spoken to over
+// HTTP. Every route, the role matrix, ETags and revisions, bad input of every class (always a
+// 4xx, never a 5xx, and the library unchanged), limits, concurrency, shutdown, the log.
+
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "api/auth.h"
+#include "api/server.h"
+#include "db/frame_blob.h"
+#include "db/library.h"
+#include "importers/bvh_reader.h"
+#include "tests/service_support.h"
+#include "tests/test_support.h"
+
+namespace motionkb {
+namespace {
+
+using nlohmann::json;
+using testing::MarkedBvh;
+using testing::ServerProcess;
+using testing::TempDir;
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream out;
+  out << in.rdbuf();
+  return out.str();
+}
+
+class ServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    library_ = temp_.File("lib.mkb");
+    auto library = Library::Open(library_);
+    ASSERT_TRUE(library.ok()) << library.status().ToString();
+    for (const char* role : {"reader", "author", "admin"}) {
+      auto token = NewToken();
+      ASSERT_TRUE(token.ok());
+      ASSERT_TRUE((*library)->AddToken(std::string("test-") + role, role, HashToken(*token)).ok());
+      tokens_[role] = *token;
+    }
+    // Three clips: walk_a and walk_b in locomotion/walk (style tags), idle at the top.
+    Store(**library, "walk_a", "locomotion/walk", {{"style", "normal"}}, 30, 1.0);
+    Store(**library, "walk_b", "locomotion/walk", {{"style", "tired"}}, 40, 2.0);
+    Store(**library, "idle", "", {}, 10, 3.0);
+  }
+
+  void Store(Library& library, const std::string& name, const std::string& group,
+             std::map<std::string, std::string> tags, int frames, double marker) {
+    BvhReader reader;
+    auto motion = reader.Parse(MarkedBvh(frames, marker), name + ".bvh");
+    ASSERT_TRUE(motion.ok()) << motion.status().ToString();
+    auto skeleton = library.PutSkeleton(motion->skeleton);
+    ASSERT_TRUE(skeleton.ok());
+    motion->clip.skeleton_id = *skeleton;
+    motion->clip.name = name;
+    motion->clip.group = group;
+    motion->clip.tags = std::move(tags);
+    ASSERT_TRUE(library.PutClip(motion->clip).ok());
+  }
+
+  void Start(std::vector<std::string> args = {}) {
+    std::string error;
+    if (std::find(args.begin(), args.end(), "--access-log") == args.end()) {
+      args.push_back("--access-log");
+      args.push_back(temp_.File("access.log"));
+    }
+    ASSERT_TRUE(server_.Start(library_, args, &error)) << error;
+    client_ = server_.Client();
+  }
+
+  httplib::Headers As(const std::string& role) const {
+    if (role == "none") return {};
+    if (role == "bad") return {{"Authorization", "Bearer mkb_not-a-real-token"}};
+    return {{"Authorization", "Bearer " + tokens_.at(role)}};
+  }
+
+  // The library's state as text, to prove that a failed request changed nothing.
+  std::string Fingerprint() {
+    OpenOptions options;
+    options.read_only = true;
+    options.create_if_missing = false;
+    auto library = Library::Open(library_, options);
+    EXPECT_TRUE(library.ok());
+    if (!library.ok()) return "";
+    std::string out;
+    auto clips = (*library)->ListClips("");
+    for (const ClipInfo& c : *clips) {
+      out += c.name + "|" + c.group + "|" + std::to_string(c.frame_count) + "|" + c.content_hash +
+             "|" + std::to_string(*(*library)->CurrentRevision(c.id)) + "\n";
+      for (const auto& [k, v] : c.tags) out += "  " + k + "=" + v + "\n";
+    }
+    std::function<void(const GroupNode&)> walk = [&](const GroupNode& g) {
+      out += "group " + g.path + " " + g.description + "\n";
+      for (const GroupNode& child : g.children) walk(child);
+    };
+    auto tree = (*library)->GroupTree("");
+    walk(*tree);
+    auto skeletons = (*library)->ListSkeletons();
+    for (const SkeletonInfo& s : *skeletons) {
+      auto skeleton = (*library)->GetSkeleton(s.id);
+      for (const Joint& j : skeleton->joints) {
+        out += j.name + (j.limits ? " limited" : " free") + "\n";
+      }
+    }
+    return out;
+  }
+
+  int64_t ClipId(const std::string& name) {
+    auto res = client_->Get("/v1/clips/" + name, As("reader"));
+    EXPECT_TRUE(res && res->status == 200);
+    return res ? json::parse(res->body)["id"].get<int64_t>() : 0;
+  }
+
+  TempDir temp_;
+  std::string library_;
+  std::map<std::string, std::string> tokens_;
+  ServerProcess server_;
+  std::unique_ptr<httplib::Client> client_;
+};
+
+void ExpectProblem(const httplib::Result& res, int status, const std::string& detail_part = "") {
+  ASSERT_TRUE(res) << "no response";
+  EXPECT_EQ(res->status, status) << res->body;
+  EXPECT_EQ(res->get_header_value("Content-Type"), "application/problem+json") << res->body;
+  auto body = json::parse(res->body, nullptr, false);
+  ASSERT_TRUE(body.is_object()) << res->body;
+  EXPECT_EQ(body["status"], status);
+  EXPECT_TRUE(body["title"].is_string());
+  EXPECT_TRUE(body["detail"].is_string());
+  if (!detail_part.empty()) {
+    EXPECT_NE(body["detail"].get<std::string>().find(detail_part), std::string::npos)
+        << "detail: " << body["detail"];
+  }
+}
+
+// ------------------------------------------------------------------ the spec and the routes
+
+TEST_F(ServiceTest, OpenApiListsExactlyTheRoutesTheServiceAnswers) {
+  Start();
+  auto res = client_->Get("/v1/openapi.json");
+  ASSERT_TRUE(res && res->status == 200);
+  const json spec = json::parse(res->body);
+  EXPECT_EQ(spec["openapi"].get<std::string>().substr(0, 2), "3.");
+  std::set<std::pair<std::string, std::string>> documented, served;
+  for (const auto& [path, item] : spec["paths"].items()) {
+    for (const auto& [method, operation] : item.items()) {
+      if (method == "parameters") continue;
+      std::string upper = method;
+      for (char& c : upper) c = static_cast<char>(std::toupper(c));
+      documented.insert({upper, path});
+      EXPECT_TRUE(operation.contains("responses")) << method << " " << path;
+    }
+  }
+  std::map<std::string, std::string> roles;
+  for (const RouteInfo& route : Service::Routes()) {
+    served.insert({route.method, route.path});
+    roles[route.method + " " + route.path] = route.role;
+  }
+  EXPECT_EQ(documented, served);
+  // The documented role matches the enforced one.
+  for (const auto& [path, item] : spec["paths"].items()) {
+    for (const auto& [method, operation] : item.items()) {
+      if (method == "parameters") continue;
+      std::string upper = method;
+      for (char& c : upper) c = static_cast<char>(std::toupper(c));
+      EXPECT_EQ(operation.value("x-motionkb-role", ""), roles[upper + " " + path]) << path;
+    }
+  }
+  // And over the wire: every documented path answers its methods (not 404/405) and refuses
+  // the others with 405.
+  const std::map<std::string, std::string> samples = {{"{id}", "walk_a"},
+                                                      {"{path}", "locomotion/walk"}};
+  for (const auto& [path, item] : spec["paths"].items()) {
+    std::string url = path;
+    if (url.rfind("/v1/skeletons/{id}", 0) == 0) url.replace(14, 4, "1");
+    for (const auto& [from, to] : samples) {
+      if (auto at = url.find(from); at != std::string::npos) url.replace(at, from.size(), to);
+    }
+    for (const std::string method : {"GET", "PUT", "POST", "DELETE", "PATCH"}) {
+      std::string lower = method;
+      for (char& c : lower) c = static_cast<char>(std::tolower(c));
+      if (method == "DELETE" && item.contains(lower)) continue;  // destructive; covered below
+      httplib::Request req;
+      req.method = method;
+      req.path = url;
+      req.headers = As("admin");
+      auto answer = client_->send(req);
+      ASSERT_TRUE(answer) << method << " " << url;
+      if (item.contains(lower)) {
+        EXPECT_NE(answer->status, 404) << method << " " << url << ": " << answer->body;
+        EXPECT_NE(answer->status, 405) << method << " " << url << ": " << answer->body;
+        EXPECT_LT(answer->status, 500) << method << " " << url << ": " << answer->body;
+      } else {
+        EXPECT_EQ(answer->status, 405) << method << " " << url << ": " << answer->body;
+        EXPECT_FALSE(answer->get_header_value("Allow").empty());
+      }
+    }
+  }
+  ExpectProblem(client_->Get("/v1/no-such-route", As("admin")), 404);
+  ExpectProblem(client_->Get("/v2/clips", As("admin")), 404);
+}
+
+// ------------------------------------------------------------------ who may do what
+
+TEST_F(ServiceTest, EachRoleAgainstEachClassOfRoute) {
+  Start();
+  const std::string bvh = MarkedBvh(5, 0.5);
+  struct Probe {
+    std::string role_needed;
+    std::function<httplib::Result(const httplib::Headers&)> send;
+  };
+  const std::vector<Probe> probes = {
+      {"none", [&](const httplib::Headers& h) { return client_->Get("/v1/health", h); }},
+      {"reader", [&](const httplib::Headers& h) { return client_->Get("/v1/clips", h); }},
+      {"reader", [&](const httplib::Headers& h) { return client_->Get("/v1/stats", h); }},
+      {"reader",
+       [&](const httplib::Headers& h) { return client_->Get("/v1/clips/walk_a/frames", h); }},
+      {"author",
+       [&](const httplib::Headers& h) {
+         return client_->Post("/v1/clips?name=new_clip", h, bvh, "application/x-bvh");
+       }},
+      {"author",
+       [&](const httplib::Headers& h) {
+         return client_->Put("/v1/clips/walk_a", h, bvh, "application/x-bvh");  // 428 w/o If-Match
+       }},
+      {"admin",
+       [&](const httplib::Headers& h) {
+         return client_->Post("/v1/import?filename=imp.bvh", h, bvh, "application/x-bvh");
+       }},
+      {"admin",
+       [&](const httplib::Headers& h) {
+         return client_->Put("/v1/groups/x", h, "", "application/json");
+       }},
+      {"admin",
+       [&](const httplib::Headers& h) {
+         return client_->Put("/v1/skeletons/1/limits", h, "{\"joints\":{}}", "application/json");
+       }},
+      {"admin", [&](const httplib::Headers& h) { return client_->Delete("/v1/clips/nope", h); }},
+  };
+  const std::vector<std::string> callers = {"none", "bad", "reader", "author", "admin"};
+  const std::map<std::string, int> rank = {
+      {"none", 0}, {"bad", 0}, {"reader", 1}, {"author", 2}, {"admin", 3}};
+  for (size_t i = 0; i < probes.size(); ++i) {
+    for (const std::string& caller : callers) {
+      auto res = probes[i].send(As(caller));
+      ASSERT_TRUE(res) << i << " " << caller;
+      const int needed = rank.at(probes[i].role_needed);
+      SCOPED_TRACE("probe " + std::to_string(i) + " as " + caller + ": " + res->body);
+      if (caller == "bad") {
+        EXPECT_EQ(res->status, 401);  // a bad token is refused even where none is needed
+      } else if (rank.at(caller) >= needed) {
+        EXPECT_NE(res->status, 401);
+        EXPECT_NE(res->status, 403);
+        EXPECT_LT(res->status, 500);
+      } else if (caller == "none") {
+        EXPECT_EQ(res->status, 401);
+        EXPECT_EQ(res->get_header_value("WWW-Authenticate"), "Bearer realm=\"motionkb\"");
+      } else {
+        EXPECT_EQ(res->status, 403);
+      }
+    }
+  }
+  ExpectProblem(client_->Get("/v1/clips", {{"Authorization", "Basic abc"}}), 401, "Bearer");
+}
+
+TEST_F(ServiceTest, OpenReadsNeedNoTokenButWritesStillDo) {
+  Start({"--open-reads"});
+  auto res = client_->Get("/v1/clips");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200);
+  ExpectProblem(client_->Post("/v1/clips?name=x", MarkedBvh(3, 1), "application/x-bvh"), 401);
+}
+
+TEST_F(ServiceTest, TokensFileAndTokenCommand) {
+  // `motionkb token add` prints the token once and stores only its hash.
+  const std::string tokens = temp_.File("tokens.txt");
+  const std::string command = testing::MotionkbBinary() + " token add --role author --name ci" +
+                              " --tokens " + tokens + " 2>/dev/null";
+  FILE* pipe = popen(command.c_str(), "r");
+  char buffer[256] = {};
+  ASSERT_NE(fgets(buffer, sizeof buffer, pipe), nullptr);
+  ASSERT_EQ(pclose(pipe), 0);
+  std::string token = buffer;
+  token.pop_back();
+  ASSERT_EQ(token.rfind("mkb_", 0), 0u) << token;
+  const std::string file = Slurp(tokens);
+  EXPECT_EQ(file.find(token), std::string::npos) << "the token itself must not be stored";
+  EXPECT_NE(file.find(HashToken(token)), std::string::npos);
+  EXPECT_EQ(std::filesystem::status(tokens).permissions() & std::filesystem::perms::others_read,
+            std::filesystem::perms::none);
+
+  Start({"--tokens", tokens});
+  auto res = client_->Get("/v1/clips", {{"Authorization", "Bearer " + token}});
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200);
+  // Library tokens do not count when a tokens file is given.
+  EXPECT_EQ(client_->Get("/v1/clips", As("admin"))->status, 401);
+  EXPECT_EQ(client_->Delete("/v1/clips/idle", {{"Authorization", "Bearer " + token}})->status, 403);
+  // The token never reaches the log.
+  client_.reset();  // an idle keep-alive connection would hold the shutdown for its timeout
+  EXPECT_EQ(server_.Stop(SIGTERM), 0);
+  const std::string log = Slurp(temp_.File("access.log"));
+  EXPECT_NE(log.find("GET /v1/clips 200"), std::string::npos) << log;
+  EXPECT_EQ(log.find(token), std::string::npos);
+  EXPECT_EQ(Slurp(library_).find(token), std::string::npos);
+}
+
+// ------------------------------------------------------------------ reads
+
+TEST_F(ServiceTest, GroupsSkeletonsAndClipsRead) {
+  Start();
+  auto tree = client_->Get("/v1/groups", As("reader"));
+  ASSERT_TRUE(tree && tree->status == 200);
+  json root = json::parse(tree->body);
+  EXPECT_EQ(root["clips"], 3);
+  EXPECT_EQ(root["children"][0]["path"], "locomotion");
+  EXPECT_EQ(root["children"][0]["clips"], 2);
+  auto walk = client_->Get("/v1/groups/locomotion/walk", As("reader"));
+  ASSERT_TRUE(walk && walk->status == 200);
+  EXPECT_EQ(json::parse(walk->body)["own_clips"], 2);
+  ExpectProblem(client_->Get("/v1/groups/no/such", As("reader")), 404, "no/such");
+  ExpectProblem(client_->Get("/v1/groups/a/../b", As("reader")), 400);
+
+  auto skeletons = client_->Get("/v1/skeletons", As("reader"));
+  ASSERT_TRUE(skeletons && skeletons->status == 200);
+  json list = json::parse(skeletons->body)["skeletons"];
+  ASSERT_EQ(list.size(), 1u);  // the three clips share one skeleton
+  EXPECT_EQ(list[0]["clip_count"], 3);
+  auto skeleton = client_->Get("/v1/skeletons/" + list[0]["id"].dump(), As("reader"));
+  ASSERT_TRUE(skeleton && skeleton->status == 200);
+  json s = json::parse(skeleton->body);
+  ASSERT_EQ(s["joints"].size(), 3u);
+  EXPECT_EQ(s["joints"][1]["name"], "Spine");
+  EXPECT_EQ(s["joints"][1]["parent"], 0);
+  EXPECT_NEAR(s["joints"][1]["offset"][1].get<double>(), 0.2, 1e-6);  // metres
+  EXPECT_TRUE(s["joints"][1]["limits"].is_null());
+  ExpectProblem(client_->Get("/v1/skeletons/99", As("reader")), 404);
+  ExpectProblem(client_->Get("/v1/skeletons/abc", As("reader")), 404);
+
+  auto clip = client_->Get("/v1/clips/walk_b", As("reader"));
+  ASSERT_TRUE(clip && clip->status == 200);
+  json c = json::parse(clip->body);
+  EXPECT_EQ(c["frame_count"], 40);
+  EXPECT_EQ(c["group"], "locomotion/walk");
+  EXPECT_EQ(c["tags"]["style"], "tired");
+  EXPECT_EQ(c["revision"], 1);
+  EXPECT_EQ(clip->get_header_value("ETag"), c["etag"]);
+  // By id too, and a conditional GET.
+  auto by_id = client_->Get("/v1/clips/" + c["id"].dump(), As("reader"));
+  ASSERT_TRUE(by_id && by_id->status == 200);
+  httplib::Headers conditional = As("reader");
+  conditional.emplace("If-None-Match", c["etag"].get<std::string>());
+  EXPECT_EQ(client_->Get("/v1/clips/walk_b", conditional)->status, 304);
+  ExpectProblem(client_->Get("/v1/clips/nope", As("reader")), 404, "nope");
+
+  auto revisions = client_->Get("/v1/clips/walk_b/revisions", As("reader"));
+  ASSERT_TRUE(revisions && revisions->status == 200);
+  json r = json::parse(revisions->body)["revisions"];
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0]["revision"], 1);
+  EXPECT_TRUE(r[0]["current"].get<bool>());
+}
+
+TEST_F(ServiceTest, ClipListPagesWithACursorAndFilters) {
+  Start();
+  std::vector<std::string> names;
+  std::string cursor;
+  for (int page = 0; page < 5; ++page) {
+    std::string url = "/v1/clips?limit=2" + (cursor.empty() ? "" : "&cursor=" + cursor);
+    auto res = client_->Get(url, As("reader"));
+    ASSERT_TRUE(res && res->status == 200) << (res ? res->body : "");
+    json body = json::parse(res->body);
+    for (const json& clip : body["clips"]) names.push_back(clip["name"]);
+    if (body["next_cursor"].is_null()) break;
+    cursor = body["next_cursor"];
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"walk_a", "walk_b", "idle"}));
+  auto names_of = [&](const std::string& url) {
+    auto res = client_->Get(url, As("reader"));
+    EXPECT_TRUE(res && res->status == 200);
+    std::vector<std::string> out;
+    const json body = json::parse(res->body);
+    for (const json& clip : body["clips"]) out.push_back(clip["name"]);
+    return out;
+  };
+  EXPECT_EQ(names_of("/v1/clips?group=locomotion"), (std::vector<std::string>{"walk_a", "walk_b"}));
+  EXPECT_EQ(names_of("/v1/clips?tag=style=tired"), (std::vector<std::string>{"walk_b"}));
+  EXPECT_EQ(names_of("/v1/clips?tag=style"), (std::vector<std::string>{"walk_a", "walk_b"}));
+  EXPECT_EQ(names_of("/v1/clips?q=WALK_&tag=style=normal"), (std::vector<std::string>{"walk_a"}));
+  EXPECT_TRUE(names_of("/v1/clips?group=nothing/here").empty());
+  ExpectProblem(client_->Get("/v1/clips?cursor=garbage!", As("reader")), 400, "cursor");
+  ExpectProblem(client_->Get("/v1/clips?limit=0", As("reader")), 400, "limit");
+  ExpectProblem(client_->Get("/v1/clips?limit=100000", As("reader")), 400, "limit");
+  ExpectProblem(client_->Get("/v1/clips?limit=ten", As("reader")), 400, "limit");
+  ExpectProblem(client_->Get("/v1/clips?colour=red", As("reader")), 400, "colour");
+}
+
+TEST_F(ServiceTest, FramesAsFloat32AndJsonAgreeWithTheStoredClip) {
+  Start();
+  auto res = client_->Get("/v1/clips/walk_b/frames?format=f32&from=5&to=15", As("reader"));
+  ASSERT_TRUE(res && res->status == 200) << (res ? res->body : "");
+  EXPECT_EQ(res->get_header_value("Content-Type"), "application/octet-stream");
+  EXPECT_EQ(res->get_header_value("Motionkb-Frame-Count"), "10");
+  EXPECT_EQ(res->get_header_value("Motionkb-First-Frame"), "5");
+  // The body is a frames BLOB of the ten frames: it decodes with the library's own decoder.
+  Clip clip;
+  const std::span<const uint8_t> bytes(reinterpret_cast<const uint8_t*>(res->body.data()),
+                                       res->body.size());
+  ASSERT_TRUE(DecodeFrameBlob(bytes, 3, clip).ok());
+  ASSERT_EQ(clip.frame_count(), 10);
+  EXPECT_NEAR(clip.root_positions[0].x, 2.0f, 1e-6);   // marker 2 m
+  EXPECT_NEAR(clip.root_positions[0].z, 0.05f, 1e-6);  // frame 5: 5 cm
+  EXPECT_NEAR(clip.root_positions[9].z, 0.14f, 1e-6);
+  const glm::quat spine = clip.rotations[0 * 3 + 1];  // 2 degrees about Z
+  EXPECT_NEAR(spine.z, std::sin(1.0 * 3.14159265358979 / 180.0), 1e-6);
+
+  auto as_json = client_->Get("/v1/clips/walk_b/frames?from=5&to=15", As("reader"));
+  ASSERT_TRUE(as_json && as_json->status == 200);
+  json frames = json::parse(as_json->body);
+  ASSERT_EQ(frames["root_positions"].size(), 10u);
+  EXPECT_NEAR(frames["root_positions"][9][2].get<double>(), 0.14, 1e-6);
+  EXPECT_NEAR(frames["rotations"][0][1][2].get<double>(), spine.z, 1e-7);
+  EXPECT_EQ(frames["from"], 5);
+
+  auto all = client_->Get("/v1/clips/walk_b/frames?format=f32", As("reader"));
+  ASSERT_TRUE(all && all->status == 200);
+  EXPECT_EQ(all->body.size(), FrameBlobSize(40, 3, false));
+  ExpectProblem(client_->Get("/v1/clips/walk_b/frames?from=10&to=5", As("reader")), 400, "to");
+  ExpectProblem(client_->Get("/v1/clips/walk_b/frames?to=41", As("reader")), 400, "to");
+  ExpectProblem(client_->Get("/v1/clips/walk_b/frames?from=-1", As("reader")), 400, "from");
+  ExpectProblem(client_->Get("/v1/clips/walk_b/frames?format=xml", As("reader")), 400, "format");
+  ExpectProblem(client_->Get("/v1/clips/nope/frames", As("reader")), 404);
+}
+
+TEST_F(ServiceTest, ExportReturnsAFileThatReadsBack) {
+  Start();
+  auto res = client_->Get("/v1/clips/walk_a/export?format=bvh", As("reader"));
+  ASSERT_TRUE(res && res->status == 200) << (res ? res->body : "");
+  EXPECT_EQ(res->get_header_value("Content-Type"), "application/x-bvh");
+  BvhReader reader;
+  auto back = reader.Parse(res->body, "export.bvh");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->clip.frame_count(), 30);
+  EXPECT_NEAR(back->clip.root_positions[29].z, 0.29f, 1e-5);
+  ExpectProblem(client_->Get("/v1/clips/walk_a/export?format=doc", As("reader")), 400, "format");
+  ExpectProblem(client_->Get("/v1/clips/walk_a/export?rotation_order=ABC", As("reader")), 400,
+                "rotation_order");
+}
+
+TEST_F(ServiceTest, SearchFiltersByTypeAndTagsAndNamesBadFields) {
+  Start();
+  auto search = [&](const std::string& body) {
+    return client_->Post("/v1/search", As("reader"), body, "application/json");
+  };
+  auto res = search(R"({"types": ["locomotion"], "tags": ["style=tired"], "limit": 5})");
+  ASSERT_TRUE(res && res->status == 200) << (res ? res->body : "");
+  json body = json::parse(res->body);
+  ASSERT_EQ(body["hits"].size(), 1u) << body;
+  EXPECT_EQ(body["hits"][0]["clip_name"], "walk_b");
+  EXPECT_EQ(body["hits"][0]["links"]["clip"], "/v1/clips/" + body["hits"][0]["clip_id"].dump());
+  auto all = json::parse(search(R"({"types": ["locomotion/walk"]})")->body);
+  EXPECT_EQ(all["matched"], 2);
+  // A clip stored through the service is searchable by the next request.
+  ASSERT_EQ(client_
+                ->Post("/v1/clips?name=walk_c&group=locomotion/walk", As("author"), MarkedBvh(5, 1),
+                       "application/x-bvh")
+                ->status,
+            201);
+  EXPECT_EQ(json::parse(search(R"({"types": ["locomotion/walk"]})")->body)["matched"], 3);
+  ExpectProblem(search(R"({"speed": {"min": 2, "max": 1}})"), 400, "speed");
+  ExpectProblem(search(R"({"speed": {"minimum": 2}})"), 400, "speed.minimum");
+  ExpectProblem(search(R"({"gaits": ["fly"]})"), 400, "gaits[0]");
+  ExpectProblem(search(R"({"types": [3]})"), 400, "types[0]");
+  ExpectProblem(search(R"({"limit": 0})"), 400, "limit");
+  ExpectProblem(search(R"({"level": "frames"})"), 400, "level");
+  ExpectProblem(search(R"({"sort": "speed"})"), 400, "sort");
+  ExpectProblem(search(R"({"types": )"), 400, "malformed JSON");
+  // The clip's own facts and segments come with it (null where not measured).
+  auto clip = json::parse(client_->Get("/v1/clips/walk_a", As("reader"))->body);
+  ASSERT_TRUE(clip.contains("analysis"));
+}
+
+// ------------------------------------------------------------------ writes
+
+TEST_F(ServiceTest, PostedClipIsStoredAndVisibleToTheNextRequest) {
+  Start();
+  auto res = client_->Post("/v1/clips?name=jog&group=locomotion/jog&tag=style=light&tag=demo",
+                           As("author"), MarkedBvh(12, 4.0), "application/x-bvh");
+  ASSERT_TRUE(res && res->status == 201) << (res ? res->body : "");
+  json clip = json::parse(res->body);
+  EXPECT_EQ(res->get_header_value("Location"), "/v1/clips/" + clip["id"].dump());
+  EXPECT_EQ(res->get_header_value("ETag"), clip["etag"]);
+  EXPECT_EQ(clip["frame_count"], 12);
+  EXPECT_EQ(clip["tags"]["style"], "light");
+  EXPECT_EQ(clip["tags"]["demo"], "");
+  auto read = client_->Get("/v1/clips/jog", As("reader"));
+  ASSERT_TRUE(read && read->status == 200);
+  EXPECT_EQ(json::parse(read->body)["group"], "locomotion/jog");
+  // The same name again is a conflict and changes nothing.
+  const std::string before = Fingerprint();
+  ExpectProblem(client_->Post("/v1/clips?name=jog", As("author"), MarkedBvh(3, 1), "text/plain"),
+                409, "jog");
+  EXPECT_EQ(Fingerprint(), before);
+}
+
+TEST_F(ServiceTest, RevisionsNeedTheCurrentETag) {
+  Start();
+  auto first = client_->Get("/v1/clips/walk_a", As("reader"));
+  const std::string etag = first->get_header_value("ETag");
+  const std::string before = Fingerprint();
+  // Without If-Match: 428; with a stale one: 412; nothing changes.
+  ExpectProblem(
+      client_->Put("/v1/clips/walk_a", As("author"), MarkedBvh(20, 5), "application/x-bvh"), 428,
+      "If-Match");
+  httplib::Headers stale = As("author");
+  stale.emplace("If-Match", "\"clip-1-r7\"");
+  auto conflict = client_->Put("/v1/clips/walk_a", stale, MarkedBvh(20, 5), "application/x-bvh");
+  ExpectProblem(conflict, 412, "revision 1");
+  EXPECT_EQ(conflict->get_header_value("ETag"), etag);
+  EXPECT_EQ(Fingerprint(), before);
+
+  httplib::Headers current = As("author");
+  current.emplace("If-Match", etag);
+  auto saved = client_->Put("/v1/clips/walk_a", current, MarkedBvh(20, 5), "application/x-bvh");
+  ASSERT_TRUE(saved && saved->status == 200) << (saved ? saved->body : "");
+  json clip = json::parse(saved->body);
+  EXPECT_EQ(clip["revision"], 2);
+  EXPECT_EQ(clip["frame_count"], 20);
+  EXPECT_EQ(clip["group"], "locomotion/walk");  // name, group and tags stay
+  EXPECT_EQ(clip["tags"]["style"], "normal");
+  EXPECT_NE(saved->get_header_value("ETag"), etag);
+  // The next read sees the new frames.
+  auto frames = client_->Get("/v1/clips/walk_a/frames?format=json&to=1", As("reader"));
+  EXPECT_NEAR(json::parse(frames->body)["root_positions"][0][0].get<double>(), 5.0, 1e-6);
+  // The old ETag is stale now.
+  ExpectProblem(client_->Put("/v1/clips/walk_a", current, MarkedBvh(3, 6), "application/x-bvh"),
+                412);
+  auto revisions = client_->Get("/v1/clips/walk_a/revisions", As("reader"));
+  json list = json::parse(revisions->body)["revisions"];
+  ASSERT_EQ(list.size(), 2u);
+  EXPECT_EQ(list[0]["frame_count"], 30);
+  EXPECT_TRUE(list[0]["frames_kept"].get<bool>());
+  EXPECT_FALSE(list[0]["current"].get<bool>());
+  EXPECT_EQ(list[1]["author"], "test-author");
+  EXPECT_TRUE(list[1]["current"].get<bool>());
+  // A bad body with the right ETag is a 400 naming the line, and changes nothing.
+  httplib::Headers now = As("author");
+  now.emplace("If-Match", saved->get_header_value("ETag"));
+  const std::string after_save = Fingerprint();
+  auto bad = client_->Put("/v1/clips/walk_a", now, "HIERARCHY\nROOT Hips\n{\n  OFFSET x",
+                          "application/x-bvh");
+  ExpectProblem(bad, 400);
+  EXPECT_TRUE(json::parse(bad->body).contains("line")) << bad->body;
+  EXPECT_EQ(Fingerprint(), after_save);
+}
+
+TEST_F(ServiceTest, DeleteClipAndGroups) {
+  Start();
+  const std::string before = Fingerprint();
+  ExpectProblem(client_->Delete("/v1/groups/locomotion/walk", As("admin")), 409, "not empty");
+  ExpectProblem(client_->Delete("/v1/groups/nope", As("admin")), 404);
+  httplib::Headers stale = As("admin");
+  stale.emplace("If-Match", "\"clip-1-r9\"");
+  ExpectProblem(client_->Delete("/v1/clips/walk_a", stale), 412);
+  EXPECT_EQ(Fingerprint(), before);
+
+  EXPECT_EQ(client_->Delete("/v1/clips/walk_a", As("admin"))->status, 204);
+  EXPECT_EQ(client_->Delete("/v1/clips/walk_b", As("admin"))->status, 204);
+  ExpectProblem(client_->Get("/v1/clips/walk_a", As("reader")), 404);
+  EXPECT_EQ(client_->Delete("/v1/groups/locomotion/walk", As("admin"))->status, 204);
+
+  auto created = client_->Put("/v1/groups/dance/salsa", As("admin"),
+                              R"({"description": "Cuban style"})", "application/json");
+  ASSERT_TRUE(created && created->status == 201) << (created ? created->body : "");
+  EXPECT_EQ(json::parse(created->body)["description"], "Cuban style");
+  auto again = client_->Put("/v1/groups/dance/salsa", As("admin"), "", "application/json");
+  ASSERT_TRUE(again && again->status == 200);
+  EXPECT_EQ(json::parse(again->body)["description"], "Cuban style");
+  auto tree = client_->Get("/v1/groups/dance", As("reader"));
+  EXPECT_EQ(json::parse(tree->body)["children"][0]["name"], "salsa");
+}
+
+TEST_F(ServiceTest, JointLimitsInDegreesAndTheirErrors) {
+  Start();
+  const std::string before = Fingerprint();
+  auto put = [&](const std::string& body) {
+    return client_->Put("/v1/skeletons/1/limits", As("admin"), body, "application/json");
+  };
+  ExpectProblem(put(R"({"joints": {"Elbow": null}})"), 400, "Elbow");
+  ExpectProblem(put(R"({"joints": {"Spine": {"min_deg": [10, 0, 0], "max_deg": [0, 0, 0]}}})"), 400,
+                "Spine");
+  ExpectProblem(put(R"({"joints": {"Spine": {"min_deg": [0, 0], "max_deg": [0, 0, 0]}}})"), 400,
+                "joints.Spine.min_deg");
+  ExpectProblem(put(R"({"joints": {"Spine": {"min_deg": [0, 0, "a"], "max_deg": [0, 0, 0]}}})"),
+                400, "joints.Spine.min_deg[2]");
+  ExpectProblem(put(R"({"joints": {"Spine": {"min_deg": [0, 0, 400], "max_deg": [0, 0, 0]}}})"),
+                400, "out of range");
+  ExpectProblem(
+      put(R"({"joints": {"Spine": {"min_deg": [0, 0, 0], "max_deg": [0, 0, 0], "x": 1}}})"), 400,
+      "joints.Spine.x");
+  ExpectProblem(
+      put(R"({"joints": {"Spine": {"order": "ABC", "min_deg": [0,0,0], "max_deg": [0,0,0]}}})"),
+      400, "order");
+  ExpectProblem(put(R"({"joint": {}})"), 400, "joint");
+  ExpectProblem(put(R"({"joints": )"), 400, "malformed JSON");
+  ExpectProblem(put(R"([1, 2])"), 400, "object");
+  EXPECT_EQ(Fingerprint(), before);
+
+  auto ok = put(R"({"joints": {"Spine": {"order": "ZXY", "min_deg": [-45, -30, -10],
+                                         "max_deg": [45, 30, 10]}}})");
+  ASSERT_TRUE(ok && ok->status == 200) << (ok ? ok->body : "");
+  auto skeleton = json::parse(client_->Get("/v1/skeletons/1", As("reader"))->body);
+  EXPECT_NEAR(skeleton["joints"][1]["limits"]["min_deg"][0].get<double>(), -45.0, 1e-4);
+  EXPECT_EQ(skeleton["joints"][1]["limits"]["order"], "ZXY");
+  EXPECT_TRUE(skeleton["joints"][2]["limits"].is_null());
+  ASSERT_EQ(put(R"({"joints": {"Spine": null}})")->status, 200);
+  EXPECT_TRUE(
+      json::parse(client_->Get("/v1/skeletons/1", As("reader"))->body)["joints"][1]["limits"]
+          .is_null());
+}
+
+TEST_F(ServiceTest, ImportReportsEachFileAndKeepsOnlyTheGoodOnes) {
+  Start();
+  httplib::MultipartFormDataItems items = {
+      {"file", MarkedBvh(8, 1), "run_fast_01.bvh", "application/octet-stream"},
+      {"file", "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n", "run_broken_02.bvh",
+       "application/octet-stream"},
+      {"file", MarkedBvh(9, 2), "run_slow_03.bvh", "application/octet-stream"},
+  };
+  auto res = client_->Post("/v1/import?group=run&pattern=run_{pace}_{_}&tag=source=test",
+                           As("admin"), items);
+  ASSERT_TRUE(res) << "no response";
+  ExpectProblem(res, 422, "run_broken_02.bvh");
+  json report = json::parse(res->body)["report"];
+  EXPECT_EQ(report["clips"], 2);
+  EXPECT_EQ(report["failed"], 1);
+  ASSERT_EQ(report["results"].size(), 3u);
+  EXPECT_TRUE(report["results"][0]["ok"].get<bool>());
+  EXPECT_FALSE(report["results"][1]["ok"].get<bool>());
+  // The error names the file as sent (and its line), never the server's temporary folder.
+  const std::string error = report["results"][1]["error"];
+  EXPECT_EQ(error.rfind("run_broken_02.bvh:", 0), 0u) << error;
+  EXPECT_EQ(error.find("/tmp"), std::string::npos) << error;
+  auto fast = json::parse(client_->Get("/v1/clips/run_fast_01", As("reader"))->body);
+  EXPECT_EQ(fast["group"], "run");
+  EXPECT_EQ(fast["tags"]["pace"], "fast");
+  EXPECT_EQ(fast["tags"]["source"], "test");
+  ExpectProblem(client_->Get("/v1/clips/run_broken_02", As("reader")), 404);
+
+  // A raw body needs a file name; a good one is stored.
+  ExpectProblem(client_->Post("/v1/import", As("admin"), MarkedBvh(3, 1), "application/x-bvh"), 400,
+                "filename");
+  auto raw = client_->Post("/v1/import?filename=solo.bvh", As("admin"), MarkedBvh(3, 1),
+                           "application/x-bvh");
+  ASSERT_TRUE(raw && raw->status == 200) << (raw ? raw->body : "");
+  EXPECT_EQ(json::parse(raw->body)["clips"], 1);
+  // A failing import alone changes nothing.
+  const std::string before = Fingerprint();
+  ExpectProblem(client_->Post("/v1/import?filename=bad.bvh", As("admin"), "MOTION\n", "text/plain"),
+                422);
+  ExpectProblem(
+      client_->Post("/v1/import?filename=x.bvh&pattern={", As("admin"), "x", "text/plain"), 400,
+      "pattern");
+  EXPECT_EQ(Fingerprint(), before);
+}
+
+// ------------------------------------------------------------------ bad input, limits
+
+TEST_F(ServiceTest, BadInputIsAClearFourHundredAndChangesNothing) {
+  Start({"--max-json-kib", "4", "--max-upload-mib", "0.05", "--max-frames", "100"});
+  const std::string before = Fingerprint();
+  struct Case {
+    std::string what;
+    httplib::Result result;
+    int status;
+    std::string detail;
+  };
+  const std::string big_json =
+      "{\"joints\": {\"Spine\": null, \"pad\": \"" + std::string(8000, 'x') + "\"}}";
+  std::vector<Case> cases;
+  auto add = [&](std::string what, httplib::Result r, int status, std::string detail) {
+    cases.push_back({std::move(what), std::move(r), status, std::move(detail)});
+  };
+  add("malformed JSON",
+      client_->Put("/v1/groups/g", As("admin"), "{\"description\": ", "application/json"), 400,
+      "malformed JSON");
+  add("wrong type",
+      client_->Put("/v1/groups/g", As("admin"), R"({"description": 5})", "application/json"), 400,
+      "description");
+  add("unknown field",
+      client_->Put("/v1/groups/g", As("admin"), R"({"descr": "x"})", "application/json"), 400,
+      "descr");
+  add("JSON too large",
+      client_->Put("/v1/skeletons/1/limits", As("admin"), big_json, "application/json"), 413, "");
+  add("wrong content type",
+      client_->Put("/v1/groups/g", As("admin"), "description=x", "text/plain"), 415,
+      "application/json");
+  add("JSON clip form", client_->Post("/v1/clips?name=j", As("author"), "{}", "application/json"),
+      415, "JSON clip forms");
+  add("bad BVH",
+      client_->Post("/v1/clips?name=b", As("author"), "HIERARCHY\nROOT\n", "application/x-bvh"),
+      400, "b.bvh:");
+  add("empty body", client_->Post("/v1/clips?name=b", As("author"), "", "application/x-bvh"), 400,
+      "empty");
+  add("too many frames",
+      client_->Post("/v1/clips?name=long", As("author"), MarkedBvh(150, 1), "application/x-bvh"),
+      400, "150");
+  add("upload too large",
+      client_->Post("/v1/clips?name=huge", As("author"), std::string(60000, ' '),
+                    "application/x-bvh"),
+      413, "");
+  add("bad glTF body",
+      client_->Post("/v1/clips?name=g", As("author"), "glTF....", "model/gltf-binary"), 400, "");
+  add("bad clip name",
+      client_->Post("/v1/clips?name=%23hash", As("author"), MarkedBvh(3, 1), "application/x-bvh"),
+      400, "#");
+  add("bad group",
+      client_->Post("/v1/clips?name=ok&group=a//b", As("author"), MarkedBvh(3, 1),
+                    "application/x-bvh"),
+      400, "group");
+  add("bad scale",
+      client_->Post("/v1/clips?name=ok&scale=-1", As("author"), MarkedBvh(3, 1),
+                    "application/x-bvh"),
+      400, "scale");
+  add("bad up",
+      client_->Post("/v1/clips?name=ok&up=x", As("author"), MarkedBvh(3, 1), "application/x-bvh"),
+      400, "up");
+  add("unknown clip", client_->Get("/v1/clips/ghost/revisions", As("reader")), 404, "ghost");
+  add("unknown clip PUT",
+      client_->Put(
+          "/v1/clips/ghost",
+          [&] {
+            auto h = As("author");
+            h.emplace("If-Match", "*");
+            return h;
+          }(),
+          MarkedBvh(3, 1), "application/x-bvh"),
+      404, "ghost");
+  add("unknown group delete", client_->Delete("/v1/groups/ghost", As("admin")), 404, "ghost");
+  add("top-level group", client_->Put("/v1/groups/%2F", As("admin"), "", "application/json"), 400,
+      "");
+  add("duplicate parameter", client_->Get("/v1/clips?limit=1&limit=2", As("reader")), 400, "limit");
+  add("unknown parameter", client_->Get("/v1/stats?verbose=1", As("reader")), 400, "verbose");
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    ExpectProblem(c.result, c.status, c.detail);
+  }
+  EXPECT_EQ(Fingerprint(), before);
+  // The service is still fine.
+  EXPECT_EQ(client_->Get("/v1/health")->status, 200);
+}
+
+TEST_F(ServiceTest, IdleConnectionsAreClosed) {
+  Start({"--keep-alive", "1"});
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<uint16_t>(server_.port()));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  timeval timeout{10, 0};
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  const auto start = std::chrono::steady_clock::now();
+  char byte;
+  const ssize_t n = ::recv(fd, &byte, 1, 0);  // the server hangs up on a silent client
+  const double waited =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ::close(fd);
+  EXPECT_EQ(n, 0);
+  EXPECT_LT(waited, 8.0);
+}
+
+// ------------------------------------------------------------------ concurrency
+
+// Readers never see half a clip: every version of "shared" has 10 + r frames whose root x is
+// r metres, so one response's metadata, ETag and frames must all name the same r.
+TEST_F(ServiceTest, ReadersNeverSeeTornClipsWhileAWriterWorks) {
+  Start({"--threads", "8"});
+  ASSERT_EQ(
+      client_->Post("/v1/clips?name=shared", As("author"), MarkedBvh(11, 1), "text/plain")->status,
+      201);
+  std::atomic<bool> stop{false};
+  std::atomic<int> reads{0}, errors{0}, torn{0};
+  std::atomic<int> committed_revision{1};
+  std::mutex message_mutex;
+  std::string first_message;
+  auto fail = [&](std::atomic<int>& counter, const std::string& message) {
+    ++counter;
+    std::lock_guard<std::mutex> lock(message_mutex);
+    if (first_message.empty()) first_message = message;
+  };
+  auto reader = [&](int which) {
+    auto client = server_.Client();
+    while (!stop) {
+      const int seen_before = committed_revision.load();
+      if (which % 2 == 0) {
+        auto res = client->Get("/v1/clips/shared/frames?format=f32", As("reader"));
+        if (!res || res->status != 200) {
+          fail(errors, "frames: " + (res ? res->body : std::string("no response")));
+          continue;
+        }
+        Clip clip;
+        const std::span<const uint8_t> bytes(reinterpret_cast<const uint8_t*>(res->body.data()),
+                                             res->body.size());
+        if (!DecodeFrameBlob(bytes, 3, clip).ok()) {
+          fail(torn, "frames do not decode");
+          continue;
+        }
+        const int r = static_cast<int>(std::lround(clip.root_positions.front().x));
+        const std::string etag = res->get_header_value("ETag");
+        if (clip.frame_count() != 10 + r ||
+            clip.root_positions.back().x != clip.root_positions.front().x ||
+            etag.find("-r" + std::to_string(r) + "\"") == std::string::npos) {
+          fail(torn, "frames of revision " + std::to_string(r) + " with " +
+                         std::to_string(clip.frame_count()) + " frames, ETag " + etag);
+        }
+        if (r < seen_before) fail(torn, "a committed revision was not visible");
+      } else {
+        auto res = client->Get("/v1/clips/shared", As("reader"));
+        if (!res || res->status != 200) {
+          fail(errors, "clip: " + (res ? res->body : std::string("no response")));
+          continue;
+        }
+        const json clip = json::parse(res->body);
+        const int r = clip["revision"];
+        if (clip["frame_count"] != 10 + r) fail(torn, "metadata of revision " + std::to_string(r));
+        if (r < seen_before) fail(torn, "a committed revision was not visible");
+      }
+      ++reads;
+    }
+  };
+  std::vector<std::thread> readers;
+  for (int i = 0; i < 4; ++i) readers.emplace_back(reader, i);
+  // The writer: revisions of "shared" and imports of other clips, interleaved.
+  auto writer = server_.Client();
+  int writes = 0;
+  std::string etag = writer->Get("/v1/clips/shared", As("reader"))->get_header_value("ETag");
+  for (int r = 2; r <= 25; ++r) {
+    httplib::Headers headers = As("author");
+    headers.emplace("If-Match", etag);
+    auto saved = writer->Put("/v1/clips/shared", headers, MarkedBvh(10 + r, r), "text/plain");
+    if (!saved || saved->status != 200) {
+      fail(errors, "PUT: " + (saved ? saved->body : std::string("no response")));
+      break;
+    }
+    etag = saved->get_header_value("ETag");
+    committed_revision = r;
+    httplib::MultipartFormDataItems files;
+    for (int f = 0; f < 4; ++f) {
+      files.push_back({"file", MarkedBvh(200, f),
+                       "bulk_" + std::to_string(r) + "_" + std::to_string(f) + ".bvh",
+                       "application/octet-stream"});
+    }
+    auto imported = writer->Post("/v1/import?group=bulk", As("admin"), files);
+    if (!imported || imported->status != 200) {
+      fail(errors, "import: " + (imported ? imported->body : std::string("no response")));
+      break;
+    }
+    writes += 2;
+  }
+  stop = true;
+  for (std::thread& t : readers) t.join();
+  EXPECT_EQ(errors.load(), 0) << first_message;
+  EXPECT_EQ(torn.load(), 0) << first_message;
+  EXPECT_EQ(writes, 48);
+  EXPECT_GT(reads.load(), 50);
+  auto stats = json::parse(client_->Get("/v1/stats", As("reader"))->body);
+  EXPECT_EQ(stats["library"]["clips"], 3 + 1 + 24 * 4);
+  EXPECT_GE(stats["requests"]["by_route"]["PUT /v1/clips/{id}"]["200"].get<int>(), 24);
+}
+
+// ------------------------------------------------------------------ shutdown, stats, log
+
+TEST_F(ServiceTest, SigtermFinishesTheRequestInFlightThenCheckpointsAndExitsZero) {
+  Start();
+  // A request whose body is half sent when the signal arrives.
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<uint16_t>(server_.port()));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  const std::string body = MarkedBvh(20, 7);
+  const std::string head =
+      "POST /v1/clips?name=late HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " + tokens_["author"] +
+      "\r\nContent-Type: application/x-bvh\r\n" + "Content-Length: " + std::to_string(body.size()) +
+      "\r\n\r\n";
+  const std::string first = head + body.substr(0, body.size() / 2);
+  ASSERT_EQ(::send(fd, first.data(), first.size(), MSG_NOSIGNAL),
+            static_cast<ssize_t>(first.size()));
+  // Wait until a worker is inside that request (the stats request itself is the other one).
+  auto stats_client = server_.Client();
+  for (int i = 0; i < 1000; ++i) {
+    auto stats = stats_client->Get("/v1/stats", As("reader"));
+    ASSERT_TRUE(stats && stats->status == 200);
+    if (json::parse(stats->body)["requests"]["in_flight"].get<int>() >= 2) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  stats_client.reset();
+  ::kill(server_.pid(), SIGTERM);
+  // Wait until the server says it is stopping (it has seen the signal).
+  for (int i = 0; i < 1000 && server_.Stderr().find("stopping") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_NE(server_.Stderr().find("stopping"), std::string::npos);
+  const std::string rest = body.substr(body.size() / 2);
+  ASSERT_EQ(::send(fd, rest.data(), rest.size(), MSG_NOSIGNAL), static_cast<ssize_t>(rest.size()));
+  std::string response;
+  char buffer[4096];
+  ssize_t n;
+  while ((n = ::recv(fd, buffer, sizeof buffer, 0)) > 0) response.append(buffer, n);
+  ::close(fd);
+  EXPECT_EQ(response.rfind("HTTP/1.1 201", 0), 0u) << response;
+  EXPECT_EQ(server_.Stop(SIGTERM), 0) << server_.Stderr();
+  std::error_code ec;
+  const auto wal = std::filesystem::file_size(library_ + "-wal", ec);
+  EXPECT_TRUE(ec || wal == 0) << "the WAL holds " << wal << " bytes after shutdown";
+  // The clip was committed.
+  auto library = Library::Open(library_);
+  EXPECT_TRUE((*library)->FindClip("late").ok());
+}
+
+TEST_F(ServiceTest, StatsCountRequestsByRouteAndStatusAndTheLogHasNoTokens) {
+  Start();
+  for (int i = 0; i < 3; ++i) client_->Get("/v1/clips/walk_a", As("reader"));
+  client_->Get("/v1/clips/ghost", As("reader"));
+  client_->Get("/v1/clips", As("none"));
+  auto res = client_->Get("/v1/stats", As("reader"));
+  ASSERT_TRUE(res && res->status == 200);
+  json stats = json::parse(res->body);
+  EXPECT_EQ(stats["requests"]["by_route"]["GET /v1/clips/{id}"]["200"], 3);
+  EXPECT_EQ(stats["requests"]["by_route"]["GET /v1/clips/{id}"]["404"], 1);
+  EXPECT_EQ(stats["requests"]["by_route"]["GET /v1/clips"]["401"], 1);
+  EXPECT_EQ(stats["library"]["clips"], 3);
+  EXPECT_EQ(stats["library"]["skeletons"], 1);
+  EXPECT_EQ(stats["library"]["frames"], 80);
+  EXPECT_GT(stats["library"]["bytes"].get<int64_t>(), 0);
+  EXPECT_GE(stats["uptime_seconds"].get<double>(), 0.0);
+  client_.reset();
+  ASSERT_EQ(server_.Stop(SIGINT), 0);
+  const std::string log = Slurp(temp_.File("access.log"));
+  EXPECT_NE(log.find("GET /v1/clips/walk_a 200 "), std::string::npos) << log;
+  EXPECT_NE(log.find("us role=reader"), std::string::npos) << log;
+  EXPECT_NE(log.find("GET /v1/clips 401 "), std::string::npos) << log;
+  for (const auto& [role, token] : tokens_) EXPECT_EQ(log.find(token), std::string::npos) << role;
+}
+
+}  // namespace
+}  // namespace motionkb
