@@ -28,6 +28,8 @@ find_package(glm REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(CLI11 REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+find_package(TinyGLTF REQUIRED)
+find_package(OpenMesh REQUIRED)
 
 # Layers, lowest first: db <- importers, query <- api. Includes are rooted at the repository root.
 add_subdirectory(db)

@@ -11,9 +11,13 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "api/bench_gltf.h"
 #include "api/bench_import.h"
+#include "api/cli_analysis.h"
 #include "api/format.h"
+#include "api/library_export.h"
 #include "api/library_import.h"
+#include "api/serve_cli.h"
 #include "db/group_path.h"
 #include "db/library.h"
 #include "importers/bvh_writer.h"
@@ -102,6 +106,9 @@ struct ImportArgs {
   std::string up = "y";
   bool stop_on_error = false;
   bool replace = false;
+  std::string skin;
+  double fps = 0.0;
+  std::string skeleton;
 };
 
 int CmdImport(const Globals& g, const ImportArgs& args) {
@@ -123,6 +130,10 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
   options.bvh.up = args.up == "z" ? UpAxis::kZ : UpAxis::kY;
   options.stop_on_error = args.stop_on_error;
   options.replace = args.replace;
+  options.gltf.skin = args.skin;
+  options.gltf.fps = args.fps;
+  options.csv.fps = args.fps;
+  options.csv_skeleton = args.skeleton;
 
   const bool existed = std::filesystem::exists(g.library);
   auto library = OpenLibrary(g, true);
@@ -130,7 +141,9 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
   if (!existed && !g.json) std::fprintf(stderr, "created library %s\n", g.library.c_str());
 
   const std::vector<std::string> files = CollectMotionFiles(args.paths);
-  if (files.empty()) return Fail("no .bvh files found in " + args.paths.front());
+  if (files.empty()) {
+    return Fail("no motion files (.bvh, .gltf, .glb) found in " + args.paths.front());
+  }
   const bool terminal = isatty(STDERR_FILENO) != 0;
   const auto started = std::chrono::steady_clock::now();
   ImportProgress progress = [&](const FileReport& file, size_t done, size_t total,
@@ -147,11 +160,18 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
       if (!file.ok) std::fprintf(stderr, "\r\033[KFAILED %s\n", file.error.c_str());
       if (done == total) std::fprintf(stderr, "\r\033[K");
     } else if (file.ok) {
-      std::fprintf(stderr, "%s %s -> %s%s (%d frames)\n", file.unchanged ? "unchanged" : "ok",
+      std::fprintf(stderr, "%s %s -> %s%s%s (%d frames)\n", file.unchanged ? "unchanged" : "ok",
                    file.path.c_str(), file.group.empty() ? "" : (file.group + "/").c_str(),
-                   file.clip_name.c_str(), file.frames);
+                   file.clip_name.c_str(),
+                   file.clips.size() > 1
+                       ? (" and " + std::to_string(file.clips.size() - 1) + " more clips").c_str()
+                       : "",
+                   file.frames);
     } else {
       std::fprintf(stderr, "FAILED %s\n", file.error.c_str());
+    }
+    for (const std::string& note : file.notes) {
+      std::fprintf(stderr, "  note: %s: %s\n", file.path.c_str(), note.c_str());
     }
   };
   const ImportReport report = ImportMotionFiles(**library, files, options, progress);
@@ -172,12 +192,14 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
       json entry = {{"path", file.path}, {"ok", file.ok}, {"bytes", file.bytes}};
       if (file.ok) {
         entry["clip"] = file.clip_name;
+        entry["clips"] = file.clips;
         entry["group"] = file.group;
         entry["frames"] = file.frames;
         entry["unchanged"] = file.unchanged;
       } else {
         entry["error"] = file.error;
       }
+      if (!file.notes.empty()) entry["notes"] = file.notes;
       per_file.push_back(std::move(entry));
     }
     out["results"] = std::move(per_file);
@@ -308,7 +330,8 @@ int CmdShow(const Globals& g, const std::string& name) {
                  {"joint_count", skeleton->joint_count()},
                  {"end_sites", skeleton->end_sites.size()},
                  {"unit_scale", skeleton->unit_scale},
-                 {"joints", std::move(joints)}}}});
+                 {"joints", std::move(joints)}}},
+               {"analysis", ClipAnalysisJson(**library, *info, *skeleton)}});
     return 0;
   }
   std::printf("clip          %s (#%lld)\n", info->name.c_str(), static_cast<long long>(info->id));
@@ -331,48 +354,59 @@ int CmdShow(const Globals& g, const std::string& name) {
   if (!info->description.empty()) std::printf("description   %s\n", info->description.c_str());
   std::printf("source        %s (%s)\n", info->source_file.c_str(), info->content_hash.c_str());
   std::printf("stored        %s of frames\n", FormatBytes(info->frames_bytes).c_str());
+  PrintClipAnalysis(**library, *info, *skeleton);
   return 0;
 }
 
 // ------------------------------------------------------------------ export
 
-int CmdExport(const Globals& g, const std::string& name, const std::string& format,
-              const std::string& output, const std::string& order_name, float scale) {
-  if (format != "bvh")
-    return Fail("unknown export format '" + format + "' (this build writes bvh)");
-  auto order = ParseEulerOrder(order_name);
-  if (!order) return Fail("unknown rotation order '" + order_name + "' (use XYZ, ZXY, ...)");
+struct ExportArgs {
+  std::vector<std::string> clips;
+  std::string group;
+  std::string format;  // "" : from the output's extension, else bvh
+  std::string output;
+  std::string order = "ZXY";
+  float scale = 0.0f;
+  std::string mesh = "mannequin";
+  std::string interpolation = "linear";
+  std::string layout = "long";
+};
+
+int CmdExport(const Globals& g, const ExportArgs& args) {
+  std::string format_name = args.format;
+  if (format_name.empty()) {
+    std::string ext = std::filesystem::path(args.output).extension().string();
+    if (!ext.empty()) ext.erase(0, 1);
+    format_name = ParseExportFormat(ext) ? ext : "bvh";
+  }
+  const auto format = ParseExportFormat(format_name);
+  if (!format)
+    return Fail("unknown export format '" + format_name + "' (use bvh, glb, gltf or csv)");
+  auto order = ParseEulerOrder(args.order);
+  if (!order) return Fail("unknown rotation order '" + args.order + "' (use XYZ, ZXY, ...)");
+  ExportOptions options;
+  options.format = *format;
+  options.mesh = args.mesh;
+  options.interpolation =
+      args.interpolation == "step" ? GltfInterpolation::kStep : GltfInterpolation::kLinear;
+  options.rotation_order = *order;
+  options.bvh_scale = args.scale;
+  options.csv_layout = args.layout == "wide" ? CsvLayout::kWide : CsvLayout::kLong;
   auto library = OpenLibrary(g, false, true);
   if (!library.ok()) return Fail(library.status());
-  auto info = (*library)->FindClip(name);
-  if (!info.ok()) return Fail(info.status());
-  auto clip = (*library)->ReadClip(info->id);
-  if (!clip.ok()) return Fail(clip.status());
-  auto skeleton = (*library)->GetSkeleton(info->skeleton_id);
-  if (!skeleton.ok()) return Fail(skeleton.status());
-  std::string text;
-  Status written = WriteBvh(*skeleton, *clip, {.rotation_order = *order, .scale = scale}, text);
-  if (!written.ok()) return Fail(written);
-  if (output == "-") {
-    std::fwrite(text.data(), 1, text.size(), stdout);
+  auto exported = ExportClips(**library, args.clips, args.group, options);
+  if (!exported.ok()) return Fail(exported.status());
+  if (args.output == "-") {
+    std::fwrite(exported->bytes.data(), 1, exported->bytes.size(), stdout);
     return 0;
   }
-  const std::string path = output.empty() ? info->name + ".bvh" : output;
-  // Write beside the target and rename, so a failed export never leaves half a file.
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary);
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    if (!out) {
-      std::filesystem::remove(temporary);
-      return Fail(path + ": cannot write");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temporary, path, ec);
-  if (ec) return Fail(path + ": " + ec.message());
-  std::fprintf(stderr, "wrote %s (%d frames, %s)\n", path.c_str(), clip->frame_count(),
-               FormatBytes(static_cast<int64_t>(text.size())).c_str());
+  const std::string path = args.output.empty() ? exported->default_name : args.output;
+  Status written = WriteFileAtomically(path, exported->bytes);
+  if (!written.ok()) return Fail(written);
+  std::fprintf(stderr, "wrote %s (%d clip%s of %d skeleton%s, %lld frames, %s)\n", path.c_str(),
+               exported->clips, exported->clips == 1 ? "" : "s", exported->characters,
+               exported->characters == 1 ? "" : "s", static_cast<long long>(exported->frames),
+               FormatBytes(static_cast<int64_t>(exported->bytes.size())).c_str());
   return 0;
 }
 
@@ -487,7 +521,8 @@ int RunCli(int argc, char** argv) {
   init->callback([&] { run = [&] { return CmdInit(g); }; });
 
   ImportArgs import_args;
-  auto* import = app.add_subcommand("import", "import BVH files or folders (recursively)");
+  auto* import = app.add_subcommand(
+      "import", "import BVH, glTF/GLB or CSV files, or folders (recursively: .bvh .gltf .glb)");
   import->add_option("paths", import_args.paths, "files and folders")->required();
   import->add_option("--group", import_args.group, "group for the clips (a/b/c)");
   import->add_option("--group-from-name", import_args.pattern,
@@ -504,6 +539,16 @@ int RunCli(int argc, char** argv) {
   import->add_flag("--stop-on-error", import_args.stop_on_error,
                    "stop at the first failed file (earlier files are kept)");
   import->add_flag("--replace", import_args.replace, "replace clips that have the same name");
+  import->add_option("--skin", import_args.skin,
+                     "glTF: the skin (character) to import, by name (default: the first)");
+  import
+      ->add_option("--fps", import_args.fps,
+                   "glTF: resample animations at this rate (default: extras.fps, else 30); "
+                   "CSV: the table's rate (default: from its time column)")
+      ->check(CLI::PositiveNumber);
+  import->add_option("--skeleton", import_args.skeleton,
+                     "CSV: the table animates this clip's skeleton (default: the one stored "
+                     "skeleton with the table's joints)");
   import->add_flag("--json", g.json, "print the report as JSON");
   import->callback([&] { run = [&] { return CmdImport(g, import_args);
 };
@@ -524,23 +569,32 @@ show->add_option("clip", show_name, "clip name or #id")->required();
 show->add_flag("--json", g.json, "print JSON");
 show->callback([&] { run = [&] { return CmdShow(g, show_name); }; });
 
-std::string export_name, export_format = "bvh", export_output, export_order = "ZXY";
-float export_scale = 0.0f;
-auto* exp = app.add_subcommand("export", "write a clip to a file");
-exp->add_option("clip", export_name, "clip name or #id")->required();
-exp->add_option("--format", export_format, "file format")->check(CLI::IsMember({"bvh"}));
-exp->add_option("-o,--output", export_output,
-                "output file, - for standard output "
-                "(default: CLIP.bvh)");
-exp->add_option("--rotation-order", export_order, "BVH rotation channel order (default ZXY)");
-exp->add_option("--scale", export_scale,
-                "metres per written unit (default: the units it was imported in)")
+ExportArgs export_args;
+auto* exp = app.add_subcommand("export", "write clips to a file (BVH, glTF/GLB or CSV)");
+exp->add_option("clips", export_args.clips,
+                "clip names or #ids (several only for glb/gltf: one animation each)");
+exp->add_option("--group", export_args.group,
+                "export every clip in this group and below (/ for all) into one glb/gltf");
+exp->add_option("--format", export_args.format,
+                "bvh, glb, gltf or csv (default: from the -o extension, else bvh)")
+    ->check(CLI::IsMember({"bvh", "glb", "gltf", "csv"}));
+exp->add_option("-o,--output", export_args.output,
+                "output file, - for standard output (default: CLIP or GROUP with the format's "
+                "extension)");
+exp->add_option("--rotation-order", export_args.order,
+                "BVH rotation channel order, CSV angle column order (default ZXY)");
+exp->add_option("--scale", export_args.scale,
+                "BVH: metres per written unit (default: the units it was imported in)")
     ->check(CLI::PositiveNumber);
-exp->callback([&] {
-  run = [&] {
-    return CmdExport(g, export_name, export_format, export_output, export_order, export_scale);
-  };
-});
+exp->add_option("--mesh", export_args.mesh,
+                "glTF body: mannequin (default), none, or a mesh file (.obj .ply .off .stl) in the "
+                "skeleton's rest pose, bound to the skeleton automatically");
+exp->add_option("--interpolation", export_args.interpolation, "glTF samplers: linear or step")
+    ->check(CLI::IsMember({"linear", "step"}));
+exp->add_option("--layout", export_args.layout,
+                "CSV: long (a row per joint per frame) or wide (a row per frame)")
+    ->check(CLI::IsMember({"long", "wide"}));
+exp->callback([&] { run = [&] { return CmdExport(g, export_args); }; });
 
 std::string mv_name, mv_group, mv_rename;
 auto* mv = app.add_subcommand("mv", "move a clip to another group (and optionally rename it)");
@@ -577,6 +631,17 @@ bench_import->add_option("dir", bench_args.dir, "folder of .bvh files")->require
 bench_import->add_option("--repeat", bench_args.repeat, "runs per measurement (median reported)")
     ->check(CLI::Range(1, 1000));
 bench_import->callback([&] { run = [&] { return RunImportBenchmark(bench_args); }; });
+BenchGltfArgs bench_gltf_args;
+auto* bench_gltf = bench->add_subcommand(
+    "gltf", "GLB export (with the mannequin) and import of a synthetic clip, medians as JSON");
+bench_gltf->add_option("--frames", bench_gltf_args.frames, "frames of the clip (default 1000)")
+    ->check(CLI::Range(2, 1'000'000));
+bench_gltf->add_option("--repeat", bench_gltf_args.repeat, "runs per measurement (default 50)")
+    ->check(CLI::Range(1, 100'000));
+bench_gltf->callback([&] { run = [&] { return RunGltfBenchmark(bench_gltf_args); }; });
+
+const auto service_commands = AddServiceCommands(app, g.library, run);
+const auto analysis_commands = AddAnalysisCommands(app, *bench, g.library, g.json, run);
 
 try {
   app.parse(argc, argv);

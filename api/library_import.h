@@ -1,7 +1,9 @@
 #pragma once
 // Importing motion files into a library: the one path the command line (and later the
-// service) uses. Each file is all-or-nothing; the whole run is one transaction, so other
-// readers see either none of it or all the files that succeeded.
+// service) uses. The extension picks the reader: .bvh, .gltf/.glb (every animation becomes a
+// clip) or .csv (a joint-angle table of a stored skeleton). Each file is all-or-nothing, all
+// its clips inside one savepoint; the whole run is one transaction, so other readers see
+// either none of it or all the files that succeeded.
 
 #include <cstdint>
 #include <functional>
@@ -12,15 +14,24 @@
 
 #include "db/library.h"
 #include "importers/bvh_reader.h"
+#include "importers/csv_table.h"
+#include "importers/gltf_reader.h"
 #include "importers/name_pattern.h"
 
 namespace motionkb {
 
 struct ImportOptions {
-  std::string group;                        // group for every clip; a {group} capture goes below it
+  // Group for every clip; a {group} capture goes below it. When both are empty, a clip keeps
+  // the group its file names (glTF extras), else the top level.
+  std::string group;
   std::optional<NamePattern> name_pattern;  // group, name and tags from the file name
   std::map<std::string, std::string> tags;  // added to every clip (pattern tags win)
   BvhImportOptions bvh;
+  GltfImportOptions gltf;
+  CsvImportOptions csv;
+  // The skeleton CSV tables animate: that of this clip (a name or #id). "" picks the one
+  // stored skeleton that has every joint the table names.
+  std::string csv_skeleton;
   bool stop_on_error = false;  // stop at the first failed file (earlier files are kept)
   bool replace = false;        // replace clips of the same name instead of failing
 };
@@ -29,16 +40,19 @@ struct FileReport {
   std::string path;
   int64_t bytes = 0;
   bool ok = false;
-  bool unchanged = false;  // the same name and content were already stored: nothing written
-  std::string clip_name;
-  std::string group;
-  int frames = 0;
-  std::string error;  // the first error line when !ok
+  bool unchanged = false;          // the same name and content were already stored: nothing written
+  std::string clip_name;           // the first clip's
+  std::vector<std::string> clips;  // every clip the file holds (glTF: one per animation)
+  std::string group;               // the first clip's
+  int frames = 0;                  // over all its clips
+  std::vector<std::string> notes;  // what the reader chose or ignored (glTF skins, tracks)
+  int written = 0;                 // clips stored; the others were unchanged
+  std::string error;               // the first error line when !ok
 };
 
 struct ImportReport {
   std::vector<FileReport> files;
-  int clips = 0;  // clips written
+  int clips = 0;  // clips written (a glTF file may write several)
   int unchanged = 0;
   int failed = 0;
   int64_t frames = 0;
@@ -54,8 +68,8 @@ using ImportProgress = std::function<void(const FileReport& file, size_t done, s
                                           int64_t bytes_done, int64_t bytes_total)>;
 
 // The motion files named by `paths`: files as given, folders searched recursively for
-// *.bvh (any case), sorted by path. Paths that do not exist are listed so that the import
-// reports them as failures.
+// *.bvh, *.gltf and *.glb (any case; CSV tables only when named), sorted by path. Paths that do not
+// exist are listed so that the import reports them as failures.
 std::vector<std::string> CollectMotionFiles(const std::vector<std::string>& paths);
 
 ImportReport ImportMotionFiles(Library& library, const std::vector<std::string>& files,

@@ -1,12 +1,16 @@
 # db: the data model, forward kinematics and the SQLite store. Knows nothing of file formats.
 add_library(motionkb_db
   clip.cpp
+  clip_analysis.cpp
+  clip_index.cpp
   content_hash.cpp
   euler.cpp
+  feet.cpp
   forward_kinematics.cpp
   frame_blob.cpp
   group_path.cpp
   library.cpp
+  library_analysis.cpp
   library_schema.cpp
   skeleton.cpp
   sqlite.cpp

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <unordered_map>
 
@@ -115,6 +116,10 @@ Result<std::unique_ptr<Library>> Library::Open(const std::string& path,
   if (!options.read_only) {
     // WAL: readers never block the writer; FULL: a commit survives power loss.
     MOTIONKB_RETURN_IF_ERROR(conn.Exec("PRAGMA journal_mode = WAL; PRAGMA synchronous = FULL;"));
+    // Clips stored before the analysis tables existed are analysed once, now.
+    if (library->migrated_from_ > 0 && library->migrated_from_ < 3) {
+      MOTIONKB_RETURN_IF_ERROR(library->AnalyzeUnanalyzedClips());
+    }
   }
   return library;
 }
@@ -166,6 +171,7 @@ Status Library::Migrate(bool read_only) {
                                       " needs a migration, which a read-only open cannot do");
   }
   MOTIONKB_RETURN_IF_ERROR(db_.Exec("BEGIN IMMEDIATE"));
+  migrated_from_ = schema_version_;
   Status result;
   if (schema_version_ == 0) {
     result = db_.Exec(
@@ -231,6 +237,12 @@ Result<Library::Savepoint> Library::BeginSavepoint() {
   std::string name = "mkb_sp" + std::to_string(++savepoint_counter_);
   MOTIONKB_RETURN_IF_ERROR(db_.Exec("SAVEPOINT " + name));
   return Savepoint(this, std::move(name));
+}
+
+Result<Library::Transaction> Library::BeginReadTransaction() {
+  // A deferred transaction takes its snapshot at the first read, so read once now.
+  MOTIONKB_RETURN_IF_ERROR(db_.Exec("BEGIN DEFERRED; SELECT count(*) FROM schema_version;"));
+  return Transaction(this);
 }
 
 // ---------------------------------------------------------------- skeletons
@@ -543,7 +555,28 @@ Result<int64_t> Library::InsertClipRows(const Clip& clip, int64_t group_id) {
   if (!frames.ok()) return frames.status();
   frames->Bind(1, id).Bind(2, int64_t{kFrameBlobVersion}).BindBlob(3, blob_buffer_);
   MOTIONKB_RETURN_IF_ERROR(frames->Run());
+  MOTIONKB_RETURN_IF_ERROR(InsertRevisionRow(id, 1, clip, ""));
   return id;
+}
+
+Status Library::InsertRevisionRow(int64_t clip_id, int64_t revision, const Clip& clip,
+                                  std::string_view author) {
+  auto insert = db_.Prepare(
+      "INSERT INTO clip_revisions (clip_id, revision, skeleton_id, fps, frame_count, "
+      "joint_count, has_translations, source_file, content_hash, author) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  if (!insert.ok()) return insert.status();
+  insert->Bind(1, clip_id)
+      .Bind(2, revision)
+      .Bind(3, clip.skeleton_id)
+      .Bind(4, clip.fps)
+      .Bind(5, int64_t{clip.frame_count()})
+      .Bind(6, int64_t{clip.joint_count})
+      .Bind(7, int64_t{clip.has_translations() ? 1 : 0})
+      .Bind(8, std::string_view(clip.source_file))
+      .Bind(9, std::string_view(clip.content_hash))
+      .Bind(10, author);
+  return insert->Run();
 }
 
 Result<int64_t> Library::PutClip(const Clip& clip, const PutClipOptions& options) {
@@ -571,6 +604,7 @@ Result<int64_t> Library::PutClip(const Clip& clip, const PutClipOptions& options
   if (!group_id.ok()) return group_id.status();
   auto id = InsertClipRows(clip, *group_id);
   if (!id.ok()) return id;
+  MOTIONKB_RETURN_IF_ERROR(AnalyzeAndStore(*id, clip, *skeleton));
   MOTIONKB_RETURN_IF_ERROR(savepoint->Release());
   return id;
 }
@@ -733,6 +767,324 @@ Status Library::UpdateTags(int64_t id, const std::map<std::string, std::string>&
   return savepoint->Release();
 }
 
+Status Library::ReadFrameBlob(int64_t id, std::vector<uint8_t>& out) {
+  auto frames = db_.Prepare("SELECT layout_version, data FROM clip_frames WHERE clip_id = ?");
+  if (!frames.ok()) return frames.status();
+  frames->Bind(1, id);
+  Status status;
+  if (!frames->Step(&status)) {
+    if (!status.ok()) return status;
+    return Status::NotFound("clip #" + std::to_string(id) + " does not exist");
+  }
+  if (frames->ColumnInt(0) != kFrameBlobVersion) {
+    return Status::Corruption("clip #" + std::to_string(id) + ": frames layout version " +
+                              std::to_string(frames->ColumnInt(0)) + " is unknown");
+  }
+  const std::span<const uint8_t> blob = frames->ColumnBlob(1);
+  if (blob.size() < kFrameBlobHeaderBytes || std::memcmp(blob.data(), "MKBF", 4) != 0) {
+    return Status::Corruption("clip #" + std::to_string(id) + ": frames BLOB has no header");
+  }
+  out.assign(blob.begin(), blob.end());
+  return Status::Ok();
+}
+
+Status Library::ReadFrameBlobBytes(int64_t id, size_t offset, std::span<uint8_t> out) {
+  // clip_frames.clip_id is the rowid, so the BLOB opens directly (incremental I/O).
+  sqlite3_blob* blob = nullptr;
+  if (sqlite3_blob_open(db_.handle(), "main", "clip_frames", "data", id, 0, &blob) != SQLITE_OK) {
+    sqlite3_blob_close(blob);
+    return Status::NotFound("clip #" + std::to_string(id) + " has no stored frames");
+  }
+  const size_t size = static_cast<size_t>(sqlite3_blob_bytes(blob));
+  Status status;
+  if (offset > size || out.size() > size - offset) {
+    status = Status::Corruption("clip #" + std::to_string(id) + ": frames BLOB has " +
+                                std::to_string(size) + " bytes, fewer than expected");
+  } else if (!out.empty() && sqlite3_blob_read(blob, out.data(), static_cast<int>(out.size()),
+                                               static_cast<int>(offset)) != SQLITE_OK) {
+    status = db_.Error("reading the frames of clip #" + std::to_string(id));
+  }
+  sqlite3_blob_close(blob);
+  return status;
+}
+
+Result<std::vector<ClipInfo>> Library::QueryClips(const ClipQuery& query) {
+  auto group = NormalizeGroupPath(query.group);
+  if (!group.ok()) return group.status();
+  std::string sql = std::string(kClipInfoSelect) +
+                    "WHERE c.id > ?1 AND (?2 = '' OR g.path = ?2 OR "
+                    "substr(g.path, 1, length(?2) + 1) = ?2 || '/') AND (?3 = '' OR "
+                    "instr(lower(c.name), lower(?3)) > 0 OR instr(lower(c.description), "
+                    "lower(?3)) > 0)";
+  int next = 5;
+  for (const auto& [key, value] : query.tags) {
+    sql += " AND EXISTS (SELECT 1 FROM clip_tags t WHERE t.clip_id = c.id AND t.key = ?" +
+           std::to_string(next++);
+    if (value) sql += " AND t.value = ?" + std::to_string(next++);
+    sql += ")";
+  }
+  sql += " ORDER BY c.id LIMIT ?4";
+  auto rows = db_.Prepare(sql);
+  if (!rows.ok()) return rows.status();
+  rows->Bind(1, query.after_id)
+      .Bind(2, std::string_view(*group))
+      .Bind(3, std::string_view(query.text))
+      .Bind(4, int64_t{std::max(query.limit, 0)});
+  next = 5;
+  for (const auto& [key, value] : query.tags) {
+    rows->Bind(next++, std::string_view(key));
+    if (value) rows->Bind(next++, std::string_view(*value));
+  }
+  std::vector<ClipInfo> out;
+  std::unordered_map<int64_t, size_t> index;
+  Status status;
+  while (rows->Step(&status)) {
+    index[rows->ColumnInt(0)] = out.size();
+    out.push_back(ClipInfoFromRow(*rows));
+  }
+  if (!status.ok()) return status;
+  if (out.empty()) return out;
+  auto tags = db_.Prepare(
+      "SELECT clip_id, key, value FROM clip_tags WHERE clip_id BETWEEN ? AND ? ORDER BY key");
+  if (!tags.ok()) return tags.status();
+  tags->Bind(1, out.front().id).Bind(2, out.back().id);
+  while (tags->Step(&status)) {
+    auto it = index.find(tags->ColumnInt(0));
+    if (it != index.end()) out[it->second].tags.emplace(tags->ColumnText(1), tags->ColumnText(2));
+  }
+  if (!status.ok()) return status;
+  return out;
+}
+
+// ---------------------------------------------------------------- revisions
+
+Result<int64_t> Library::CurrentRevision(int64_t id) {
+  auto row = db_.Prepare("SELECT revision FROM clips WHERE id = ?");
+  if (!row.ok()) return row.status();
+  row->Bind(1, id);
+  Status status;
+  if (!row->Step(&status)) {
+    if (!status.ok()) return status;
+    return Status::NotFound("clip #" + std::to_string(id) + " does not exist");
+  }
+  return row->ColumnInt(0);
+}
+
+Result<int64_t> Library::ReviseClip(int64_t id, int64_t expected_revision, const Clip& clip,
+                                    std::string_view author) {
+  auto info = GetClipInfo(id);
+  if (!info.ok()) return info.status();
+  auto skeleton = GetSkeleton(clip.skeleton_id);
+  if (!skeleton.ok()) return skeleton.status();
+  MOTIONKB_RETURN_IF_ERROR(clip.Validate(*skeleton));
+  auto savepoint = BeginSavepoint();
+  if (!savepoint.ok()) return savepoint.status();
+  auto current = CurrentRevision(id);
+  if (!current.ok()) return current.status();
+  if (*current != expected_revision) {
+    return Status::FailedPrecondition("clip '" + info->name + "' is at revision " +
+                                      std::to_string(*current) + ", not " +
+                                      std::to_string(expected_revision));
+  }
+  // The superseded revision keeps its frames.
+  auto keep = db_.Prepare(
+      "UPDATE clip_revisions SET (layout_version, data) = (SELECT layout_version, data FROM "
+      "clip_frames WHERE clip_id = ?1) WHERE clip_id = ?1 AND revision = ?2");
+  if (!keep.ok()) return keep.status();
+  keep->Bind(1, id).Bind(2, *current);
+  MOTIONKB_RETURN_IF_ERROR(keep->Run());
+  const int64_t revision = *current + 1;
+  auto update = db_.Prepare(
+      "UPDATE clips SET skeleton_id = ?, fps = ?, frame_count = ?, joint_count = ?, "
+      "has_translations = ?, source_file = ?, content_hash = ?, revision = ? WHERE id = ?");
+  if (!update.ok()) return update.status();
+  update->Bind(1, clip.skeleton_id)
+      .Bind(2, clip.fps)
+      .Bind(3, int64_t{clip.frame_count()})
+      .Bind(4, int64_t{clip.joint_count})
+      .Bind(5, int64_t{clip.has_translations() ? 1 : 0})
+      .Bind(6, std::string_view(clip.source_file))
+      .Bind(7, std::string_view(clip.content_hash))
+      .Bind(8, revision)
+      .Bind(9, id);
+  MOTIONKB_RETURN_IF_ERROR(update->Run());
+  EncodeFrameBlob(clip, blob_buffer_);
+  auto frames =
+      db_.Prepare("UPDATE clip_frames SET layout_version = ?, data = ? WHERE clip_id = ?");
+  if (!frames.ok()) return frames.status();
+  frames->Bind(1, int64_t{kFrameBlobVersion}).BindBlob(2, blob_buffer_).Bind(3, id);
+  MOTIONKB_RETURN_IF_ERROR(frames->Run());
+  MOTIONKB_RETURN_IF_ERROR(InsertRevisionRow(id, revision, clip, author));
+  MOTIONKB_RETURN_IF_ERROR(AnalyzeAndStore(id, clip, *skeleton));
+  MOTIONKB_RETURN_IF_ERROR(savepoint->Release());
+  return revision;
+}
+
+Result<std::vector<ClipRevision>> Library::ListRevisions(int64_t id) {
+  auto current = CurrentRevision(id);
+  if (!current.ok()) return current.status();
+  auto rows = db_.Prepare(
+      "SELECT revision, skeleton_id, fps, frame_count, joint_count, has_translations, "
+      "source_file, content_hash, author, created_at, data IS NOT NULL FROM clip_revisions "
+      "WHERE clip_id = ? ORDER BY revision");
+  if (!rows.ok()) return rows.status();
+  rows->Bind(1, id);
+  std::vector<ClipRevision> out;
+  Status status;
+  while (rows->Step(&status)) {
+    ClipRevision r;
+    r.revision = rows->ColumnInt(0);
+    r.skeleton_id = rows->ColumnInt(1);
+    r.fps = rows->ColumnDouble(2);
+    r.frame_count = static_cast<int>(rows->ColumnInt(3));
+    r.joint_count = static_cast<int>(rows->ColumnInt(4));
+    r.has_translations = rows->ColumnInt(5) != 0;
+    r.source_file = rows->ColumnText(6);
+    r.content_hash = rows->ColumnText(7);
+    r.author = rows->ColumnText(8);
+    r.created_at = rows->ColumnText(9);
+    r.current = r.revision == *current;
+    r.frames_kept = r.current || rows->ColumnInt(10) != 0;
+    out.push_back(std::move(r));
+  }
+  if (!status.ok()) return status;
+  return out;
+}
+
+// ---------------------------------------------------------------- group descriptions, limits
+
+Status Library::SetGroupDescription(std::string_view path, std::string_view description) {
+  auto normalized = NormalizeGroupPath(path);
+  if (!normalized.ok()) return normalized.status();
+  for (char c : description) {
+    if (static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t') {
+      return Status::InvalidArgument("group description has a control character");
+    }
+  }
+  auto id = GroupId(*normalized, false);
+  if (!id.ok()) return id.status();
+  auto update = db_.Prepare("UPDATE groups SET description = ? WHERE id = ?");
+  if (!update.ok()) return update.status();
+  update->Bind(1, description).Bind(2, *id);
+  return update->Run();
+}
+
+Status Library::SetJointLimits(int64_t skeleton_id,
+                               const std::map<std::string, std::optional<JointLimits>>& limits) {
+  auto skeleton = GetSkeleton(skeleton_id);
+  if (!skeleton.ok()) return skeleton.status();
+  for (const auto& [name, limit] : limits) {
+    if (skeleton->FindJoint(name) < 0) {
+      return Status::InvalidArgument("skeleton " + std::to_string(skeleton_id) + " has no joint '" +
+                                     name + "'");
+    }
+    if (!limit) continue;
+    for (int a = 0; a < 3; ++a) {
+      if (!std::isfinite(limit->min[a]) || !std::isfinite(limit->max[a])) {
+        return Status::InvalidArgument("joint '" + name + "': limits must be finite");
+      }
+      if (limit->min[a] > limit->max[a]) {
+        return Status::InvalidArgument("joint '" + name + "': axis " + std::to_string(a) +
+                                       " has min greater than max");
+      }
+    }
+  }
+  auto savepoint = BeginSavepoint();
+  if (!savepoint.ok()) return savepoint.status();
+  auto update = db_.Prepare(
+      "UPDATE joints SET limit_order = ?, limit_min_0 = ?, limit_min_1 = ?, limit_min_2 = ?, "
+      "limit_max_0 = ?, limit_max_1 = ?, limit_max_2 = ? WHERE skeleton_id = ? AND name = ?");
+  if (!update.ok()) return update.status();
+  for (const auto& [name, limit] : limits) {
+    if (limit) {
+      update->Bind(1, EulerOrderName(limit->order));
+      for (int a = 0; a < 3; ++a) {
+        update->Bind(2 + a, double{limit->min[a]}).Bind(5 + a, double{limit->max[a]});
+      }
+    } else {
+      for (int col = 1; col <= 7; ++col) update->BindNull(col);
+    }
+    update->Bind(8, skeleton_id).Bind(9, std::string_view(name));
+    MOTIONKB_RETURN_IF_ERROR(update->Run());
+  }
+  return savepoint->Release();
+}
+
+// ---------------------------------------------------------------- tokens
+
+Result<int64_t> Library::AddToken(std::string_view name, std::string_view role,
+                                  std::string_view token_hash) {
+  if (role != "reader" && role != "author" && role != "admin") {
+    return Status::InvalidArgument("unknown role '" + std::string(role) +
+                                   "' (reader, author or admin)");
+  }
+  if (token_hash.substr(0, 7) != "sha256:") {
+    return Status::InvalidArgument("a token hash starts with 'sha256:'");
+  }
+  auto insert = db_.Prepare("INSERT INTO api_tokens (name, role, token_hash) VALUES (?, ?, ?)");
+  if (!insert.ok()) return insert.status();
+  insert->Bind(1, name).Bind(2, role).Bind(3, token_hash);
+  MOTIONKB_RETURN_IF_ERROR(insert->Run());
+  return db_.LastInsertRowId();
+}
+
+namespace {
+constexpr std::string_view kTokenSelect =
+    "SELECT id, name, role, token_hash, created_at FROM api_tokens ";
+TokenRecord TokenFromRow(const sqlite::Statement& row) {
+  return {row.ColumnInt(0), row.ColumnText(1), row.ColumnText(2), row.ColumnText(3),
+          row.ColumnText(4)};
+}
+}  // namespace
+
+Result<std::vector<TokenRecord>> Library::ListTokens() {
+  auto rows = db_.Prepare(std::string(kTokenSelect) + "ORDER BY id");
+  if (!rows.ok()) return rows.status();
+  std::vector<TokenRecord> out;
+  Status status;
+  while (rows->Step(&status)) out.push_back(TokenFromRow(*rows));
+  if (!status.ok()) return status;
+  return out;
+}
+
+Result<TokenRecord> Library::FindToken(std::string_view token_hash) {
+  auto row = db_.Prepare(std::string(kTokenSelect) + "WHERE token_hash = ?");
+  if (!row.ok()) return row.status();
+  row->Bind(1, token_hash);
+  Status status;
+  if (!row->Step(&status)) {
+    if (!status.ok()) return status;
+    return Status::NotFound("no such token");
+  }
+  return TokenFromRow(*row);
+}
+
+Status Library::RemoveToken(int64_t id) {
+  auto remove = db_.Prepare("DELETE FROM api_tokens WHERE id = ?");
+  if (!remove.ok()) return remove.status();
+  remove->Bind(1, id);
+  MOTIONKB_RETURN_IF_ERROR(remove->Run());
+  if (db_.Changes() == 0)
+    return Status::NotFound("token " + std::to_string(id) + " does not exist");
+  return Status::Ok();
+}
+
+// ---------------------------------------------------------------- upkeep
+
+Result<LibraryCounts> Library::Counts() {
+  auto row = db_.Prepare(
+      "SELECT (SELECT count(*) FROM clips), (SELECT count(*) FROM groups) - 1, "
+      "(SELECT count(*) FROM skeletons), (SELECT coalesce(sum(frame_count), 0) FROM clips), "
+      "(SELECT coalesce(sum(length(data)), 0) FROM clip_frames)");
+  if (!row.ok()) return row.status();
+  Status status;
+  if (!row->Step(&status)) return status.ok() ? Status::Internal("no counts") : status;
+  return LibraryCounts{row->ColumnInt(0), row->ColumnInt(1), row->ColumnInt(2), row->ColumnInt(3),
+                       row->ColumnInt(4)};
+}
+
+Status Library::Checkpoint() { return db_.Exec("PRAGMA wal_checkpoint(TRUNCATE)"); }
+
 // ---------------------------------------------------------------- check
 
 Result<CheckReport> Library::Check() {
@@ -762,6 +1114,17 @@ Result<CheckReport> Library::Check() {
     if (path.empty() ? has_parent : (!has_parent || groups->ColumnText(1) != GroupParent(path))) {
       report.problems.push_back("group '" + path + "' is not linked to its parent group");
     }
+  }
+  if (!status.ok()) return status;
+
+  auto revisions = db_.Prepare(
+      "SELECT c.name, c.revision FROM clips c WHERE NOT EXISTS (SELECT 1 FROM clip_revisions r "
+      "WHERE r.clip_id = c.id AND r.revision = c.revision)");
+  if (!revisions.ok()) return revisions.status();
+  while (revisions->Step(&status)) {
+    report.problems.push_back("clip '" + revisions->ColumnText(0) +
+                              "' has no record of its revision " +
+                              std::to_string(revisions->ColumnInt(1)));
   }
   if (!status.ok()) return status;
 
@@ -801,6 +1164,18 @@ Result<CheckReport> Library::Check() {
     Status valid = clip->Validate(skeleton->second);
     if (!valid.ok()) report.problems.push_back(valid.message());
   }
+  // Every clip has an analysis, and its gait cycles lie inside the clip.
+  auto analysis = db_.Prepare(
+      "SELECT c.name, 'has no analysis (run motionkb analyze)' FROM clips c "
+      "WHERE NOT EXISTS (SELECT 1 FROM clip_analysis a WHERE a.clip_id = c.id) "
+      "UNION ALL SELECT c.name, 'has a gait cycle outside its frames (run motionkb analyze)' "
+      "FROM clips c WHERE EXISTS (SELECT 1 FROM clip_segments s WHERE s.clip_id = c.id AND "
+      "(s.first_frame < 0 OR s.last_frame >= c.frame_count))");
+  if (!analysis.ok()) return analysis.status();
+  while (analysis->Step(&status)) {
+    report.problems.push_back("clip '" + analysis->ColumnText(0) + "' " + analysis->ColumnText(1));
+  }
+  if (!status.ok()) return status;
   return report;
 }
 

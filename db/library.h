@@ -10,11 +10,15 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "db/clip.h"
+#include "db/clip_analysis.h"
+#include "db/feet.h"
 #include "db/skeleton.h"
 #include "db/sqlite.h"
 #include "db/status.h"
@@ -50,6 +54,50 @@ struct PutClipOptions {
   bool replace = false;  // replace a clip of the same name instead of failing
 };
 
+// One saved version of a clip (revision 1 is what was first stored).
+struct ClipRevision {
+  int64_t revision = 0;
+  int64_t skeleton_id = 0;
+  double fps = 0.0;
+  int frame_count = 0;
+  int joint_count = 0;
+  bool has_translations = false;
+  std::string source_file;
+  std::string content_hash;
+  std::string author;        // who saved it ('' for imports)
+  std::string created_at;    // UTC, ISO 8601
+  bool current = false;      // the clip's current revision
+  bool frames_kept = false;  // the frames of this revision are stored (always for the current)
+};
+
+// A page of clips, ordered by id. Filters combine with AND.
+struct ClipQuery {
+  std::string group;  // this group and below; "" for all
+  // Tags every clip must carry: key and value, or just the key when the value is nullopt.
+  std::vector<std::pair<std::string, std::optional<std::string>>> tags;
+  std::string text;      // a substring of the name or the description, ASCII case-insensitive
+  int64_t after_id = 0;  // only clips with a larger id (the paging cursor)
+  int limit = 50;        // at most this many
+};
+
+// An API token record; the token itself is never stored, only its hash.
+struct TokenRecord {
+  int64_t id = 0;
+  std::string name;
+  std::string role;        // "reader", "author" or "admin"
+  std::string token_hash;  // "sha256:" + hex
+  std::string created_at;
+};
+
+// Totals for status pages.
+struct LibraryCounts {
+  int64_t clips = 0;
+  int64_t groups = 0;  // without the top level
+  int64_t skeletons = 0;
+  int64_t frames = 0;
+  int64_t frame_bytes = 0;  // sum of the frames BLOBs
+};
+
 // What `check` found; ok() when nothing.
 struct CheckReport {
   std::vector<std::string> problems;
@@ -61,7 +109,7 @@ struct CheckReport {
 class Library {
  public:
   // The schema version this build writes; older files are migrated on open.
-  static constexpr int kSchemaVersion = 1;
+  static constexpr int kSchemaVersion = 3;
   // Skeletons whose offsets agree within this many metres share a record.
   static constexpr float kSkeletonTolerance = 1e-5f;
 
@@ -105,6 +153,9 @@ class Library {
     std::string name_;
   };
   Result<Savepoint> BeginSavepoint();
+  // A read transaction: every read until it ends sees the same commit (one snapshot), so a
+  // clip's metadata and frames always agree. Works on read-only libraries.
+  Result<Transaction> BeginReadTransaction();
 
   // --- skeletons
   // Returns the id of a stored skeleton with the same structure, or stores this one.
@@ -129,6 +180,26 @@ class Library {
   Status UpdateTags(int64_t id, const std::map<std::string, std::string>& set,
                     const std::vector<std::string>& remove);
 
+  // The stored frames BLOB of a clip as it is (docs/frame-blob.md), header checked.
+  Status ReadFrameBlob(int64_t id, std::vector<uint8_t>& out);
+  // Bytes [offset, offset + out.size()) of the clip's frames BLOB, read without loading the
+  // rest of it; kCorruption when the BLOB is shorter, kNotFound when the clip has none.
+  Status ReadFrameBlobBytes(int64_t id, size_t offset, std::span<uint8_t> out);
+  // Clips matching `query`, ordered by id, with their tags.
+  Result<std::vector<ClipInfo>> QueryClips(const ClipQuery& query);
+
+  // --- revisions
+  // The clip's current revision number (1 when first stored).
+  Result<int64_t> CurrentRevision(int64_t id);
+  // Replaces the clip's frames (and skeleton, fps, source) with `clip`'s, keeping its name,
+  // group, tags and description; the old frames stay in the revision history. Fails with
+  // kFailedPrecondition when the current revision is not `expected_revision`. Returns the
+  // new revision number.
+  Result<int64_t> ReviseClip(int64_t id, int64_t expected_revision, const Clip& clip,
+                             std::string_view author);
+  // Every revision of the clip, oldest first.
+  Result<std::vector<ClipRevision>> ListRevisions(int64_t id);
+
   // --- groups
   // The subtree at `path`; kNotFound when no such group exists.
   Result<GroupNode> GroupTree(std::string_view path = "");
@@ -136,23 +207,74 @@ class Library {
   Status CreateGroup(std::string_view path);
   // Removes an empty group (no clips, no subgroups).
   Status RemoveGroup(std::string_view path);
+  // Sets an existing group's description.
+  Status SetGroupDescription(std::string_view path, std::string_view description);
+
+  // --- skeleton limits
+  // Sets (or with nullopt clears) the limits of the joints named in `limits`; other joints
+  // keep theirs. Unknown joint names and min > max are kInvalidArgument; nothing changes then.
+  Status SetJointLimits(int64_t skeleton_id,
+                        const std::map<std::string, std::optional<JointLimits>>& limits);
+
+  // --- API tokens (hashes only)
+  Result<int64_t> AddToken(std::string_view name, std::string_view role,
+                           std::string_view token_hash);
+  Result<std::vector<TokenRecord>> ListTokens();
+  // kNotFound when no token has this hash.
+  Result<TokenRecord> FindToken(std::string_view token_hash);
+  Status RemoveToken(int64_t id);
+
+  // --- upkeep
+  Result<LibraryCounts> Counts();
+  // Copies the WAL into the main file and truncates it (PRAGMA wal_checkpoint(TRUNCATE)).
+  Status Checkpoint();
+
+  // --- analysis (db/clip_analysis.h, docs/analysis.md; defined in db/library_analysis.cpp)
+  // PutClip and ReviseClip analyse the clip and store the analysis in the same savepoint.
+  // The stored analysis of a clip; kNotFound when the clip has none.
+  Result<ClipAnalysis> GetClipAnalysis(int64_t clip_id);
+  // Analyses the clip's stored frames again (with the skeleton's current feet) and stores it.
+  Result<ClipAnalysis> ReanalyzeClip(int64_t clip_id);
+  // Stores `analysis` as the clip's, replacing what was there (segments and ranges too).
+  Status PutClipAnalysis(int64_t clip_id, const ClipAnalysis& analysis);
+  // The feet analysis uses for a skeleton: its override, else found from joint names.
+  Result<SkeletonFeet> FeetOf(const Skeleton& skeleton);
+  // The skeleton's feet override; nullopt when it has none.
+  Result<std::optional<FeetOverride>> GetFeetOverride(int64_t skeleton_id);
+  // Sets (or with nullopt removes) the override; kInvalidArgument naming the joint when a name
+  // does not fit the skeleton. Does not re-analyse clips (ReanalyzeClip does).
+  Status SetFeetOverride(int64_t skeleton_id, const std::optional<FeetOverride>& names);
+  // Ids of the clips whose name or description holds every word of `words` (FTS5, prefix
+  // match per word, case-insensitive), ascending.
+  Result<std::vector<int64_t>> MatchClipText(std::string_view words);
 
   // SQLite's integrity check plus the library's invariants: every clip's frames decode and
-  // match its metadata and skeleton, every group's parent exists.
+  // match its metadata and skeleton, every group's parent exists, every clip has an analysis.
   Result<CheckReport> Check();
 
  private:
+  friend class ClipIndex;  // reads the analysis tables directly to build itself
+  struct AnalysisScratch;  // reused buffers of AnalyzeAndStore
+  // Analyses `clip` (stored as `clip_id`) and stores the analysis.
+  Status AnalyzeAndStore(int64_t clip_id, const Clip& clip, const Skeleton& skeleton);
+  // Analyses every clip of a library migrated from before the analysis tables.
+  Status AnalyzeUnanalyzedClips();
   explicit Library(sqlite::Database db) : db_(std::move(db)) {}
   Status Migrate(bool read_only);
   Result<int64_t> GroupId(std::string_view normalized_path, bool create);
   Result<int64_t> FindSkeletonLike(const Skeleton& skeleton, const std::string& structure_key);
   Result<ClipInfo> ClipInfoWhere(std::string_view where, int64_t id, std::string_view name);
   Result<int64_t> InsertClipRows(const Clip& clip, int64_t group_id);
+  Status InsertRevisionRow(int64_t clip_id, int64_t revision, const Clip& clip,
+                           std::string_view author);
 
   sqlite::Database db_;
   int schema_version_ = 0;
   int savepoint_counter_ = 0;
   std::vector<uint8_t> blob_buffer_;  // reused by PutClip to encode frames
+  int migrated_from_ = -1;            // the schema version Migrate found, when it migrated
+  // shared_ptr rather than unique_ptr: AnalysisScratch is incomplete where ~Library is.
+  std::shared_ptr<AnalysisScratch> analysis_scratch_;
 };
 
 }  // namespace motionkb

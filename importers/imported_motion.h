@@ -1,8 +1,9 @@
 #pragma once
-// What an importer hands to the library: a skeleton and one clip of it, in canonical units
-// (metres, Y up) and not yet stored (ids are 0).
+// What an importer hands to the library: a skeleton and one clip of it (or several clips of
+// it), in canonical units (metres, Y up) and not yet stored (ids are 0).
 
 #include <string>
+#include <vector>
 
 #include "db/clip.h"
 #include "db/skeleton.h"
@@ -15,6 +16,13 @@ struct ImportedMotion {
   Skeleton skeleton;
   Clip clip;
   bool scale_detected = false;  // true when unit_scale came from the rest pose, not a flag
+};
+
+// A skeleton and every clip a file holds of it (a glTF file: one clip per animation).
+struct ImportedMotions {
+  Skeleton skeleton;
+  std::vector<Clip> clips;         // in the file's order; names unique within the file
+  std::vector<std::string> notes;  // what the reader chose or ignored, one sentence each
 };
 
 }  // namespace motionkb

@@ -54,3 +54,33 @@ motionkb_test(mocap_tests
 )
 target_link_libraries(mocap_tests PRIVATE motionkb_api assimp::assimp)
 target_compile_definitions(mocap_tests PRIVATE MOTIONKB_NODE="${MOTIONKB_NODE}")
+
+# glTF, meshes and CSV in and out, with the Khronos validator and three.js as references.
+motionkb_test(formats_tests
+  csv_table_test.cpp
+  gltf_cli_test.cpp
+  gltf_reader_test.cpp
+  gltf_test_fixtures.cpp
+  gltf_writer_test.cpp
+)
+target_link_libraries(formats_tests PRIVATE motionkb_api)
+target_compile_definitions(formats_tests PRIVATE MOTIONKB_NODE="${MOTIONKB_NODE}")
+
+# Gait and orientation analysis, indices and search (synthetic gaits and the Bandai set).
+motionkb_test(analysis_tests
+  bandai_analysis_test.cpp
+  clip_analysis_test.cpp
+  feet_test.cpp
+  search_test.cpp
+  synthetic_gait.cpp
+)
+target_link_libraries(analysis_tests PRIVATE motionkb_api)
+
+# The HTTP service: the real `motionkb serve` on a free loopback port (routes, roles, ETags,
+# bad input, limits, concurrency, shutdown).
+motionkb_test(service_tests
+  service_library_test.cpp
+  service_support.cpp
+  service_test.cpp
+)
+target_link_libraries(service_tests PRIVATE motionkb_api)
