@@ -46,11 +46,12 @@ std::optional<std::string> Param(const Query& query, const char* name) {
 }
 
 Problem IntParam(const Query& req, const char* name, int64_t min, int64_t max, int64_t& out) {
-  auto text = Param(req, name);
+  const std::optional<std::string> text = Param(req, name);
   if (!text) return {};
+  const std::string_view digits = *text;
   int64_t v = 0;
-  auto [ptr, ec] = std::from_chars(text->data(), text->data() + text->size(), v);
-  if (ec != std::errc() || ptr != text->data() + text->size()) {
+  auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+  if (ec != std::errc() || ptr != digits.data() + digits.size()) {
     return BadRequest(
         "query parameter '" + std::string(name) + "': expected an integer, found '" + *text + "'",
         name);
@@ -527,7 +528,7 @@ std::vector<Service::Impl::Route> Service::Impl::MakeRoutes() {
 
 // ------------------------------------------------------------------ service facts
 
-Problem Service::Impl::Health(Call& call) {
+Problem Service::Impl::Health(Call& call) {  // NOLINT(readability-make-member-function-const)
   SendJson(call.res,
            {{"status", "ok"},
             {"service", "motionkb"},
@@ -1027,7 +1028,7 @@ Problem Service::Impl::GetFrames(Call& call) {
     call.res.set_header("Motionkb-Joint-Count", std::to_string(joints));
     call.res.set_header("Motionkb-First-Frame", std::to_string(from));
     call.res.set_header("Motionkb-Fps", json(info->fps).dump());
-    call.res.set_content(std::move(body), "application/octet-stream");
+    call.res.set_content(body, "application/octet-stream");
     return {};
   }
   std::vector<uint8_t> blob;
@@ -1155,7 +1156,7 @@ Problem Service::Impl::ExportClip(Call& call) {
   }
   call.res.set_header("Content-Disposition",
                       "attachment; filename=\"" + SafeFileName(file->default_name) + "\"");
-  call.res.set_content(std::move(file->bytes), type);
+  call.res.set_content(file->bytes, type);
   return {};
 }
 

@@ -348,7 +348,7 @@ Status Service::Impl::Open() {
     return httplib::Server::HandlerResponse::Handled;
   }));
   http_.set_exception_handler(
-      [](const httplib::Request& req, httplib::Response& res, std::exception_ptr error) {
+      [](const httplib::Request& req, httplib::Response& res, const std::exception_ptr& error) {
         std::string what = "unknown exception";
         try {
           if (error) std::rethrow_exception(error);
@@ -452,7 +452,7 @@ Problem Service::Impl::Prepare(Call& call, const Route& route) {
   return ReadBody(call, route);
 }
 
-Problem Service::Impl::Authenticate(Call& call, Role needed) {
+Problem Service::Impl::Authenticate(Call& call, Role needed) const {
   const std::string& header = call.req.get_header_value("Authorization");
   if (!header.empty()) {
     constexpr std::string_view kBearer = "Bearer ";

@@ -113,7 +113,7 @@ class Service::Impl {
   void Dispatch(const httplib::Request& req, httplib::Response& res,
                 const httplib::ContentReader* reader);
   Problem Prepare(Call& call, const Route& route);
-  Problem Authenticate(Call& call, Role needed);
+  Problem Authenticate(Call& call, Role needed) const;
   Problem ReadBody(Call& call, const Route& route);
   void OnResponse(const httplib::Request& req, const httplib::Response& res);
   // Waits for the writer connection; 503 after limits.writer_wait.
@@ -123,7 +123,7 @@ class Service::Impl {
                        std::optional<Library::Transaction>& transaction);
 
   // --- handlers (routes.cpp)
-  Problem Health(Call& call);
+  Problem Health(Call& call);  // NOLINT(readability-make-member-function-const): a route handler
   Problem OpenApi(Call& call);
   Problem Stats(Call& call);
   Problem ListGroups(Call& call);

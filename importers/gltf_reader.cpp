@@ -800,7 +800,7 @@ Status Reader::BuildRest(int skin) {
                        "' a rest transform that is not a rotation and translation");
         }
       }
-      notes_.push_back(
+      notes_.emplace_back(
           "no joint node states a rest transform; the rest pose comes from the "
           "inverse bind matrices");
     } else if (all_bound) {

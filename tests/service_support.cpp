@@ -14,6 +14,12 @@
 
 #include "tests/test_support.h"
 
+namespace {
+// A server that closes a connection while a test still writes to it must fail that request,
+// not kill the test binary with SIGPIPE.
+[[maybe_unused]] const bool kIgnoreSigpipe = (::signal(SIGPIPE, SIG_IGN), true);
+}  // namespace
+
 namespace motionkb::testing {
 
 ServerProcess::~ServerProcess() {
