@@ -122,7 +122,8 @@ struct ClipAnalysis {
 };
 
 // Runs the analysis over tracks. kInvalidArgument when spans and frame_count disagree, fps
-// or leg_length is not positive. *out is overwritten (its vectors are reused).
+// or leg_length is not positive. *out is overwritten (its vectors are reused); out->feet is
+// set to kNames (AnalyzeClip sets where the feet really came from).
 Status AnalyzeTracks(const GaitTracks& tracks, const AnalysisOptions& options, ClipAnalysis* out);
 
 // Positions of the followed joints, filled by ExtractTracks; keep one per thread to reuse

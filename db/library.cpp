@@ -604,7 +604,7 @@ Result<int64_t> Library::PutClip(const Clip& clip, const PutClipOptions& options
   if (!group_id.ok()) return group_id.status();
   auto id = InsertClipRows(clip, *group_id);
   if (!id.ok()) return id;
-  MOTIONKB_RETURN_IF_ERROR(AnalyzeAndStore(*id, clip, *skeleton));
+  MOTIONKB_RETURN_IF_ERROR(AnalyzeAndStore(*id, clip, *skeleton, /*fresh=*/true));
   MOTIONKB_RETURN_IF_ERROR(savepoint->Release());
   return id;
 }

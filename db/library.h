@@ -255,8 +255,12 @@ class Library {
  private:
   friend class ClipIndex;  // reads the analysis tables directly to build itself
   struct AnalysisScratch;  // reused buffers of AnalyzeAndStore
-  // Analyses `clip` (stored as `clip_id`) and stores the analysis.
-  Status AnalyzeAndStore(int64_t clip_id, const Clip& clip, const Skeleton& skeleton);
+  // Analyses `clip` (stored as `clip_id`) and stores the analysis. `fresh`: the clip was just
+  // inserted in the caller's savepoint, so there are no rows to replace.
+  Status AnalyzeAndStore(int64_t clip_id, const Clip& clip, const Skeleton& skeleton,
+                         bool fresh = false);
+  // PutClipAnalysis's body; `fresh` as above (no savepoint of its own, nothing to delete).
+  Status StoreAnalysis(int64_t clip_id, const ClipAnalysis& analysis, bool fresh);
   // Analyses every clip of a library migrated from before the analysis tables.
   Status AnalyzeUnanalyzedClips();
   explicit Library(sqlite::Database db) : db_(std::move(db)) {}

@@ -3,6 +3,8 @@
 
 #include <cctype>
 #include <cmath>
+#include <optional>
+#include <utility>
 
 #include "db/library.h"
 
@@ -69,17 +71,22 @@ Status Prepare(sqlite::Database& db, sqlite::Statement& slot, std::string_view s
 
 }  // namespace
 
-Status Library::AnalyzeAndStore(int64_t clip_id, const Clip& clip, const Skeleton& skeleton) {
+Status Library::AnalyzeAndStore(int64_t clip_id, const Clip& clip, const Skeleton& skeleton,
+                                bool fresh) {
   auto feet = FeetOf(skeleton);
   if (!feet.ok()) return feet.status();
   if (!analysis_scratch_) analysis_scratch_ = std::make_shared<AnalysisScratch>();
   AnalysisScratch& scratch = *analysis_scratch_;
   MOTIONKB_RETURN_IF_ERROR(
       AnalyzeClip(skeleton, clip, *feet, AnalysisOptions{}, &scratch.analysis, &scratch.tracks));
-  return PutClipAnalysis(clip_id, scratch.analysis);
+  return StoreAnalysis(clip_id, scratch.analysis, fresh);
 }
 
-Status Library::PutClipAnalysis(int64_t clip_id, const ClipAnalysis& a) {
+Status Library::PutClipAnalysis(int64_t clip_id, const ClipAnalysis& analysis) {
+  return StoreAnalysis(clip_id, analysis, /*fresh=*/false);
+}
+
+Status Library::StoreAnalysis(int64_t clip_id, const ClipAnalysis& a, bool fresh) {
   if (!analysis_scratch_) analysis_scratch_ = std::make_shared<AnalysisScratch>();
   AnalysisScratch& scratch = *analysis_scratch_;
   if (!scratch.prepared) {
@@ -107,13 +114,19 @@ Status Library::PutClipAnalysis(int64_t clip_id, const ClipAnalysis& a) {
                 "INSERT INTO segment_ranges VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
     scratch.prepared = true;
   }
-  auto savepoint = BeginSavepoint();
-  if (!savepoint.ok()) return savepoint.status();
-  // Deleting fires the triggers that remove the R*Tree rows too.
-  scratch.erase_segments.Bind(1, clip_id);
-  MOTIONKB_RETURN_IF_ERROR(scratch.erase_segments.Run());
-  scratch.erase_analysis.Bind(1, clip_id);
-  MOTIONKB_RETURN_IF_ERROR(scratch.erase_analysis.Run());
+  // A clip inserted just now (PutClip) has nothing to replace, and its caller's savepoint
+  // makes the rows all-or-nothing; otherwise this is a savepoint of its own.
+  std::optional<Savepoint> savepoint;
+  if (!fresh) {
+    auto begun = BeginSavepoint();
+    if (!begun.ok()) return begun.status();
+    savepoint.emplace(std::move(begun).value());
+    // Deleting fires the triggers that remove the R*Tree rows too.
+    scratch.erase_segments.Bind(1, clip_id);
+    MOTIONKB_RETURN_IF_ERROR(scratch.erase_segments.Run());
+    scratch.erase_analysis.Bind(1, clip_id);
+    MOTIONKB_RETURN_IF_ERROR(scratch.erase_analysis.Run());
+  }
 
   sqlite::Statement* insert = &scratch.insert_analysis;
   const MotionFacts& f = a.facts;
@@ -156,7 +169,7 @@ Status Library::PutClipAnalysis(int64_t clip_id, const ClipAnalysis& a) {
       MOTIONKB_RETURN_IF_ERROR(range->Run());
     }
   }
-  if (a.cycles.empty()) return savepoint->Release();
+  if (a.cycles.empty()) return savepoint ? savepoint->Release() : Status::Ok();
 
   sqlite::Statement* segment = &scratch.insert_segment;
   sqlite::Statement* segment_range = &scratch.insert_segment_range;
@@ -190,7 +203,7 @@ Status Library::PutClipAnalysis(int64_t clip_id, const ClipAnalysis& a) {
         .Bind(11, cycle_seconds);
     MOTIONKB_RETURN_IF_ERROR(segment_range->Run());
   }
-  return savepoint->Release();
+  return savepoint ? savepoint->Release() : Status::Ok();
 }
 
 Result<ClipAnalysis> Library::GetClipAnalysis(int64_t clip_id) {
