@@ -1,5 +1,6 @@
 # db: the data model, forward kinematics and the SQLite store. Knows nothing of file formats.
 add_library(motionkb_db
+  bspline.cpp
   clip.cpp
   clip_analysis.cpp
   clip_index.cpp
@@ -9,6 +10,9 @@ add_library(motionkb_db
   forward_kinematics.cpp
   frame_blob.cpp
   group_path.cpp
+  joint_limits.cpp
+  keyframe_blob.cpp
+  keyframe_clip.cpp
   library.cpp
   library_analysis.cpp
   library_schema.cpp

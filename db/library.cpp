@@ -10,6 +10,7 @@
 #include "db/content_hash.h"
 #include "db/frame_blob.h"
 #include "db/group_path.h"
+#include "db/keyframe_blob.h"
 #include "db/library_schema.h"
 
 namespace motionkb {
@@ -914,10 +915,86 @@ Result<int64_t> Library::ReviseClip(int64_t id, int64_t expected_revision, const
   if (!frames.ok()) return frames.status();
   frames->Bind(1, int64_t{kFrameBlobVersion}).BindBlob(2, blob_buffer_).Bind(3, id);
   MOTIONKB_RETURN_IF_ERROR(frames->Run());
+  // Dense frames replace whatever keys the clip was authored from (ReviseKeyframeClip stores
+  // the new keys after this).
+  auto drop_keys = db_.Prepare("DELETE FROM clip_keys WHERE clip_id = ?");
+  if (!drop_keys.ok()) return drop_keys.status();
+  drop_keys->Bind(1, id);
+  MOTIONKB_RETURN_IF_ERROR(drop_keys->Run());
   MOTIONKB_RETURN_IF_ERROR(InsertRevisionRow(id, revision, clip, author));
   MOTIONKB_RETURN_IF_ERROR(AnalyzeAndStore(id, clip, *skeleton));
   MOTIONKB_RETURN_IF_ERROR(savepoint->Release());
   return revision;
+}
+
+// ---------------------------------------------------------------- keyframe clips
+
+Status Library::PutKeyRow(int64_t clip_id, const KeyframeClip& keys) {
+  std::vector<uint8_t> blob;
+  EncodeKeyBlob(keys, blob);
+  auto insert = db_.Prepare(
+      "INSERT OR REPLACE INTO clip_keys (clip_id, layout_version, data) VALUES (?, ?, ?)");
+  if (!insert.ok()) return insert.status();
+  insert->Bind(1, clip_id).Bind(2, int64_t{kKeyBlobVersion}).BindBlob(3, blob);
+  return insert->Run();
+}
+
+Result<int64_t> Library::PutKeyframeClip(const KeyframeClip& keys, const PutClipOptions& options) {
+  auto skeleton = GetSkeleton(keys.skeleton_id);
+  if (!skeleton.ok()) return skeleton.status();
+  auto baked = BakeKeyframeClip(keys, *skeleton);
+  if (!baked.ok()) return baked.status();
+  auto savepoint = BeginSavepoint();
+  if (!savepoint.ok()) return savepoint.status();
+  auto id = PutClip(*baked, options);
+  if (!id.ok()) return id;
+  MOTIONKB_RETURN_IF_ERROR(PutKeyRow(*id, keys));
+  MOTIONKB_RETURN_IF_ERROR(savepoint->Release());
+  return id;
+}
+
+Result<int64_t> Library::ReviseKeyframeClip(int64_t id, int64_t expected_revision,
+                                            const KeyframeClip& keys, std::string_view author) {
+  auto skeleton = GetSkeleton(keys.skeleton_id);
+  if (!skeleton.ok()) return skeleton.status();
+  auto baked = BakeKeyframeClip(keys, *skeleton);
+  if (!baked.ok()) return baked.status();
+  auto savepoint = BeginSavepoint();
+  if (!savepoint.ok()) return savepoint.status();
+  auto revision = ReviseClip(id, expected_revision, *baked, author);
+  if (!revision.ok()) return revision;
+  MOTIONKB_RETURN_IF_ERROR(PutKeyRow(id, keys));
+  MOTIONKB_RETURN_IF_ERROR(savepoint->Release());
+  return revision;
+}
+
+Result<KeyframeClip> Library::GetKeyframeClip(int64_t clip_id) {
+  auto info = GetClipInfo(clip_id);
+  if (!info.ok()) return info.status();
+  auto row = db_.Prepare("SELECT layout_version, data FROM clip_keys WHERE clip_id = ?");
+  if (!row.ok()) return row.status();
+  row->Bind(1, clip_id);
+  Status status;
+  if (!row->Step(&status)) {
+    if (!status.ok()) return status;
+    return Status::NotFound("clip '" + info->name +
+                            "' has no keys: it is stored as dense frames only");
+  }
+  KeyframeClip keys;
+  keys.name = info->name;
+  keys.group = info->group;
+  keys.skeleton_id = info->skeleton_id;
+  keys.tags = info->tags;
+  keys.description = info->description;
+  keys.source_file = info->source_file;
+  keys.content_hash = info->content_hash;
+  if (row->ColumnInt(0) != kKeyBlobVersion) {
+    return Status::Corruption("clip '" + info->name + "': keys have layout version " +
+                              std::to_string(row->ColumnInt(0)));
+  }
+  Status decoded = DecodeKeyBlob(row->ColumnBlob(1), info->joint_count, keys);
+  if (!decoded.ok()) return Status::Corruption("clip '" + info->name + "': " + decoded.message());
+  return keys;
 }
 
 Result<std::vector<ClipRevision>> Library::ListRevisions(int64_t id) {
@@ -1163,6 +1240,27 @@ Result<CheckReport> Library::Check() {
     clip->skeleton_id = info.skeleton_id;
     Status valid = clip->Validate(skeleton->second);
     if (!valid.ok()) report.problems.push_back(valid.message());
+  }
+  // Every clip's stored keys decode, fit its skeleton and bake to its frame count and rate.
+  for (const ClipInfo& info : *clips) {
+    auto keys = GetKeyframeClip(info.id);
+    if (!keys.ok()) {
+      if (keys.status().code() != StatusCode::kNotFound) {
+        report.problems.push_back(keys.status().message());
+      }
+      continue;
+    }
+    auto skeleton = by_id.find(info.skeleton_id);
+    if (skeleton == by_id.end()) continue;  // reported above
+    Status valid = keys->Validate(skeleton->second);
+    if (!valid.ok()) {
+      report.problems.push_back("clip '" + info.name + "': stored keys: " + valid.message());
+    } else if (keys->frame_count() != info.frame_count || keys->fps != info.fps) {
+      report.problems.push_back(
+          "clip '" + info.name + "': stored keys describe " + std::to_string(keys->frame_count()) +
+          " frames at " + std::to_string(keys->fps) + " fps; its frames are " +
+          std::to_string(info.frame_count) + " at " + std::to_string(info.fps));
+    }
   }
   // Every clip has an analysis, and its gait cycles lie inside the clip.
   auto analysis = db_.Prepare(

@@ -19,6 +19,7 @@
 #include "db/clip.h"
 #include "db/clip_analysis.h"
 #include "db/feet.h"
+#include "db/keyframe_clip.h"
 #include "db/skeleton.h"
 #include "db/sqlite.h"
 #include "db/status.h"
@@ -109,7 +110,7 @@ struct CheckReport {
 class Library {
  public:
   // The schema version this build writes; older files are migrated on open.
-  static constexpr int kSchemaVersion = 3;
+  static constexpr int kSchemaVersion = 4;
   // Skeletons whose offsets agree within this many metres share a record.
   static constexpr float kSkeletonTolerance = 1e-5f;
 
@@ -200,6 +201,19 @@ class Library {
   // Every revision of the clip, oldest first.
   Result<std::vector<ClipRevision>> ListRevisions(int64_t id);
 
+  // --- keyframe clips (db/keyframe_clip.h; keys BLOB in docs/library-format.md)
+  // Bakes the keys (BakeKeyframeClip against keys.skeleton_id's stored skeleton), stores the
+  // dense clip as PutClip does and the keys beside it, all or nothing. A clip stored as dense
+  // frames (PutClip, ReviseClip) has no keys; replacing or revising it that way drops them.
+  Result<int64_t> PutKeyframeClip(const KeyframeClip& keys, const PutClipOptions& options = {});
+  // The stored keys with the clip's current name, group, tags and description; kNotFound when
+  // the clip does not exist or is stored as dense frames only.
+  Result<KeyframeClip> GetKeyframeClip(int64_t clip_id);
+  // ReviseClip with the baked keys, storing the new keys in the same savepoint. The clip keeps
+  // its name, group, tags and description (those of `keys` are ignored).
+  Result<int64_t> ReviseKeyframeClip(int64_t id, int64_t expected_revision,
+                                     const KeyframeClip& keys, std::string_view author);
+
   // --- groups
   // The subtree at `path`; kNotFound when no such group exists.
   Result<GroupNode> GroupTree(std::string_view path = "");
@@ -249,7 +263,8 @@ class Library {
   Result<std::vector<int64_t>> MatchClipText(std::string_view words);
 
   // SQLite's integrity check plus the library's invariants: every clip's frames decode and
-  // match its metadata and skeleton, every group's parent exists, every clip has an analysis.
+  // match its metadata and skeleton, every group's parent exists, every clip has an analysis,
+  // every stored set of keys decodes and fits its clip and skeleton.
   Result<CheckReport> Check();
 
  private:
@@ -271,6 +286,8 @@ class Library {
   Result<int64_t> InsertClipRows(const Clip& clip, int64_t group_id);
   Status InsertRevisionRow(int64_t clip_id, int64_t revision, const Clip& clip,
                            std::string_view author);
+  // Stores (replacing) the keys of clip `clip_id`.
+  Status PutKeyRow(int64_t clip_id, const KeyframeClip& keys);
 
   sqlite::Database db_;
   int schema_version_ = 0;

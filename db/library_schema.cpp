@@ -214,8 +214,20 @@ END;
 INSERT INTO clip_text (clip_text) VALUES ('rebuild');
 )sql";
 
-constexpr std::array<std::string_view, 3> kMigrations = {kVersion1, kServiceRevisionsAndTokens,
-                                                         kAnalysisAndSearch};
+// Keyframe clips (db/keyframe_clip.h): the authored keys behind a clip's baked frames, one
+// BLOB per clip (docs/library-format.md, "Keyframe clips"). Only the current revision's keys
+// are kept; a clip stored as dense frames has no row. IF NOT EXISTS: tests that rewind a
+// file's schema_version to replay older migrations leave this table in place.
+constexpr std::string_view kKeyframeClips = R"sql(
+CREATE TABLE IF NOT EXISTS clip_keys (
+  clip_id        INTEGER PRIMARY KEY REFERENCES clips (id) ON DELETE CASCADE,
+  layout_version INTEGER NOT NULL,
+  data           BLOB NOT NULL
+);
+)sql";
+
+constexpr std::array<std::string_view, 4> kMigrations = {kVersion1, kServiceRevisionsAndTokens,
+                                                         kAnalysisAndSearch, kKeyframeClips};
 
 }  // namespace
 
