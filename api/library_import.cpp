@@ -1,18 +1,21 @@
 #include "api/library_import.h"
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <filesystem>
 #include <system_error>
 
 #include "db/group_path.h"
+#include "db/keyframe_clip.h"
+#include "importers/json_clip.h"
 
 namespace motionkb {
 namespace {
 
 namespace fs = std::filesystem;
 
-enum class FileKind { kUnknown, kBvh, kGltf, kCsv };
+enum class FileKind { kUnknown, kBvh, kGltf, kCsv, kJson };
 
 FileKind KindOf(const fs::path& path) {
   std::string ext = path.extension().string();
@@ -21,6 +24,7 @@ FileKind KindOf(const fs::path& path) {
   if (ext == ".bvh") return FileKind::kBvh;
   if (ext == ".gltf" || ext == ".glb") return FileKind::kGltf;
   if (ext == ".csv") return FileKind::kCsv;
+  if (ext == ".json") return FileKind::kJson;
   return FileKind::kUnknown;
 }
 
@@ -60,20 +64,95 @@ Result<Skeleton> CsvSkeleton(Library& library, const std::string& path, const st
                                     "(--skeleton CLIP)");
 }
 
+// What a file holds: its skeleton and clips, and for clips baked from authored keys (JSON
+// keyframe documents) those keys, to be stored with them.
+struct FileMotions {
+  ImportedMotions motions;
+  std::vector<std::optional<KeyframeClip>> keys;  // parallel to motions.clips
+};
+
+FileMotions OneClip(Skeleton skeleton, Clip clip) {
+  FileMotions out;
+  out.motions.skeleton = std::move(skeleton);
+  out.motions.clips.push_back(std::move(clip));
+  out.keys.resize(1);
+  return out;
+}
+
+}  // namespace
+
+Result<Skeleton> ResolveSkeletonReference(Library& library, const std::string& clip_path,
+                                          const std::string& reference) {
+  const bool digits =
+      !reference.empty() && std::all_of(reference.begin(), reference.end(),
+                                        [](unsigned char c) { return std::isdigit(c) != 0; });
+  if (digits || (reference.size() > 1 && reference[0] == '#')) {
+    const std::string number = digits ? reference : reference.substr(1);
+    int64_t id = 0;
+    const auto [end, ec] = std::from_chars(number.data(), number.data() + number.size(), id);
+    if (ec != std::errc() || end != number.data() + number.size() || id <= 0) {
+      return Status::InvalidArgument("'" + reference + "' is not a skeleton id (#12)");
+    }
+    auto skeleton = library.GetSkeleton(id);
+    if (!skeleton.ok() && skeleton.status().code() == StatusCode::kNotFound) {
+      return Status::NotFound("no stored skeleton #" + std::to_string(id));
+    }
+    return skeleton;
+  }
+  const fs::path beside = fs::path(clip_path).parent_path() / reference;
+  std::error_code ec;
+  if (fs::is_regular_file(beside, ec)) return ReadJsonSkeletonFile(beside.string());
+  auto skeletons = library.ListSkeletons();
+  if (!skeletons.ok()) return skeletons.status();
+  std::vector<int64_t> named;
+  for (const SkeletonInfo& info : *skeletons) {
+    if (info.name == reference) named.push_back(info.id);
+  }
+  if (named.size() == 1) return library.GetSkeleton(named.front());
+  if (named.empty()) {
+    return Status::NotFound("no file '" + beside.string() + "' and no stored skeleton named '" +
+                            reference + "'");
+  }
+  std::string ids;
+  for (int64_t id : named) ids += (ids.empty() ? "#" : ", #") + std::to_string(id);
+  return Status::FailedPrecondition(std::to_string(named.size()) + " stored skeletons (" + ids +
+                                    ") are named '" + reference + "'; refer to one by its id");
+}
+
+namespace {
+
+Result<FileMotions> ReadJsonFile(Library& library, const std::string& path) {
+  auto document = ReadJsonClipFile(path, [&](const std::string& reference) {
+    return ResolveSkeletonReference(library, path, reference);
+  });
+  if (!document.ok()) return document.status();
+  if (document->clip) return OneClip(std::move(document->skeleton), std::move(*document->clip));
+  auto baked = BakeKeyframeClip(*document->keys, document->skeleton);
+  if (!baked.ok()) return Status(baked.status().code(), path + ": " + baked.status().message());
+  baked->source_file = document->source_file;
+  baked->content_hash = document->content_hash;
+  FileMotions out = OneClip(std::move(document->skeleton), std::move(baked).value());
+  out.keys[0] = std::move(*document->keys);
+  return out;
+}
+
 // The file's skeleton and clips, by extension.
-Result<ImportedMotions> ReadMotionFile(Library& library, BvhReader& reader,
-                                       const ImportOptions& options, const std::string& path) {
+Result<FileMotions> ReadMotionFile(Library& library, BvhReader& reader,
+                                   const ImportOptions& options, const std::string& path) {
   switch (KindOf(path)) {
     case FileKind::kBvh: {
       auto motion = reader.ReadFile(path, options.bvh);
       if (!motion.ok()) return motion.status();
-      ImportedMotions out;
-      out.skeleton = std::move(motion->skeleton);
-      out.clips.push_back(std::move(motion->clip));
+      return OneClip(std::move(motion->skeleton), std::move(motion->clip));
+    }
+    case FileKind::kGltf: {
+      auto motions = ReadGltfFile(path, options.gltf);
+      if (!motions.ok()) return motions.status();
+      FileMotions out;
+      out.motions = std::move(motions).value();
+      out.keys.resize(out.motions.clips.size());
       return out;
     }
-    case FileKind::kGltf:
-      return ReadGltfFile(path, options.gltf);
     case FileKind::kCsv: {
       auto text = ReadTextFile(path);
       if (!text.ok()) return text.status();
@@ -81,17 +160,49 @@ Result<ImportedMotions> ReadMotionFile(Library& library, BvhReader& reader,
       if (!skeleton.ok()) return skeleton.status();
       auto motion = ParseCsvTable(*text, path, *skeleton, options.csv);
       if (!motion.ok()) return motion.status();
-      ImportedMotions out;
-      out.skeleton = std::move(motion->skeleton);
-      out.clips.push_back(std::move(motion->clip));
-      return out;
+      return OneClip(std::move(motion->skeleton), std::move(motion->clip));
     }
+    case FileKind::kJson:
+      return ReadJsonFile(library, path);
     case FileKind::kUnknown:
       break;
   }
   return Status::InvalidArgument(path +
                                  ": not a motion file this build can import (expected .bvh, "
-                                 ".gltf, .glb or .csv)");
+                                 ".gltf, .glb, .csv or .json)");
+}
+
+// Applies options.limits to every clip to be written (not the `unchanged` ones) against the
+// stored skeleton's limits, filling the report's limit fields; an error (kReject) names the
+// clip, joint, frame and angle.
+Status ApplyLimits(const ImportOptions& options, const Skeleton& stored,
+                   const std::vector<bool>& unchanged, FileMotions& file, FileReport& report) {
+  for (size_t c = 0; c < file.motions.clips.size(); ++c) {
+    if (unchanged[c]) continue;
+    Clip& clip = file.motions.clips[c];
+    LimitReport limits;
+    Status applied = ApplyLimitPolicy(options.limits, stored, &clip, &limits);
+    if (!applied.ok()) {
+      return Status(applied.code(), "clip '" + clip.name + "': " + applied.message());
+    }
+    if (limits.ok()) continue;
+    if (report.limit_violations == 0 && !limits.listed.empty()) {
+      report.first_violation =
+          "clip '" + clip.name + "': " + DescribeViolation(stored, limits.listed.front());
+    }
+    report.limit_violations += limits.violations;
+    if (options.limits == LimitPolicy::kClamp) {
+      report.clamped = true;
+      if (file.keys[c]) {
+        // The keys describe the unclamped frames: the clamped frames are stored without them.
+        file.keys[c].reset();
+        report.notes.push_back("clip '" + clip.name +
+                               "': clamped into its joint limits, so it is stored as dense "
+                               "frames without its keys");
+      }
+    }
+  }
+  return Status::Ok();
 }
 
 // Reads, names and stores one file inside the caller's transaction.
@@ -104,11 +215,20 @@ void ImportOne(Library& library, BvhReader& reader, const ImportOptions& options
     report.error = report.path + ": " + ec.message();
     return;
   }
-  auto motions = ReadMotionFile(library, reader, options, report.path);
-  if (!motions.ok()) {
-    report.error = motions.status().message();
+  if (KindOf(report.path) == FileKind::kJson && report.path.ends_with(".skeleton.json")) {
+    // Named with the clips that refer to it (import data/*.json): not a clip, nothing to store.
+    report.ok = true;
+    report.notes.emplace_back(
+        "a skeleton document, not a clip: skipped (clip documents that name "
+        "it use it; motionkb limits --from applies its limits)");
     return;
   }
+  auto file = ReadMotionFile(library, reader, options, report.path);
+  if (!file.ok()) {
+    report.error = file.status().message();
+    return;
+  }
+  ImportedMotions* motions = &file->motions;
   report.notes = motions->notes;
   const std::string stem = fs::path(report.path).stem().string();
   std::optional<NameMatch> match;
@@ -147,6 +267,18 @@ void ImportOne(Library& library, BvhReader& reader, const ImportOptions& options
                      existing->group == clip.group;
     }
   }
+  // Authored keys carry the clip's final name, group and tags too.
+  for (size_t c = 0; c < motions->clips.size(); ++c) {
+    if (!file->keys[c]) continue;
+    const Clip& clip = motions->clips[c];
+    KeyframeClip& keys = *file->keys[c];
+    keys.name = clip.name;
+    keys.group = clip.group;
+    keys.tags = clip.tags;
+    keys.description = clip.description;
+    keys.source_file = clip.source_file;
+    keys.content_hash = clip.content_hash;
+  }
   report.clip_name = motions->clips.front().name;
   report.group = motions->clips.front().group;
   if (std::all_of(unchanged.begin(), unchanged.end(), [](bool u) { return u; })) {
@@ -165,11 +297,28 @@ void ImportOne(Library& library, BvhReader& reader, const ImportOptions& options
     report.error = report.path + ": " + skeleton_id.status().message();
     return;
   }
+  // The stored record's limits rule (a skeleton stored before may have had limits set).
+  auto stored = library.GetSkeleton(*skeleton_id);
+  if (!stored.ok()) {
+    report.error = report.path + ": " + stored.status().message();
+    return;
+  }
+  Status limited = ApplyLimits(options, *stored, unchanged, *file, report);
+  if (!limited.ok()) {
+    report.error = report.path + ": " + limited.message();
+    return;
+  }
   for (size_t c = 0; c < motions->clips.size(); ++c) {
     if (unchanged[c]) continue;
     Clip& clip = motions->clips[c];
     clip.skeleton_id = *skeleton_id;
-    auto clip_id = library.PutClip(clip, {.replace = options.replace});
+    Result<int64_t> clip_id = int64_t{0};
+    if (file->keys[c]) {
+      file->keys[c]->skeleton_id = *skeleton_id;
+      clip_id = library.PutKeyframeClip(*file->keys[c], {.replace = options.replace});
+    } else {
+      clip_id = library.PutClip(clip, {.replace = options.replace});
+    }
     if (!clip_id.ok()) {
       report.error = report.path + ": " + clip_id.status().message();
       return;

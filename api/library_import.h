@@ -1,7 +1,9 @@
 #pragma once
 // Importing motion files into a library: the one path the command line (and later the
 // service) uses. The extension picks the reader: .bvh, .gltf/.glb (every animation becomes a
-// clip) or .csv (a joint-angle table of a stored skeleton). Each file is all-or-nothing, all
+// clip), .csv (a joint-angle table of a stored skeleton) or .json (docs/json-clip.md: dense
+// frames, or keys stored as an authored keyframe clip). Every clip is checked against its
+// stored skeleton's joint limits (ImportOptions::limits). Each file is all-or-nothing, all
 // its clips inside one savepoint; the whole run is one transaction, so other readers see
 // either none of it or all the files that succeeded.
 
@@ -12,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "db/joint_limits.h"
 #include "db/library.h"
 #include "importers/bvh_reader.h"
 #include "importers/csv_table.h"
@@ -34,6 +37,9 @@ struct ImportOptions {
   std::string csv_skeleton;
   bool stop_on_error = false;  // stop at the first failed file (earlier files are kept)
   bool replace = false;        // replace clips of the same name instead of failing
+  // Clips whose angles leave the stored skeleton's joint limits: kept and reported (the
+  // default), clamped into range, or the file rejected (nothing of it stored).
+  LimitPolicy limits = LimitPolicy::kReport;
 };
 
 struct FileReport {
@@ -48,6 +54,11 @@ struct FileReport {
   std::vector<std::string> notes;  // what the reader chose or ignored (glTF skins, tracks)
   int written = 0;                 // clips stored; the others were unchanged
   std::string error;               // the first error line when !ok
+  // Joint angles outside the skeleton's limits, over the file's clips (before any clamping):
+  // their count, and the first described ("clip 'walk': joint 'LeftLeg' frame 12: ...").
+  int64_t limit_violations = 0;
+  std::string first_violation;
+  bool clamped = false;  // LimitPolicy::kClamp rewrote them
 };
 
 struct ImportReport {
@@ -68,10 +79,18 @@ using ImportProgress = std::function<void(const FileReport& file, size_t done, s
                                           int64_t bytes_done, int64_t bytes_total)>;
 
 // The motion files named by `paths`: files as given, folders searched recursively for
-// *.bvh, *.gltf and *.glb (any case; CSV tables only when named), sorted by path. Paths that do not
+// *.bvh, *.gltf and *.glb (any case; CSV tables and JSON clips only when named: motion folders
+// hold other JSON), sorted by path. Paths that do not
 // exist are listed so that the import reports them as failures.
 std::vector<std::string> CollectMotionFiles(const std::vector<std::string>& paths);
 
+// The skeleton a JSON clip's reference names (docs/json-clip.md): "#12" (or "12") is stored
+// record 12; otherwise a skeleton document of that name beside `clip_path`, else the one
+// stored skeleton of that name.
+Result<Skeleton> ResolveSkeletonReference(Library& library, const std::string& clip_path,
+                                          const std::string& reference);
+
+// Imports `files` (a *.skeleton.json among them is skipped with a note: not a clip).
 ImportReport ImportMotionFiles(Library& library, const std::vector<std::string>& files,
                                const ImportOptions& options,
                                const ImportProgress& progress = nullptr);

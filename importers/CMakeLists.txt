@@ -9,6 +9,7 @@ add_library(motionkb_importers
   gltf_extras.cpp
   gltf_reader.cpp
   gltf_writer.cpp
+  json_clip.cpp
   mannequin.cpp
   mesh_skinning.cpp
   name_pattern.cpp

@@ -1,0 +1,48 @@
+#pragma once
+// The authoring edges of the `motionkb` command line: `limits` (show and set a skeleton's joint
+// limits, in degrees) and the `--limits report|clamp|reject` option of `import` with its
+// per-file summaries. docs/json-clip.md describes skeleton documents (`limits --from`).
+
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "api/library_import.h"
+#include "db/joint_limits.h"
+
+namespace CLI {
+class App;
+}
+
+namespace motionkb {
+
+struct AuthoringCommands;  // the parsed arguments; keep it alive until `run` has run
+
+// Adds `limits` to `app`. `library` and `json` are the global --library and --json values; a
+// chosen subcommand sets `run`.
+std::shared_ptr<AuthoringCommands> AddAuthoringCommands(CLI::App& app, const std::string& library,
+                                                        bool& json, std::function<int()>& run);
+
+// Adds --limits report|clamp|reject (default report) to `import`, into `policy`.
+void AddImportLimitsOption(CLI::App& import, std::string& policy);
+
+// The line `import` prints for a file whose clips left their joint limits, "" for one that did
+// not: "walk.bvh: 12 joint angles outside their limits (stored as they are); first: clip
+// 'walk': joint 'LeftLeg' frame 3: x angle 171.3 deg outside -5..150 deg".
+std::string LimitSummary(const FileReport& file, LimitPolicy policy);
+
+// Adds "limit_violations", "first_violation" and "clamped" to a file's JSON entry (when any).
+void AddLimitFields(const FileReport& file, nlohmann::json& entry);
+
+// A --set value "JOINT:AXIS=MIN..MAX" (degrees): the joint, the axis (0 = x, 1 = y, 2 = z) and
+// the range in radians; kInvalidArgument naming the malformed flag.
+struct LimitSetting {
+  std::string joint;
+  int axis = 0;
+  float min = 0.0f;
+  float max = 0.0f;
+};
+Result<LimitSetting> ParseLimitSetting(const std::string& text);
+
+}  // namespace motionkb

@@ -1,0 +1,1008 @@
+#include "importers/json_clip.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "db/content_hash.h"
+#include "db/group_path.h"
+#include "importers/csv_table.h"
+
+namespace motionkb {
+namespace {
+
+using nlohmann::json;
+
+constexpr std::string_view kClipFormat = "motionkb-clip";
+constexpr std::string_view kSkeletonFormat = "motionkb-skeleton";
+constexpr int kVersion = 1;
+constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+
+// ------------------------------------------------------------------ reading
+
+// A JSON path built lazily: a chain of keys and indices on the stack, made into text only
+// when an error names it ("keys.joints.LeftLeg.keys[3].t").
+struct Path {
+  const Path* parent = nullptr;
+  std::string_view key;  // a field name, or "" with index >= 0
+  int index = -1;
+
+  Path Field(std::string_view name) const { return {this, name, -1}; }
+  Path At(size_t i) const { return {this, {}, static_cast<int>(i)}; }
+
+  std::string Text() const {
+    std::vector<const Path*> chain;
+    for (const Path* p = this; p != nullptr; p = p->parent) chain.push_back(p);
+    std::string out;
+    for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+      const Path& p = **it;
+      if (p.index >= 0) {
+        out += '[' + std::to_string(p.index) + ']';
+      } else if (!p.key.empty()) {
+        const bool plain = std::all_of(p.key.begin(), p.key.end(), [](unsigned char c) {
+          return std::isalnum(c) != 0 || c == '_' || c == '-' || c == ':';
+        });
+        if (plain) {
+          if (!out.empty()) out += '.';
+          out += p.key;
+        } else {
+          out += "[" +
+                 json(std::string(p.key)).dump(-1, ' ', false, json::error_handler_t::replace) +
+                 "]";
+        }
+      }
+    }
+    return out;
+  }
+};
+
+const char* TypeName(const json& value) {
+  switch (value.type()) {
+    case json::value_t::null:
+      return "null";
+    case json::value_t::boolean:
+      return "a boolean";
+    case json::value_t::string:
+      return "a string";
+    case json::value_t::array:
+      return "an array";
+    case json::value_t::object:
+      return "an object";
+    case json::value_t::number_integer:
+    case json::value_t::number_unsigned:
+    case json::value_t::number_float:
+      return "a number";
+    default:
+      return "something else";
+  }
+}
+
+std::string JoinNames(const std::vector<std::string_view>& names) {
+  std::string out;
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (i > 0) out += i + 1 == names.size() ? " or " : ", ";
+    out += names[i];
+  }
+  return out;
+}
+
+std::string Number(double value) {
+  char buffer[32];
+  auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return ec == std::errc() ? std::string(buffer, end) : std::string("?");
+}
+
+// Field checks of one document; every error is "label: path: what".
+class DocumentReader {
+ public:
+  explicit DocumentReader(std::string label) : label_(std::move(label)) {}
+
+  Status Error(const Path& path, const std::string& what) const {
+    const std::string where = path.Text();
+    return Status::InvalidArgument(label_ + ": " + (where.empty() ? "" : where + ": ") + what);
+  }
+  Status Expected(const Path& path, const char* expected, const json& found) const {
+    return Error(path, std::string("expected ") + expected + ", found " + TypeName(found));
+  }
+
+  // `value` is an object with only `allowed` fields and every `required` one.
+  Status CheckObject(const json& value, const Path& path,
+                     const std::vector<std::string_view>& allowed,
+                     const std::vector<std::string_view>& required) const {
+    if (!value.is_object()) return Expected(path, "an object", value);
+    for (const auto& item : value.items()) {
+      if (std::find(allowed.begin(), allowed.end(), item.key()) == allowed.end()) {
+        return Error(path.Field(item.key()), "unknown field (expected " + JoinNames(allowed) + ")");
+      }
+    }
+    for (std::string_view name : required) {
+      if (!value.contains(name)) return Error(path.Field(name), "missing (it is required)");
+    }
+    return Status::Ok();
+  }
+
+  Status GetString(const json& value, const Path& path, std::string* out) const {
+    if (!value.is_string()) return Expected(path, "a string", value);
+    *out = value.get<std::string>();
+    return Status::Ok();
+  }
+  Status GetDouble(const json& value, const Path& path, double* out) const {
+    if (!value.is_number()) return Expected(path, "a number", value);
+    *out = value.get<double>();
+    if (!std::isfinite(*out)) return Error(path, "expected a finite number");
+    return Status::Ok();
+  }
+  Status GetPositive(const json& value, const Path& path, double* out) const {
+    MOTIONKB_RETURN_IF_ERROR(GetDouble(value, path, out));
+    if (!(*out > 0.0)) return Error(path, "expected a number above 0, found " + Number(*out));
+    return Status::Ok();
+  }
+  Status GetFloat(const json& value, const Path& path, float* out) const {
+    double d = 0.0;
+    MOTIONKB_RETURN_IF_ERROR(GetDouble(value, path, &d));
+    *out = static_cast<float>(d);
+    if (!std::isfinite(*out)) return Error(path, Number(d) + " does not fit a float");
+    return Status::Ok();
+  }
+  // An array of exactly `n` numbers.
+  Status GetFloats(const json& value, const Path& path, int n, const char* what, float* out) const {
+    if (!value.is_array()) return Expected(path, what, value);
+    if (value.size() != static_cast<size_t>(n)) {
+      return Error(path, std::string("expected ") + what + ", found " +
+                             std::to_string(value.size()) + " number" +
+                             (value.size() == 1 ? "" : "s"));
+    }
+    for (int i = 0; i < n; ++i) {
+      MOTIONKB_RETURN_IF_ERROR(GetFloat(value[static_cast<size_t>(i)], path.At(i), &out[i]));
+    }
+    return Status::Ok();
+  }
+  Status GetVec3(const json& value, const Path& path, glm::vec3* out) const {
+    float v[3] = {};
+    MOTIONKB_RETURN_IF_ERROR(GetFloats(value, path, 3, "an array of 3 numbers", v));
+    *out = glm::vec3(v[0], v[1], v[2]);
+    return Status::Ok();
+  }
+  // [x, y, z, w], unit length (within the tolerance Clip::Validate allows); kept as given.
+  Status GetQuat(const json& value, const Path& path, glm::quat* out) const {
+    float v[4] = {};
+    MOTIONKB_RETURN_IF_ERROR(GetFloats(value, path, 4, "a quaternion [x, y, z, w]", v));
+    const glm::quat q(v[3], v[0], v[1], v[2]);
+    const float norm2 = glm::dot(q, q);
+    if (std::abs(norm2 - 1.0f) > 1e-3f) {
+      return Error(path, "not a unit quaternion (length " + Number(std::sqrt(norm2)) + ")");
+    }
+    *out = q;
+    return Status::Ok();
+  }
+  Status GetOrder(const json& value, const Path& path, EulerOrder* out) const {
+    std::string text;
+    MOTIONKB_RETURN_IF_ERROR(GetString(value, path, &text));
+    const auto order = ParseEulerOrder(text);
+    if (!order) {
+      return Error(path,
+                   "unknown Euler order '" + text + "' (expected XYZ, XZY, YXZ, YZX, ZXY or ZYX)");
+    }
+    *out = *order;
+    return Status::Ok();
+  }
+  // "format" and "version" of a document of `format`, those of them that are present (checked
+  // before the other fields, so that a document of the other kind is named as such).
+  Status CheckFormat(const json& root, std::string_view format) const {
+    if (!root.is_object()) return Expected(Path{}, "an object", root);
+    if (!root.contains("format")) return Status::Ok();
+    std::string found;
+    MOTIONKB_RETURN_IF_ERROR(GetString(root["format"], Path{}.Field("format"), &found));
+    if (found != format) {
+      std::string hint;
+      if (found == kSkeletonFormat) hint = " (this is a skeleton document, not a clip)";
+      if (found == kClipFormat) hint = " (this is a clip document, not a skeleton)";
+      return Error(Path{}.Field("format"),
+                   "expected \"" + std::string(format) + "\", found \"" + found + "\"" + hint);
+    }
+    if (!root.contains("version")) return Status::Ok();
+    const json& version = root["version"];
+    if (!version.is_number()) return Expected(Path{}.Field("version"), "the number 1", version);
+    if (version.get<double>() != kVersion) {  // 1.0 is 1, as JSON Schema has it
+      return Error(Path{}.Field("version"), "version " + Number(version.get<double>()) +
+                                                " is not supported (this build reads version 1)");
+    }
+    return Status::Ok();
+  }
+
+  Status ReadLimits(const json& value, const Path& path, JointLimits* out) const {
+    MOTIONKB_RETURN_IF_ERROR(
+        CheckObject(value, path, {"order", "min_deg", "max_deg"}, {"min_deg", "max_deg"}));
+    JointLimits limits;
+    if (value.contains("order")) {
+      MOTIONKB_RETURN_IF_ERROR(GetOrder(value["order"], path.Field("order"), &limits.order));
+    }
+    double lo[3] = {};
+    double hi[3] = {};
+    for (int pass = 0; pass < 2; ++pass) {
+      const std::string_view field = pass == 0 ? "min_deg" : "max_deg";
+      const json& angles = value[field];
+      const Path angles_path = path.Field(field);
+      if (!angles.is_array()) return Expected(angles_path, "an array of 3 angles", angles);
+      if (angles.size() != 3) {
+        return Error(angles_path, "expected 3 angles (one per axis of the order), found " +
+                                      std::to_string(angles.size()));
+      }
+      for (int i = 0; i < 3; ++i) {
+        double* slot = pass == 0 ? &lo[i] : &hi[i];
+        MOTIONKB_RETURN_IF_ERROR(
+            GetDouble(angles[static_cast<size_t>(i)], angles_path.At(i), slot));
+      }
+    }
+    for (int i = 0; i < 3; ++i) {
+      if (lo[i] > hi[i]) {
+        return Error(path, "min_deg[" + std::to_string(i) + "] " + Number(lo[i]) +
+                               " is above max_deg[" + std::to_string(i) + "] " + Number(hi[i]));
+      }
+      limits.min[i] = static_cast<float>(lo[i] / kDegPerRad);
+      limits.max[i] = static_cast<float>(hi[i] / kDegPerRad);
+    }
+    *out = limits;
+    return Status::Ok();
+  }
+
+  // An inline skeleton or the body of a skeleton document (`document`: format and version
+  // are allowed and required).
+  Status ReadSkeleton(const json& value, const Path& path, bool document, Skeleton* out) const {
+    std::vector<std::string_view> allowed = {"name", "unit_scale", "joints", "end_sites"};
+    std::vector<std::string_view> required = {"joints"};
+    if (document) {
+      allowed.insert(allowed.begin(), {"format", "version"});
+      required.insert(required.begin(), {"format", "version"});
+    }
+    if (document) MOTIONKB_RETURN_IF_ERROR(CheckFormat(value, kSkeletonFormat));
+    MOTIONKB_RETURN_IF_ERROR(CheckObject(value, path, allowed, required));
+    Skeleton skeleton;
+    if (value.contains("name")) {
+      MOTIONKB_RETURN_IF_ERROR(GetString(value["name"], path.Field("name"), &skeleton.name));
+    }
+    if (value.contains("unit_scale")) {
+      double scale = 0.0;
+      MOTIONKB_RETURN_IF_ERROR(GetPositive(value["unit_scale"], path.Field("unit_scale"), &scale));
+      skeleton.unit_scale = static_cast<float>(scale);
+    }
+    const json& joints = value["joints"];
+    const Path joints_path = path.Field("joints");
+    if (!joints.is_array()) return Expected(joints_path, "an array of joints", joints);
+    if (joints.empty()) return Error(joints_path, "a skeleton needs at least one joint");
+    std::map<std::string, int, std::less<>> index_of;
+    for (size_t j = 0; j < joints.size(); ++j) {
+      const json& item = joints[j];
+      const Path at = joints_path.At(j);
+      MOTIONKB_RETURN_IF_ERROR(CheckObject(item, at, {"name", "parent", "offset", "limits"},
+                                           {"name", "parent", "offset"}));
+      Joint joint;
+      MOTIONKB_RETURN_IF_ERROR(GetString(item["name"], at.Field("name"), &joint.name));
+      if (joint.name.empty()) return Error(at.Field("name"), "a joint needs a name");
+      const json& parent = item["parent"];
+      if (parent.is_null()) {
+        if (j != 0) {
+          return Error(at.Field("parent"),
+                       "only the first joint (the root) has a null parent; name this one's");
+        }
+      } else {
+        std::string parent_name;
+        if (!parent.is_string())
+          return Expected(at.Field("parent"), "a joint name or null", parent);
+        parent_name = parent.get<std::string>();
+        if (j == 0) {
+          return Error(at.Field("parent"), "the first joint is the root: its parent is null");
+        }
+        const auto found = index_of.find(parent_name);
+        if (found == index_of.end()) {
+          return Error(at.Field("parent"), "no joint named '" + parent_name +
+                                               "' comes before this one (parents come first)");
+        }
+        joint.parent = found->second;
+      }
+      MOTIONKB_RETURN_IF_ERROR(GetVec3(item["offset"], at.Field("offset"), &joint.offset));
+      if (item.contains("limits")) {
+        JointLimits limits;
+        MOTIONKB_RETURN_IF_ERROR(ReadLimits(item["limits"], at.Field("limits"), &limits));
+        joint.limits = limits;
+      }
+      if (!index_of.try_emplace(joint.name, static_cast<int>(j)).second) {
+        return Error(at.Field("name"), "joint '" + joint.name + "' is listed twice");
+      }
+      skeleton.joints.push_back(std::move(joint));
+    }
+    if (value.contains("end_sites")) {
+      const json& sites = value["end_sites"];
+      const Path sites_path = path.Field("end_sites");
+      if (!sites.is_array()) return Expected(sites_path, "an array of end sites", sites);
+      for (size_t s = 0; s < sites.size(); ++s) {
+        const Path at = sites_path.At(s);
+        MOTIONKB_RETURN_IF_ERROR(
+            CheckObject(sites[s], at, {"parent", "offset"}, {"parent", "offset"}));
+        std::string parent;
+        MOTIONKB_RETURN_IF_ERROR(GetString(sites[s]["parent"], at.Field("parent"), &parent));
+        const auto found = index_of.find(parent);
+        if (found == index_of.end()) {
+          return Error(at.Field("parent"), "no joint named '" + parent + "'");
+        }
+        EndSite site;
+        site.parent = found->second;
+        MOTIONKB_RETURN_IF_ERROR(GetVec3(sites[s]["offset"], at.Field("offset"), &site.offset));
+        skeleton.end_sites.push_back(site);
+      }
+    }
+    Status valid = skeleton.Validate();
+    if (!valid.ok()) return Error(path, valid.message());
+    *out = std::move(skeleton);
+    return Status::Ok();
+  }
+
+  Status ReadFrames(const json& value, const Path& path, const Skeleton& skeleton,
+                    Clip* clip) const {
+    MOTIONKB_RETURN_IF_ERROR(CheckObject(value, path,
+                                         {"root_positions", "rotations", "translations"},
+                                         {"root_positions", "rotations"}));
+    const size_t joints = skeleton.joints.size();
+    const json& roots = value["root_positions"];
+    const Path roots_path = path.Field("root_positions");
+    if (!roots.is_array()) return Expected(roots_path, "an array of positions", roots);
+    if (roots.empty()) return Error(roots_path, "a clip needs at least one frame");
+    const size_t frames = roots.size();
+    clip->root_positions.resize(frames);
+    for (size_t f = 0; f < frames; ++f) {
+      MOTIONKB_RETURN_IF_ERROR(GetVec3(roots[f], roots_path.At(f), &clip->root_positions[f]));
+    }
+    const json& rotations = value["rotations"];
+    const Path rotations_path = path.Field("rotations");
+    if (!rotations.is_array()) return Expected(rotations_path, "an array of frames", rotations);
+    if (rotations.size() != frames) {
+      return Error(rotations_path, "has " + std::to_string(rotations.size()) +
+                                       " frames, but root_positions has " + std::to_string(frames));
+    }
+    clip->rotations.resize(frames * joints);
+    for (size_t f = 0; f < frames; ++f) {
+      const json& frame = rotations[f];
+      const Path frame_path = rotations_path.At(f);
+      if (!frame.is_array()) return Expected(frame_path, "an array of rotations", frame);
+      if (frame.size() != joints) {
+        return Error(frame_path, "expected " + std::to_string(joints) +
+                                     " rotations (one per joint of the skeleton), found " +
+                                     std::to_string(frame.size()));
+      }
+      for (size_t j = 0; j < joints; ++j) {
+        MOTIONKB_RETURN_IF_ERROR(
+            GetQuat(frame[j], frame_path.At(j), &clip->rotations[f * joints + j]));
+      }
+    }
+    if (value.contains("translations")) {
+      const json& translations = value["translations"];
+      const Path translations_path = path.Field("translations");
+      if (!translations.is_array()) {
+        return Expected(translations_path, "an array of frames", translations);
+      }
+      if (translations.size() != frames) {
+        return Error(translations_path, "has " + std::to_string(translations.size()) +
+                                            " frames, but root_positions has " +
+                                            std::to_string(frames));
+      }
+      clip->translations.resize(frames * joints);
+      for (size_t f = 0; f < frames; ++f) {
+        const json& frame = translations[f];
+        const Path frame_path = translations_path.At(f);
+        if (!frame.is_array()) return Expected(frame_path, "an array of translations", frame);
+        if (frame.size() != joints) {
+          return Error(frame_path, "expected " + std::to_string(joints) +
+                                       " translations (one per joint of the skeleton), found " +
+                                       std::to_string(frame.size()));
+        }
+        for (size_t j = 0; j < joints; ++j) {
+          MOTIONKB_RETURN_IF_ERROR(
+              GetVec3(frame[j], frame_path.At(j), &clip->translations[f * joints + j]));
+        }
+      }
+    }
+    clip->joint_count = static_cast<int>(joints);
+    return Status::Ok();
+  }
+
+  // A key's time: a number in [0, duration] after `previous` (NaN for the first key).
+  Status GetKeyTime(const json& value, const Path& path, double duration, double previous,
+                    double* out) const {
+    MOTIONKB_RETURN_IF_ERROR(GetDouble(value, path, out));
+    if (*out < 0.0 || *out > duration) {
+      return Error(path, Number(*out) + " is outside the clip [0, " + Number(duration) + "]");
+    }
+    if (!std::isnan(previous) && !(*out > previous)) {
+      return Error(path, Number(*out) + " is not after the previous key's " + Number(previous) +
+                             " (key times ascend)");
+    }
+    return Status::Ok();
+  }
+
+  Status ReadKeys(const json& value, const Path& path, const Skeleton& skeleton,
+                  KeyframeClip* keys) const {
+    MOTIONKB_RETURN_IF_ERROR(
+        CheckObject(value, path, {"duration", "loop", "root", "joints"}, {"duration"}));
+    MOTIONKB_RETURN_IF_ERROR(
+        GetPositive(value["duration"], path.Field("duration"), &keys->duration));
+    if (value.contains("loop")) {
+      const json& loop = value["loop"];
+      if (!loop.is_boolean()) return Expected(path.Field("loop"), "true or false", loop);
+      keys->loop = loop.get<bool>();
+    }
+    keys->rotation_keys.assign(skeleton.joints.size(), {});
+    if (value.contains("root")) {
+      const json& root = value["root"];
+      const Path root_path = path.Field("root");
+      if (!root.is_array()) return Expected(root_path, "an array of keys", root);
+      double previous = std::nan("");
+      for (size_t k = 0; k < root.size(); ++k) {
+        const Path at = root_path.At(k);
+        MOTIONKB_RETURN_IF_ERROR(CheckObject(root[k], at, {"t", "position"}, {"t", "position"}));
+        PositionKey key;
+        MOTIONKB_RETURN_IF_ERROR(
+            GetKeyTime(root[k]["t"], at.Field("t"), keys->duration, previous, &key.time));
+        MOTIONKB_RETURN_IF_ERROR(GetVec3(root[k]["position"], at.Field("position"), &key.position));
+        previous = key.time;
+        keys->root_keys.push_back(key);
+      }
+    }
+    if (value.contains("joints")) {
+      const json& joints = value["joints"];
+      const Path joints_path = path.Field("joints");
+      if (!joints.is_object()) return Expected(joints_path, "an object of joint tracks", joints);
+      for (const auto& item : joints.items()) {
+        const Path track_path = joints_path.Field(item.key());
+        const int joint = skeleton.FindJoint(item.key());
+        if (joint < 0) {
+          return Error(track_path, "the skeleton has no joint named '" + item.key() + "'");
+        }
+        const json& track = item.value();
+        MOTIONKB_RETURN_IF_ERROR(CheckObject(track, track_path, {"order", "keys"}, {"keys"}));
+        EulerOrder order = EulerOrder::kZXY;
+        if (track.contains("order")) {
+          MOTIONKB_RETURN_IF_ERROR(GetOrder(track["order"], track_path.Field("order"), &order));
+        }
+        const json& list = track["keys"];
+        const Path list_path = track_path.Field("keys");
+        if (!list.is_array()) return Expected(list_path, "an array of keys", list);
+        std::vector<RotationKey>& out = keys->rotation_keys[static_cast<size_t>(joint)];
+        double previous = std::nan("");
+        for (size_t k = 0; k < list.size(); ++k) {
+          const json& entry = list[k];
+          const Path at = list_path.At(k);
+          MOTIONKB_RETURN_IF_ERROR(CheckObject(entry, at, {"t", "rotation", "euler_deg"}, {"t"}));
+          RotationKey key;
+          MOTIONKB_RETURN_IF_ERROR(
+              GetKeyTime(entry["t"], at.Field("t"), keys->duration, previous, &key.time));
+          const bool quat = entry.contains("rotation");
+          const bool euler = entry.contains("euler_deg");
+          if (quat == euler) {
+            return Error(at, quat ? "give rotation or euler_deg, not both"
+                                  : "missing rotation [x, y, z, w] or euler_deg [a0, a1, a2]");
+          }
+          if (quat) {
+            MOTIONKB_RETURN_IF_ERROR(
+                GetQuat(entry["rotation"], at.Field("rotation"), &key.rotation));
+          } else {
+            const json& angles = entry["euler_deg"];
+            const Path angles_path = at.Field("euler_deg");
+            if (!angles.is_array()) return Expected(angles_path, "an array of 3 angles", angles);
+            if (angles.size() != 3) {
+              return Error(angles_path, "expected 3 angles (in the track's order " +
+                                            std::string(EulerOrderName(order)) + "), found " +
+                                            std::to_string(angles.size()));
+            }
+            glm::vec3 radians;
+            for (int i = 0; i < 3; ++i) {
+              double deg = 0.0;
+              MOTIONKB_RETURN_IF_ERROR(
+                  GetDouble(angles[static_cast<size_t>(i)], angles_path.At(i), &deg));
+              radians[i] = static_cast<float>(deg / kDegPerRad);
+            }
+            key.rotation = glm::normalize(QuatFromEuler(order, radians));
+          }
+          previous = key.time;
+          out.push_back(key);
+        }
+      }
+    }
+    return Status::Ok();
+  }
+
+  const std::string& label() const { return label_; }
+
+ private:
+  std::string label_;
+};
+
+// 1-based line and column of byte `offset` of `text`.
+std::pair<size_t, size_t> LineColumn(std::string_view text, size_t offset) {
+  offset = std::min(offset, text.size());
+  size_t line = 1;
+  size_t line_start = 0;
+  for (size_t i = 0; i < offset; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      line_start = i + 1;
+    }
+  }
+  return {line, offset - line_start + 1};
+}
+
+// The document, or "label:line:column: JSON syntax error: ...".
+Result<json> ParseDocument(std::string_view text, const std::string& label) {
+  try {
+    return json::parse(text.begin(), text.end());
+  } catch (const json::parse_error& e) {
+    // e.byte is 1-based: the byte the parser had read when it failed.
+    const size_t offset = e.byte > 0 ? e.byte - 1 : 0;
+    const auto [line, column] = LineColumn(text, offset);
+    std::string reason = e.what();
+    const size_t cut = reason.find(": ", reason.find("column"));
+    if (reason.find("column") != std::string::npos && cut != std::string::npos) {
+      reason = reason.substr(cut + 2);
+    }
+    return Status::InvalidArgument(label + ":" + std::to_string(line) + ":" +
+                                   std::to_string(column) + ": JSON syntax error: " + reason);
+  }
+}
+
+std::string FileName(const std::string& label) {
+  return std::filesystem::path(label).filename().string();
+}
+
+// ------------------------------------------------------------------ writing
+
+// Shortest text that reads back (as a double, then a float, as the reader does) as `value`.
+void AppendFloat(std::string& out, float value) {
+  if (value == 0.0f) {
+    out += std::signbit(value) ? "-0.0" : "0";  // "-0" would read as the integer 0
+    return;
+  }
+  char buffer[40];
+  auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
+  double back = 0.0;
+  std::from_chars(buffer, end, back);
+  if (static_cast<float>(back) != value) {
+    // Rounding twice (decimal -> double -> float) missed: the double itself is exact.
+    end = std::to_chars(buffer, buffer + sizeof buffer, static_cast<double>(value)).ptr;
+  }
+  out.append(buffer, end);
+}
+
+void AppendDouble(std::string& out, double value) {
+  if (value == 0.0) {
+    out += std::signbit(value) ? "-0.0" : "0";
+    return;
+  }
+  char buffer[40];
+  auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
+  out.append(buffer, end);
+}
+
+// A radian angle as degrees: the shortest float text when it reads back to the same float,
+// else the exact double.
+void AppendDegrees(std::string& out, float radians) {
+  const double degrees = static_cast<double>(radians) * kDegPerRad;
+  const auto as_float = static_cast<float>(degrees);
+  if (static_cast<float>(static_cast<double>(as_float) / kDegPerRad) == radians) {
+    AppendFloat(out, as_float);
+  } else {
+    AppendDouble(out, degrees);
+  }
+}
+
+void AppendString(std::string& out, std::string_view text) {
+  out += json(std::string(text)).dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+void AppendVec3(std::string& out, const glm::vec3& v) {
+  out += '[';
+  AppendFloat(out, v.x);
+  out += ", ";
+  AppendFloat(out, v.y);
+  out += ", ";
+  AppendFloat(out, v.z);
+  out += ']';
+}
+
+void AppendQuat(std::string& out, const glm::quat& q) {
+  out += '[';
+  AppendFloat(out, q.x);
+  out += ", ";
+  AppendFloat(out, q.y);
+  out += ", ";
+  AppendFloat(out, q.z);
+  out += ", ";
+  AppendFloat(out, q.w);
+  out += ']';
+}
+
+// Fields at `indent` spaces: `"key": ` with a comma before every field but the first.
+class ObjectWriter {
+ public:
+  ObjectWriter(std::string& out, int indent) : out_(out), indent_(indent) {}
+  std::string& Key(std::string_view key) {
+    out_ += first_ ? "\n" : ",\n";
+    first_ = false;
+    out_.append(static_cast<size_t>(indent_), ' ');
+    AppendString(out_, key);
+    out_ += ": ";
+    return out_;
+  }
+  // Closes the object (the caller wrote its '{').
+  void Close() {
+    out_ += '\n';
+    out_.append(static_cast<size_t>(indent_ - 2), ' ');
+    out_ += '}';
+  }
+
+ private:
+  std::string& out_;
+  int indent_;
+  bool first_ = true;
+};
+
+void AppendSkeleton(std::string& out, const Skeleton& skeleton, bool document, int indent) {
+  out += '{';
+  ObjectWriter fields(out, indent);
+  if (document) {
+    AppendString(fields.Key("format"), kSkeletonFormat);
+    fields.Key("version") += std::to_string(kVersion);
+  }
+  AppendString(fields.Key("name"), skeleton.name);
+  if (skeleton.unit_scale != 1.0f) AppendFloat(fields.Key("unit_scale"), skeleton.unit_scale);
+  const std::string pad(static_cast<size_t>(indent) + 2, ' ');
+  std::string& joints = fields.Key("joints");
+  joints += '[';
+  for (size_t j = 0; j < skeleton.joints.size(); ++j) {
+    const Joint& joint = skeleton.joints[j];
+    out += j == 0 ? "\n" : ",\n";
+    out += pad;
+    out += "{\"name\": ";
+    AppendString(out, joint.name);
+    out += ", \"parent\": ";
+    if (joint.parent < 0) {
+      out += "null";
+    } else {
+      AppendString(out, skeleton.joints[static_cast<size_t>(joint.parent)].name);
+    }
+    out += ", \"offset\": ";
+    AppendVec3(out, joint.offset);
+    if (joint.limits) {
+      out += ", \"limits\": {\"order\": ";
+      AppendString(out, EulerOrderName(joint.limits->order));
+      for (int pass = 0; pass < 2; ++pass) {
+        out += pass == 0 ? ", \"min_deg\": [" : "], \"max_deg\": [";
+        const glm::vec3& angles = pass == 0 ? joint.limits->min : joint.limits->max;
+        for (int i = 0; i < 3; ++i) {
+          if (i > 0) out += ", ";
+          AppendDegrees(out, angles[i]);
+        }
+      }
+      out += "]}";
+    }
+    out += '}';
+  }
+  out += '\n';
+  out.append(static_cast<size_t>(indent), ' ');
+  out += ']';
+  if (!skeleton.end_sites.empty()) {
+    std::string& sites = fields.Key("end_sites");
+    sites += '[';
+    for (size_t s = 0; s < skeleton.end_sites.size(); ++s) {
+      const EndSite& site = skeleton.end_sites[s];
+      out += s == 0 ? "\n" : ",\n";
+      out += pad;
+      out += "{\"parent\": ";
+      AppendString(out, skeleton.joints[static_cast<size_t>(site.parent)].name);
+      out += ", \"offset\": ";
+      AppendVec3(out, site.offset);
+      out += '}';
+    }
+    out += '\n';
+    out.append(static_cast<size_t>(indent), ' ');
+    out += ']';
+  }
+  fields.Close();
+}
+
+// The fields every clip document starts with, up to and including "skeleton".
+void AppendHeader(ObjectWriter& fields, std::string& out, const Skeleton& skeleton,
+                  const std::string& name, const std::string& group, const std::string& description,
+                  const std::map<std::string, std::string>& tags, double fps,
+                  const JsonExportOptions& options) {
+  AppendString(fields.Key("format"), kClipFormat);
+  fields.Key("version") += std::to_string(kVersion);
+  AppendString(fields.Key("name"), name);
+  AppendString(fields.Key("group"), group);
+  if (!description.empty()) AppendString(fields.Key("description"), description);
+  std::string& tag_text = fields.Key("tags");
+  tag_text += '{';
+  bool first = true;
+  for (const auto& [key, value] : tags) {
+    if (!first) out += ", ";
+    first = false;
+    AppendString(out, key);
+    out += ": ";
+    AppendString(out, value);
+  }
+  out += '}';
+  AppendDouble(fields.Key("fps"), fps);
+  std::string& skeleton_text = fields.Key("skeleton");
+  if (options.skeleton_reference.empty()) {
+    AppendSkeleton(skeleton_text, skeleton, false, 4);
+  } else {
+    AppendString(skeleton_text, options.skeleton_reference);
+  }
+}
+
+}  // namespace
+
+Result<JsonClip> ParseJsonClip(std::string_view text, const std::string& label,
+                               const SkeletonResolver& resolver) {
+  auto parsed = ParseDocument(text, label);
+  if (!parsed.ok()) return parsed.status();
+  const json& root = *parsed;
+  const DocumentReader reader(label);
+  const Path top;
+  MOTIONKB_RETURN_IF_ERROR(reader.CheckFormat(root, kClipFormat));
+  MOTIONKB_RETURN_IF_ERROR(reader.CheckObject(root, top,
+                                              {"format", "version", "name", "group", "description",
+                                               "tags", "fps", "skeleton", "frames", "keys"},
+                                              {"format", "version", "name", "fps", "skeleton"}));
+  const bool has_frames = root.contains("frames");
+  const bool has_keys = root.contains("keys");
+  if (has_frames == has_keys) {
+    return reader.Error(top, has_frames ? "holds both frames and keys; give exactly one"
+                                        : "holds neither frames (dense) nor keys (keyframes); "
+                                          "give exactly one");
+  }
+
+  std::string name, group, description;
+  std::map<std::string, std::string> tags;
+  double fps = 0.0;
+  MOTIONKB_RETURN_IF_ERROR(reader.GetString(root["name"], top.Field("name"), &name));
+  if (name.empty()) return reader.Error(top.Field("name"), "a clip needs a name");
+  if (root.contains("group")) {
+    MOTIONKB_RETURN_IF_ERROR(reader.GetString(root["group"], top.Field("group"), &group));
+    auto normalized = NormalizeGroupPath(group);
+    if (!normalized.ok()) return reader.Error(top.Field("group"), normalized.status().message());
+    group = *normalized;
+  }
+  if (root.contains("description")) {
+    MOTIONKB_RETURN_IF_ERROR(
+        reader.GetString(root["description"], top.Field("description"), &description));
+  }
+  if (root.contains("tags")) {
+    const json& object = root["tags"];
+    const Path tags_path = top.Field("tags");
+    if (!object.is_object()) return reader.Expected(tags_path, "an object of strings", object);
+    for (const auto& item : object.items()) {
+      if (item.key().empty()) return reader.Error(tags_path, "a tag needs a key");
+      std::string value;
+      MOTIONKB_RETURN_IF_ERROR(reader.GetString(item.value(), tags_path.Field(item.key()), &value));
+      tags[item.key()] = std::move(value);
+    }
+  }
+  MOTIONKB_RETURN_IF_ERROR(reader.GetPositive(root["fps"], top.Field("fps"), &fps));
+
+  JsonClip out;
+  out.source_file = FileName(label);
+  out.content_hash = ContentHash(text);
+  const json& skeleton = root["skeleton"];
+  const Path skeleton_path = top.Field("skeleton");
+  if (skeleton.is_string()) {
+    out.skeleton_reference = skeleton.get<std::string>();
+    if (out.skeleton_reference.empty()) {
+      return reader.Error(skeleton_path, "an empty skeleton reference");
+    }
+    if (!resolver) {
+      return reader.Error(skeleton_path, "refers to skeleton '" + out.skeleton_reference +
+                                             "', and nothing here can resolve references");
+    }
+    auto resolved = resolver(out.skeleton_reference);
+    if (!resolved.ok()) {
+      return Status(resolved.status().code(), label + ": skeleton: " + resolved.status().message());
+    }
+    out.skeleton = std::move(resolved).value();
+  } else if (skeleton.is_object()) {
+    MOTIONKB_RETURN_IF_ERROR(reader.ReadSkeleton(skeleton, skeleton_path, false, &out.skeleton));
+    if (out.skeleton.name.empty()) out.skeleton.name = out.source_file;
+  } else {
+    return reader.Expected(skeleton_path, "a reference (string) or an inline skeleton (object)",
+                           skeleton);
+  }
+
+  if (has_frames) {
+    Clip clip;
+    clip.name = name;
+    clip.group = group;
+    clip.description = description;
+    clip.tags = tags;
+    clip.fps = fps;
+    clip.skeleton_id = out.skeleton.id;
+    clip.source_file = out.source_file;
+    clip.content_hash = out.content_hash;
+    MOTIONKB_RETURN_IF_ERROR(
+        reader.ReadFrames(root["frames"], top.Field("frames"), out.skeleton, &clip));
+    Status valid = clip.Validate(out.skeleton);
+    if (!valid.ok()) return reader.Error(top.Field("frames"), valid.message());
+    out.clip = std::move(clip);
+  } else {
+    KeyframeClip keys;
+    keys.name = name;
+    keys.group = group;
+    keys.description = description;
+    keys.tags = tags;
+    keys.fps = fps;
+    keys.skeleton_id = out.skeleton.id;
+    MOTIONKB_RETURN_IF_ERROR(reader.ReadKeys(root["keys"], top.Field("keys"), out.skeleton, &keys));
+    Status valid = keys.Validate(out.skeleton);  // what the fields alone cannot say (loop seams)
+    if (!valid.ok()) return reader.Error(top.Field("keys"), valid.message());
+    out.keys = std::move(keys);
+  }
+  return out;
+}
+
+Result<JsonClip> ReadJsonClipFile(const std::string& path, const SkeletonResolver& resolver) {
+  auto text = ReadTextFile(path);
+  if (!text.ok()) return text.status();
+  return ParseJsonClip(*text, path, resolver);
+}
+
+Result<Skeleton> ParseJsonSkeleton(std::string_view text, const std::string& label) {
+  auto parsed = ParseDocument(text, label);
+  if (!parsed.ok()) return parsed.status();
+  const DocumentReader reader(label);
+  Skeleton skeleton;
+  MOTIONKB_RETURN_IF_ERROR(reader.ReadSkeleton(*parsed, Path{}, true, &skeleton));
+  if (skeleton.name.empty()) skeleton.name = FileName(label);
+  return skeleton;
+}
+
+Result<Skeleton> ReadJsonSkeletonFile(const std::string& path) {
+  auto text = ReadTextFile(path);
+  if (!text.ok()) return text.status();
+  return ParseJsonSkeleton(*text, path);
+}
+
+bool IsJsonSkeletonDocument(std::string_view text) {
+  const json root = json::parse(text.begin(), text.end(), nullptr, false);
+  return root.is_object() && root.contains("format") && root["format"].is_string() &&
+         root["format"].get<std::string>() == kSkeletonFormat;
+}
+
+Status WriteJsonClip(const Skeleton& skeleton, const Clip& clip, const JsonExportOptions& options,
+                     std::string& out) {
+  MOTIONKB_RETURN_IF_ERROR(clip.Validate(skeleton));
+  out.clear();
+  out.reserve(static_cast<size_t>(clip.frame_count()) *
+              (static_cast<size_t>(clip.joint_count) * (clip.has_translations() ? 80 : 40) + 40));
+  out += '{';
+  ObjectWriter fields(out, 2);
+  AppendHeader(fields, out, skeleton, clip.name, clip.group, clip.description, clip.tags, clip.fps,
+               options);
+  std::string& frames = fields.Key("frames");
+  frames += '{';
+  ObjectWriter frame_fields(out, 4);
+  const auto joints = static_cast<size_t>(clip.joint_count);
+  const auto count = static_cast<size_t>(clip.frame_count());
+  std::string& roots = frame_fields.Key("root_positions");
+  roots += '[';
+  for (size_t f = 0; f < count; ++f) {
+    out += f == 0 ? "\n      " : ",\n      ";
+    AppendVec3(out, clip.root_positions[f]);
+  }
+  out += "\n    ]";
+  std::string& rotations = frame_fields.Key("rotations");
+  rotations += '[';
+  for (size_t f = 0; f < count; ++f) {
+    out += f == 0 ? "\n      [" : ",\n      [";
+    for (size_t j = 0; j < joints; ++j) {
+      if (j > 0) out += ", ";
+      AppendQuat(out, clip.rotations[f * joints + j]);
+    }
+    out += ']';
+  }
+  out += "\n    ]";
+  if (clip.has_translations()) {
+    std::string& translations = frame_fields.Key("translations");
+    translations += '[';
+    for (size_t f = 0; f < count; ++f) {
+      out += f == 0 ? "\n      [" : ",\n      [";
+      for (size_t j = 0; j < joints; ++j) {
+        if (j > 0) out += ", ";
+        AppendVec3(out, clip.translations[f * joints + j]);
+      }
+      out += ']';
+    }
+    out += "\n    ]";
+  }
+  frame_fields.Close();
+  fields.Close();
+  out += '\n';
+  return Status::Ok();
+}
+
+Status WriteJsonKeyframeClip(const Skeleton& skeleton, const KeyframeClip& keys,
+                             const JsonExportOptions& options, std::string& out) {
+  if (keys.rotation_keys.size() != skeleton.joints.size()) {
+    return Status::InvalidArgument(
+        "keyframe clip '" + keys.name + "' has " + std::to_string(keys.rotation_keys.size()) +
+        " joint tracks, its skeleton " + std::to_string(skeleton.joints.size()) + " joints");
+  }
+  if (!(keys.fps > 0.0) || !(keys.duration > 0.0)) {
+    return Status::InvalidArgument("keyframe clip '" + keys.name +
+                                   "': fps and duration must be above 0");
+  }
+  out.clear();
+  out += '{';
+  ObjectWriter fields(out, 2);
+  AppendHeader(fields, out, skeleton, keys.name, keys.group, keys.description, keys.tags, keys.fps,
+               options);
+  std::string& body = fields.Key("keys");
+  body += '{';
+  ObjectWriter key_fields(out, 4);
+  AppendDouble(key_fields.Key("duration"), keys.duration);
+  key_fields.Key("loop") += keys.loop ? "true" : "false";
+  if (!keys.root_keys.empty()) {
+    std::string& root = key_fields.Key("root");
+    root += '[';
+    for (size_t k = 0; k < keys.root_keys.size(); ++k) {
+      out += k == 0 ? "\n      {\"t\": " : ",\n      {\"t\": ";
+      AppendDouble(out, keys.root_keys[k].time);
+      out += ", \"position\": ";
+      AppendVec3(out, keys.root_keys[k].position);
+      out += '}';
+    }
+    out += "\n    ]";
+  }
+  std::string& joints = key_fields.Key("joints");
+  joints += '{';
+  ObjectWriter tracks(out, 6);
+  bool any = false;
+  for (size_t j = 0; j < keys.rotation_keys.size(); ++j) {
+    const std::vector<RotationKey>& track = keys.rotation_keys[j];
+    if (track.empty()) continue;
+    any = true;
+    std::string& text = tracks.Key(skeleton.joints[j].name);
+    text += "{\"keys\": [";
+    for (size_t k = 0; k < track.size(); ++k) {
+      out += k == 0 ? "\n        {\"t\": " : ",\n        {\"t\": ";
+      AppendDouble(out, track[k].time);
+      out += ", \"rotation\": ";
+      AppendQuat(out, track[k].rotation);
+      out += '}';
+    }
+    out += "\n      ]}";
+  }
+  if (any) {
+    tracks.Close();
+  } else {
+    out += '}';
+  }
+  key_fields.Close();
+  fields.Close();
+  out += '\n';
+  return Status::Ok();
+}
+
+Status WriteJsonSkeleton(const Skeleton& skeleton, std::string& out) {
+  MOTIONKB_RETURN_IF_ERROR(skeleton.Validate());
+  out.clear();
+  AppendSkeleton(out, skeleton, true, 2);
+  out += '\n';
+  return Status::Ok();
+}
+
+}  // namespace motionkb

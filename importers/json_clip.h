@@ -1,0 +1,67 @@
+#pragma once
+// The JSON clip interchange format (docs/json-clip.md, schema docs/json-clip.schema.json): one
+// clip per document ("motionkb-clip"), dense frames or keyframes, with an inline skeleton or a
+// reference to one; and skeleton documents ("motionkb-skeleton") with joint limits. Both ways.
+// This layer knows no library: the caller resolves skeleton references (SkeletonResolver).
+//
+// Errors name the file and the field by its JSON path ("walk.json: keys.joints.LeftLeg.keys[3]
+// .t: expected a number, found a string"); a syntax error names the file, line and column.
+// Floats are written with the shortest text that reads back as the same float.
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "db/clip.h"
+#include "db/keyframe_clip.h"
+#include "db/skeleton.h"
+#include "db/status.h"
+
+namespace motionkb {
+
+// The skeleton a reference string names ("#12", "humanoid.skeleton.json" beside the clip, a
+// stored skeleton's name), or an error saying why not. The api layer provides it.
+using SkeletonResolver = std::function<Result<Skeleton>(const std::string& reference)>;
+
+// A parsed clip document: exactly one of `clip` (dense) and `keys` (keyframe form) is set.
+// Name, group, tags and description are in whichever is set; ids are 0 unless the resolver
+// returned a stored skeleton (then skeleton.id and the clip's skeleton_id are its id).
+struct JsonClip {
+  Skeleton skeleton;               // inline, or what the resolver returned
+  std::string skeleton_reference;  // the reference string; "" for an inline skeleton
+  std::optional<Clip> clip;
+  std::optional<KeyframeClip> keys;
+  std::string source_file;   // the file name without folders ("" for text without a file)
+  std::string content_hash;  // ContentHash of the document's bytes
+};
+
+// Parses a clip document. `label` names the document in messages (a path or file name);
+// `resolver` is called for a skeleton reference; a reference without a resolver is an error.
+Result<JsonClip> ParseJsonClip(std::string_view text, const std::string& label,
+                               const SkeletonResolver& resolver = nullptr);
+Result<JsonClip> ReadJsonClipFile(const std::string& path,
+                                  const SkeletonResolver& resolver = nullptr);
+
+// A skeleton document ({"format": "motionkb-skeleton", "version": 1, ...}), limits included.
+Result<Skeleton> ParseJsonSkeleton(std::string_view text, const std::string& label);
+Result<Skeleton> ReadJsonSkeletonFile(const std::string& path);
+
+// True when the document's "format" field is "motionkb-skeleton" (a cheap sniff, no checks).
+bool IsJsonSkeletonDocument(std::string_view text);
+
+struct JsonExportOptions {
+  // "" writes the skeleton inline; otherwise this reference is written in its place.
+  std::string skeleton_reference{};
+};
+
+// The dense form of `clip` (frames of `skeleton`).
+Status WriteJsonClip(const Skeleton& skeleton, const Clip& clip, const JsonExportOptions& options,
+                     std::string& out);
+// The keyframe form of `keys` (tracks of `skeleton`'s joints; empty tracks are left out).
+Status WriteJsonKeyframeClip(const Skeleton& skeleton, const KeyframeClip& keys,
+                             const JsonExportOptions& options, std::string& out);
+// A skeleton document.
+Status WriteJsonSkeleton(const Skeleton& skeleton, std::string& out);
+
+}  // namespace motionkb
