@@ -1,0 +1,385 @@
+#include "query/transition.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "db/clip_analysis.h"
+#include "db/feet.h"
+#include "db/forward_kinematics.h"
+#include "query/phase.h"
+#include "query/pose.h"
+
+namespace motionkb {
+namespace {
+
+// e^-u (1 + u) = 1/2 at u = kHalfLifeRate: a still offset halves after one half-life.
+constexpr double kHalfLifeRate = 1.678346990016661;
+
+// One sampled pose plus the world transform of the motion root.
+struct Frame {
+  std::vector<glm::quat> rotations;     // [joint], local
+  std::vector<glm::vec3> translations;  // [joint], local; [0] the root position
+  JointTransform motion;                // world transform of the motion root
+};
+
+// Shortest-arc rotation vector (axis * angle) of a unit quaternion.
+glm::vec3 Log(glm::quat q) {
+  if (q.w < 0.0f) q = -q;
+  const glm::vec3 v(q.x, q.y, q.z);
+  const float s = glm::length(v);
+  if (s < 1e-9f) return 2.0f * v;
+  return v * (2.0f * std::atan2(s, q.w) / s);
+}
+
+glm::quat Exp(const glm::vec3& r) {
+  const float angle = glm::length(r);
+  if (angle < 1e-9f) return glm::normalize(glm::quat(1.0f, 0.5f * r.x, 0.5f * r.y, 0.5f * r.z));
+  const glm::vec3 axis = r / angle;
+  return glm::angleAxis(angle, axis);
+}
+
+float Smoothstep(float x) { return x * x * (3.0f - 2.0f * x); }
+
+// A clip seen through a rigid re-alignment of its root, sampled at fractional frames.
+class Source {
+ public:
+  Source(const Clip& clip, const Skeleton& skeleton, int motion_root)
+      : clip_(clip), skeleton_(skeleton) {
+    for (int j = motion_root; j > 0; j = skeleton.joints[j].parent) chain_.push_back(j);
+    std::reverse(chain_.begin(), chain_.end());
+    for (const Joint& joint : skeleton.joints) parents_.push_back(joint.parent);
+  }
+
+  void SetAlignment(const JointTransform& align) { align_ = align; }
+  int last_frame() const { return clip_.frame_count() - 1; }
+  double fps() const { return clip_.fps; }
+  std::span<const int> parents() const { return parents_; }
+
+  // The pose at clip frame position f; beyond the last frame the last pose holds and the
+  // motion root moves on with its last velocity (floor plane only).
+  void Load(double f, Frame* out) const {
+    const int joints = clip_.joint_count;
+    out->rotations.resize(joints);
+    out->translations.resize(joints);
+    const double last = last_frame();
+    const double clamped = std::clamp(f, 0.0, last);
+    LoadClamped(clamped, out);
+    if (f > last && last >= 1.0) {
+      Frame before;
+      LoadClamped(last - 1.0, &before);
+      glm::vec3 velocity = out->motion.position - before.motion.position;
+      velocity.y = 0.0f;
+      out->motion.position += static_cast<float>(f - last) * velocity;
+      SolveRoot(out);
+    }
+  }
+
+  // Sets joint 0 so that the motion root's world transform is frame->motion, given the
+  // chain's local values.
+  void SolveRoot(Frame* frame) const {
+    const JointTransform c = Chain(*frame);
+    const glm::quat root = glm::normalize(frame->motion.rotation * glm::conjugate(c.rotation));
+    frame->rotations[0] = root;
+    frame->translations[0] = frame->motion.position - root * c.position;
+  }
+
+ private:
+  void LoadClamped(double f, Frame* out) const {
+    out->rotations.resize(clip_.joint_count);
+    out->translations.resize(clip_.joint_count);
+    glm::vec3 root(0.0f);
+    // Spans are sized right and f is finite: SamplePose cannot fail here.
+    (void)SamplePose(clip_, skeleton_, f / clip_.fps, TimeWrap::kClamp,
+                     {&root, out->rotations, out->translations});
+    out->rotations[0] = glm::normalize(align_.rotation * out->rotations[0]);
+    out->translations[0] = align_.rotation * root + align_.position;
+    const JointTransform c = Chain(*out);
+    out->motion.rotation = out->rotations[0] * c.rotation;
+    out->motion.position = out->translations[0] + out->rotations[0] * c.position;
+  }
+
+  // The chain's composite local transform from joint 0 to the motion root.
+  JointTransform Chain(const Frame& frame) const {
+    JointTransform c;
+    for (int j : chain_) {
+      c.position += c.rotation * frame.translations[j];
+      c.rotation = c.rotation * frame.rotations[j];
+    }
+    return c;
+  }
+
+  const Clip& clip_;
+  const Skeleton& skeleton_;
+  std::vector<int> chain_;  // joints below 0 down to the motion root, top first
+  std::vector<int> parents_;
+  JointTransform align_;
+};
+
+// Facing heading of a frame: from the hips when the skeleton has them, else the motion root's
+// +Z axis; radians, atan2(x, z).
+double Heading(const Frame& frame, const SkeletonFeet& feet, std::span<const int> parents,
+               std::vector<JointTransform>& world) {
+  if (feet.found() && feet.left.hip >= 0 && feet.right.hip >= 0) {
+    world.resize(frame.rotations.size());
+    LocalToWorld(parents, frame.rotations, frame.translations, world);
+    const glm::vec3 d = world[feet.left.hip].position - world[feet.right.hip].position;
+    if (d.x * d.x + d.z * d.z > 1e-10f) return std::atan2(-d.z, d.x);
+  }
+  const glm::vec3 forward = frame.motion.rotation * glm::vec3(0.0f, 0.0f, 1.0f);
+  return std::atan2(forward.x, forward.z);
+}
+
+void AppendFrame(const Frame& frame, bool with_translations, Clip* out) {
+  out->root_positions.push_back(frame.translations[0]);
+  out->rotations.insert(out->rotations.end(), frame.rotations.begin(), frame.rotations.end());
+  if (with_translations) {
+    out->translations.emplace_back(0.0f);
+    out->translations.insert(out->translations.end(), frame.translations.begin() + 1,
+                             frame.translations.end());
+  }
+}
+
+std::string FrameRangeError(const char* which, const Clip& clip, int frame) {
+  return std::string(which) + " frame " + std::to_string(frame) + " is outside clip '" + clip.name +
+         "' (" + std::to_string(clip.frame_count()) + " frames: 0.." +
+         std::to_string(clip.frame_count() - 1) + ")";
+}
+
+// The phase timeline of a clip, when its contacts give one.
+std::optional<PhaseTimeline> TimelineOf(const Clip& clip, const Skeleton& skeleton,
+                                        const SkeletonFeet& feet) {
+  if (!feet.found()) return std::nullopt;
+  ClipAnalysis analysis;
+  if (!AnalyzeClip(skeleton, clip, feet, AnalysisOptions{}, &analysis).ok()) return std::nullopt;
+  if (analysis.gait != GaitClass::kWalk && analysis.gait != GaitClass::kRun) return std::nullopt;
+  auto timeline = PhaseTimeline::FromContacts(analysis.contacts);
+  if (!timeline.ok()) return std::nullopt;
+  return std::move(timeline).value();
+}
+
+}  // namespace
+
+const char* TransitionMethodName(TransitionMethod method) {
+  return method == TransitionMethod::kCrossfade ? "crossfade" : "inertialize";
+}
+
+Result<TransitionMethod> ParseTransitionMethod(std::string_view text) {
+  if (text == "crossfade") return TransitionMethod::kCrossfade;
+  if (text == "inertialize") return TransitionMethod::kInertialize;
+  return Status::InvalidArgument("method '" + std::string(text) +
+                                 "' is not one of crossfade, inertialize");
+}
+
+double DecayOffset(double x0, double v0, double half_life, double t) {
+  const double y = kHalfLifeRate / half_life;
+  return std::exp(-y * t) * (x0 + (v0 + y * x0) * t);
+}
+
+Result<Clip> Transition(const Clip& a, int frame_a, const Clip& b, int frame_b,
+                        const Skeleton& skeleton, const TransitionOptions& options,
+                        TransitionInfo* info) {
+  MOTIONKB_RETURN_IF_ERROR(a.Validate(skeleton));
+  MOTIONKB_RETURN_IF_ERROR(b.Validate(skeleton));
+  if (a.skeleton_id != 0 && b.skeleton_id != 0 && a.skeleton_id != b.skeleton_id) {
+    return Status::InvalidArgument(
+        "clips '" + a.name + "' and '" + b.name + "' animate different skeletons (#" +
+        std::to_string(a.skeleton_id) + " and #" + std::to_string(b.skeleton_id) + ")");
+  }
+  if (frame_a < 0 || frame_a >= a.frame_count()) {
+    return Status::InvalidArgument(FrameRangeError("from", a, frame_a));
+  }
+  if (frame_b < 0 || frame_b >= b.frame_count()) {
+    return Status::InvalidArgument(FrameRangeError("to", b, frame_b));
+  }
+  if (!(options.duration > 0.0) || !std::isfinite(options.duration)) {
+    return Status::InvalidArgument("duration must be a positive number of seconds");
+  }
+  if (!(options.half_life >= 0.0) || !std::isfinite(options.half_life)) {
+    return Status::InvalidArgument("half-life must be a number of seconds >= 0");
+  }
+  const double fps = a.fps;
+  const double dt = 1.0 / fps;
+  const double step_b = b.fps / a.fps;  // B frames per output frame
+  const int joints = skeleton.joint_count();
+  const int n = std::max(1, static_cast<int>(std::lround(options.duration * fps)));
+
+  const SkeletonFeet feet = DetectFeet(skeleton);
+  const int motion_root = feet.pelvis >= 0 ? feet.pelvis : 0;
+  Source source_a(a, skeleton, motion_root);
+  Source source_b(b, skeleton, motion_root);
+
+  // Re-align B: rotate about Y so that its facing at j is A's at i, move it so that the
+  // motion roots' floor positions match.
+  std::vector<JointTransform> world;
+  Frame fa, fb, scratch;
+  source_a.Load(frame_a, &fa);
+  source_b.Load(frame_b, &fb);
+  const double heading_a = Heading(fa, feet, source_a.parents(), world);
+  const double heading_b = Heading(fb, feet, source_b.parents(), world);
+  const double turn = std::remainder(heading_a - heading_b, 2.0 * std::numbers::pi);
+  JointTransform align;
+  align.rotation = glm::angleAxis(static_cast<float>(turn), glm::vec3(0.0f, 1.0f, 0.0f));
+  const glm::vec3 moved = align.rotation * fb.motion.position;
+  align.position = glm::vec3(fa.motion.position.x - moved.x, 0.0f, fa.motion.position.z - moved.z);
+  source_b.SetAlignment(align);
+
+  Clip out;
+  out.name = a.name + "->" + b.name;
+  out.group = a.group;
+  out.skeleton_id = a.skeleton_id;
+  out.joint_count = joints;
+  out.fps = fps;
+  const bool with_translations = a.has_translations() || b.has_translations();
+
+  // A's head, frames as they are.
+  const int head_first = options.head_frames < 0 ? 0 : std::max(0, frame_a - options.head_frames);
+  for (int f = head_first; f <= frame_a; ++f) {
+    source_a.Load(f, &scratch);
+    AppendFrame(scratch, with_translations, &out);
+  }
+  TransitionInfo facts;
+  facts.switch_frame = frame_a - head_first;
+  facts.transition_frames = options.method == TransitionMethod::kCrossfade ? n - 1 : n;
+  facts.heading_change = turn;
+  facts.offset_x = align.position.x;
+  facts.offset_z = align.position.z;
+
+  // How many frames follow the switch: the transition, then B's tail.
+  const double b_left = (b.frame_count() - 1 - frame_b) / step_b;  // output frames B has left
+  Frame blended;
+  blended.rotations.resize(joints);
+  blended.translations.resize(joints);
+
+  double b_pos = frame_b;  // B's frame position where the tail starts
+  if (options.method == TransitionMethod::kCrossfade) {
+    std::optional<PhaseTimeline> phase_a, phase_b;
+    if (options.phase_align) {
+      phase_a = TimelineOf(a, skeleton, feet);
+      if (phase_a) phase_b = TimelineOf(b, skeleton, feet);
+    }
+    facts.phase_aligned = phase_a.has_value() && phase_b.has_value();
+    double a_pos = frame_a;
+    // The motion root's floor position integrates the blended per-frame displacements (a
+    // blend of positions would add the speed at which A and B drift apart); its height and
+    // rotation blend directly.
+    source_a.Load(a_pos, &fa);
+    source_b.Load(b_pos, &fb);
+    glm::vec3 floor = fa.motion.position;
+    glm::vec3 last_a = fa.motion.position, last_b = fb.motion.position;
+    for (int k = 1; k < n; ++k) {
+      const float w = Smoothstep(static_cast<float>(k) / static_cast<float>(n));
+      if (facts.phase_aligned) {
+        // Both advance by the blended phase rate (phase units per output frame).
+        const double pa = phase_a->PhaseAt(a_pos), pb = phase_b->PhaseAt(b_pos);
+        const double rate_a = phase_a->PhaseAt(a_pos + 1.0) - pa;
+        const double rate_b = phase_b->PhaseAt(b_pos + step_b) - pb;
+        const double rate = (1.0 - w) * rate_a + w * rate_b;
+        a_pos = rate_a > 0.0 ? phase_a->FrameAt(pa + rate) : a_pos + 1.0;
+        b_pos = rate_b > 0.0 ? phase_b->FrameAt(pb + rate) : b_pos + step_b;
+      } else {
+        a_pos += 1.0;
+        b_pos += step_b;
+      }
+      source_a.Load(a_pos, &fa);
+      source_b.Load(b_pos, &fb);
+      for (int j = 1; j < joints; ++j) {
+        blended.rotations[j] = FastSlerp(fa.rotations[j], fb.rotations[j], w);
+        blended.translations[j] = glm::mix(fa.translations[j], fb.translations[j], w);
+      }
+      blended.motion.rotation = FastSlerp(fa.motion.rotation, fb.motion.rotation, w);
+      floor += glm::mix(fa.motion.position - last_a, fb.motion.position - last_b, w);
+      last_a = fa.motion.position;
+      last_b = fb.motion.position;
+      blended.motion.position = floor;
+      blended.motion.position.y = glm::mix(fa.motion.position.y, fb.motion.position.y, w);
+      source_b.SolveRoot(&blended);
+      AppendFrame(blended, with_translations, &out);
+    }
+    b_pos += step_b;
+    // B's tail continues from where the integrated floor position got to.
+    source_b.Load(b_pos, &fb);
+    floor += fb.motion.position - last_b;
+    align.position +=
+        glm::vec3(floor.x - fb.motion.position.x, 0.0f, floor.z - fb.motion.position.z);
+    facts.drift_x = floor.x - fb.motion.position.x;
+    facts.drift_z = floor.z - fb.motion.position.z;
+    source_b.SetAlignment(align);
+    // The tail: B from where the fade left it.
+    const int tail_available = std::max(
+        0, static_cast<int>(std::floor((b.frame_count() - 1 - b_pos) / step_b + 1e-9)) + 1);
+    const int tail = options.tail_frames < 0 ? tail_available
+                                             : std::min(options.tail_frames + 1, tail_available);
+    for (int m = 0; m < std::max(tail, 1); ++m) {
+      source_b.Load(b_pos + m * step_b, &fb);
+      AppendFrame(fb, with_translations, &out);
+    }
+  } else {
+    const double half_life = options.half_life > 0.0 ? options.half_life : options.duration / 4.0;
+    // Offsets at the switch: A's pose at i minus B's at j, and A's velocity (backward
+    // difference into i) minus B's (forward difference out of j).
+    Frame a_prev, b_next;
+    source_a.Load(std::max(0, frame_a - 1), &a_prev);
+    source_a.Load(frame_a, &fa);
+    source_b.Load(frame_b, &fb);
+    source_b.Load(frame_b + step_b, &b_next);
+    const bool a_moves = frame_a > 0;
+    const bool b_moves = frame_b < b.frame_count() - 1;
+    std::vector<glm::vec3> rot_offset(joints), rot_velocity(joints), tr_offset(joints),
+        tr_velocity(joints);
+    const float inv_dt = static_cast<float>(fps);
+    for (int j = 1; j < joints; ++j) {
+      rot_offset[j] = Log(fa.rotations[j] * glm::conjugate(fb.rotations[j]));
+      const glm::vec3 va = a_moves
+                               ? Log(fa.rotations[j] * glm::conjugate(a_prev.rotations[j])) * inv_dt
+                               : glm::vec3(0.0f);
+      const glm::vec3 vb = b_moves
+                               ? Log(b_next.rotations[j] * glm::conjugate(fb.rotations[j])) * inv_dt
+                               : glm::vec3(0.0f);
+      rot_velocity[j] = va - vb;
+      tr_offset[j] = fa.translations[j] - fb.translations[j];
+      tr_velocity[j] =
+          (a_moves ? (fa.translations[j] - a_prev.translations[j]) * inv_dt : glm::vec3(0.0f)) -
+          (b_moves ? (b_next.translations[j] - fb.translations[j]) * inv_dt : glm::vec3(0.0f));
+    }
+    const glm::vec3 motion_rot_offset =
+        Log(fa.motion.rotation * glm::conjugate(fb.motion.rotation));
+    const glm::vec3 motion_rot_velocity =
+        (a_moves ? Log(fa.motion.rotation * glm::conjugate(a_prev.motion.rotation)) * inv_dt
+                 : glm::vec3(0.0f)) -
+        (b_moves ? Log(b_next.motion.rotation * glm::conjugate(fb.motion.rotation)) * inv_dt
+                 : glm::vec3(0.0f));
+    const glm::vec3 motion_offset = fa.motion.position - fb.motion.position;
+    const glm::vec3 motion_velocity =
+        (a_moves ? (fa.motion.position - a_prev.motion.position) * inv_dt : glm::vec3(0.0f)) -
+        (b_moves ? (b_next.motion.position - fb.motion.position) * inv_dt : glm::vec3(0.0f));
+
+    const int available = std::max(n, static_cast<int>(std::floor(b_left + 1e-9)));
+    const int frames = options.tail_frames < 0 ? available : n + options.tail_frames;
+    const double y = kHalfLifeRate / half_life;
+    for (int k = 1; k <= frames; ++k) {
+      const double t = k * dt;
+      // x(t) = e^-yt (x0 + (v0 + y x0) t) = e^-yt (1 + y t) x0 + e^-yt t v0.
+      const float cx = static_cast<float>(std::exp(-y * t) * (1.0 + y * t));
+      const float cv = static_cast<float>(std::exp(-y * t) * t);
+      source_b.Load(frame_b + k * step_b, &fb);
+      for (int j = 1; j < joints; ++j) {
+        blended.rotations[j] =
+            glm::normalize(Exp(cx * rot_offset[j] + cv * rot_velocity[j]) * fb.rotations[j]);
+        blended.translations[j] = fb.translations[j] + cx * tr_offset[j] + cv * tr_velocity[j];
+      }
+      blended.motion.rotation = glm::normalize(
+          Exp(cx * motion_rot_offset + cv * motion_rot_velocity) * fb.motion.rotation);
+      blended.motion.position = fb.motion.position + cx * motion_offset + cv * motion_velocity;
+      source_b.SolveRoot(&blended);
+      AppendFrame(blended, with_translations, &out);
+    }
+  }
+  if (info != nullptr) *info = facts;
+  return out;
+}
+
+}  // namespace motionkb
