@@ -1,0 +1,344 @@
+#include "api/cli_locomotion.h"
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "api/bench_locomotion.h"
+#include "api/clip_output.h"
+#include "db/clip_index.h"
+#include "db/library.h"
+#include "query/step_control.h"
+#include "query/synthesis.h"
+
+namespace motionkb {
+
+struct LocomotionCommands {
+  // synth
+  std::vector<std::string> types;
+  std::vector<std::string> tags;
+  std::string gait;
+  double speed = 0.0;
+  double turn_rate_deg = 0.0;
+  double duration = 0.0;
+  int sources = 3;
+  bool raw = false;
+  ClipOutput synth_output;
+  // fit-steps
+  std::string clip;
+  double distance = 0.0;
+  int steps = 0;
+  int cycle = -1;
+  double min_step = 0.0, max_step = 0.0, hold = 0.25;
+  ClipOutput steps_output;
+  // bench synth
+  BenchSynthArgs bench;
+};
+
+namespace {
+
+using nlohmann::json;
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+int Fail(const std::string& message) {
+  std::fprintf(stderr, "motionkb: %s\n", message.c_str());
+  return 1;
+}
+int Fail(const Status& status) { return Fail(status.message()); }
+
+json Number(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
+
+Result<std::unique_ptr<Library>> OpenExisting(const std::string& path, bool read_only) {
+  OpenOptions options;
+  options.create_if_missing = false;
+  options.read_only = read_only;
+  return Library::Open(path, options);
+}
+
+Result<TagFilter> ParseTag(const std::string& text) {
+  const size_t eq = text.find('=');
+  TagFilter tag;
+  tag.key = text.substr(0, eq);
+  if (eq != std::string::npos) tag.value = text.substr(eq + 1);
+  if (tag.key.empty()) return Status::InvalidArgument("--tag '" + text + "' has no key");
+  return tag;
+}
+
+int CmdSynth(const std::string& library_path, bool as_json, const LocomotionCommands& a) {
+  Status valid = ValidateClipOutput(a.synth_output);
+  if (!valid.ok()) return Fail(valid);
+  SynthesisRequest request;
+  request.types = a.types;
+  for (const std::string& text : a.tags) {
+    auto tag = ParseTag(text);
+    if (!tag.ok()) return Fail(tag.status());
+    request.tags.push_back(std::move(tag).value());
+  }
+  if (!a.gait.empty()) {
+    auto gait = ParseGaitClass(a.gait);
+    if (!gait.ok()) return Fail("--gait: " + gait.status().message());
+    request.gait = *gait;
+  }
+  request.speed = a.speed;
+  request.turn_rate = a.turn_rate_deg * kDeg;
+  request.duration = a.duration;
+  request.max_sources = a.sources;
+  request.correct = !a.raw;
+  auto library = OpenExisting(library_path, a.synth_output.save_as.empty());
+  if (!library.ok()) return Fail(library.status());
+  auto index = ClipIndex::Load(**library);
+  if (!index.ok()) return Fail(index.status());
+  auto result = Synthesize(**library, *index, request);
+  if (!result.ok()) return Fail(result.status());
+  Clip clip = result->clip;
+  clip.name = a.synth_output.save_as.empty() ? "synth" : a.synth_output.save_as;
+  clip.tags["synthesized"] = "speed";
+  clip.description = "synthesized: " + DescribeRequest(request, result->sources.front().gait) +
+                     " at " + std::to_string(request.speed) + " m/s";
+  auto saved = WriteClipOutput(**library, result->skeleton, std::move(clip), a.synth_output);
+  if (!saved.ok()) return Fail(saved.status());
+  const SynthesisResult& r = *result;
+  const double speed_error = (r.measured_speed - request.speed) / request.speed;
+  const double turn_error = (r.measured_turn_rate - request.turn_rate) / kDeg;
+  if (as_json) {
+    json sources = json::array();
+    for (const WeightedSegment& s : r.sources) {
+      sources.push_back({{"clip", s.clip_name},
+                         {"clip_id", s.clip_id},
+                         {"segment", s.segment},
+                         {"first_frame", s.first_frame},
+                         {"last_frame", s.last_frame},
+                         {"speed", s.speed},
+                         {"turn_rate_deg_per_s", s.turn_rate / kDeg},
+                         {"weight", s.weight}});
+    }
+    json out = {{"gait_class", GaitClassName(r.sources.front().gait)},
+                {"target", {{"speed", request.speed}, {"turn_rate_deg_per_s", a.turn_rate_deg}}},
+                {"coverage",
+                 {{"cycles", r.coverage.cycles},
+                  {"speed_min", r.coverage.speed_min},
+                  {"speed_max", r.coverage.speed_max},
+                  {"turn_rate_min_deg_per_s", r.coverage.turn_min / kDeg},
+                  {"turn_rate_max_deg_per_s", r.coverage.turn_max / kDeg}}},
+                {"sources", sources},
+                {"measured",
+                 {{"speed", Number(r.measured_speed)},
+                  {"turn_rate_deg_per_s", Number(r.measured_turn_rate / kDeg)},
+                  {"speed_error_pct", Number(100.0 * speed_error)},
+                  {"turn_rate_error_deg_per_s", Number(turn_error)}}},
+                {"correction",
+                 {{"rounds", r.corrections},
+                  {"time_scale", r.time_scale},
+                  {"travel_scale", r.travel_scale},
+                  {"extra_turn_deg_per_cycle", r.extra_turn / kDeg}}},
+                {"cycle",
+                 {{"duration", r.info.cycle_duration},
+                  {"stride", r.info.stride},
+                  {"cadence", 120.0 / r.info.cycle_duration}}},
+                {"frames", r.clip.frame_count()},
+                {"fps", r.clip.fps},
+                {"foot_skate_cm",
+                 {{"mean", r.skate.mean_cm},
+                  {"max", r.skate.max_cm},
+                  {"contacts", r.skate.contacts},
+                  {"worst_source_mean", r.worst_source_skate_cm}}},
+                {"output", a.synth_output.path},
+                {"saved_clip_id", *saved}};
+    std::cout << out.dump(2) << '\n';
+    return 0;
+  }
+  std::printf("%s at %.3f m/s, %.1f deg/s from %zu cycle%s:\n",
+              DescribeRequest(request, r.sources.front().gait).c_str(), request.speed,
+              a.turn_rate_deg, r.sources.size(), r.sources.size() == 1 ? "" : "s");
+  for (const WeightedSegment& s : r.sources) {
+    std::printf("  %-36s cycle %d (frames %d-%d)  %.2f m/s %6.1f deg/s  weight %.3f\n",
+                s.clip_name.c_str(), s.segment, s.first_frame, s.last_frame, s.speed,
+                s.turn_rate / kDeg, s.weight);
+  }
+  std::printf("measured %.3f m/s (%+.1f%%), %.2f deg/s (%+.2f); cycle %.3f s, stride %.2f m\n",
+              r.measured_speed, 100.0 * speed_error, r.measured_turn_rate / kDeg, turn_error,
+              r.info.cycle_duration, r.info.stride);
+  std::printf("correction: %d round(s), time x%.3f, travel x%.3f, turn %+.2f deg/cycle\n",
+              r.corrections, r.time_scale, r.travel_scale, r.extra_turn / kDeg);
+  std::printf("foot skate %.2f cm per contact (max %.2f; worst source %.2f); %d frames at %g fps\n",
+              r.skate.mean_cm, r.skate.max_cm, r.worst_source_skate_cm, r.clip.frame_count(),
+              r.clip.fps);
+  if (!a.synth_output.path.empty()) std::printf("wrote %s\n", a.synth_output.path.c_str());
+  if (*saved != 0) std::printf("saved as clip #%lld\n", static_cast<long long>(*saved));
+  return 0;
+}
+
+int CmdFitSteps(const std::string& library_path, bool as_json, const LocomotionCommands& a) {
+  Status valid = ValidateClipOutput(a.steps_output);
+  if (!valid.ok()) return Fail(valid);
+  auto library = OpenExisting(library_path, a.steps_output.save_as.empty());
+  if (!library.ok()) return Fail(library.status());
+  auto info = (*library)->FindClip(a.clip);
+  if (!info.ok()) return Fail(info.status());
+  auto clip = (*library)->ReadClip(info->id);
+  if (!clip.ok()) return Fail(clip.status());
+  auto skeleton = (*library)->GetSkeleton(clip->skeleton_id);
+  if (!skeleton.ok()) return Fail(skeleton.status());
+  auto analysis = (*library)->GetClipAnalysis(info->id);
+  if (!analysis.ok()) return Fail(analysis.status());
+  auto feet = (*library)->FeetOf(*skeleton);
+  if (!feet.ok()) return Fail(feet.status());
+  if (analysis->cycles.empty()) {
+    return Fail("clip '" + info->name + "' has no gait cycle (" + GaitClassName(analysis->gait) +
+                "); step control needs a walk or a run");
+  }
+  const int cycle = a.cycle >= 0 ? a.cycle : static_cast<int>(analysis->cycles.size()) / 2;
+  auto prepared = PrepareCycle(CycleSource{&*clip, &*skeleton, &*analysis, cycle, *feet});
+  if (!prepared.ok()) return Fail(prepared.status());
+  // The step range: the library's strides for this gait in the clip's group.
+  StepRequest request;
+  request.distance = a.distance;
+  request.steps = a.steps;
+  request.min_step = a.min_step;
+  request.max_step = a.max_step;
+  request.hold_seconds = a.hold;
+  std::string range_source = "the cycle's step +-20%";
+  if (request.min_step == 0.0 && request.max_step == 0.0) {
+    auto index = ClipIndex::Load(**library);
+    if (!index.ok()) return Fail(index.status());
+    SearchQuery query;
+    if (!info->group.empty()) query.types = {info->group};
+    query.gaits = {prepared->cycle.gait};
+    query.level = SearchLevel::kSegments;
+    query.limit = 100000;
+    auto found = Search(*index, query);
+    if (!found.ok()) return Fail(found.status());
+    double lo = INFINITY, hi = -INFINITY;
+    for (const SearchHit& h : found->hits) {
+      const double stride = h.facts[static_cast<int>(Fact::kStride)];
+      if (!std::isfinite(stride)) continue;
+      lo = std::min(lo, stride / 2.0);
+      hi = std::max(hi, stride / 2.0);
+    }
+    if (found->hits.size() >= 2 && lo < hi) {
+      request.min_step = lo;
+      request.max_step = hi;
+      range_source = "the " + std::string(GaitClassName(prepared->cycle.gait)) + " cycles of " +
+                     (info->group.empty() ? std::string("the library") : info->group);
+    }
+  }
+  auto result = FitSteps(*prepared, request);
+  if (!result.ok()) return Fail(result.status());
+  ClipAnalysis measured;
+  Status analysed = AnalyzeClip(*skeleton, result->clip, *feet, {}, &measured);
+  if (!analysed.ok()) return Fail(analysed);
+  Clip out = result->clip;
+  out.name = a.steps_output.save_as.empty() ? info->name + "-steps" : a.steps_output.save_as;
+  out.description = "fit-steps: " + info->name + " over " + std::to_string(a.distance) + " m";
+  auto saved = WriteClipOutput(**library, *skeleton, std::move(out), a.steps_output);
+  if (!saved.ok()) return Fail(saved.status());
+  const StepResult& r = *result;
+  if (as_json) {
+    std::cout << json{{"clip", info->name},
+                      {"cycle", cycle},
+                      {"distance", a.distance},
+                      {"steps", r.steps},
+                      {"steps_counted", measured.step_count},
+                      {"step_length", r.step_length},
+                      {"stride", 2.0 * r.step_length},
+                      {"cycle_step", r.cycle_step},
+                      {"step_range", {request.min_step, request.max_step}},
+                      {"travel_scale", r.travel_scale},
+                      {"time_scale", r.time_scale},
+                      {"travelled", r.travelled},
+                      {"end_error_cm", 100.0 * r.end_error},
+                      {"frames", r.clip.frame_count()},
+                      {"output", a.steps_output.path},
+                      {"saved_clip_id", *saved}}
+                     .dump(2)
+              << '\n';
+    return 0;
+  }
+  std::printf("%d steps of %.3f m (stride %.3f m; the cycle's step %.3f m, x%.3f) over %.3f m\n",
+              r.steps, r.step_length, 2.0 * r.step_length, r.cycle_step, r.travel_scale,
+              a.distance);
+  std::printf("step range %.3f..%.3f m from %s; retimed x%.4f\n", request.min_step,
+              request.max_step, range_source.c_str(), r.time_scale);
+  std::printf(
+      "end position error %.2f cm (travelled %.4f m); the analysis counts %d steps; "
+      "%d frames\n",
+      100.0 * r.end_error, r.travelled, measured.step_count, r.clip.frame_count());
+  if (!a.steps_output.path.empty()) std::printf("wrote %s\n", a.steps_output.path.c_str());
+  if (*saved != 0) std::printf("saved as clip #%lld\n", static_cast<long long>(*saved));
+  return 0;
+}
+
+}  // namespace
+
+std::shared_ptr<LocomotionCommands> AddLocomotionCommands(CLI::App& app, CLI::App& bench,
+                                                          const std::string& library, bool& json,
+                                                          std::function<int()>& run) {
+  auto args = std::make_shared<LocomotionCommands>();
+  LocomotionCommands& a = *args;
+
+  auto* synth = app.add_subcommand(
+      "synth",
+      "synthesize locomotion at a speed and turn rate from the library's gait cycles "
+      "(docs/locomotion.md)");
+  synth->add_option("--type", a.types, "motion type: a group path, e.g. walk; repeatable")
+      ->required();
+  synth->add_option("--tag", a.tags, "sources carry this tag: key=value or key; repeatable");
+  synth->add_option("--gait", a.gait, "walk or run (default: the nearest cycle's)");
+  synth->add_option("--speed", a.speed, "m/s")->required()->check(CLI::PositiveNumber);
+  synth->add_option("--turn-rate-deg", a.turn_rate_deg, "deg/s, positive = left (default 0)");
+  synth->add_option("--duration", a.duration, "seconds (default: one cycle)")
+      ->check(CLI::NonNegativeNumber);
+  synth->add_option("--sources", a.sources, "at most this many cycles blended (1..3, default 3)")
+      ->check(CLI::Range(1, 3));
+  synth->add_flag("--raw", a.raw, "skip the measure-and-correct step");
+  AddClipOutputOptions(*synth, a.synth_output);
+  synth->add_flag("--json", json, "print JSON");
+  synth->callback(
+      [&run, &library, &json, &a] { run = [&] { return CmdSynth(library, json, a); }; });
+
+  auto* fit = app.add_subcommand("fit-steps",
+                                 "make a clip's gait cover a distance in a whole number of steps "
+                                 "(docs/locomotion.md)");
+  fit->add_option("clip", a.clip, "clip name or #id (a walk or a run)")->required();
+  fit->add_option("--distance", a.distance, "metres from start to end")
+      ->required()
+      ->check(CLI::PositiveNumber);
+  fit->add_option("--steps", a.steps, "number of steps (default: chosen)")
+      ->check(CLI::PositiveNumber);
+  fit->add_option("--cycle", a.cycle, "the clip's gait cycle to use (default: the middle one)")
+      ->check(CLI::NonNegativeNumber);
+  fit->add_option("--min-step", a.min_step, "m (default: the library's range for the gait)")
+      ->check(CLI::PositiveNumber);
+  fit->add_option("--max-step", a.max_step, "m (default: the library's range for the gait)")
+      ->check(CLI::PositiveNumber);
+  fit->add_option("--hold", a.hold, "seconds the final pose is held (default 0.25)")
+      ->check(CLI::NonNegativeNumber);
+  AddClipOutputOptions(*fit, a.steps_output);
+  fit->add_flag("--json", json, "print JSON");
+  fit->callback(
+      [&run, &library, &json, &a] { run = [&] { return CmdFitSteps(library, json, a); }; });
+
+  auto* bench_synth = bench.add_subcommand(
+      "synth",
+      "sweep speed and turn-rate targets through synthesis; time the phase-aligned "
+      "blend of a one-second cycle from three sources");
+  bench_synth->add_option("--type", a.bench.types, "motion type (default walk)");
+  bench_synth->add_option("--tag", a.bench.tags, "sources carry this tag; repeatable");
+  bench_synth->add_option("--targets", a.bench.targets, "targets per sweep (default 10)")
+      ->check(CLI::Range(2, 1000));
+  bench_synth->add_option("--duration", a.bench.duration, "s per synthesized motion (default 4)")
+      ->check(CLI::PositiveNumber);
+  bench_synth->add_option("--repeat", a.bench.repeat, "timing runs (default 200)")
+      ->check(CLI::Range(1, 100000));
+  bench_synth->callback([&run, &library, &a] {
+    a.bench.library = library;
+    run = [&] { return RunSynthBenchmark(a.bench); };
+  });
+  return args;
+}
+
+}  // namespace motionkb

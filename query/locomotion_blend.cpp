@@ -1,0 +1,499 @@
+#include "query/locomotion_blend.h"
+
+#include <algorithm>
+#include <cmath>
+#include <glm/geometric.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <numbers>
+
+#include "db/forward_kinematics.h"
+#include "query/pose.h"
+
+namespace motionkb {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+const glm::dvec3 kUp(0.0, 1.0, 0.0);
+constexpr int kPlantRampFrames = 3;  // frames over which a foot's IK correction fades in/out
+
+double WrapAngle(double a) {
+  while (a > kPi) a -= 2.0 * kPi;
+  while (a <= -kPi) a += 2.0 * kPi;
+  return a;
+}
+
+glm::dquat Yaw(double heading) { return glm::angleAxis(heading, kUp); }
+
+// Facing heading from the hips: forward = (left hip - right hip) x up (docs/analysis.md).
+double Facing(const glm::vec3& left_hip, const glm::vec3& right_hip) {
+  const glm::vec3 across = left_hip - right_hip;
+  return std::atan2(-static_cast<double>(across.z), static_cast<double>(across.x));
+}
+
+// The integral over [0, s] of a frame moving with constant local velocity (vx, vz) and turn
+// rate w (per unit s): the displacement in the starting frame's coordinates (x, z).
+glm::dvec2 TwistDisplacement(double vx, double vz, double w, double s) {
+  const double theta = w * s;
+  double c = 0.0, d = 0.0;  // integrals of cos and sin of w * sigma over [0, s]
+  if (std::abs(theta) > 1e-6) {
+    c = std::sin(theta) / w;
+    d = (1.0 - std::cos(theta)) / w;
+  } else {
+    c = s - w * w * s * s * s / 6.0;
+    d = w * s * s / 2.0;
+  }
+  return {vx * c + vz * d, -vx * d + vz * c};
+}
+
+// The constant local velocity whose integral over one unit with turn w is displacement (dx, dz).
+glm::dvec2 TwistFromDisplacement(double dx, double dz, double w) {
+  const glm::dvec2 ex = TwistDisplacement(1.0, 0.0, w, 1.0);  // (c, -d)
+  const double c = ex.x, d = -ex.y;
+  const double det = c * c + d * d;
+  return {(c * dx - d * dz) / det, (d * dx + c * dz) / det};
+}
+
+glm::quat Aligned(const glm::quat& q, const glm::quat& reference) {
+  return glm::dot(q, reference) < 0.0f ? -q : q;
+}
+
+// Scratch for one source's sampled relative pose.
+struct SourcePose {
+  glm::vec3 root{0.0f};
+  std::vector<glm::quat> rotations;
+  std::vector<glm::vec3> translations;
+};
+
+// Samples `p` at cycle phase u into *out, relative to its character frame, loop-corrected.
+Status SampleRelative(const PreparedCycle& p, double u, SourcePose* out) {
+  double s = 0.0;
+  const double frame = CycleFrameAt(p.timeline, p.phase_start, u, &s);
+  PoseSpan span{&out->root, out->rotations, out->translations};
+  MOTIONKB_RETURN_IF_ERROR(
+      SamplePose(*p.clip, *p.skeleton, frame / p.clip->fps, TimeWrap::kClamp, span));
+  const double heading = p.frame_heading + p.twist_turn * s;
+  const glm::dvec2 d = TwistDisplacement(p.twist_x, p.twist_z, p.twist_turn, s);
+  const glm::dvec3 origin = p.frame_position + Yaw(p.frame_heading) * glm::dvec3(d.x, 0.0, d.y);
+  const glm::dquat inverse = Yaw(-heading);
+  const glm::dvec3 root(out->root);
+  out->root = glm::vec3(inverse * glm::dvec3(root.x - origin.x, root.y, root.z - origin.z));
+  out->rotations[0] = glm::normalize(glm::quat(inverse) * out->rotations[0]);
+  const float sf = static_cast<float>(s);
+  const glm::quat identity(1.0f, 0.0f, 0.0f, 0.0f);
+  const size_t joints = out->rotations.size();
+  for (size_t j = 0; j < joints; ++j) {
+    out->rotations[j] = FastSlerp(identity, p.loop_rotations[j], sf) * out->rotations[j];
+  }
+  for (size_t j = 1; j < joints; ++j) out->translations[j] += p.loop_translations[j] * sf;
+  out->root += p.loop_translations[0] * sf;
+  out->translations[0] = out->root;
+  return Status::Ok();
+}
+
+// The relative pose of `p` at one of its own frames (its character frame at `heading`,
+// `origin`), for loop closure.
+void RelativeAtFrame(const PreparedCycle& p, int frame, double heading, const glm::dvec3& origin,
+                     glm::vec3* root, std::vector<glm::quat>& rotations,
+                     std::vector<glm::vec3>& translations) {
+  const Clip& clip = *p.clip;
+  const int joints = clip.joint_count;
+  const glm::dquat inverse = Yaw(-heading);
+  const glm::dvec3 r(clip.root_positions[frame]);
+  *root = glm::vec3(inverse * glm::dvec3(r.x - origin.x, r.y, r.z - origin.z));
+  for (int j = 0; j < joints; ++j) {
+    rotations[j] = clip.rotations[static_cast<size_t>(frame) * joints + j];
+    translations[j] = j == 0 ? *root : clip.LocalTranslation(*p.skeleton, frame, j);
+  }
+  rotations[0] = glm::normalize(glm::quat(inverse) * rotations[0]);
+}
+
+// The fraction of a cycle the foot stays down after its onset at cycle phase `onset_u`.
+double Duty(const PreparedCycle& p, const ClipAnalysis& analysis, Side side, double onset_u,
+            double fallback) {
+  const double phase = p.phase_start + std::fmod(onset_u - p.phase_start + 2.0, 1.0);
+  const double frame = p.timeline.FrameAt(phase);
+  for (const FootContact& c : analysis.contacts) {
+    if (c.foot == side && std::abs(c.first - frame) < 0.5) {
+      const double duty = p.timeline.PhaseAt(c.last) - p.timeline.PhaseAt(c.first);
+      return std::clamp(duty, 0.05, 0.95);
+    }
+  }
+  return fallback;
+}
+
+bool SameStructure(const Skeleton& a, const Skeleton& b) {
+  if (a.joint_count() != b.joint_count()) return false;
+  for (int j = 0; j < a.joint_count(); ++j) {
+    if (a.joints[j].parent != b.joints[j].parent || a.joints[j].name != b.joints[j].name) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// Two-bone IK (hip, knee, ankle), two passes: moves the ankle to `target` by changing the hip
+// and knee local rotations, keeping the ankle's world rotation. `bend_axis` is used when the
+// leg is straight.
+void SolveLeg(Clip& clip, int frame, const LegJoints& leg, int knee, const Skeleton& skeleton,
+              std::span<const JointTransform> world, const glm::vec3& target,
+              const glm::vec3& bend_axis) {
+  const int joints = clip.joint_count;
+  glm::quat* rot = clip.rotations.data() + static_cast<size_t>(frame) * joints;
+  const int hip = leg.hip, ankle = leg.foot;
+  const JointTransform& parent = world[skeleton.joints[hip].parent];
+  const glm::vec3 knee_offset = clip.LocalTranslation(skeleton, frame, knee);
+  const glm::vec3 ankle_offset = clip.LocalTranslation(skeleton, frame, ankle);
+  const glm::quat ankle_world = world[ankle].rotation;
+  const glm::vec3 a = world[hip].position;
+  for (int pass = 0; pass < 2; ++pass) {
+    const glm::quat a_gr = parent.rotation * rot[hip];
+    const glm::vec3 b = a + a_gr * knee_offset;
+    const glm::quat b_gr = a_gr * rot[knee];
+    const glm::vec3 c = b + b_gr * ankle_offset;
+    const float lab = glm::length(b - a), lcb = glm::length(c - b);
+    const float lat = std::clamp(glm::length(target - a), 1e-4f, lab + lcb - 1e-4f);
+    if (lab < 1e-5f || lcb < 1e-5f || glm::length(c - a) < 1e-5f) return;
+    auto angle = [](const glm::vec3& u, const glm::vec3& v) {
+      return std::acos(std::clamp(glm::dot(glm::normalize(u), glm::normalize(v)), -1.0f, 1.0f));
+    };
+    const float ac_ab_0 = angle(c - a, b - a);
+    const float ba_bc_0 = angle(a - b, c - b);
+    const float ac_at_0 = glm::length(target - a) > 1e-5f ? angle(c - a, target - a) : 0.0f;
+    const float ac_ab_1 = std::acos(
+        std::clamp((lcb * lcb - lab * lab - lat * lat) / (-2.0f * lab * lat), -1.0f, 1.0f));
+    const float ba_bc_1 = std::acos(
+        std::clamp((lat * lat - lab * lab - lcb * lcb) / (-2.0f * lab * lcb), -1.0f, 1.0f));
+    glm::vec3 axis0 = glm::cross(c - a, b - a);
+    axis0 = glm::length(axis0) > 1e-6f ? glm::normalize(axis0) : bend_axis;
+    glm::vec3 axis1 = glm::cross(c - a, target - a);
+    const bool swing = glm::length(axis1) > 1e-7f;
+    const glm::quat r0 = glm::angleAxis(ac_ab_1 - ac_ab_0, glm::inverse(a_gr) * axis0);
+    const glm::quat r1 = glm::angleAxis(ba_bc_1 - ba_bc_0, glm::inverse(b_gr) * axis0);
+    const glm::quat r2 = swing ? glm::angleAxis(ac_at_0, glm::inverse(a_gr) * glm::normalize(axis1))
+                               : glm::quat(1.0f, 0.0f, 0.0f, 0.0f);
+    rot[hip] = glm::normalize(rot[hip] * (r0 * r2));
+    rot[knee] = glm::normalize(rot[knee] * r1);
+  }
+  const glm::quat knee_world = parent.rotation * rot[hip] * rot[knee];
+  rot[ankle] = Aligned(glm::normalize(glm::inverse(knee_world) * ankle_world), rot[ankle]);
+}
+
+// Plants the feet: during each contact (phase intervals from `phases`), the ankle's floor
+// position is held at its mean over the contact, by IK; the correction fades over a few
+// frames on either side.
+void PlantFeet(Clip& clip, const Skeleton& skeleton, const SkeletonFeet& feet,
+               const std::vector<double>& phases, const std::vector<double>& headings,
+               double duty_left, double duty_right) {
+  const int n = clip.frame_count(), joints = clip.joint_count;
+  std::vector<int> parents(joints);
+  for (int j = 0; j < joints; ++j) parents[j] = skeleton.joints[j].parent;
+  std::vector<JointTransform> world(static_cast<size_t>(n) * joints);
+  std::vector<glm::vec3> local(joints);
+  auto compute_world = [&](int f) {
+    for (int j = 0; j < joints; ++j) {
+      local[j] = j == 0 ? clip.root_positions[f] : clip.LocalTranslation(skeleton, f, j);
+    }
+    LocalToWorld(
+        parents,
+        std::span<const glm::quat>(clip.rotations.data() + static_cast<size_t>(f) * joints, joints),
+        local, std::span<JointTransform>(world.data() + static_cast<size_t>(f) * joints, joints));
+  };
+  for (int f = 0; f < n; ++f) compute_world(f);
+
+  for (int side = 0; side < 2; ++side) {
+    const LegJoints& leg = side == 0 ? feet.left : feet.right;
+    if (leg.hip < 0 || leg.foot < 0) continue;
+    const int knee = skeleton.joints[leg.foot].parent;
+    if (knee <= 0 || skeleton.joints[knee].parent != leg.hip) continue;
+    const double duty = side == 0 ? duty_left : duty_right;
+    const double onset_fraction = side == 0 ? 0.0 : 0.5;
+    std::vector<glm::vec3> offset(n, glm::vec3(0.0f));
+    std::vector<float> strength(n, 0.0f);
+    auto ankle = [&](int f) { return world[static_cast<size_t>(f) * joints + leg.foot].position; };
+    const double first_phase = phases.front(), last_phase = phases.back();
+    const int first_cycle = static_cast<int>(std::floor(first_phase)) - 1;
+    const int last_cycle = static_cast<int>(std::ceil(last_phase));
+    for (int k = first_cycle; k <= last_cycle; ++k) {
+      const double on = k + onset_fraction;
+      const double off = on + duty;
+      int a = -1, b = -1;
+      for (int f = 0; f < n; ++f) {
+        if (phases[f] >= on - 1e-9 && phases[f] <= off + 1e-9) {
+          if (a < 0) a = f;
+          b = f;
+        }
+      }
+      if (a < 0) continue;
+      glm::dvec2 mean(0.0);
+      for (int f = a; f <= b; ++f) mean += glm::dvec2(ankle(f).x, ankle(f).z);
+      mean /= static_cast<double>(b - a + 1);
+      auto delta = [&](int f) {
+        return glm::vec3(static_cast<float>(mean.x) - ankle(f).x, 0.0f,
+                         static_cast<float>(mean.y) - ankle(f).z);
+      };
+      for (int f = a; f <= b; ++f) {
+        offset[f] = delta(f);
+        strength[f] = 1.0f;
+      }
+      for (int r = 1; r <= kPlantRampFrames; ++r) {
+        const float k = 1.0f - static_cast<float>(r) / (kPlantRampFrames + 1);
+        for (const auto& [f, edge] : {std::pair{a - r, a}, std::pair{b + r, b}}) {
+          if (f < 0 || f >= n || strength[f] >= k) continue;
+          offset[f] = offset[edge] * k;
+          strength[f] = k;
+        }
+      }
+    }
+    for (int f = 0; f < n; ++f) {
+      if (strength[f] <= 0.0f || glm::length(offset[f]) < 1e-5f) continue;
+      const std::span<const JointTransform> pose(world.data() + static_cast<size_t>(f) * joints,
+                                                 joints);
+      const glm::vec3 right = glm::vec3(Yaw(headings[f]) * glm::dvec3(-1.0, 0.0, 0.0));
+      SolveLeg(clip, f, leg, knee, skeleton, pose, ankle(f) + offset[f], right);
+    }
+  }
+}
+
+}  // namespace
+
+Result<PreparedCycle> PrepareCycle(const CycleSource& source) {
+  if (source.clip == nullptr || source.skeleton == nullptr || source.analysis == nullptr) {
+    return Status::InvalidArgument("a cycle source needs a clip, its skeleton and its analysis");
+  }
+  const Clip& clip = *source.clip;
+  const ClipAnalysis& analysis = *source.analysis;
+  const std::string label = "clip '" + clip.name + "'";
+  if (source.cycle < 0 || source.cycle >= static_cast<int>(analysis.cycles.size())) {
+    return Status::InvalidArgument(label + " has no gait cycle " + std::to_string(source.cycle) +
+                                   " (it has " + std::to_string(analysis.cycles.size()) + ")");
+  }
+  if (!source.feet.found()) {
+    return Status::InvalidArgument(label + ": its skeleton's feet are not known (" +
+                                   source.feet.note + ")");
+  }
+  if (clip.joint_count != source.skeleton->joint_count() ||
+      analysis.frame_count != clip.frame_count()) {
+    return Status::InvalidArgument(label + ": the analysis or skeleton does not match the clip");
+  }
+  PreparedCycle p;
+  p.clip = source.clip;
+  p.skeleton = source.skeleton;
+  p.feet = source.feet;
+  p.cycle = analysis.cycles[source.cycle];
+  if (p.cycle.first < 0 || p.cycle.last >= clip.frame_count() || p.cycle.last <= p.cycle.first) {
+    return Status::InvalidArgument(label + ": gait cycle " + std::to_string(source.cycle) +
+                                   " lies outside the clip");
+  }
+  auto timeline = PhaseTimeline::FromContacts(analysis.contacts);
+  if (!timeline.ok()) return Status::InvalidArgument(label + ": " + timeline.status().message());
+  p.timeline = std::move(timeline).value();
+  auto start = CyclePhaseStart(p.timeline, p.cycle);
+  if (!start.ok()) return Status::InvalidArgument(label + ": " + start.status().message());
+  p.phase_start = *start;
+  p.duration = (p.cycle.last - p.cycle.first) / clip.fps;
+
+  const int joints = clip.joint_count;
+  std::vector<JointTransform> world(joints);
+  glm::dvec3 pelvis[2];
+  double heading[2];
+  for (int k = 0; k < 2; ++k) {
+    MOTIONKB_RETURN_IF_ERROR(
+        ComputeWorldPose(*source.skeleton, clip, k == 0 ? p.cycle.first : p.cycle.last, world));
+    pelvis[k] = glm::dvec3(world[source.feet.pelvis].position);
+    pelvis[k].y = 0.0;
+    heading[k] =
+        Facing(world[source.feet.left.hip].position, world[source.feet.right.hip].position);
+  }
+  p.frame_position = pelvis[0];
+  p.frame_heading = heading[0];
+  p.twist_turn = WrapAngle(heading[1] - heading[0]);
+  const glm::dvec3 d = Yaw(-heading[0]) * (pelvis[1] - pelvis[0]);
+  const glm::dvec2 v = TwistFromDisplacement(d.x, d.z, p.twist_turn);
+  p.twist_x = v.x;
+  p.twist_z = v.y;
+  p.stride = std::hypot(d.x, d.z);
+  const bool run = p.cycle.gait == GaitClass::kRun;
+  p.duty_left = Duty(p, analysis, Side::kLeft, 0.0, run ? 0.35 : 0.6);
+  p.duty_right = Duty(p, analysis, Side::kRight, 0.5, run ? 0.35 : 0.6);
+
+  // Loop closure: the relative pose at the cycle's end should be the one at its start.
+  glm::vec3 root0, root1;
+  std::vector<glm::quat> rot0(joints), rot1(joints);
+  std::vector<glm::vec3> tr0(joints), tr1(joints);
+  RelativeAtFrame(p, p.cycle.first, heading[0], pelvis[0], &root0, rot0, tr0);
+  RelativeAtFrame(p, p.cycle.last, heading[0] + p.twist_turn, pelvis[1], &root1, rot1, tr1);
+  p.loop_rotations.resize(joints);
+  p.loop_translations.resize(joints);
+  for (int j = 0; j < joints; ++j) {
+    p.loop_rotations[j] = glm::normalize(rot0[j] * glm::inverse(Aligned(rot1[j], rot0[j])));
+    p.loop_rotations[j] = Aligned(p.loop_rotations[j], glm::quat(1.0f, 0.0f, 0.0f, 0.0f));
+    p.loop_translations[j] = j == 0 ? root0 - root1 : tr0[j] - tr1[j];
+  }
+  return p;
+}
+
+Result<Clip> BlendCycles(std::span<const PreparedCycle> sources, std::span<const float> weights,
+                         const BlendOptions& options, BlendInfo* info) {
+  if (sources.empty()) return Status::InvalidArgument("a blend needs at least one source cycle");
+  if (weights.size() != sources.size()) {
+    return Status::InvalidArgument("a blend of " + std::to_string(sources.size()) +
+                                   " sources got " + std::to_string(weights.size()) + " weights");
+  }
+  double sum = 0.0;
+  size_t heavy = 0;
+  for (size_t i = 0; i < weights.size(); ++i) {
+    if (!std::isfinite(weights[i]) || weights[i] < 0.0f) {
+      return Status::InvalidArgument("weight " + std::to_string(i) + " is negative or not finite");
+    }
+    sum += weights[i];
+    if (weights[i] > weights[heavy]) heavy = i;
+  }
+  if (!(sum > 0.0)) return Status::InvalidArgument("the blend weights sum to 0");
+  if (!(options.time_scale > 0.0) || !(options.travel_scale > 0.0) ||
+      !std::isfinite(options.time_scale) || !std::isfinite(options.travel_scale) ||
+      !std::isfinite(options.extra_turn) || !std::isfinite(options.start_phase)) {
+    return Status::InvalidArgument("time_scale and travel_scale must be positive and finite");
+  }
+  if (!(options.duration >= 0.0) || !std::isfinite(options.duration) || !(options.fps >= 0.0) ||
+      !(options.hold_seconds >= 0.0)) {
+    return Status::InvalidArgument("duration, fps and hold_seconds must be >= 0");
+  }
+  const PreparedCycle& main = sources[heavy];
+  const Skeleton& skeleton = *main.skeleton;
+  const int joints = skeleton.joint_count();
+  bool translations = false;
+  for (const PreparedCycle& s : sources) {
+    if (s.clip == nullptr || s.skeleton == nullptr) {
+      return Status::InvalidArgument("a source cycle is not prepared (PrepareCycle)");
+    }
+    if (!SameStructure(*s.skeleton, skeleton)) {
+      return Status::InvalidArgument("clip '" + s.clip->name +
+                                     "' animates a skeleton with other joints than clip '" +
+                                     main.clip->name + "'; blended sources share one skeleton");
+    }
+    if (s.loop_rotations.size() != static_cast<size_t>(joints)) {
+      return Status::InvalidArgument("clip '" + s.clip->name +
+                                     "' is not prepared (PrepareCycle) for its skeleton");
+    }
+    if (s.cycle.gait != main.cycle.gait) {
+      return Status::InvalidArgument(
+          "clip '" + s.clip->name + "' cycle " + std::to_string(s.cycle.first) + "-" +
+          std::to_string(s.cycle.last) + " is a " + GaitClassName(s.cycle.gait) + ", not a " +
+          GaitClassName(main.cycle.gait) + "; phase alignment blends one gait class");
+    }
+    translations = translations || s.clip->has_translations();
+  }
+
+  std::vector<float> w(weights.begin(), weights.end());
+  for (float& x : w) x = static_cast<float>(x / sum);
+  double period = 0.0, tx = 0.0, tz = 0.0, turn = 0.0, duty_l = 0.0, duty_r = 0.0;
+  for (size_t i = 0; i < sources.size(); ++i) {
+    period += w[i] * sources[i].duration;
+    tx += w[i] * sources[i].twist_x;
+    tz += w[i] * sources[i].twist_z;
+    turn += w[i] * sources[i].twist_turn;
+    duty_l += w[i] * sources[i].duty_left;
+    duty_r += w[i] * sources[i].duty_right;
+  }
+  period *= options.time_scale;
+  tx *= options.travel_scale;
+  tz *= options.travel_scale;
+  turn += options.extra_turn;
+  const double fps = options.fps > 0.0 ? options.fps : main.clip->fps;
+  int moving = 0;
+  if (options.duration == 0.0) {
+    const int steps = std::max(1, static_cast<int>(std::lround(period * fps)));
+    period = steps / fps;
+    moving = steps + 1;
+  } else {
+    moving = std::max(2, static_cast<int>(std::lround(options.duration * fps)) + 1);
+  }
+  const int hold = static_cast<int>(std::lround(options.hold_seconds * fps));
+  const int n = moving + hold;
+
+  Clip out;
+  out.fps = fps;
+  out.joint_count = joints;
+  out.skeleton_id = skeleton.id;
+  out.root_positions.resize(n);
+  out.rotations.resize(static_cast<size_t>(n) * joints);
+  if (translations) out.translations.resize(static_cast<size_t>(n) * joints);
+
+  std::vector<SourcePose> scratch(sources.size());
+  std::vector<PoseView> views(sources.size());
+  for (SourcePose& s : scratch) {
+    s.rotations.resize(joints);
+    s.translations.resize(joints);
+  }
+  glm::vec3 root(0.0f);
+  std::vector<glm::quat> rel_rot(joints);
+  std::vector<glm::vec3> rel_tr(joints);
+  std::vector<double> phases(n), headings(n);
+  for (int m = 0; m < moving; ++m) {
+    const double elapsed = m / fps / period;  // cycles since frame 0
+    const double phase = options.start_phase + elapsed;
+    const double u = phase - std::floor(phase);
+    for (size_t i = 0; i < sources.size(); ++i) {
+      MOTIONKB_RETURN_IF_ERROR(SampleRelative(sources[i], u, &scratch[i]));
+      views[i] = PoseView{scratch[i].root, scratch[i].rotations, scratch[i].translations};
+    }
+    MOTIONKB_RETURN_IF_ERROR(BlendPoses(views, w, {}, PoseSpan{&root, rel_rot, rel_tr}));
+    const double heading = turn * elapsed;
+    const glm::dvec2 d = TwistDisplacement(tx, tz, turn, elapsed);
+    const glm::dquat yaw = Yaw(heading);
+    out.root_positions[m] = glm::vec3(glm::dvec3(d.x, 0.0, d.y) + yaw * glm::dvec3(root));
+    glm::quat* rot = out.rotations.data() + static_cast<size_t>(m) * joints;
+    std::copy(rel_rot.begin(), rel_rot.end(), rot);
+    rot[0] = glm::normalize(glm::quat(yaw) * rel_rot[0]);
+    if (translations) {
+      glm::vec3* tr = out.translations.data() + static_cast<size_t>(m) * joints;
+      std::copy(rel_tr.begin(), rel_tr.end(), tr);
+      tr[0] = glm::vec3(0.0f);
+    }
+    phases[m] = phase;
+    headings[m] = heading;
+  }
+  for (int m = moving; m < n; ++m) {
+    out.root_positions[m] = out.root_positions[moving - 1];
+    std::copy_n(out.rotations.begin() + static_cast<std::ptrdiff_t>(moving - 1) * joints, joints,
+                out.rotations.begin() + static_cast<std::ptrdiff_t>(m) * joints);
+    if (translations) {
+      std::copy_n(out.translations.begin() + static_cast<std::ptrdiff_t>(moving - 1) * joints,
+                  joints, out.translations.begin() + static_cast<std::ptrdiff_t>(m) * joints);
+    }
+    phases[m] = phases[moving - 1];
+    headings[m] = headings[moving - 1];
+  }
+  if (options.plant_feet) PlantFeet(out, skeleton, main.feet, phases, headings, duty_l, duty_r);
+  // No sign flips between consecutive frames.
+  for (int m = 1; m < n; ++m) {
+    for (int j = 0; j < joints; ++j) {
+      glm::quat& q = out.rotations[static_cast<size_t>(m) * joints + j];
+      q = Aligned(q, out.rotations[static_cast<size_t>(m - 1) * joints + j]);
+    }
+  }
+  if (info != nullptr) {
+    info->cycle_duration = period;
+    const glm::dvec2 chord = TwistDisplacement(tx, tz, turn, 1.0);
+    info->stride = std::hypot(chord.x, chord.y);
+    info->turn = turn;
+    info->speed = info->stride / period;
+    info->end_phase = phases[moving - 1];
+    info->moving_frames = moving;
+  }
+  return out;
+}
+
+float MinConsecutiveDot(const Clip& clip) {
+  float lowest = 1.0f;
+  const int joints = clip.joint_count;
+  for (int f = 1; f < clip.frame_count(); ++f) {
+    for (int j = 0; j < joints; ++j) {
+      lowest = std::min(lowest, glm::dot(clip.rotations[static_cast<size_t>(f) * joints + j],
+                                         clip.rotations[static_cast<size_t>(f - 1) * joints + j]));
+    }
+  }
+  return lowest;
+}
+
+}  // namespace motionkb

@@ -1,0 +1,148 @@
+// The locomotion commands of the real binary: synth, fit-steps and bench synth, on a small
+// synthetic walk library.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "db/library.h"
+#include "tests/synthetic_gait.h"
+#include "tests/test_support.h"
+
+namespace motionkb {
+namespace {
+
+struct Process {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string Quoted(const std::string& arg) {
+  std::string out = "'";
+  for (char c : arg) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream out;
+  out << in.rdbuf();
+  return out.str();
+}
+
+class LocomotionCliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    library_ = temp_.File("walks.mkb");
+    auto library = Library::Open(library_);
+    ASSERT_TRUE(library.ok());
+    testing::GaitSpec spec;
+    auto skeleton = (*library)->PutSkeleton(testing::SyntheticHumanoid(spec));
+    ASSERT_TRUE(skeleton.ok());
+    int n = 0;
+    for (double speed : {0.9, 1.3, 1.7}) {
+      spec.speed = speed;
+      spec.cadence = 80.0 + 30.0 * speed;
+      testing::SyntheticGait gait = testing::MakeGait(spec);
+      gait.clip.name = "walk-" + std::to_string(n++);
+      gait.clip.group = "walk";
+      gait.clip.tags["style"] = "plain";
+      gait.clip.skeleton_id = *skeleton;
+      ASSERT_TRUE((*library)->PutClip(gait.clip).ok());
+    }
+  }
+
+  Process Motionkb(const std::vector<std::string>& args) {
+    std::string command = Quoted(testing::MotionkbBinary());
+    for (const std::string& arg : args) command += " " + Quoted(arg);
+    command += " --library " + Quoted(library_);
+    const std::string err_file = temp_.File("stderr.txt");
+    command += " 2>" + Quoted(err_file) + " </dev/null";
+    Process run;
+    FILE* pipe = popen(command.c_str(), "r");
+    char buffer[4096];
+    size_t n;
+    while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) run.out.append(buffer, n);
+    const int status = pclose(pipe);
+    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    run.err = Slurp(err_file);
+    return run;
+  }
+
+  testing::TempDir temp_;
+  std::string library_;
+};
+
+TEST_F(LocomotionCliTest, SynthWritesAClipAndReportsSourcesAndMeasuredSpeed) {
+  const std::string out = temp_.File("synth.bvh");
+  Process run = Motionkb({"synth", "--type", "walk", "--tag", "style=plain", "--speed", "1.1",
+                          "--duration", "3", "-o", out, "--json"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto j = nlohmann::json::parse(run.out);
+  ASSERT_GE(j["sources"].size(), 2u);
+  double weights = 0.0;
+  for (const auto& s : j["sources"]) weights += s["weight"].get<double>();
+  EXPECT_NEAR(weights, 1.0, 1e-9);
+  EXPECT_NEAR(j["measured"]["speed"].get<double>(), 1.1, 0.05 * 1.1);
+  EXPECT_EQ(j["frames"].get<int>(), 91);
+  EXPECT_TRUE(std::filesystem::exists(out));
+  EXPECT_EQ(Slurp(out).rfind("HIERARCHY", 0), 0u);
+  // Saved into the library, then fit to a distance from there; JSON output this time.
+  Process saved =
+      Motionkb({"synth", "--type", "walk", "--speed", "1.5", "--duration", "4", "--save-as",
+                "walk-1.5", "--group", "synth", "-o", temp_.File("synth.json")});
+  ASSERT_EQ(saved.exit_code, 0) << saved.err;
+  const size_t measured = saved.out.find("measured ");
+  ASSERT_NE(measured, std::string::npos) << saved.out;
+  EXPECT_NEAR(std::stod(saved.out.substr(measured + 9)), 1.5, 0.05 * 1.5) << saved.out;
+  EXPECT_NE(saved.out.find("saved as clip #"), std::string::npos) << saved.out;
+  Process fit = Motionkb({"fit-steps", "walk-1.5", "--distance", "4.2", "--min-step", "0.5",
+                          "--max-step", "0.9", "-o", temp_.File("fit.glb"), "--json"});
+  ASSERT_EQ(fit.exit_code, 0) << fit.err;
+  const auto f = nlohmann::json::parse(fit.out);
+  const int steps = f["steps"].get<int>();
+  EXPECT_GE(f["step_length"].get<double>(), 0.5);
+  EXPECT_LE(f["step_length"].get<double>(), 0.9);
+  EXPECT_NEAR(f["step_length"].get<double>() * steps, 4.2, 1e-9);
+  EXPECT_LT(f["end_error_cm"].get<double>(), 2.0);
+  EXPECT_EQ(f["steps_counted"].get<int>(), steps);
+  EXPECT_TRUE(std::filesystem::exists(temp_.File("fit.glb")));
+}
+
+TEST_F(LocomotionCliTest, ErrorsNameTheRangeAndTheMissingOutput) {
+  Process fast = Motionkb({"synth", "--type", "walk", "--speed", "3.0", "-o", temp_.File("x.bvh")});
+  EXPECT_EQ(fast.exit_code, 1);
+  EXPECT_NE(fast.err.find("walk covers 0.9"), std::string::npos) << fast.err;
+  EXPECT_NE(fast.err.find("3.00 m/s asked"), std::string::npos) << fast.err;
+  Process nowhere = Motionkb({"synth", "--type", "walk", "--speed", "1.2"});
+  EXPECT_NE(nowhere.exit_code, 0);
+  EXPECT_NE(nowhere.err.find("-o FILE"), std::string::npos) << nowhere.err;
+  Process bad_clip =
+      Motionkb({"fit-steps", "no-such-clip", "--distance", "3", "-o", temp_.File("y.bvh")});
+  EXPECT_EQ(bad_clip.exit_code, 1);
+  EXPECT_NE(bad_clip.err.find("no-such-clip"), std::string::npos) << bad_clip.err;
+  Process impossible = Motionkb({"fit-steps", "walk-0", "--distance", "1.0", "--min-step", "0.8",
+                                 "--max-step", "0.9", "-o", temp_.File("z.bvh")});
+  EXPECT_EQ(impossible.exit_code, 1);
+  EXPECT_NE(impossible.err.find("cannot be covered in whole steps"), std::string::npos)
+      << impossible.err;
+}
+
+TEST_F(LocomotionCliTest, BenchSynthPrintsSweepErrorsAndTimings) {
+  Process run = Motionkb({"bench", "synth", "--type", "walk", "--targets", "4", "--repeat", "3"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto j = nlohmann::json::parse(run.out);
+  ASSERT_EQ(j["sweeps"]["speed"]["targets"].size(), 4u);
+  EXPECT_LE(j["sweeps"]["speed"]["speed_error_pct"]["max"].get<double>(), 5.0);
+  EXPECT_GT(j["timing"]["blend_us"].get<double>(), 0.0);
+  EXPECT_GT(j["timing"]["baseline_sample_and_blend_us"].get<double>(), 0.0);
+}
+
+}  // namespace
+}  // namespace motionkb
