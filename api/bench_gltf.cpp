@@ -107,7 +107,7 @@ int RunGltfBenchmark(const BenchGltfArgs& args) {
       return 1;
     }
     mannequin_ms.push_back(MillisecondsSince(start));
-    GltfCharacter character{"", &motion.skeleton, {&motion.clip}, &*body};
+    GltfCharacter character{"", &motion.skeleton, {&motion.clip}, &*body, {}};
     Status written = WriteGltf({&character, 1}, {}, glb);
     export_ms.push_back(MillisecondsSince(start));
     if (!written.ok()) {

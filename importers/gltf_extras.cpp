@@ -2,6 +2,8 @@
 
 #include <xxhash.h>
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
@@ -54,6 +56,127 @@ std::optional<glm::vec3> Vec3Member(const Value* object, const char* key, double
   return out;
 }
 
+// A float as the double nearest its shortest decimal form: the JSON says 1.25, not
+// 1.2500000476837158, and reads back as the same float.
+double Short(float value) {
+  char text[32];
+  const auto written = std::to_chars(text, text + sizeof text, value);
+  double out = value;
+  std::from_chars(text, written.ptr, out);
+  return out;
+}
+
+// Sets object[key] to a fact (an angle in degrees when `angle`); unmeasured facts are left out.
+void PutFact(Value::Object& object, const char* key, float value, bool angle = false) {
+  if (!std::isfinite(value)) return;
+  object[key] = Number(
+      Short(angle ? static_cast<float>(static_cast<double>(value) * kDegreesPerRadian) : value));
+}
+
+float FactMember(const Value* object, const char* key, bool angle = false) {
+  const std::optional<double> value = NumberMember(object, key);
+  if (!value) return kNoFact;
+  return static_cast<float>(angle ? *value / kDegreesPerRadian : *value);
+}
+
+std::optional<int> IntMember(const Value* object, const char* key) {
+  const std::optional<double> value = NumberMember(object, key);
+  if (!value || *value != std::floor(*value) || std::abs(*value) > 2e9) return std::nullopt;
+  return static_cast<int>(*value);
+}
+
+std::optional<Side> SideMember(const Value* object, const char* key) {
+  const std::optional<std::string> text = StringMember(object, key);
+  if (text == "left") return Side::kLeft;
+  if (text == "right") return Side::kRight;
+  return std::nullopt;
+}
+
+const char* SideName(Side side) { return side == Side::kLeft ? "left" : "right"; }
+
+// The facts shared by a clip and its cycles: speed, stride, cadence, turn_rate_deg,
+// travel_heading_deg, travel_direction_deg, vertical_range.
+Value FactsValue(const MotionFacts& facts) {
+  Value::Object out;
+  PutFact(out, "speed", facts.speed);
+  PutFact(out, "stride", facts.stride);
+  PutFact(out, "cadence", facts.cadence);
+  PutFact(out, "turn_rate_deg", facts.turn_rate, true);
+  PutFact(out, "travel_heading_deg", facts.travel_heading, true);
+  PutFact(out, "travel_direction_deg", facts.travel_direction, true);
+  PutFact(out, "vertical_range", facts.vertical_range);
+  return Object(std::move(out));
+}
+
+MotionFacts ReadFacts(const Value* object) {
+  MotionFacts facts;
+  if (object == nullptr || !object->IsObject()) return facts;
+  facts.speed = FactMember(object, "speed");
+  facts.stride = FactMember(object, "stride");
+  facts.cadence = FactMember(object, "cadence");
+  facts.turn_rate = FactMember(object, "turn_rate_deg", true);
+  facts.travel_heading = FactMember(object, "travel_heading_deg", true);
+  facts.travel_direction = FactMember(object, "travel_direction_deg", true);
+  facts.vertical_range = FactMember(object, "vertical_range");
+  return facts;
+}
+
+// A frame range as frames and as the times of their keys (float32 frame / fps, as the
+// animation's input accessor holds them).
+void PutFrames(Value::Object& object, int first, int last, double fps) {
+  object["first_frame"] = Value(first);
+  object["last_frame"] = Value(last);
+  object["start_time"] = Number(Short(static_cast<float>(first / fps)));
+  object["end_time"] = Number(Short(static_cast<float>(last / fps)));
+}
+
+Value AnalysisValue(const ClipAnalysis& a) {
+  Value::Array contacts;
+  contacts.reserve(a.contacts.size());
+  for (const FootContact& contact : a.contacts) {
+    Value::Object item{{"foot", Text(SideName(contact.foot))}, {"step", Value(contact.step)}};
+    PutFrames(item, contact.first, contact.last, a.fps);
+    contacts.push_back(Object(std::move(item)));
+  }
+  Value::Array cycles;
+  cycles.reserve(a.cycles.size());
+  for (const GaitCycle& cycle : a.cycles) {
+    Value::Object item{{"foot", Text(SideName(cycle.foot))},
+                       {"gait", Text(GaitClassName(cycle.gait))},
+                       {"facts", FactsValue(cycle.facts)}};
+    PutFrames(item, cycle.first, cycle.last, a.fps);
+    cycles.push_back(Object(std::move(item)));
+  }
+  Value::Object out{{"version", Value(a.version)},
+                    {"gait", Text(GaitClassName(a.gait))},
+                    {"feet", Text(FeetSourceName(a.feet))},
+                    {"note", Text(a.note)},
+                    {"facts", FactsValue(a.facts)},
+                    {"max_flight_seconds", Number(Short(a.max_flight_seconds))},
+                    {"step_count", Value(a.step_count)}};
+  // Left out when empty: tinygltf would write an empty array as null.
+  if (!contacts.empty()) out["contacts"] = Value(std::move(contacts));
+  if (!cycles.empty()) out["cycles"] = Value(std::move(cycles));
+  PutFact(out, "leg_length", a.leg_length);
+  PutFact(out, "ground_height", a.ground_height);
+  PutFact(out, "speed_min", a.speed_min);
+  PutFact(out, "speed_max", a.speed_max);
+  PutFact(out, "facing_start_deg", a.facing_start, true);
+  PutFact(out, "facing_end_deg", a.facing_end, true);
+  PutFact(out, "turn_angle_deg", a.turn_angle, true);
+  return Object(std::move(out));
+}
+
+// The frames of a contact or cycle; false when either is missing or they are out of order.
+bool ReadFrames(const Value& item, int& first, int& last) {
+  const std::optional<int> a = IntMember(&item, "first_frame");
+  const std::optional<int> b = IntMember(&item, "last_frame");
+  if (!a || !b || *a < 0 || *b < *a) return false;
+  first = *a;
+  last = *b;
+  return true;
+}
+
 }  // namespace
 
 Value AssetExtras() {
@@ -79,7 +202,8 @@ Value EndSiteExtras(int end_site) {
   return Object({{kKey, Object({{"end_site", Value(end_site)}})}});
 }
 
-Value AnimationExtras(const Clip& clip, const std::string& motion_hash) {
+Value AnimationExtras(const Clip& clip, const std::string& motion_hash,
+                      const ClipAnalysis* analysis) {
   Value::Object tags;
   for (const auto& [key, value] : clip.tags) tags[key] = Text(value);
   Value::Object ours = {
@@ -92,6 +216,7 @@ Value AnimationExtras(const Clip& clip, const std::string& motion_hash) {
       {"motion_hash", Text(motion_hash)},
       {"frame_count", Value(clip.frame_count())},
   };
+  if (analysis != nullptr) ours["analysis"] = AnalysisValue(*analysis);
   return Object({{"fps", Number(clip.fps)}, {kKey, Object(std::move(ours))}});
 }
 
@@ -123,6 +248,67 @@ ClipFacts ReadAnimationExtras(const Value& extras) {
     if (all_strings) facts.tags = std::move(out);
   }
   return facts;
+}
+
+std::optional<ClipAnalysis> ReadAnimationAnalysis(const Value& extras) {
+  const Value* ours = Ours(extras);
+  const Value* in = ours != nullptr ? Member(*ours, "analysis") : nullptr;
+  if (in == nullptr || !in->IsObject()) return std::nullopt;
+  const std::optional<int> version = IntMember(in, "version");
+  if (!version) return std::nullopt;
+  ClipAnalysis a;
+  a.version = *version;
+  const ClipFacts clip = ReadAnimationExtras(extras);
+  if (clip.fps) a.fps = *clip.fps;
+  if (clip.frame_count) a.frame_count = static_cast<int>(*clip.frame_count);
+  const std::optional<std::string> feet = StringMember(in, "feet");
+  a.feet = feet == "names"      ? FeetSource::kNames
+           : feet == "override" ? FeetSource::kOverride
+                                : FeetSource::kNone;
+  a.note = StringMember(in, "note").value_or("");
+  auto gait_of = [](const Value* object) {
+    auto gait = ParseGaitClass(StringMember(object, "gait").value_or(""));
+    return gait.ok() ? *gait : GaitClass::kUnknown;
+  };
+  a.gait = gait_of(in);
+  a.leg_length = FactMember(in, "leg_length");
+  a.ground_height = FactMember(in, "ground_height");
+  a.facts = ReadFacts(Member(*in, "facts"));
+  a.speed_min = FactMember(in, "speed_min");
+  a.speed_max = FactMember(in, "speed_max");
+  a.facing_start = FactMember(in, "facing_start_deg", true);
+  a.facing_end = FactMember(in, "facing_end_deg", true);
+  a.turn_angle = FactMember(in, "turn_angle_deg", true);
+  a.max_flight_seconds = std::max(0.0f, FactMember(in, "max_flight_seconds"));  // NaN -> 0
+  a.step_count = std::max(0, IntMember(in, "step_count").value_or(0));
+  if (const Value* contacts = Member(*in, "contacts"); contacts != nullptr && contacts->IsArray()) {
+    for (size_t i = 0; i < contacts->ArrayLen(); ++i) {
+      const Value& item = contacts->Get(static_cast<int>(i));
+      FootContact contact;
+      const std::optional<Side> foot = SideMember(&item, "foot");
+      const Value* step = Member(item, "step");
+      if (!foot || step == nullptr || !step->IsBool() ||
+          !ReadFrames(item, contact.first, contact.last)) {
+        continue;
+      }
+      contact.foot = *foot;
+      contact.step = step->Get<bool>();
+      a.contacts.push_back(contact);
+    }
+  }
+  if (const Value* cycles = Member(*in, "cycles"); cycles != nullptr && cycles->IsArray()) {
+    for (size_t i = 0; i < cycles->ArrayLen(); ++i) {
+      const Value& item = cycles->Get(static_cast<int>(i));
+      GaitCycle cycle;
+      const std::optional<Side> foot = SideMember(&item, "foot");
+      if (!foot || !ReadFrames(item, cycle.first, cycle.last)) continue;
+      cycle.foot = *foot;
+      cycle.gait = gait_of(&item);
+      cycle.facts = ReadFacts(Member(item, "facts"));
+      a.cycles.push_back(cycle);
+    }
+  }
+  return a;
 }
 
 SkeletonFacts ReadSkeletonExtras(const Value& extras) {

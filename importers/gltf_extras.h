@@ -10,7 +10,8 @@
 //   animation.extras           {"fps": x, "motionkb": {"name", "group", "tags": {k: v},
 //                               "description", "source_file", "content_hash",
 //                               "motion_hash", "frame_count", "analysis": {...}}}
-// "analysis" is reserved for the clip-analysis facts (gait, contacts): one more object.
+// "analysis" holds the clip's gait facts (db/clip_analysis.h) with angles in *_deg fields and
+// unmeasured facts left out; docs/gltf.md lists its members.
 
 #include <tiny_gltf.h>
 
@@ -20,6 +21,7 @@
 #include <string>
 
 #include "db/clip.h"
+#include "db/clip_analysis.h"
 #include "db/skeleton.h"
 
 namespace motionkb::gltf_extras {
@@ -32,7 +34,9 @@ tinygltf::Value AssetExtras();
 // when there is nothing to say.
 tinygltf::Value JointExtras(const Skeleton& skeleton, int joint);
 tinygltf::Value EndSiteExtras(int end_site);
-tinygltf::Value AnimationExtras(const Clip& clip, const std::string& motion_hash);
+// `analysis` (may be null: none is written) must describe `clip`.
+tinygltf::Value AnimationExtras(const Clip& clip, const std::string& motion_hash,
+                                const ClipAnalysis* analysis = nullptr);
 
 // What an animation's extras say; fields are unset when absent or of the wrong type.
 struct ClipFacts {
@@ -42,6 +46,12 @@ struct ClipFacts {
   std::optional<int64_t> frame_count;
 };
 ClipFacts ReadAnimationExtras(const tinygltf::Value& extras);
+// motionkb.analysis of an animation's extras as a ClipAnalysis (radians, unmeasured facts NaN,
+// fps and frame_count from the extras beside it; contact positions are not written, so x and
+// z are 0). nullopt when it is absent or has no integer version. A member that is missing or
+// of the wrong type reads as unmeasured; a contact or cycle with a missing or wrong member is
+// left out.
+std::optional<ClipAnalysis> ReadAnimationAnalysis(const tinygltf::Value& extras);
 
 struct SkeletonFacts {
   std::optional<std::string> name;

@@ -83,7 +83,8 @@ class Writer {
   }
 
   int AddMesh(const BodyMesh& body, const std::string& name);
-  void AddAnimation(const Skeleton& skeleton, const Clip& clip, int first_joint_node);
+  void AddAnimation(const Skeleton& skeleton, const Clip& clip, const ClipAnalysis* analysis,
+                    int first_joint_node);
 
   const GltfExportOptions& options_;
   tinygltf::Model model_;
@@ -150,7 +151,8 @@ int Writer::AddMesh(const BodyMesh& body, const std::string& name) {
   return static_cast<int>(model_.meshes.size()) - 1;
 }
 
-void Writer::AddAnimation(const Skeleton& skeleton, const Clip& clip, int first_joint_node) {
+void Writer::AddAnimation(const Skeleton& skeleton, const Clip& clip, const ClipAnalysis* analysis,
+                          int first_joint_node) {
   const int frames = clip.frame_count();
   const int joints = skeleton.joint_count();
   tinygltf::Animation animation;
@@ -208,7 +210,7 @@ void Writer::AddAnimation(const Skeleton& skeleton, const Clip& clip, int first_
       add_channel(values, TINYGLTF_TYPE_VEC3, 3, j, "translation");
     }
   }
-  animation.extras = gltf_extras::AnimationExtras(clip, hasher.Finish());
+  animation.extras = gltf_extras::AnimationExtras(clip, hasher.Finish(), analysis);
   model_.animations.push_back(std::move(animation));
 }
 
@@ -224,6 +226,21 @@ Status Writer::AddCharacter(const GltfCharacter& character) {
       return Status::InvalidArgument("clip '" + clip->name + "' animates skeleton " +
                                      std::to_string(clip->skeleton_id) + ", not " +
                                      std::to_string(skeleton.id));
+    }
+  }
+  if (!character.analyses.empty() && character.analyses.size() != character.clips.size()) {
+    return Status::InvalidArgument("skeleton '" + skeleton.name +
+                                   "': " + std::to_string(character.analyses.size()) +
+                                   " analyses for " + std::to_string(character.clips.size()) +
+                                   " clips (give one per clip, or none)");
+  }
+  for (size_t c = 0; c < character.analyses.size(); ++c) {
+    const ClipAnalysis* analysis = character.analyses[c];
+    if (analysis != nullptr && analysis->frame_count != character.clips[c]->frame_count()) {
+      return Status::InvalidArgument(
+          "clip '" + character.clips[c]->name + "': its analysis covers " +
+          std::to_string(analysis->frame_count) + " frames, the clip has " +
+          std::to_string(character.clips[c]->frame_count()));
     }
   }
   if (character.body != nullptr) {
@@ -277,7 +294,10 @@ Status Writer::AddCharacter(const GltfCharacter& character) {
     model_.nodes.push_back(std::move(node));
     model_.scenes[0].nodes.push_back(static_cast<int>(model_.nodes.size()) - 1);
   }
-  for (const Clip* clip : character.clips) AddAnimation(skeleton, *clip, first);
+  for (size_t c = 0; c < character.clips.size(); ++c) {
+    AddAnimation(skeleton, *character.clips[c],
+                 character.analyses.empty() ? nullptr : character.analyses[c], first);
+  }
   return Status::Ok();
 }
 
@@ -313,6 +333,25 @@ Status Writer::Serialize(std::string& out, std::string* external_buffer) {
 }
 
 }  // namespace
+
+std::string GltfFileUri(std::string_view file_name) {
+  static constexpr char kHex[] = "0123456789ABCDEF";
+  std::string out;
+  out.reserve(file_name.size());
+  for (const char c : file_name) {
+    const auto byte = static_cast<unsigned char>(c);
+    const bool unreserved = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') ||
+                            (c >= '0' && c <= '9') || c == '-' || c == '.' || c == '_' || c == '~';
+    if (unreserved) {
+      out += c;
+    } else {
+      out += '%';
+      out += kHex[byte >> 4];
+      out += kHex[byte & 0xf];
+    }
+  }
+  return out;
+}
 
 Status WriteGltf(std::span<const GltfCharacter> characters, const GltfExportOptions& options,
                  std::string& out, std::string* external_buffer) {

@@ -12,9 +12,11 @@
 
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "db/clip.h"
+#include "db/clip_analysis.h"
 #include "db/skeleton.h"
 #include "db/status.h"
 #include "importers/body_mesh.h"
@@ -29,15 +31,22 @@ struct GltfCharacter {
   const Skeleton* skeleton = nullptr;
   std::vector<const Clip*> clips;  // one animation each; every clip animates `skeleton`
   const BodyMesh* body = nullptr;  // the visible body in the rest pose; nullptr: joints only
+  // Each clip's analysis for its animation's extras (docs/gltf.md, "Analysis facts"): empty,
+  // or one per clip, nullptr for a clip without one.
+  std::vector<const ClipAnalysis*> analyses;
 };
 
 struct GltfExportOptions {
   GltfContainer container = GltfContainer::kGlb;
   GltfInterpolation interpolation = GltfInterpolation::kLinear;
   // .gltf only: "" embeds the buffer as a data: URI; otherwise the buffer is the external
-  // file at this URI (relative to the .gltf) and its bytes are returned in `external_buffer`.
+  // file at this URI (relative to the .gltf; see GltfFileUri) and its bytes are returned in
+  // `external_buffer`.
   std::string buffer_uri;
 };
+
+// A file name as a relative URI: every byte but A-Z a-z 0-9 - . _ ~ percent-encoded.
+std::string GltfFileUri(std::string_view file_name);
 
 // Writes one scene holding every character; `out` receives the file's bytes.
 Status WriteGltf(std::span<const GltfCharacter> characters, const GltfExportOptions& options,

@@ -193,6 +193,52 @@ TEST_F(GltfCliTest, ExportsAGroupAsOneFileAndRefusesWhatDoesNotFit) {
   EXPECT_EQ(Motionkb({"export", "studio_walk", "--interpolation", "cubic"}).exit_code, 2);
 }
 
+TEST_F(GltfCliTest, ExportsAGltfWithItsBufferInAFileBesideItByOption) {
+  ASSERT_EQ(Motionkb({"import", walk_, run_, "--group", "studio"}).exit_code, 0);
+  // By default a .gltf embeds its buffer as a data: URI.
+  const std::string embedded = temp_.File("embedded.gltf");
+  ASSERT_EQ(Motionkb({"export", "studio_walk", "-o", embedded}).exit_code, 0);
+  const std::string embedded_uri = nlohmann::json::parse(Slurp(embedded))["buffers"][0]["uri"];
+  EXPECT_EQ(embedded_uri.rfind("data:application/octet-stream;base64,", 0), 0u);
+  EXPECT_FALSE(fs::exists(temp_.File("embedded.bin")));
+
+  const fs::path folder = temp_.path() / "out";
+  fs::create_directories(folder);
+  const std::string gltf = (folder / "two clips.gltf").string();
+  Outcome run = Motionkb({"export", "studio_walk", "studio_run", "--format", "gltf",
+                          "--external-buffers", "-o", gltf});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::string bin = (folder / "two clips.bin").string();
+  EXPECT_NE(run.err.find("wrote " + bin + " (the buffer,"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("wrote " + gltf + " (2 clips of 1 skeleton"), std::string::npos);
+  const nlohmann::json document = nlohmann::json::parse(Slurp(gltf));
+  ASSERT_EQ(document["buffers"].size(), 1u);
+  EXPECT_EQ(document["buffers"][0]["uri"], "two%20clips.bin");
+  EXPECT_EQ(document["buffers"][0]["byteLength"], fs::file_size(bin));
+  // Our reader follows the URI, and reads the same motion as from the embedded file.
+  auto external = ReadGltfFile(gltf);
+  ASSERT_TRUE(external.ok()) << external.status().ToString();
+  ASSERT_EQ(external->clips.size(), 2u);
+  auto inline_file = ReadGltfFile(embedded);
+  ASSERT_TRUE(inline_file.ok());
+  const Clip& walk =
+      external->clips[0].name == "studio_walk" ? external->clips[0] : external->clips[1];
+  EXPECT_EQ(walk.rotations, inline_file->clips[0].rotations);
+  EXPECT_EQ(walk.root_positions, inline_file->clips[0].root_positions);
+
+  // The option is for .gltf files written to a named file.
+  Outcome glb =
+      Motionkb({"export", "studio_walk", "--external-buffers", "-o", temp_.File("x.glb")});
+  EXPECT_EQ(glb.exit_code, 1);
+  EXPECT_NE(glb.err.find("--external-buffers is for .gltf files"), std::string::npos) << glb.err;
+  Outcome out =
+      Motionkb({"export", "studio_walk", "--format", "gltf", "--external-buffers", "-o", "-"});
+  EXPECT_EQ(out.exit_code, 1);
+  EXPECT_NE(out.err.find("--external-buffers needs -o FILE.gltf"), std::string::npos) << out.err;
+  EXPECT_TRUE(out.out.empty());
+  EXPECT_FALSE(fs::exists(temp_.File("x.glb")));
+}
+
 TEST_F(GltfCliTest, ImportingABadGlbFailsNamingItAndStoresNothing) {
   testing::GltfBuilder b;
   b.AddNode("Hips", {0, 1, 0});

@@ -238,7 +238,7 @@ TEST(GltfReader, NodesAboveTheRootMoveTheRoot) {
 TEST(GltfReader, ExternalBuffersAreReadBesideTheFileAndNotOutsideIt) {
   testing::TempDir temp;
   const ImportedMotion source = testing::SyntheticClip("ext_walk", 12);
-  GltfCharacter character{"", &source.skeleton, {&source.clip}, nullptr};
+  GltfCharacter character{"", &source.skeleton, {&source.clip}, nullptr, {}};
   std::string json, bin;
   GltfExportOptions options;
   options.container = GltfContainer::kGltf;
@@ -414,7 +414,7 @@ TEST(GltfReader, AFileWhoseSecondClipFailsToStoreStoresNothing) {
 
 TEST(GltfReader, TruncatedAndBitFlippedGlbsGiveErrorsNotCrashes) {
   const ImportedMotion source = testing::SyntheticClip("fuzz", 6, 30.0, true);
-  GltfCharacter character{"", &source.skeleton, {&source.clip}, nullptr};
+  GltfCharacter character{"", &source.skeleton, {&source.clip}, nullptr, {}};
   std::string glb;
   ASSERT_TRUE(WriteGltf({&character, 1}, {}, glb).ok());
   ASSERT_TRUE(Parse(glb).ok());

@@ -91,7 +91,7 @@ void ExpectSameClip(const Skeleton& as, const Clip& a, const Skeleton& bs, const
 TEST(GltfWriter, RoundTripLosesNothingTheLibraryKnows) {
   for (const bool translations : {false, true}) {
     const ImportedMotion source = SyntheticClip("walk_round_trip", 47, 60.0, translations);
-    const GltfCharacter character{"", &source.skeleton, {&source.clip}, nullptr};
+    const GltfCharacter character{"", &source.skeleton, {&source.clip}, nullptr, {}};
     for (const auto container : {GltfContainer::kGlb, GltfContainer::kGltf}) {
       for (const auto interpolation : {GltfInterpolation::kLinear, GltfInterpolation::kStep}) {
         SCOPED_TRACE(::testing::Message() << "translations " << translations << " container "
@@ -116,7 +116,7 @@ TEST(GltfWriter, RoundTripLosesNothingTheLibraryKnows) {
 
 TEST(GltfWriter, AnEditedMotionNoLongerClaimsItsOriginalSource) {
   const ImportedMotion source = SyntheticClip("walk_edit", 20);
-  std::string glb = Write({{"", &source.skeleton, {&source.clip}, nullptr}});
+  std::string glb = Write({{"", &source.skeleton, {&source.clip}, nullptr, {}}});
   // The last four bytes of the BIN chunk are the root's last z position: move it 1 cm.
   float z;
   std::memcpy(&z, glb.data() + glb.size() - 4, 4);
@@ -132,7 +132,7 @@ TEST(GltfWriter, AnEditedMotionNoLongerClaimsItsOriginalSource) {
   EXPECT_NEAR(clip.root_positions.back().z, source.clip.root_positions.back().z + 0.01f, 1e-6);
 
   // Resampled at another rate, the frames are not the ones written either.
-  std::string original = Write({{"", &source.skeleton, {&source.clip}, nullptr}});
+  std::string original = Write({{"", &source.skeleton, {&source.clip}, nullptr, {}}});
   GltfImportOptions at60;
   at60.fps = 60.0;
   auto resampled = ParseGltf(original, "resampled.glb", "", at60);
@@ -147,8 +147,8 @@ TEST(GltfWriter, SeveralClipsOfOneSkeletonAndSeveralCharactersShareOneScene) {
   for (glm::vec3& p : a2.clip.root_positions) p.z *= 2.0f;
   ImportedMotion b = MakeBenchmarkClip(40);
   b.clip.group = "bench";
-  const std::string glb = Write({{"alice", &a1.skeleton, {&a1.clip, &a2.clip}, nullptr},
-                                 {"bob", &b.skeleton, {&b.clip}, nullptr}});
+  const std::string glb = Write({{"alice", &a1.skeleton, {&a1.clip, &a2.clip}, nullptr, {}},
+                                 {"bob", &b.skeleton, {&b.clip}, nullptr, {}}});
   auto alice = ParseGltf(glb, "scene.glb", "");
   ASSERT_TRUE(alice.ok()) << alice.status().ToString();
   ExpectSameSkeleton(a1.skeleton, alice->skeleton);
@@ -424,25 +424,25 @@ TEST_F(BandaiGltfTest, TheKhronosValidatorFindsNoErrorsOrWarningsInAnythingWeWri
   ASSERT_TRUE(user.ok());
   for (const auto interpolation : {GltfInterpolation::kLinear, GltfInterpolation::kStep}) {
     const std::string suffix = interpolation == GltfInterpolation::kStep ? "_step" : "";
-    put("plain" + suffix + ".glb", Write({{"", &plain.skeleton, {&plain.clip}, plain_body}},
+    put("plain" + suffix + ".glb", Write({{"", &plain.skeleton, {&plain.clip}, plain_body, {}}},
                                          Options(GltfContainer::kGlb, interpolation)));
-    put("plain_none" + suffix + ".gltf", Write({{"", &plain.skeleton, {&plain.clip}, nullptr}},
+    put("plain_none" + suffix + ".gltf", Write({{"", &plain.skeleton, {&plain.clip}, nullptr, {}}},
                                                Options(GltfContainer::kGltf, interpolation)));
     put("stretchy" + suffix + ".glb",
-        Write({{"", &stretchy.skeleton, {&stretchy.clip}, stretchy_body}},
+        Write({{"", &stretchy.skeleton, {&stretchy.clip}, stretchy_body, {}}},
               Options(GltfContainer::kGlb, interpolation)));
   }
-  put("single.glb", Write({{"", &single.skeleton, {&single.clip}, nullptr}}));
-  put("user_mesh.glb", Write({{"", &plain.skeleton, {&plain.clip}, &*user}}));
-  put("scene.glb", Write({{"alice", &plain.skeleton, {&plain.clip, &stretchy.clip}, plain_body},
-                          {"bob", &bench.skeleton, {&bench.clip}, bench_body},
-                          {"carol", &single.skeleton, {&single.clip}, nullptr}}));
+  put("single.glb", Write({{"", &single.skeleton, {&single.clip}, nullptr, {}}}));
+  put("user_mesh.glb", Write({{"", &plain.skeleton, {&plain.clip}, &*user, {}}}));
+  put("scene.glb", Write({{"alice", &plain.skeleton, {&plain.clip, &stretchy.clip}, plain_body, {}},
+                          {"bob", &bench.skeleton, {&bench.clip}, bench_body, {}},
+                          {"carol", &single.skeleton, {&single.clip}, nullptr, {}}}));
   {
     GltfExportOptions external;
     external.container = GltfContainer::kGltf;
     external.buffer_uri = "external.bin";
     std::string json, bin;
-    const GltfCharacter character{"", &bench.skeleton, {&bench.clip}, bench_body};
+    const GltfCharacter character{"", &bench.skeleton, {&bench.clip}, bench_body, {}};
     ASSERT_TRUE(WriteGltf({&character, 1}, external, json, &bin).ok());
     put("external.gltf", json);
     put("external.bin", bin);
@@ -496,8 +496,8 @@ TEST_F(BandaiGltfTest, ThreeJsPlaysOurFilesAsWeMeantThem) {
     auto body = BuildMannequin(plain.skeleton, a);
     ASSERT_TRUE(body.ok());
     std::ofstream(dir / "scene.glb", std::ios::binary)
-        << Write({{"alice", &plain.skeleton, {&plain.clip, &stretchy.clip}, &*body},
-                  {"bob", &bench.skeleton, {&bench.clip}, nullptr}});
+        << Write({{"alice", &plain.skeleton, {&plain.clip, &stretchy.clip}, &*body, {}},
+                  {"bob", &bench.skeleton, {&bench.clip}, nullptr, {}}});
     files["scene.glb"] = {{&plain.skeleton, {&plain.clip, &stretchy.clip}, 3, true},
                           {&bench.skeleton, {&bench.clip}, 5, false}};
   }

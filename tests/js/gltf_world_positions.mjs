@@ -1,19 +1,21 @@
 // gltf_world_positions.mjs: the reference glTF reader used by motionkb's C++ cross-check test.
 //
-// It loads .glb or .gltf files (buffers in the file or as data: URIs) with three.js's
-// GLTFLoader, plays each animation with an AnimationMixer and prints the world position of
-// every skin joint and animated node at the requested times, so that motionkb's own reading
-// and forward kinematics can be compared against an independent implementation.
+// It loads .glb or .gltf files (buffers in the file, as data: URIs or as files beside a .gltf)
+// with three.js's GLTFLoader, plays each animation with an AnimationMixer and prints the world
+// position of every skin joint and animated node at the requested times, so that motionkb's own
+// reading and forward kinematics can be compared against an independent implementation. It
+// also prints each animation's userData (where GLTFLoader puts the animation's extras).
 //
 // Usage:  node gltf_world_positions.mjs --times T1,T2,... FILE...
 // Output: one JSON object on stdout:
-//   {"files": [{"file": path, "animations": [{"name": s, "duration": s,
+//   {"files": [{"file": path, "animations": [{"name": s, "duration": s, "userData": {...},
 //      "samples": [{"time": t, "nodes": [{"node": i, "name": s, "position": [x, y, z]}, ...]}]}]}]}
 // "node" is the node's index in the glTF file. Times past an animation's end are clamped by
 // three.js as it plays a clip once. On any error: a message on stderr and exit status 1.
 
 import { readFileSync } from 'node:fs';
-import { AnimationMixer, LoopOnce, Vector3 } from 'three';
+import { dirname, join } from 'node:path';
+import { AnimationMixer, LoadingManager, LoopOnce, Vector3 } from 'three';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
 
 function fail(message) {
@@ -46,10 +48,22 @@ for (let i = 0; i < args.length; i++) {
 }
 if (times === null || files.length === 0) fail('usage: node gltf_world_positions.mjs --times T1,T2,... FILE...');
 
+// External buffers: three's FileLoader fetches URLs, and Node's fetch reads no files, so the
+// loader's resolved URL (the .gltf's folder + the buffer's URI) is handed over as a data: URL
+// of that file's bytes.
+function fileUrlAsData(url) {
+	if (url.startsWith('data:')) return url;
+	const bytes = readFileSync(decodeURIComponent(url));
+	return `data:application/octet-stream;base64,${bytes.toString('base64')}`;
+}
+
 function load(file) {
 	const bytes = readFileSync(file);
 	const data = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);
-	return new Promise((resolve, reject) => new GLTFLoader().parse(data, '', resolve, reject));
+	const manager = new LoadingManager();
+	manager.setURLModifier(fileUrlAsData);
+	const folder = join(dirname(file), '/');
+	return new Promise((resolve, reject) => new GLTFLoader(manager).parse(data, folder, resolve, reject));
 }
 
 const out = [];
@@ -91,7 +105,7 @@ for (const file of files) {
 				})),
 			});
 		}
-		animations.push({ name: clip.name, duration: clip.duration, samples });
+		animations.push({ name: clip.name, duration: clip.duration, userData: clip.userData, samples });
 	}
 	out.push({ file, animations });
 }
