@@ -15,11 +15,15 @@
 #include "api/library_import.h"
 #include "api/server_internal.h"
 #include "db/content_hash.h"
+#include "db/forward_kinematics.h"
 #include "db/frame_blob.h"
 #include "db/group_path.h"
 #include "importers/bvh_reader.h"
 #include "importers/gltf_reader.h"
+#include "importers/json_clip.h"
+#include "query/pose.h"
 #include "query/search.h"
+#include "query/synthesis.h"
 
 namespace motionkb {
 namespace {
@@ -31,9 +35,15 @@ constexpr double kPi = 3.14159265358979323846;
 double Degrees(double radians) { return radians * 180.0 / kPi; }
 double Radians(double degrees) { return degrees * kPi / 180.0; }
 
+// The response body, moved in (httplib 0.11's set_content copies it).
+void SetBody(httplib::Response& res, std::string&& body, const char* type) {
+  res.body = std::move(body);
+  res.set_header("Content-Type", type);
+}
+
 void SendJson(httplib::Response& res, const json& body, int status = 200) {
   res.status = status;
-  res.set_content(body.dump(), "application/json");
+  SetBody(res, body.dump(), "application/json");
 }
 
 // The query parameter, or nullopt when absent.
@@ -282,51 +292,6 @@ class UploadDir {
   std::string path_;
 };
 
-// A motion body parsed into a skeleton and one clip.
-struct ParsedMotion {
-  Skeleton skeleton;
-  Clip clip;
-};
-
-Problem ParseMotionBody(const std::string& body, const std::string& media,
-                        const std::string& file_name, const BvhImportOptions& bvh,
-                        int64_t max_frames, ParsedMotion& out) {
-  const bool gltf = media == "model/gltf-binary" || media == "model/gltf+json";
-  if (gltf) {
-    GltfImportOptions options;
-    options.max_frames = max_frames;
-    auto motions = ParseGltf(body, file_name, "", options);
-    if (!motions.ok()) return FromStatus(motions.status());
-    if (motions->clips.size() != 1) {
-      return BadRequest(file_name + ": holds " + std::to_string(motions->clips.size()) +
-                        " animations; POST /v1/import stores files with several clips");
-    }
-    out.skeleton = std::move(motions->skeleton);
-    out.clip = std::move(motions->clips.front());
-  } else {
-    BvhReader reader;
-    BvhImportOptions options = bvh;
-    options.max_frames = max_frames;
-    auto motion = reader.Parse(body, file_name, options);
-    if (!motion.ok()) return FromStatus(motion.status());
-    out.skeleton = std::move(motion->skeleton);
-    out.clip = std::move(motion->clip);
-  }
-  out.clip.content_hash = ContentHash(body);
-  out.clip.source_file = file_name;
-  if (out.clip.name.empty()) out.clip.name = fs::path(file_name).stem().string();
-  if (out.skeleton.name.empty()) out.skeleton.name = file_name;
-  return {};
-}
-
-std::string MediaTypeOf(const httplib::Request& req) {
-  std::string out = req.get_header_value("Content-Type");
-  out = out.substr(0, out.find(';'));
-  while (!out.empty() && out.back() == ' ') out.pop_back();
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
 Problem MotionParams(const Query& req, BvhImportOptions& bvh) {
   double scale = 0.0;
   if (Problem p = NumberParam(req, "scale", 1e-6, 1e6, scale)) return p;
@@ -336,6 +301,165 @@ Problem MotionParams(const Query& req, BvhImportOptions& bvh) {
     bvh.up = *up == "z" ? UpAxis::kZ : UpAxis::kY;
   }
   return {};
+}
+
+// A motion body parsed into a skeleton and one clip; `keys` is set for a JSON clip in the
+// keyframe form (then `clip` is unused: the library bakes the keys).
+struct ParsedMotion {
+  Skeleton skeleton;
+  Clip clip;
+  std::optional<KeyframeClip> keys;
+};
+
+// A JSON clip's skeleton reference resolved in `library`: "#12" or a stored skeleton's name.
+// File references (docs/json-clip.md's second rule) are refused: the service reads no files.
+Result<Skeleton> ResolveStoredSkeleton(Library& library, const std::string& reference) {
+  if (reference.size() > 1 && reference[0] == '#') {
+    const std::optional<int64_t> id = ParseId(std::string_view(reference).substr(1));
+    if (!id) return Status::InvalidArgument("'" + reference + "' is not a skeleton id (#12)");
+    auto skeleton = library.GetSkeleton(*id);
+    if (!skeleton.ok() && skeleton.status().code() == StatusCode::kNotFound) {
+      return Status::NotFound("no stored skeleton " + reference);
+    }
+    return skeleton;
+  }
+  const bool file_like =
+      reference.find_first_of("/\\") != std::string::npos || reference.ends_with(".json");
+  auto skeletons = library.ListSkeletons();
+  if (!skeletons.ok()) return skeletons.status();
+  std::vector<int64_t> named;
+  for (const SkeletonInfo& info : *skeletons) {
+    if (info.name == reference) named.push_back(info.id);
+  }
+  if (named.size() == 1) return library.GetSkeleton(named.front());
+  if (named.empty()) {
+    return Status::InvalidArgument(
+        "'" + reference + "' is no stored skeleton's name" +
+        (file_like ? " (the service reads no skeleton files: send the skeleton inline, or "
+                     "refer to a stored one as \"#id\" or by name)"
+                   : ""));
+  }
+  std::string ids;
+  for (int64_t id : named) ids += (ids.empty() ? "#" : ", #") + std::to_string(id);
+  return Status::FailedPrecondition(std::to_string(named.size()) + " stored skeletons (" + ids +
+                                    ") are named '" + reference + "'; refer to one by its id");
+}
+
+// The body of POST or PUT /v1/clips: a glTF file or a JSON clip (docs/json-clip.md, its
+// skeleton reference resolved in `library`) by content type, else BVH (with ?scale= and ?up=),
+// named by ?filename= or else by `stem` and its type's extension.
+Problem ParseMotionBody(const Service::Impl::Call& call, const std::string& stem,
+                        int64_t max_frames, Library& library, ParsedMotion& out) {
+  BvhImportOptions bvh;
+  if (Problem p = MotionParams(call.query, bvh)) return p;
+  const std::string media = MediaType(call.req.get_header_value("Content-Type"));
+  const bool gltf = media == "model/gltf-binary" || media == "model/gltf+json";
+  const bool json_clip = media == "application/json";
+  std::string file_name = SafeFileName(Param(call.query, "filename").value_or(""));
+  if (file_name.empty()) {
+    file_name = stem + (media == "model/gltf-binary" ? ".glb"
+                        : gltf                       ? ".gltf"
+                        : json_clip                  ? ".json"
+                                                     : ".bvh");
+  }
+  if (json_clip) {
+    auto document = ParseJsonClip(call.body, file_name, [&](const std::string& reference) {
+      return ResolveStoredSkeleton(library, reference);
+    });
+    if (!document.ok()) return FromStatus(document.status());
+    out.skeleton = std::move(document->skeleton);
+    if (document->keys) {
+      if (document->keys->frame_count() > max_frames) {
+        return BadRequest(file_name + ": keys.duration: the keys make " +
+                              std::to_string(document->keys->frame_count()) +
+                              " frames; this service takes " + std::to_string(max_frames) +
+                              " at most",
+                          "keys.duration");
+      }
+      out.keys = std::move(document->keys);
+      out.clip.name = out.keys->name;
+    } else {
+      out.clip = std::move(*document->clip);
+      if (out.clip.frame_count() > max_frames) {
+        return BadRequest(file_name + ": frames: " + std::to_string(out.clip.frame_count()) +
+                              " frames; this service takes " + std::to_string(max_frames) +
+                              " at most",
+                          "frames");
+      }
+      out.clip.source_file = document->source_file;
+      out.clip.content_hash = document->content_hash;
+    }
+  } else if (gltf) {
+    GltfImportOptions options;
+    options.max_frames = max_frames;
+    auto motions = ParseGltf(call.body, file_name, "", options);
+    if (!motions.ok()) return FromStatus(motions.status());
+    if (motions->clips.size() != 1) {
+      return BadRequest(file_name + ": holds " + std::to_string(motions->clips.size()) +
+                        " animations; POST /v1/import stores files with several clips");
+    }
+    out.skeleton = std::move(motions->skeleton);
+    out.clip = std::move(motions->clips.front());
+    // (The glTF reader names the source itself: the original file, as the extras say, when
+    // the motion is what motionkb wrote, else this one.)
+  } else {
+    BvhReader reader;
+    bvh.max_frames = max_frames;
+    auto motion = reader.Parse(call.body, file_name, bvh);
+    if (!motion.ok()) return FromStatus(motion.status());
+    out.skeleton = std::move(motion->skeleton);
+    out.clip = std::move(motion->clip);
+    out.clip.content_hash = ContentHash(call.body);
+    out.clip.source_file = file_name;
+  }
+  if (out.clip.name.empty()) out.clip.name = fs::path(file_name).stem().string();
+  if (out.skeleton.name.empty()) out.skeleton.name = file_name;
+  return {};
+}
+
+// ?group=, normalised into `out`; `out` stays as it is when absent.
+Problem GroupParam(const Query& query, std::string& out) {
+  auto group = Param(query, "group");
+  if (!group) return {};
+  auto normalized = NormalizeGroupPath(*group);
+  if (!normalized.ok()) {
+    return BadRequest("query parameter 'group': " + normalized.status().message(), "group");
+  }
+  out = std::move(normalized).value();
+  return {};
+}
+
+// The tag= parameters added to a tag map (a bare key gets the value "").
+Problem TagMapParams(const Query& query, std::map<std::string, std::string>& out) {
+  std::vector<std::pair<std::string, std::optional<std::string>>> tags;
+  if (Problem p = TagParams(query, tags)) return p;
+  for (auto& [key, value] : tags) out[key] = value.value_or("");
+  return {};
+}
+
+// Answers 304 when If-None-Match lists `etag` (true: the handler is done); sets the ETag.
+bool NotModified(Service::Impl::Call& call, const std::string& etag) {
+  call.res.set_header("ETag", etag);
+  if (!ETagListMatches(call.req.get_header_value("If-None-Match"), etag)) return false;
+  call.res.status = 304;
+  return true;
+}
+
+// 412, with the current ETag, unless `if_match` lists the clip's current ETag; `revision` gets
+// the clip's current revision.
+Problem CheckIfMatch(Library& library, const ClipInfo& info, const std::string& if_match,
+                     httplib::Response& res, int64_t& revision) {
+  auto current = library.CurrentRevision(info.id);
+  if (!current.ok()) return FromStatus(current.status());
+  revision = *current;
+  const std::string etag = ClipETag(info.id, revision);
+  if (ETagListMatches(if_match, etag)) return {};
+  res.set_header("ETag", etag);
+  Problem p =
+      MakeProblem(412, "clip '" + info.name + "' is at revision " + std::to_string(revision) +
+                           " (ETag " + etag + "); If-Match was " + if_match);
+  p.extra["current_etag"] = etag;
+  return p;
 }
 
 json FactValue(float value, bool angle = false) {
@@ -383,7 +507,7 @@ json AnalysisJson(const ClipAnalysis& a) {
 
 // One fact of a search request: {"min", "max"} filter (an arc for angles), {"target",
 // "weight"} ranking, or both. Angles come in degrees.
-Problem ReadFactQuery(const json& body, const char* key, Fact fact, bool angle, double scale,
+Problem ReadFactQuery(const json& body, const char* key, Fact fact, bool angle,
                       SearchQuery& query) {
   if (!body.contains(key)) return {};
   const json& v = body[key];
@@ -392,7 +516,7 @@ Problem ReadFactQuery(const json& body, const char* key, Fact fact, bool angle, 
   auto read = [&](const char* name, double& out) -> Problem {
     double value = 0.0;
     if (Problem p = ReadNumber(v[name], FieldPath(key, name), -limit, limit, value)) return p;
-    out = angle ? Radians(value) : value * scale;
+    out = angle ? Radians(value) : value;
     return {};
   };
   if (v.contains("min") || v.contains("max")) {
@@ -425,26 +549,151 @@ Problem ReadFactQuery(const json& body, const char* key, Fact fact, bool angle, 
   return {};
 }
 
-Problem ReadTags(const json& body, const char* key, std::vector<TagFilter>& out) {
-  if (!body.contains(key)) return {};
-  const json& list = body[key];
-  if (!list.is_array()) {
-    return BadRequest(
-        "field '" + std::string(key) + "': expected an array of \"key\" or \"key=value\"", key);
-  }
-  for (size_t i = 0; i < list.size(); ++i) {
+// The strings of the array body[key] (none when absent), each at most `max_length` bytes,
+// handed to take(text, field) with field naming the item ("tags[2]"); take may refuse one.
+template <class Take>
+Problem ReadStrings(const json& body, const char* key, size_t max_length, const char* expected,
+                    Take take) {
+  const auto it = body.find(key);
+  if (it == body.end()) return {};
+  if (!it->is_array())
+    return BadRequest("field '" + std::string(key) + "': expected " + expected, key);
+  for (size_t i = 0; i < it->size(); ++i) {
     std::string text;
     const std::string field = std::string(key) + "[" + std::to_string(i) + "]";
-    if (Problem p = ReadString(list[i], field, 1024, text)) return p;
-    const size_t eq = text.find('=');
-    TagFilter tag;
-    tag.key = text.substr(0, eq);
-    if (eq != std::string::npos) tag.value = text.substr(eq + 1);
-    if (tag.key.empty()) return BadRequest("field '" + field + "': the tag has no key", field);
-    out.push_back(std::move(tag));
+    if (Problem p = ReadString((*it)[i], field, max_length, text)) return p;
+    if (Problem p = take(std::move(text), field)) return p;
   }
   return {};
 }
+
+Problem ReadTags(const json& body, const char* key, std::vector<TagFilter>& out) {
+  return ReadStrings(body, key, 1024, "an array of \"key\" or \"key=value\"",
+                     [&](const std::string& text, const std::string& field) -> Problem {
+                       const size_t eq = text.find('=');
+                       TagFilter tag;
+                       tag.key = text.substr(0, eq);
+                       if (eq != std::string::npos) tag.value = text.substr(eq + 1);
+                       if (tag.key.empty()) {
+                         return BadRequest("field '" + field + "': the tag has no key", field);
+                       }
+                       out.push_back(std::move(tag));
+                       return {};
+                     });
+}
+
+// The facts a search names: its request field, the field of a hit's facts, which fact, and
+// whether it is an angle (degrees outside, radians inside).
+struct FactField {
+  const char* query;
+  const char* hit;
+  Fact fact;
+  bool angle;
+};
+constexpr FactField kFactFields[] = {
+    {"speed", "speed", Fact::kSpeed, false},
+    {"stride", "stride", Fact::kStride, false},
+    {"cadence", "cadence", Fact::kCadence, false},
+    {"turn_rate_deg", "turn_rate_deg", Fact::kTurnRate, true},
+    {"heading_deg", "travel_heading_deg", Fact::kTravelHeading, true},
+    {"travel_direction_deg", "travel_direction_deg", Fact::kTravelDirection, true},
+    {"duration", "duration", Fact::kDuration, false},
+};
+
+// body[key] as a boolean into `out` (unchanged when absent).
+Problem ReadBoolField(const json& body, const char* key, bool& out) {
+  const auto it = body.find(key);
+  if (it == body.end()) return {};
+  if (!it->is_boolean()) {
+    return BadRequest("field '" + std::string(key) + "': expected true or false", key);
+  }
+  out = it->get<bool>();
+  return {};
+}
+
+// body["wrap"]: "clamp" (the default) or "loop".
+Problem ReadWrap(const json& body, TimeWrap& out) {
+  out = TimeWrap::kClamp;
+  const auto it = body.find("wrap");
+  if (it == body.end()) return {};
+  std::string text;
+  if (Problem p = ReadString(*it, "wrap", 16, text)) return p;
+  if (text != "clamp" && text != "loop") {
+    return BadRequest("field 'wrap': expected clamp or loop, found '" + text + "'", "wrap");
+  }
+  out = text == "loop" ? TimeWrap::kLoop : TimeWrap::kClamp;
+  return {};
+}
+
+// A clip and its skeleton read from one snapshot, for sampling.
+struct LoadedClip {
+  ClipInfo info;
+  Clip clip;
+  Skeleton skeleton;
+};
+
+// The clip named by body field `field` (a name or #id), read with its skeleton.
+Problem LoadClip(Library& library, const json& value, const std::string& field, LoadedClip& out) {
+  std::string id;
+  if (Problem p = ReadString(value, field, 1024, id)) return p;
+  auto info = library.FindClip(id);
+  if (!info.ok()) {
+    Problem p = FromStatus(info.status());
+    if (info.status().code() == StatusCode::kNotFound) {
+      return MakeProblem(404, "field '" + field + "': " + info.status().message());
+    }
+    return p;
+  }
+  auto clip = library.ReadClip(info->id);
+  if (!clip.ok()) return FromStatus(clip.status());
+  auto skeleton = library.GetSkeleton(info->skeleton_id);
+  if (!skeleton.ok()) return FromStatus(skeleton.status());
+  out.info = std::move(info).value();
+  out.clip = std::move(clip).value();
+  out.skeleton = std::move(skeleton).value();
+  return {};
+}
+
+// Buffers for one pose of `joints` joints.
+struct PoseBuffers {
+  explicit PoseBuffers(size_t joints) : rotations(joints), translations(joints), world(joints) {}
+  glm::vec3 root{0.0f};
+  std::vector<glm::quat> rotations;
+  std::vector<glm::vec3> translations;
+  std::vector<JointTransform> world;
+  PoseSpan Span() { return {&root, rotations, translations}; }
+};
+
+// A pose as JSON: root_position, rotations [J][4] ([x, y, z, w]) and, with `world`, each
+// joint's world position [J][3] (translations[0] must hold the root position).
+json PoseJson(const Skeleton& skeleton, PoseBuffers& pose, bool world) {
+  json rotations = json::array();
+  for (const glm::quat& q : pose.rotations) rotations.push_back({q.x, q.y, q.z, q.w});
+  json out = {{"root_position", {pose.root.x, pose.root.y, pose.root.z}},
+              {"rotations", std::move(rotations)}};
+  if (world) {
+    std::vector<int> parents;
+    parents.reserve(skeleton.joints.size());
+    for (const Joint& joint : skeleton.joints) parents.push_back(joint.parent);
+    LocalToWorld(parents, pose.rotations, pose.translations, pose.world);
+    json positions = json::array();
+    for (const JointTransform& t : pose.world) {
+      positions.push_back({t.position.x, t.position.y, t.position.z});
+    }
+    out["world_positions"] = std::move(positions);
+  }
+  return out;
+}
+
+json JointNamesJson(const Skeleton& skeleton) {
+  json names = json::array();
+  for (const Joint& joint : skeleton.joints) names.push_back(joint.name);
+  return names;
+}
+
+constexpr size_t kMaxSampleTimes = 10000;
+constexpr size_t kMaxBlendSources = 64;
+constexpr double kMaxSampleTime = 1e7;  // seconds, either sign
 
 }  // namespace
 
@@ -515,6 +764,8 @@ std::vector<Service::Impl::Route> Service::Impl::MakeRoutes() {
        {},
        {}},
       {"POST", "/v1/search", Role::kReader, Body::kJson, none, &I::SearchClips, {}, {}},
+      {"POST", "/v1/sample", Role::kReader, Body::kJson, none, &I::SamplePoses, {}, {}},
+      {"POST", "/v1/blend", Role::kReader, Body::kJson, none, &I::Blend, {}, {}},
       {"POST",
        "/v1/import",
        Role::kAdmin,
@@ -539,15 +790,14 @@ Problem Service::Impl::Health(Call& call) {  // NOLINT(readability-make-member-f
 }
 
 Problem Service::Impl::OpenApi(Call& call) {
-  call.res.set_content(std::string(OpenApiDocument()), "application/json");
+  SetBody(call.res, std::string(OpenApiDocument()), "application/json");
   return {};
 }
 
 Problem Service::Impl::Stats(Call& call) {
-  std::optional<ReaderPool::Lease> lease;
-  std::optional<Library::Transaction> snapshot;
-  if (Problem p = ReadSnapshot(lease, snapshot)) return p;
-  auto counts = (*lease)->Counts();
+  Snapshot snapshot;
+  if (Problem p = ReadSnapshot(snapshot)) return p;
+  auto counts = snapshot->Counts();
   if (!counts.ok()) return FromStatus(counts.status());
   std::error_code ec;
   const auto file_bytes = fs::file_size(options_.library, ec);
@@ -593,20 +843,18 @@ Problem Service::Impl::Stats(Call& call) {
 // ------------------------------------------------------------------ groups
 
 Problem Service::Impl::ListGroups(Call& call) {
-  std::optional<ReaderPool::Lease> lease;
-  std::optional<Library::Transaction> snapshot;
-  if (Problem p = ReadSnapshot(lease, snapshot)) return p;
-  auto tree = (*lease)->GroupTree("");
+  Snapshot snapshot;
+  if (Problem p = ReadSnapshot(snapshot)) return p;
+  auto tree = snapshot->GroupTree("");
   if (!tree.ok()) return FromStatus(tree.status());
   SendJson(call.res, GroupJson(*tree));
   return {};
 }
 
 Problem Service::Impl::GetGroup(Call& call) {
-  std::optional<ReaderPool::Lease> lease;
-  std::optional<Library::Transaction> snapshot;
-  if (Problem p = ReadSnapshot(lease, snapshot)) return p;
-  auto tree = (*lease)->GroupTree(call.params[0]);
+  Snapshot snapshot;
+  if (Problem p = ReadSnapshot(snapshot)) return p;
+  auto tree = snapshot->GroupTree(call.params[0]);
   if (!tree.ok()) return FromStatus(tree.status());
   SendJson(call.res, GroupJson(*tree));
   return {};
@@ -643,8 +891,7 @@ Problem Service::Impl::PutGroup(Call& call) {
   }
   auto tree = writer_->GroupTree(*path);
   if (!tree.ok()) return FromStatus(tree.status());
-  if (Status s = transaction->Commit(); !s.ok()) return FromStatus(s);
-  if (Status s = ReloadIndex(); !s.ok()) return FromStatus(s);
+  if (Problem p = CommitAndReload(*transaction)) return p;
   if (!existed) call.res.set_header("Location", "/v1/groups/" + *path);
   SendJson(call.res, GroupJson(*tree), existed ? 200 : 201);
   return {};
@@ -662,10 +909,9 @@ Problem Service::Impl::DeleteGroup(Call& call) {
 // ------------------------------------------------------------------ skeletons
 
 Problem Service::Impl::ListSkeletons(Call& call) {
-  std::optional<ReaderPool::Lease> lease;
-  std::optional<Library::Transaction> snapshot;
-  if (Problem p = ReadSnapshot(lease, snapshot)) return p;
-  auto list = (*lease)->ListSkeletons();
+  Snapshot snapshot;
+  if (Problem p = ReadSnapshot(snapshot)) return p;
+  auto list = snapshot->ListSkeletons();
   if (!list.ok()) return FromStatus(list.status());
   json out = json::array();
   for (const SkeletonInfo& info : *list) {
@@ -683,13 +929,12 @@ Problem Service::Impl::ListSkeletons(Call& call) {
 Problem Service::Impl::GetSkeleton(Call& call) {
   auto id = ParseId(call.params[0]);
   if (!id) return MakeProblem(404, "skeleton '" + call.params[0] + "' does not exist");
-  std::optional<ReaderPool::Lease> lease;
-  std::optional<Library::Transaction> snapshot;
-  if (Problem p = ReadSnapshot(lease, snapshot)) return p;
-  auto skeleton = (*lease)->GetSkeleton(*id);
+  Snapshot snapshot;
+  if (Problem p = ReadSnapshot(snapshot)) return p;
+  auto skeleton = snapshot->GetSkeleton(*id);
   if (!skeleton.ok()) return FromStatus(skeleton.status());
   int64_t clip_count = 0;
-  auto list = (*lease)->ListSkeletons();
+  auto list = snapshot->ListSkeletons();
   if (!list.ok()) return FromStatus(list.status());
   for (const SkeletonInfo& info : *list) {
     if (info.id == *id) clip_count = info.clip_count;
@@ -779,13 +1024,7 @@ Problem Service::Impl::PutLimits(Call& call) {
 
 Problem Service::Impl::ListClips(Call& call) {
   ClipQuery query;
-  if (auto group = Param(call.query, "group")) {
-    auto normalized = NormalizeGroupPath(*group);
-    if (!normalized.ok()) {
-      return BadRequest("query parameter 'group': " + normalized.status().message(), "group");
-    }
-    query.group = *normalized;
-  }
+  if (Problem p = GroupParam(call.query, query.group)) return p;
   if (Problem p = TagParams(call.query, query.tags)) return p;
   if (auto q = Param(call.query, "q")) query.text = *q;
   int64_t limit = options_.limits.default_page_size;
@@ -797,10 +1036,9 @@ Problem Service::Impl::ListClips(Call& call) {
     query.after_id = *after;
   }
   query.limit = static_cast<int>(limit) + 1;  // one more tells whether another page follows
-  std::optional<ReaderPool::Lease> lease;
-  std::optional<Library::Transaction> snapshot;
-  if (Problem p = ReadSnapshot(lease, snapshot)) return p;
-  auto clips = (*lease)->QueryClips(query);
+  Snapshot snapshot;
+  if (Problem p = ReadSnapshot(snapshot)) return p;
+  auto clips = snapshot->QueryClips(query);
   if (!clips.ok()) return FromStatus(clips.status());
   const bool more = static_cast<int64_t>(clips->size()) > limit;
   if (more) clips->pop_back();
@@ -817,21 +1055,14 @@ Problem Service::Impl::ListClips(Call& call) {
 }
 
 Problem Service::Impl::GetClip(Call& call) {
-  std::optional<ReaderPool::Lease> lease;
-  std::optional<Library::Transaction> snapshot;
-  if (Problem p = ReadSnapshot(lease, snapshot)) return p;
-  auto info = (*lease)->FindClip(call.params[0]);
-  if (!info.ok()) return FromStatus(info.status());
-  auto revision = (*lease)->CurrentRevision(info->id);
+  Snapshot snapshot;
+  std::optional<ClipInfo> info;
+  if (Problem p = ReadClipSnapshot(snapshot, call.params[0], info)) return p;
+  auto revision = snapshot->CurrentRevision(info->id);
   if (!revision.ok()) return FromStatus(revision.status());
-  const std::string etag = ClipETag(info->id, *revision);
-  call.res.set_header("ETag", etag);
-  if (ETagListMatches(call.req.get_header_value("If-None-Match"), etag)) {
-    call.res.status = 304;
-    return {};
-  }
+  if (NotModified(call, ClipETag(info->id, *revision))) return {};
   json out = ClipJson(*info, *revision);
-  auto analysis = (*lease)->GetClipAnalysis(info->id);
+  auto analysis = snapshot->GetClipAnalysis(info->id);
   if (analysis.ok()) {
     out["analysis"] = AnalysisJson(*analysis);
   } else if (analysis.status().code() == StatusCode::kNotFound) {
@@ -844,29 +1075,29 @@ Problem Service::Impl::GetClip(Call& call) {
 }
 
 Problem Service::Impl::PostClip(Call& call) {
-  BvhImportOptions bvh;
-  if (Problem p = MotionParams(call.query, bvh)) return p;
-  std::string file_name = SafeFileName(Param(call.query, "filename").value_or(""));
   auto name = Param(call.query, "name");
-  if (file_name.empty()) file_name = name.value_or("upload") + ".bvh";
   ParsedMotion motion;
-  if (Problem p = ParseMotionBody(call.body, MediaTypeOf(call.req), file_name, bvh,
-                                  options_.limits.max_frames_per_clip, motion)) {
-    return p;
+  {
+    Snapshot snapshot;  // resolves a JSON clip's skeleton reference
+    if (Problem p = ReadSnapshot(snapshot)) return p;
+    if (Problem p = ParseMotionBody(call, name.value_or("upload"),
+                                    options_.limits.max_frames_per_clip, *snapshot, motion)) {
+      return p;
+    }
   }
   Clip& clip = motion.clip;
-  if (name) clip.name = *name;
-  if (auto group = Param(call.query, "group")) {
-    auto normalized = NormalizeGroupPath(*group);
-    if (!normalized.ok()) {
-      return BadRequest("query parameter 'group': " + normalized.status().message(), "group");
-    }
-    clip.group = *normalized;
+  if (motion.keys) {  // the query's metadata goes to the keys, which the library stores
+    KeyframeClip& keys = *motion.keys;
+    if (name) keys.name = *name;
+    if (Problem p = GroupParam(call.query, keys.group)) return p;
+    if (Problem p = TagMapParams(call.query, keys.tags)) return p;
+    if (auto description = Param(call.query, "description")) keys.description = *description;
+  } else {
+    if (name) clip.name = *name;
+    if (Problem p = GroupParam(call.query, clip.group)) return p;
+    if (Problem p = TagMapParams(call.query, clip.tags)) return p;
+    if (auto description = Param(call.query, "description")) clip.description = *description;
   }
-  std::vector<std::pair<std::string, std::optional<std::string>>> tags;
-  if (Problem p = TagParams(call.query, tags)) return p;
-  for (auto& [key, value] : tags) clip.tags[key] = value.value_or("");
-  if (auto description = Param(call.query, "description")) clip.description = *description;
 
   std::unique_lock<std::timed_mutex> lock;
   if (Problem p = LockWriter(lock, call.res)) return p;
@@ -875,12 +1106,17 @@ Problem Service::Impl::PostClip(Call& call) {
   auto skeleton_id = writer_->PutSkeleton(motion.skeleton);
   if (!skeleton_id.ok()) return FromStatus(skeleton_id.status());
   clip.skeleton_id = *skeleton_id;
-  auto id = writer_->PutClip(clip);
+  Result<int64_t> id = 0;
+  if (motion.keys) {
+    motion.keys->skeleton_id = *skeleton_id;
+    id = writer_->PutKeyframeClip(*motion.keys);
+  } else {
+    id = writer_->PutClip(clip);
+  }
   if (!id.ok()) return FromStatus(id.status());
   auto info = writer_->GetClipInfo(*id);
   if (!info.ok()) return FromStatus(info.status());
-  if (Status s = transaction->Commit(); !s.ok()) return FromStatus(s);
-  if (Status s = ReloadIndex(); !s.ok()) return FromStatus(s);
+  if (Problem p = CommitAndReload(*transaction)) return p;
   call.res.set_header("Location", "/v1/clips/" + std::to_string(*id));
   call.res.set_header("ETag", ClipETag(*id, 1));
   SendJson(call.res, ClipJson(*info, 1), 201);
@@ -894,41 +1130,42 @@ Problem Service::Impl::PutClip(Call& call) {
                        "PUT /v1/clips/{id} needs an If-Match header with the clip's current "
                        "ETag (from GET /v1/clips/{id})");
   }
-  BvhImportOptions bvh;
-  if (Problem p = MotionParams(call.query, bvh)) return p;
+  // The clip and its ETag as a reader sees them, then the body parsed, all before taking the
+  // writer: a large body holds up no other write while it is parsed.
+  ParsedMotion motion;
+  {
+    Snapshot snapshot;
+    std::optional<ClipInfo> info;
+    if (Problem p = ReadClipSnapshot(snapshot, call.params[0], info)) return p;
+    int64_t revision = 0;
+    if (Problem p = CheckIfMatch(*snapshot, *info, if_match, call.res, revision)) return p;
+    if (Problem p = ParseMotionBody(call, info->name, options_.limits.max_frames_per_clip,
+                                    *snapshot, motion)) {
+      return p;
+    }
+  }
   std::unique_lock<std::timed_mutex> lock;
   if (Problem p = LockWriter(lock, call.res)) return p;
   auto transaction = writer_->BeginTransaction();
   if (!transaction.ok()) return FromStatus(transaction.status());
-  auto info = writer_->FindClip(call.params[0]);
+  auto info = writer_->FindClip(call.params[0]);  // again: another write may have come first
   if (!info.ok()) return FromStatus(info.status());
-  auto revision = writer_->CurrentRevision(info->id);
-  if (!revision.ok()) return FromStatus(revision.status());
-  const std::string etag = ClipETag(info->id, *revision);
-  if (!ETagListMatches(if_match, etag)) {
-    call.res.set_header("ETag", etag);
-    Problem p =
-        MakeProblem(412, "clip '" + info->name + "' is at revision " + std::to_string(*revision) +
-                             " (ETag " + etag + "); If-Match was " + if_match);
-    p.extra["current_etag"] = etag;
-    return p;
-  }
-  std::string file_name = SafeFileName(Param(call.query, "filename").value_or(""));
-  if (file_name.empty()) file_name = info->name + ".bvh";
-  ParsedMotion motion;
-  if (Problem p = ParseMotionBody(call.body, MediaTypeOf(call.req), file_name, bvh,
-                                  options_.limits.max_frames_per_clip, motion)) {
-    return p;
-  }
+  int64_t revision = 0;
+  if (Problem p = CheckIfMatch(*writer_, *info, if_match, call.res, revision)) return p;
   auto skeleton_id = writer_->PutSkeleton(motion.skeleton);
   if (!skeleton_id.ok()) return FromStatus(skeleton_id.status());
   motion.clip.skeleton_id = *skeleton_id;
-  auto next = writer_->ReviseClip(info->id, *revision, motion.clip, call.who.name);
+  Result<int64_t> next = 0;
+  if (motion.keys) {
+    motion.keys->skeleton_id = *skeleton_id;
+    next = writer_->ReviseKeyframeClip(info->id, revision, *motion.keys, call.who.name);
+  } else {
+    next = writer_->ReviseClip(info->id, revision, motion.clip, call.who.name);
+  }
   if (!next.ok()) return FromStatus(next.status());
   auto after = writer_->GetClipInfo(info->id);
   if (!after.ok()) return FromStatus(after.status());
-  if (Status s = transaction->Commit(); !s.ok()) return FromStatus(s);
-  if (Status s = ReloadIndex(); !s.ok()) return FromStatus(s);
+  if (Problem p = CommitAndReload(*transaction)) return p;
   call.res.set_header("ETag", ClipETag(info->id, *next));
   SendJson(call.res, ClipJson(*after, *next));
   return {};
@@ -943,16 +1180,11 @@ Problem Service::Impl::DeleteClip(Call& call) {
   if (!info.ok()) return FromStatus(info.status());
   const std::string if_match = call.req.get_header_value("If-Match");
   if (!if_match.empty()) {
-    auto revision = writer_->CurrentRevision(info->id);
-    if (!revision.ok()) return FromStatus(revision.status());
-    if (!ETagListMatches(if_match, ClipETag(info->id, *revision))) {
-      return MakeProblem(412, "clip '" + info->name + "' is at revision " +
-                                  std::to_string(*revision) + "; If-Match was " + if_match);
-    }
+    int64_t revision = 0;
+    if (Problem p = CheckIfMatch(*writer_, *info, if_match, call.res, revision)) return p;
   }
   if (Status s = writer_->RemoveClip(info->id); !s.ok()) return FromStatus(s);
-  if (Status s = transaction->Commit(); !s.ok()) return FromStatus(s);
-  if (Status s = ReloadIndex(); !s.ok()) return FromStatus(s);
+  if (Problem p = CommitAndReload(*transaction)) return p;
   call.res.status = 204;
   return {};
 }
@@ -963,12 +1195,10 @@ Problem Service::Impl::GetFrames(Call& call) {
     return BadRequest("query parameter 'format': expected json or f32, found '" + format + "'",
                       "format");
   }
-  std::optional<ReaderPool::Lease> lease;
-  std::optional<Library::Transaction> snapshot;
-  if (Problem p = ReadSnapshot(lease, snapshot)) return p;
-  auto info = (*lease)->FindClip(call.params[0]);
-  if (!info.ok()) return FromStatus(info.status());
-  auto revision = (*lease)->CurrentRevision(info->id);
+  Snapshot snapshot;
+  std::optional<ClipInfo> info;
+  if (Problem p = ReadClipSnapshot(snapshot, call.params[0], info)) return p;
+  auto revision = snapshot->CurrentRevision(info->id);
   if (!revision.ok()) return FromStatus(revision.status());
   const int64_t frames = info->frame_count;
   int64_t from = 0, to = frames;
@@ -979,56 +1209,69 @@ Problem Service::Impl::GetFrames(Call& call) {
                           ", " + std::to_string(to) + ") holds no frames",
                       "to");
   }
-  const std::string etag = ClipETag(info->id, *revision);
-  call.res.set_header("ETag", etag);
-  if (ETagListMatches(call.req.get_header_value("If-None-Match"), etag)) {
-    call.res.status = 304;
-    return {};
+  const size_t n = static_cast<size_t>(to - from);
+  if (format == "json" && static_cast<int64_t>(n) > options_.limits.max_json_frames) {
+    return BadRequest("the range holds " + std::to_string(n) +
+                          " frames; format=json returns at most " +
+                          std::to_string(options_.limits.max_json_frames) +
+                          " (page with from/to, or use format=f32)",
+                      "to");
   }
+  if (NotModified(call, ClipETag(info->id, *revision))) return {};
   const size_t joints = static_cast<size_t>(info->joint_count);
   const size_t total = static_cast<size_t>(frames);
   const bool translations = info->has_translations;
-  const size_t n = static_cast<size_t>(to - from);
   const size_t first = static_cast<size_t>(from);
   // Offsets of the three arrays in the stored BLOB (docs/frame-blob.md).
   const size_t roots_at = kFrameBlobHeaderBytes;
   const size_t rotations_at = roots_at + 12 * total;
   const size_t locals_at = rotations_at + 16 * total * joints;
-  Library& library = **lease;
-  uint8_t header[kFrameBlobHeaderBytes];
-  if (Status s = library.ReadFrameBlobBytes(info->id, 0, header); !s.ok()) return FromStatus(s);
-  const auto u32 = [&](int at) {
-    return uint32_t{header[at]} | uint32_t{header[at + 1]} << 8 | uint32_t{header[at + 2]} << 16 |
-           uint32_t{header[at + 3]} << 24;
-  };
-  if (std::memcmp(header, "MKBF", 4) != 0 || u32(4) != kFrameBlobVersion ||
-      u32(8) != static_cast<uint32_t>(frames) || u32(12) != static_cast<uint32_t>(joints)) {
+  Library& library = *snapshot;
+  // The stored BLOB's header must say what the clip's record says.
+  auto header_problem = [&](const uint8_t* header) -> Problem {
+    const auto u32 = [&](int at) {
+      return uint32_t{header[at]} | uint32_t{header[at + 1]} << 8 | uint32_t{header[at + 2]} << 16 |
+             uint32_t{header[at + 3]} << 24;
+    };
+    if (std::memcmp(header, "MKBF", 4) == 0 && u32(4) == kFrameBlobVersion &&
+        u32(8) == static_cast<uint32_t>(frames) && u32(12) == static_cast<uint32_t>(joints)) {
+      return {};
+    }
     return FromStatus(Status::Corruption("clip '" + info->name +
                                          "': the frames BLOB's header does not match its record"));
-  }
+  };
 
   if (format == "f32") {
-    // A frames BLOB (docs/frame-blob.md) of the requested frames, read range by range.
-    std::string body(FrameBlobSize(static_cast<int>(n), info->joint_count, translations), '\0');
+    // A frames BLOB (docs/frame-blob.md) of the requested frames, read straight into the
+    // response: all frames are the stored BLOB itself (one read); a range is its header and
+    // each array's part.
+    std::string& body = call.res.body;
+    body.assign(FrameBlobSize(static_cast<int>(n), info->joint_count, translations), '\0');
     uint8_t* out = reinterpret_cast<uint8_t*>(body.data());
-    std::memcpy(out, header, kFrameBlobHeaderBytes);
-    const uint32_t count = static_cast<uint32_t>(n);
-    for (int i = 0; i < 4; ++i) out[8 + i] = static_cast<uint8_t>(count >> (8 * i));
-    size_t at = kFrameBlobHeaderBytes;
+    size_t at = 0;
     auto copy = [&](size_t offset, size_t bytes) {
       Status s = library.ReadFrameBlobBytes(info->id, offset, {out + at, bytes});
       at += bytes;
       return s;
     };
-    Status s = copy(roots_at + 12 * first, 12 * n);
-    if (s.ok()) s = copy(rotations_at + 16 * joints * first, 16 * joints * n);
-    if (s.ok() && translations) s = copy(locals_at + 12 * joints * first, 12 * joints * n);
+    Status s;
+    if (n == total) {
+      s = copy(0, body.size());
+    } else {
+      s = copy(0, kFrameBlobHeaderBytes);
+      if (s.ok()) s = copy(roots_at + 12 * first, 12 * n);
+      if (s.ok()) s = copy(rotations_at + 16 * joints * first, 16 * joints * n);
+      if (s.ok() && translations) s = copy(locals_at + 12 * joints * first, 12 * joints * n);
+    }
     if (!s.ok()) return FromStatus(s);
+    if (Problem p = header_problem(out)) return p;
+    const uint32_t count = static_cast<uint32_t>(n);
+    for (int i = 0; i < 4; ++i) out[8 + i] = static_cast<uint8_t>(count >> (8 * i));
     call.res.set_header("Motionkb-Frame-Count", std::to_string(n));
     call.res.set_header("Motionkb-Joint-Count", std::to_string(joints));
     call.res.set_header("Motionkb-First-Frame", std::to_string(from));
     call.res.set_header("Motionkb-Fps", json(info->fps).dump());
-    call.res.set_content(body, "application/octet-stream");
+    call.res.set_header("Content-Type", "application/octet-stream");
     return {};
   }
   std::vector<uint8_t> blob;
@@ -1037,16 +1280,10 @@ Problem Service::Impl::GetFrames(Call& call) {
     return FromStatus(Status::Corruption("clip '" + info->name +
                                          "': frames BLOB size does not match its record"));
   }
+  if (Problem p = header_problem(blob.data())) return p;
   const uint8_t* roots = blob.data() + roots_at;
   const uint8_t* rotations = blob.data() + rotations_at;
   const uint8_t* locals = blob.data() + locals_at;
-  if (static_cast<int64_t>(n) > options_.limits.max_json_frames) {
-    return BadRequest("the range holds " + std::to_string(n) +
-                          " frames; format=json returns at most " +
-                          std::to_string(options_.limits.max_json_frames) +
-                          " (page with from/to, or use format=f32)",
-                      "to");
-  }
   auto floats = [](const uint8_t* p, size_t count) {
     json out = json::array();
     for (size_t i = 0; i < count; ++i) {
@@ -1058,7 +1295,7 @@ Problem Service::Impl::GetFrames(Call& call) {
   };
   json root_positions = json::array(), rotation_frames = json::array(),
        local_frames = json::array();
-  for (size_t f = static_cast<size_t>(from); f < static_cast<size_t>(to); ++f) {
+  for (size_t f = first; f < static_cast<size_t>(to); ++f) {
     root_positions.push_back(floats(roots + 12 * f, 3));
     json rot = json::array();
     for (size_t j = 0; j < joints; ++j) rot.push_back(floats(rotations + 16 * (f * joints + j), 4));
@@ -1083,12 +1320,10 @@ Problem Service::Impl::GetFrames(Call& call) {
 }
 
 Problem Service::Impl::ListRevisions(Call& call) {
-  std::optional<ReaderPool::Lease> lease;
-  std::optional<Library::Transaction> snapshot;
-  if (Problem p = ReadSnapshot(lease, snapshot)) return p;
-  auto info = (*lease)->FindClip(call.params[0]);
-  if (!info.ok()) return FromStatus(info.status());
-  auto revisions = (*lease)->ListRevisions(info->id);
+  Snapshot snapshot;
+  std::optional<ClipInfo> info;
+  if (Problem p = ReadClipSnapshot(snapshot, call.params[0], info)) return p;
+  auto revisions = snapshot->ListRevisions(info->id);
   if (!revisions.ok()) return FromStatus(revisions.status());
   json list = json::array();
   for (const ClipRevision& r : *revisions) {
@@ -1114,9 +1349,9 @@ Problem Service::Impl::ExportClip(Call& call) {
   const std::string format_name = Param(call.query, "format").value_or("bvh");
   auto format = ParseExportFormat(format_name);
   if (!format) {
-    return BadRequest(
-        "query parameter 'format': expected bvh, glb, gltf or csv, found '" + format_name + "'",
-        "format");
+    return BadRequest("query parameter 'format': expected bvh, glb, gltf, csv or json, found '" +
+                          format_name + "'",
+                      "format");
   }
   ExportOptions options;
   options.format = *format;
@@ -1132,12 +1367,10 @@ Problem Service::Impl::ExportClip(Call& call) {
   double scale = 0.0;
   if (Problem p = NumberParam(call.query, "scale", 1e-6, 1e6, scale)) return p;
   options.bvh_scale = static_cast<float>(scale);
-  std::optional<ReaderPool::Lease> lease;
-  std::optional<Library::Transaction> snapshot;
-  if (Problem p = ReadSnapshot(lease, snapshot)) return p;
-  auto info = (*lease)->FindClip(call.params[0]);
-  if (!info.ok()) return FromStatus(info.status());
-  auto file = ExportClips(**lease, {"#" + std::to_string(info->id)}, "", options);
+  Snapshot snapshot;
+  std::optional<ClipInfo> info;
+  if (Problem p = ReadClipSnapshot(snapshot, call.params[0], info)) return p;
+  auto file = ExportClips(*snapshot, {"#" + std::to_string(info->id)}, "", options);
   if (!file.ok()) return FromStatus(file.status());
   const char* type = "application/octet-stream";
   switch (*format) {
@@ -1153,10 +1386,13 @@ Problem Service::Impl::ExportClip(Call& call) {
     case ExportFormat::kCsv:
       type = "text/csv";
       break;
+    case ExportFormat::kJson:
+      type = "application/json";
+      break;
   }
   call.res.set_header("Content-Disposition",
                       "attachment; filename=\"" + SafeFileName(file->default_name) + "\"");
-  call.res.set_content(file->bytes, type);
+  SetBody(call.res, std::move(file->bytes), type);
   return {};
 }
 
@@ -1173,47 +1409,35 @@ Problem Service::Impl::SearchClips(Call& call) {
     return p;
   }
   SearchQuery query;
-  if (body->contains("types")) {
-    const json& types = (*body)["types"];
-    if (!types.is_array())
-      return BadRequest("field 'types': expected an array of group paths", "types");
-    for (size_t i = 0; i < types.size(); ++i) {
-      std::string text;
-      const std::string field = "types[" + std::to_string(i) + "]";
-      if (Problem p = ReadString(types[i], field, 1024, text)) return p;
-      auto normalized = NormalizeGroupPath(text);
-      if (!normalized.ok())
-        return BadRequest("field '" + field + "': " + normalized.status().message(), field);
-      query.types.push_back(*normalized);
-    }
+  if (Problem p = ReadStrings(
+          *body, "types", 1024, "an array of group paths",
+          [&](const std::string& text, const std::string& field) -> Problem {
+            auto normalized = NormalizeGroupPath(text);
+            if (!normalized.ok()) {
+              return BadRequest("field '" + field + "': " + normalized.status().message(), field);
+            }
+            query.types.push_back(std::move(normalized).value());
+            return {};
+          })) {
+    return p;
   }
   if (Problem p = ReadTags(*body, "tags", query.with_tags)) return p;
   if (Problem p = ReadTags(*body, "without_tags", query.without_tags)) return p;
-  if (body->contains("gaits")) {
-    const json& gaits = (*body)["gaits"];
-    if (!gaits.is_array()) return BadRequest("field 'gaits': expected an array", "gaits");
-    for (size_t i = 0; i < gaits.size(); ++i) {
-      std::string text;
-      const std::string field = "gaits[" + std::to_string(i) + "]";
-      if (Problem p = ReadString(gaits[i], field, 64, text)) return p;
-      auto gait = ParseGaitClass(text);
-      if (!gait.ok()) return BadRequest("field '" + field + "': " + gait.status().message(), field);
-      query.gaits.push_back(*gait);
-    }
-  }
-  if (Problem p = ReadFactQuery(*body, "speed", Fact::kSpeed, false, 1.0, query)) return p;
-  if (Problem p = ReadFactQuery(*body, "stride", Fact::kStride, false, 1.0, query)) return p;
-  if (Problem p = ReadFactQuery(*body, "cadence", Fact::kCadence, false, 1.0, query)) return p;
-  if (Problem p = ReadFactQuery(*body, "turn_rate_deg", Fact::kTurnRate, true, 1.0, query))
-    return p;
-  if (Problem p = ReadFactQuery(*body, "heading_deg", Fact::kTravelHeading, true, 1.0, query)) {
+  if (Problem p = ReadStrings(*body, "gaits", 64, "an array of gait names",
+                              [&](const std::string& text, const std::string& field) -> Problem {
+                                auto gait = ParseGaitClass(text);
+                                if (!gait.ok()) {
+                                  return BadRequest(
+                                      "field '" + field + "': " + gait.status().message(), field);
+                                }
+                                query.gaits.push_back(*gait);
+                                return {};
+                              })) {
     return p;
   }
-  if (Problem p =
-          ReadFactQuery(*body, "travel_direction_deg", Fact::kTravelDirection, true, 1.0, query)) {
-    return p;
+  for (const FactField& f : kFactFields) {
+    if (Problem p = ReadFactQuery(*body, f.query, f.fact, f.angle, query)) return p;
   }
-  if (Problem p = ReadFactQuery(*body, "duration", Fact::kDuration, false, 1.0, query)) return p;
   if (body->contains("text")) {
     if (Problem p = ReadString((*body)["text"], "text", 1024, query.text)) return p;
   }
@@ -1245,15 +1469,17 @@ Problem Service::Impl::SearchClips(Call& call) {
   if (query.text.empty()) {
     result = Search(*index, query);  // the index alone: no library read
   } else {
-    std::optional<ReaderPool::Lease> lease;
-    std::optional<Library::Transaction> snapshot;
-    if (Problem p = ReadSnapshot(lease, snapshot)) return p;
-    result = Search(**lease, *index, query);
+    Snapshot snapshot;
+    if (Problem p = ReadSnapshot(snapshot)) return p;
+    result = Search(*snapshot, *index, query);
   }
   if (!result.ok()) return FromStatus(result.status());
   json hits = json::array();
   for (const SearchHit& hit : result->hits) {
-    const auto fact = [&](Fact f) { return hit.facts[static_cast<int>(f)]; };
+    json facts = json::object();
+    for (const FactField& f : kFactFields) {
+      facts[f.hit] = FactValue(hit.facts[static_cast<int>(f.fact)], f.angle);
+    }
     hits.push_back({{"kind", hit.kind == EntryKind::kClip ? "clip" : "segment"},
                     {"clip_id", hit.clip_id},
                     {"clip_name", hit.clip_name},
@@ -1262,14 +1488,7 @@ Problem Service::Impl::SearchClips(Call& call) {
                     {"first_frame", hit.first_frame},
                     {"last_frame", hit.last_frame},
                     {"gait", GaitClassName(hit.gait)},
-                    {"facts",
-                     {{"speed", FactValue(fact(Fact::kSpeed))},
-                      {"stride", FactValue(fact(Fact::kStride))},
-                      {"cadence", FactValue(fact(Fact::kCadence))},
-                      {"turn_rate_deg", FactValue(fact(Fact::kTurnRate), true)},
-                      {"travel_heading_deg", FactValue(fact(Fact::kTravelHeading), true)},
-                      {"travel_direction_deg", FactValue(fact(Fact::kTravelDirection), true)},
-                      {"duration", FactValue(fact(Fact::kDuration))}}},
+                    {"facts", std::move(facts)},
                     {"score", hit.score},
                     {"links", {{"clip", "/v1/clips/" + std::to_string(hit.clip_id)}}}});
   }
@@ -1281,13 +1500,7 @@ Problem Service::Impl::SearchClips(Call& call) {
 
 Problem Service::Impl::Import(Call& call) {
   ImportOptions options;
-  if (auto group = Param(call.query, "group")) {
-    auto normalized = NormalizeGroupPath(*group);
-    if (!normalized.ok()) {
-      return BadRequest("query parameter 'group': " + normalized.status().message(), "group");
-    }
-    options.group = *normalized;
-  }
+  if (Problem p = GroupParam(call.query, options.group)) return p;
   if (auto pattern = Param(call.query, "pattern")) {
     auto parsed = NamePattern::Parse(*pattern);
     if (!parsed.ok()) {
@@ -1295,9 +1508,7 @@ Problem Service::Impl::Import(Call& call) {
     }
     options.name_pattern = std::move(parsed).value();
   }
-  std::vector<std::pair<std::string, std::optional<std::string>>> tags;
-  if (Problem p = TagParams(call.query, tags)) return p;
-  for (auto& [key, value] : tags) options.tags[key] = value.value_or("");
+  if (Problem p = TagMapParams(call.query, options.tags)) return p;
   if (Problem p = MotionParams(call.query, options.bvh)) return p;
   if (Problem p = BoolParam(call.query, "replace", options.replace)) return p;
   if (Problem p = BoolParam(call.query, "stop_on_error", options.stop_on_error)) return p;
@@ -1325,6 +1536,7 @@ Problem Service::Impl::Import(Call& call) {
   bool too_large = false, too_slow = false, bad_name = false;
   std::string bad_part;
   const auto deadline = std::chrono::steady_clock::now() + options_.limits.body_timeout;
+  auto last_data = std::chrono::steady_clock::now();
   auto open_file = [&](const std::string& name) {
     const std::string folder = dir.path() + "/" + std::to_string(files.size());
     fs::create_directory(folder);
@@ -1339,7 +1551,8 @@ Problem Service::Impl::Import(Call& call) {
       too_large = true;
       return false;
     }
-    if (std::chrono::steady_clock::now() > deadline) {
+    last_data = std::chrono::steady_clock::now();
+    if (last_data > deadline) {
       too_slow = true;
       return false;
     }
@@ -1363,7 +1576,7 @@ Problem Service::Impl::Import(Call& call) {
         },
         append);
   } else {
-    const std::string media = MediaTypeOf(call.req);
+    const std::string media = MediaType(call.req.get_header_value("Content-Type"));
     const std::string name = SafeFileName(Param(call.query, "filename").value_or(""));
     if (name.empty()) {
       return BadRequest("a raw import body needs ?filename=NAME.bvh (or send multipart/form-data)",
@@ -1391,8 +1604,8 @@ Problem Service::Impl::Import(Call& call) {
     return BadRequest("multipart part '" + bad_part + "' has no usable filename", bad_part);
   }
   if (!read) {
-    call.res.set_header("Connection", "close");
-    return BadRequest("the request body could not be read (connection closed or bad multipart)");
+    // A bad multipart body fails at once; a stalled one after --io-timeout (408).
+    return BodyReadFailed(call.res, std::chrono::steady_clock::now() - last_data);
   }
   if (files.empty()) return BadRequest("the import holds no files");
 
@@ -1458,6 +1671,316 @@ Problem Service::Impl::Import(Call& call) {
     return p;
   }
   SendJson(call.res, body);
+  return {};
+}
+
+// ------------------------------------------------------------------ sampling and blending
+
+Problem Service::Impl::SamplePoses(Call& call) {
+  Problem problem;
+  auto body = ParseJsonBody(call.body, problem);
+  if (!body) return problem;
+  if (Problem p = CheckObject(*body, "", {"clip", "times", "wrap", "world"})) return p;
+  if (!body->contains("clip")) return BadRequest("field 'clip': missing (it is required)", "clip");
+  TimeWrap wrap = TimeWrap::kClamp;
+  if (Problem p = ReadWrap(*body, wrap)) return p;
+  bool world = false;
+  if (Problem p = ReadBoolField(*body, "world", world)) return p;
+  const auto times_it = body->find("times");
+  if (times_it == body->end() || !times_it->is_array() || times_it->empty()) {
+    return BadRequest("field 'times': expected a non-empty array of seconds", "times");
+  }
+  if (times_it->size() > kMaxSampleTimes) {
+    return BadRequest("field 'times': " + std::to_string(times_it->size()) + " times; at most " +
+                          std::to_string(kMaxSampleTimes),
+                      "times");
+  }
+  std::vector<double> times(times_it->size());
+  for (size_t i = 0; i < times.size(); ++i) {
+    const std::string field = "times[" + std::to_string(i) + "]";
+    if (Problem p = ReadNumber((*times_it)[i], field, -kMaxSampleTime, kMaxSampleTime, times[i])) {
+      return p;
+    }
+  }
+  LoadedClip loaded;
+  {
+    Snapshot snapshot;
+    if (Problem p = ReadSnapshot(snapshot)) return p;
+    if (Problem p = LoadClip(*snapshot, (*body)["clip"], "clip", loaded)) return p;
+  }
+  PoseBuffers pose(loaded.skeleton.joints.size());
+  json poses = json::array();
+  for (const double t : times) {
+    if (Status s = SamplePose(loaded.clip, loaded.skeleton, t, wrap, pose.Span()); !s.ok()) {
+      return FromStatus(s);
+    }
+    json entry = PoseJson(loaded.skeleton, pose, world);
+    entry["time"] = t;
+    poses.push_back(std::move(entry));
+  }
+  SendJson(call.res, {{"clip_id", loaded.info.id},
+                      {"clip_name", loaded.info.name},
+                      {"duration_seconds", loaded.info.duration_seconds()},
+                      {"joints", JointNamesJson(loaded.skeleton)},
+                      {"poses", std::move(poses)}});
+  return {};
+}
+
+Problem Service::Impl::Blend(Call& call) {
+  Problem problem;
+  auto body = ParseJsonBody(call.body, problem);
+  if (!body) return problem;
+  std::string operation;
+  if (!body->contains("operation")) {
+    return BadRequest("field 'operation': missing (it is required)", "operation");
+  }
+  if (Problem p = ReadString((*body)["operation"], "operation", 32, operation)) return p;
+  if (operation == "synth") return Synth(call, *body);
+  if (operation != "poses") {
+    return BadRequest("field 'operation': expected poses or synth, found '" + operation +
+                          "' (transition and fit_steps are not served yet)",
+                      "operation");
+  }
+  if (Problem p = CheckObject(*body, "", {"operation", "sources", "wrap", "world"})) return p;
+  TimeWrap wrap = TimeWrap::kClamp;
+  if (Problem p = ReadWrap(*body, wrap)) return p;
+  bool world = false;
+  if (Problem p = ReadBoolField(*body, "world", world)) return p;
+  const auto sources_it = body->find("sources");
+  if (sources_it == body->end() || !sources_it->is_array() || sources_it->empty()) {
+    return BadRequest(
+        "field 'sources': expected a non-empty array of {\"clip\", \"time\", \"weight\"}",
+        "sources");
+  }
+  if (sources_it->size() > kMaxBlendSources) {
+    return BadRequest("field 'sources': " + std::to_string(sources_it->size()) +
+                          " sources; at most " + std::to_string(kMaxBlendSources),
+                      "sources");
+  }
+  const size_t n = sources_it->size();
+  std::vector<LoadedClip> clips;  // one per distinct clip name
+  std::vector<size_t> clip_of(n);
+  std::vector<double> times(n);
+  std::vector<float> weights(n);
+  {
+    Snapshot snapshot;
+    if (Problem p = ReadSnapshot(snapshot)) return p;
+    std::map<std::string, size_t> by_name;
+    for (size_t i = 0; i < n; ++i) {
+      const json& source = (*sources_it)[i];
+      const std::string at = "sources[" + std::to_string(i) + "]";
+      if (Problem p = CheckObject(source, at, {"clip", "time", "weight"})) return p;
+      for (const char* required : {"clip", "time"}) {
+        if (!source.contains(required)) {
+          return BadRequest("field '" + FieldPath(at, required) + "': missing (it is required)",
+                            FieldPath(at, required));
+        }
+      }
+      if (Problem p = ReadNumber(source["time"], FieldPath(at, "time"), -kMaxSampleTime,
+                                 kMaxSampleTime, times[i])) {
+        return p;
+      }
+      double weight = 1.0;
+      if (source.contains("weight")) {
+        if (Problem p = ReadNumber(source["weight"], FieldPath(at, "weight"), 0.0, 1e6, weight)) {
+          return p;
+        }
+      }
+      weights[i] = static_cast<float>(weight);
+      const std::string key = source["clip"].is_string() ? source["clip"].get<std::string>() : "";
+      auto found = by_name.find(key);
+      if (found == by_name.end() || key.empty()) {
+        LoadedClip loaded;
+        if (Problem p = LoadClip(*snapshot, source["clip"], FieldPath(at, "clip"), loaded)) {
+          return p;
+        }
+        if (!clips.empty() && !clips.front().skeleton.SameStructure(loaded.skeleton, 1e-4f)) {
+          return BadRequest("field '" + FieldPath(at, "clip") + "': clip '" + loaded.info.name +
+                                "' has another skeleton than '" + clips.front().info.name +
+                                "' (blended poses need one skeleton)",
+                            FieldPath(at, "clip"));
+        }
+        found = by_name.emplace(key, clips.size()).first;
+        clips.push_back(std::move(loaded));
+      }
+      clip_of[i] = found->second;
+    }
+  }
+  double total = 0.0;
+  for (const float w : weights) total += w;
+  if (!(total > 0.0)) {
+    return BadRequest("field 'sources': the weights sum to 0; at least one must be positive",
+                      "sources");
+  }
+  const Skeleton& skeleton = clips.front().skeleton;
+  const size_t joints = skeleton.joints.size();
+  std::vector<PoseBuffers> sampled;
+  sampled.reserve(n);
+  std::vector<PoseView> views;
+  views.reserve(n);
+  for (size_t i = 0; i < n; ++i) {
+    const LoadedClip& loaded = clips[clip_of[i]];
+    sampled.emplace_back(joints);
+    if (Status s = SamplePose(loaded.clip, loaded.skeleton, times[i], wrap, sampled.back().Span());
+        !s.ok()) {
+      return FromStatus(s);
+    }
+    views.push_back({sampled.back().root, sampled.back().rotations, sampled.back().translations});
+  }
+  PoseBuffers blended(joints);
+  if (Status s = BlendPoses(views, weights, {}, blended.Span()); !s.ok()) return FromStatus(s);
+  json used = json::array();
+  for (size_t i = 0; i < n; ++i) {
+    used.push_back({{"clip_id", clips[clip_of[i]].info.id},
+                    {"clip_name", clips[clip_of[i]].info.name},
+                    {"time", times[i]},
+                    {"weight", weights[i] / total}});
+  }
+  SendJson(call.res, {{"operation", "poses"},
+                      {"joints", JointNamesJson(skeleton)},
+                      {"sources", std::move(used)},
+                      {"pose", PoseJson(skeleton, blended, world)}});
+  return {};
+}
+
+Problem Service::Impl::Synth(Call& call, const json& body) {
+  if (Problem p = CheckObject(body, "",
+                              {"operation", "types", "tags", "gait", "speed", "turn_rate_deg",
+                               "duration", "max_sources", "correct", "format"})) {
+    return p;
+  }
+  SynthesisRequest request;
+  if (Problem p = ReadStrings(
+          body, "types", 1024, "an array of group paths",
+          [&](const std::string& text, const std::string& field) -> Problem {
+            auto normalized = NormalizeGroupPath(text);
+            if (!normalized.ok()) {
+              return BadRequest("field '" + field + "': " + normalized.status().message(), field);
+            }
+            request.types.push_back(std::move(normalized).value());
+            return {};
+          })) {
+    return p;
+  }
+  if (Problem p = ReadTags(body, "tags", request.tags)) return p;
+  if (body.contains("gait")) {
+    std::string text;
+    if (Problem p = ReadString(body["gait"], "gait", 64, text)) return p;
+    auto gait = ParseGaitClass(text);
+    if (!gait.ok()) return BadRequest("field 'gait': " + gait.status().message(), "gait");
+    request.gait = *gait;
+  }
+  if (!body.contains("speed"))
+    return BadRequest("field 'speed': missing (it is required)", "speed");
+  if (Problem p = ReadNumber(body["speed"], "speed", 1e-3, 100.0, request.speed)) return p;
+  if (body.contains("turn_rate_deg")) {
+    double degrees = 0.0;
+    if (Problem p = ReadNumber(body["turn_rate_deg"], "turn_rate_deg", -3600.0, 3600.0, degrees)) {
+      return p;
+    }
+    request.turn_rate = Radians(degrees);
+  }
+  if (body.contains("duration")) {
+    if (Problem p = ReadNumber(body["duration"], "duration", 0.0, 600.0, request.duration)) {
+      return p;
+    }
+  }
+  if (body.contains("max_sources")) {
+    int64_t sources = 0;
+    if (Problem p = ReadInteger(body["max_sources"], "max_sources", 1, 3, sources)) return p;
+    request.max_sources = static_cast<int>(sources);
+  }
+  if (Problem p = ReadBoolField(body, "correct", request.correct)) return p;
+  std::string format_name = "json";
+  if (body.contains("format")) {
+    if (Problem p = ReadString(body["format"], "format", 16, format_name)) return p;
+  }
+  const std::optional<ExportFormat> format = ParseExportFormat(format_name);
+  if (!format || *format == ExportFormat::kGltf || *format == ExportFormat::kCsv) {
+    return BadRequest("field 'format': expected json, bvh or glb, found '" + format_name + "'",
+                      "format");
+  }
+
+  std::optional<SynthesisResult> result;
+  {
+    // A reader connection without a transaction of ours: Synthesize reads in its own.
+    auto lease = readers_.Acquire();
+    if (!lease.ok()) return FromStatus(lease.status());
+    const std::shared_ptr<const ClipIndex> index = Index();
+    auto synthesized = Synthesize(**lease, *index, request);
+    if (!synthesized.ok()) {
+      const Status& s = synthesized.status();
+      // The request names what no stored cycle covers: a 422 rather than a server error.
+      if (s.code() == StatusCode::kNotFound || s.code() == StatusCode::kFailedPrecondition) {
+        return MakeProblem(422, s.message());
+      }
+      return FromStatus(s);
+    }
+    result = std::move(synthesized).value();
+  }
+  SynthesisResult& r = *result;
+  r.clip.name = "synth";
+  r.clip.tags["synthesized"] = "speed";
+  r.clip.description = "synthesized: " + DescribeRequest(request, r.sources.front().gait);
+  if (r.clip.frame_count() > options_.limits.max_json_frames && *format == ExportFormat::kJson) {
+    return BadRequest("field 'duration': the result has " + std::to_string(r.clip.frame_count()) +
+                          " frames; format json returns at most " +
+                          std::to_string(options_.limits.max_json_frames),
+                      "duration");
+  }
+  ExportOptions export_options;
+  export_options.format = *format;
+  std::string bytes;
+  if (Status s = EncodeClips({{.skeleton = &r.skeleton, .clips = {&r.clip}, .analyses = {}}},
+                             export_options, bytes);
+      !s.ok()) {
+    return FromStatus(s);
+  }
+  const auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  if (*format != ExportFormat::kJson) {
+    call.res.set_header("Content-Disposition", std::string("attachment; filename=\"synth") +
+                                                   ExportExtension(*format) + "\"");
+    call.res.set_header("Motionkb-Measured-Speed", finite(r.measured_speed).dump());
+    call.res.set_header("Motionkb-Measured-Turn-Rate-Deg",
+                        finite(Degrees(r.measured_turn_rate)).dump());
+    SetBody(call.res, std::move(bytes),
+            *format == ExportFormat::kBvh ? "application/x-bvh" : "model/gltf-binary");
+    return {};
+  }
+  json sources = json::array();
+  for (const WeightedSegment& s : r.sources) {
+    sources.push_back({{"clip", s.clip_name},
+                       {"clip_id", s.clip_id},
+                       {"segment", s.segment},
+                       {"first_frame", s.first_frame},
+                       {"last_frame", s.last_frame},
+                       {"speed", s.speed},
+                       {"turn_rate_deg", Degrees(s.turn_rate)},
+                       {"weight", s.weight}});
+  }
+  json clip = json::parse(bytes, nullptr, false);
+  if (clip.is_discarded()) return MakeProblem(500, "the synthesized clip did not encode as JSON");
+  SendJson(call.res,
+           {{"operation", "synth"},
+            {"gait_class", GaitClassName(r.sources.front().gait)},
+            {"target", {{"speed", request.speed}, {"turn_rate_deg", Degrees(request.turn_rate)}}},
+            {"measured",
+             {{"speed", finite(r.measured_speed)},
+              {"turn_rate_deg", finite(Degrees(r.measured_turn_rate))}}},
+            {"correction",
+             {{"rounds", r.corrections},
+              {"time_scale", r.time_scale},
+              {"travel_scale", r.travel_scale},
+              {"extra_turn_deg_per_cycle", Degrees(r.extra_turn)}}},
+            {"cycle", {{"duration", r.info.cycle_duration}, {"stride", r.info.stride}}},
+            {"foot_skate_cm",
+             {{"mean", r.skate.mean_cm},
+              {"max", r.skate.max_cm},
+              {"worst_source_mean", r.worst_source_skate_cm}}},
+            {"sources", std::move(sources)},
+            {"frames", r.clip.frame_count()},
+            {"fps", r.clip.fps},
+            {"clip", std::move(clip)}});
   return {};
 }
 

@@ -157,15 +157,31 @@ bool HasBody(const httplib::Request& req) {
   return !length.empty() && length != "0";
 }
 
-// The media type of a Content-Type header, lowercased, without parameters.
+// httplib 0.11 keeps a connection open whatever the response's Connection header says (only
+// the request's counts). A content provider that fails once it has written the whole body makes
+// it drop the connection right after the answer: a client that stalled or sent a body nobody
+// reads cannot hold a worker, or have the rest of its body taken for its next request.
+void CloseAfterAnswer(httplib::Response& res) {
+  if (res.body.empty()) return;  // (httplib wants a provider to have bytes to write)
+  auto body = std::make_shared<std::string>(std::move(res.body));
+  res.body.clear();
+  std::string type = res.get_header_value("Content-Type");
+  res.headers.erase("Content-Type");
+  res.set_content_provider(
+      body->size(), type, [body](size_t offset, size_t length, httplib::DataSink& sink) {
+        sink.write(body->data() + offset, length);
+        return false;  // all written: now "fail", so that httplib closes the connection
+      });
+}
+
+}  // namespace
+
 std::string MediaType(std::string_view header) {
   std::string out(header.substr(0, header.find(';')));
   while (!out.empty() && (out.back() == ' ' || out.back() == '\t')) out.pop_back();
   for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return out;
 }
-
-}  // namespace
 
 // ------------------------------------------------------------------ reader pool, access log
 
@@ -336,10 +352,14 @@ Status Service::Impl::Open() {
   http_.Patch(".*", without_reader);
   http_.Delete(".*", without_reader);
   http_.Options(".*", without_reader);
-  // Errors httplib produces itself (a malformed request line, a body over the limit).
+  // Errors httplib produces itself (a malformed or stalled request line or headers, a body over
+  // the limit): what follows on the connection cannot be trusted, so it is closed after them.
   http_.set_error_handler(httplib::Server::HandlerWithResponse([](const httplib::Request& req,
                                                                   httplib::Response& res) {
-    if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+    if (!res.body.empty() || res.content_provider_) {
+      return httplib::Server::HandlerResponse::Unhandled;
+    }
+    res.set_header("Connection", "close");
     WriteProblem(res,
                  MakeProblem(res.status, res.status == 413
                                              ? "the request body is larger than the service accepts"
@@ -358,6 +378,10 @@ Status Service::Impl::Open() {
         }
         WriteProblem(res, MakeProblem(500, "internal error: " + what), req.path);
       });
+  // An answer that says "Connection: close" closes the connection once it is written.
+  http_.set_post_routing_handler([](const httplib::Request&, httplib::Response& res) {
+    if (res.get_header_value("Connection") == "close") CloseAfterAnswer(res);
+  });
   http_.set_logger(
       [this](const httplib::Request& req, const httplib::Response& res) { OnResponse(req, res); });
 
@@ -409,7 +433,7 @@ void Service::Impl::Dispatch(const httplib::Request& req, httplib::Response& res
     return;
   }
   t_request.route = route;
-  Call call{req, res, reader, std::move(params), {}, {}, ParseQuery(req.target), false};
+  Call call(req, res, reader, std::move(params), ParseQuery(req.target));
   if (!HasBody(req)) call.reader = nullptr;
   Problem problem = Prepare(call, *route);
   if (!problem) problem = (this->*(route->handler))(call);
@@ -506,27 +530,29 @@ Problem Service::Impl::ReadBody(Call& call, const Route& route) {
     return MakeProblem(415, "expected Content-Type application/json, found '" + media + "'");
   }
   if (!json && media != "application/x-bvh" && media != "text/plain" &&
-      media != "application/octet-stream" && media != "model/gltf-binary") {
+      media != "application/octet-stream" && media != "model/gltf-binary" &&
+      media != "application/json") {
     call.res.set_header("Connection", "close");
-    Problem p = MakeProblem(
-        415,
-        "expected a BVH file (Content-Type application/x-bvh, text/plain or "
-        "application/octet-stream) or a GLB file (model/gltf-binary), found '" +
-            media + "'" +
-            (media == "application/json" ? "; JSON clip forms are not supported by this build"
-                                         : ""));
+    Problem p =
+        MakeProblem(415,
+                    "expected a BVH file (Content-Type application/x-bvh, text/plain or "
+                    "application/octet-stream), a GLB file (model/gltf-binary) or a JSON clip "
+                    "(application/json), found '" +
+                        media + "'");
     return p;
   }
   call.body_read = true;
   bool too_large = false, too_slow = false;
   const auto deadline = t_request.start + options_.limits.body_timeout;
+  auto last_data = Clock::now();
   const bool read = (*call.reader)([&](const char* data, size_t length) {
     if (call.body.size() + length > limit) {
       too_large = true;
       return false;
     }
     call.body.append(data, length);
-    if (Clock::now() > deadline) {
+    last_data = Clock::now();
+    if (last_data > deadline) {
       too_slow = true;
       return false;
     }
@@ -543,11 +569,22 @@ Problem Service::Impl::ReadBody(Call& call, const Route& route) {
     return MakeProblem(408, "the request body did not arrive within " +
                                 std::to_string(options_.limits.body_timeout.count()) + " s");
   }
-  if (!read) {
-    call.res.set_header("Connection", "close");
-    return BadRequest("the request body could not be read (connection closed or bad encoding)");
-  }
+  if (!read) return BodyReadFailed(call.res, Clock::now() - last_data);
   return {};
+}
+
+Problem Service::Impl::BodyReadFailed(httplib::Response& res, Clock::duration idle) const {
+  res.set_header("Connection", "close");
+  // httplib's socket reads wait io_timeout for data before giving up (a little slack for
+  // the clock reads around them).
+  if (idle >= options_.limits.io_timeout - std::chrono::milliseconds(50)) {
+    return MakeProblem(408, "the request body stopped arriving: no bytes for " +
+                                std::to_string(options_.limits.io_timeout.count()) +
+                                " s (--io-timeout)");
+  }
+  return BadRequest(
+      "the request body could not be read (the connection closed, or a bad chunked or multipart "
+      "encoding)");
 }
 
 std::shared_ptr<const ClipIndex> Service::Impl::Index() {
@@ -564,6 +601,12 @@ Status Service::Impl::ReloadIndex() {
   return Status::Ok();
 }
 
+Problem Service::Impl::CommitAndReload(Library::Transaction& transaction) {
+  if (Status s = transaction.Commit(); !s.ok()) return FromStatus(s);
+  if (Status s = ReloadIndex(); !s.ok()) return FromStatus(s);
+  return {};
+}
+
 Problem Service::Impl::LockWriter(std::unique_lock<std::timed_mutex>& lock,
                                   httplib::Response& res) {
   lock = std::unique_lock<std::timed_mutex>(writer_mutex_, std::defer_lock);
@@ -574,14 +617,22 @@ Problem Service::Impl::LockWriter(std::unique_lock<std::timed_mutex>& lock,
   return {};
 }
 
-Problem Service::Impl::ReadSnapshot(std::optional<ReaderPool::Lease>& lease,
-                                    std::optional<Library::Transaction>& transaction) {
+Problem Service::Impl::ReadSnapshot(Snapshot& snapshot) {
   auto acquired = readers_.Acquire();
   if (!acquired.ok()) return FromStatus(acquired.status());
-  lease.emplace(std::move(acquired).value());
-  auto begun = (*lease)->BeginReadTransaction();
+  snapshot.lease.emplace(std::move(acquired).value());
+  auto begun = snapshot->BeginReadTransaction();
   if (!begun.ok()) return FromStatus(begun.status());
-  transaction.emplace(std::move(begun).value());
+  snapshot.transaction.emplace(std::move(begun).value());
+  return {};
+}
+
+Problem Service::Impl::ReadClipSnapshot(Snapshot& snapshot, const std::string& id,
+                                        std::optional<ClipInfo>& info) {
+  if (Problem p = ReadSnapshot(snapshot)) return p;
+  auto found = snapshot->FindClip(id);
+  if (!found.ok()) return FromStatus(found.status());
+  info = std::move(found).value();
   return {};
 }
 
@@ -592,7 +643,8 @@ void Service::Impl::OnResponse(const httplib::Request& req, const httplib::Respo
           ? std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - t_request.start)
                 .count()
           : 0;
-  const std::string& label = t_request.route != nullptr ? t_request.route->label : "unmatched";
+  static const std::string kUnmatched = "unmatched";  // (a literal here would be copied)
+  const std::string& label = t_request.route != nullptr ? t_request.route->label : kUnmatched;
   {
     std::lock_guard<std::mutex> lock(stats_mutex_);
     ++counts_[label][res.status];
@@ -611,7 +663,7 @@ void Service::Impl::OnResponse(const httplib::Request& req, const httplib::Respo
     line += "us role=";
     line += RoleName(t_request.role);
     line += " bytes=";
-    line += std::to_string(res.body.size());
+    line += std::to_string(res.body.size() + res.content_length_);
     log_.Write(line);
   }
   if (known_start) --in_flight_;

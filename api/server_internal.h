@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -82,6 +83,14 @@ class Service::Impl {
   };
 
   struct Call {
+    Call(const httplib::Request& request, httplib::Response& response,
+         const httplib::ContentReader* body_reader, std::vector<std::string> captures,
+         std::multimap<std::string, std::string> parameters)
+        : req(request),
+          res(response),
+          reader(body_reader),
+          params(std::move(captures)),
+          query(std::move(parameters)) {}
     const httplib::Request& req;
     httplib::Response& res;
     const httplib::ContentReader* reader = nullptr;  // set when the body is not read yet
@@ -115,12 +124,25 @@ class Service::Impl {
   Problem Prepare(Call& call, const Route& route);
   Problem Authenticate(Call& call, Role needed) const;
   Problem ReadBody(Call& call, const Route& route);
+  // The answer when a body reader gave up `idle` after the body's last bytes (or its headers)
+  // arrived: 408 when that is the socket read timeout (limits.io_timeout: the client stalled),
+  // else 400 (the connection closed, or a bad chunked encoding). Closes the connection.
+  Problem BodyReadFailed(httplib::Response& res, std::chrono::steady_clock::duration idle) const;
   void OnResponse(const httplib::Request& req, const httplib::Response& res);
   // Waits for the writer connection; 503 after limits.writer_wait.
   Problem LockWriter(std::unique_lock<std::timed_mutex>& lock, httplib::Response& res);
-  // A reader connection inside a read transaction (one snapshot for the whole request).
-  Problem ReadSnapshot(std::optional<ReaderPool::Lease>& lease,
-                       std::optional<Library::Transaction>& transaction);
+  // A reader connection inside a read transaction: one snapshot of the library for the whole
+  // request (or until the Snapshot is destroyed).
+  struct Snapshot {
+    std::optional<ReaderPool::Lease> lease;
+    std::optional<Library::Transaction> transaction;  // ends before the lease returns
+    Library* operator->() { return &**lease; }
+    Library& operator*() { return **lease; }
+  };
+  Problem ReadSnapshot(Snapshot& snapshot);
+  // ReadSnapshot, then the clip named by `id` (a name or #id, as FindClip takes) in it.
+  Problem ReadClipSnapshot(Snapshot& snapshot, const std::string& id,
+                           std::optional<ClipInfo>& info);
 
   // --- handlers (routes.cpp)
   Problem Health(Call& call);  // NOLINT(readability-make-member-function-const): a route handler
@@ -143,11 +165,16 @@ class Service::Impl {
   Problem ExportClip(Call& call);
   Problem Import(Call& call);
   Problem SearchClips(Call& call);
+  Problem SamplePoses(Call& call);
+  Problem Blend(Call& call);
+  Problem Synth(Call& call, const nlohmann::json& body);  // POST /v1/blend operation synth
 
   // The search index, replaced as a whole after every committed write (readers keep the one
   // they took). Call ReloadIndex with the writer lock held.
   std::shared_ptr<const ClipIndex> Index();
   Status ReloadIndex();
+  // Commits a write and reloads the index: its answer can then be sent.
+  Problem CommitAndReload(Library::Transaction& transaction);
 
   ServiceOptions options_;
   httplib::Server http_;
@@ -174,5 +201,7 @@ class Service::Impl {
 std::string ClipETag(int64_t id, int64_t revision);
 // True when an If-Match / If-None-Match header value lists `etag` (or is "*").
 bool ETagListMatches(std::string_view header, std::string_view etag);
+// The media type of a Content-Type header, lowercased, without parameters.
+std::string MediaType(std::string_view header);
 
 }  // namespace motionkb

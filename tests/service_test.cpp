@@ -19,11 +19,13 @@
 #include <thread>
 
 #include "api/auth.h"
+#include "api/library_export.h"
 #include "api/server.h"
 #include "db/frame_blob.h"
 #include "db/library.h"
 #include "importers/bvh_reader.h"
 #include "tests/service_support.h"
+#include "tests/synthetic_gait.h"
 #include "tests/test_support.h"
 
 namespace motionkb {
@@ -440,6 +442,21 @@ TEST_F(ServiceTest, FramesAsFloat32AndJsonAgreeWithTheStoredClip) {
   auto all = client_->Get("/v1/clips/walk_b/frames?format=f32", As("reader"));
   ASSERT_TRUE(all && all->status == 200);
   EXPECT_EQ(all->body.size(), FrameBlobSize(40, 3, false));
+  {  // All frames are the stored BLOB, byte for byte.
+    OpenOptions options;
+    options.read_only = true;
+    auto library = Library::Open(library_, options);
+    ASSERT_TRUE(library.ok());
+    std::vector<uint8_t> stored;
+    ASSERT_TRUE((*library)->ReadFrameBlob((*library)->FindClip("walk_b")->id, stored).ok());
+    EXPECT_EQ(all->body, std::string(stored.begin(), stored.end()));
+  }
+  httplib::Headers unchanged = As("reader");
+  unchanged.emplace("If-None-Match", all->get_header_value("ETag"));
+  auto not_modified = client_->Get("/v1/clips/walk_b/frames?format=f32", unchanged);
+  ASSERT_TRUE(not_modified);
+  EXPECT_EQ(not_modified->status, 304);
+  EXPECT_TRUE(not_modified->body.empty());
   ExpectProblem(client_->Get("/v1/clips/walk_b/frames?from=10&to=5", As("reader")), 400, "to");
   ExpectProblem(client_->Get("/v1/clips/walk_b/frames?to=41", As("reader")), 400, "to");
   ExpectProblem(client_->Get("/v1/clips/walk_b/frames?from=-1", As("reader")), 400, "from");
@@ -710,8 +727,8 @@ TEST_F(ServiceTest, BadInputIsAClearFourHundredAndChangesNothing) {
   add("wrong content type",
       client_->Put("/v1/groups/g", As("admin"), "description=x", "text/plain"), 415,
       "application/json");
-  add("JSON clip form", client_->Post("/v1/clips?name=j", As("author"), "{}", "application/json"),
-      415, "JSON clip forms");
+  add("empty JSON clip", client_->Post("/v1/clips?name=j", As("author"), "{}", "application/json"),
+      400, "format");
   add("bad BVH",
       client_->Post("/v1/clips?name=b", As("author"), "HIERARCHY\nROOT\n", "application/x-bvh"),
       400, "b.bvh:");
@@ -783,6 +800,450 @@ TEST_F(ServiceTest, IdleConnectionsAreClosed) {
   ::close(fd);
   EXPECT_EQ(n, 0);
   EXPECT_LT(waited, 8.0);
+}
+
+// Bytes a client sends on a connection of its own, and what the server answers until it closes
+// the connection. `closed` is false when it stayed silent for `guard_seconds` instead (a
+// generous bound: the server's own timeouts are what the tests rely on).
+struct RawExchange {
+  int fd = -1;
+  std::string reply;
+  bool closed = false;
+};
+
+RawExchange SendRaw(int port, const std::string& bytes) {
+  RawExchange out;
+  out.fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<uint16_t>(port));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  EXPECT_EQ(::connect(out.fd, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  EXPECT_EQ(::send(out.fd, bytes.data(), bytes.size(), MSG_NOSIGNAL),
+            static_cast<ssize_t>(bytes.size()));
+  return out;
+}
+
+void ReadUntilClosed(RawExchange& exchange, int guard_seconds = 30) {
+  timeval timeout{guard_seconds, 0};
+  setsockopt(exchange.fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  char buffer[4096];
+  while (true) {
+    const ssize_t n = ::recv(exchange.fd, buffer, sizeof buffer, 0);
+    if (n > 0) {
+      exchange.reply.append(buffer, static_cast<size_t>(n));
+      continue;
+    }
+    exchange.closed = n == 0 || errno == ECONNRESET;
+    break;
+  }
+  ::close(exchange.fd);
+}
+
+TEST_F(ServiceTest, StalledBodiesGetA408AndStalledHeadersAClosedConnection) {
+  // Idle keep-alive connections would be kept 60 s, longer than the 30 s each read below
+  // waits: a connection that closes was closed for its stalled request.
+  Start({"--io-timeout", "1", "--keep-alive", "60", "--threads", "8"});
+  const std::string before = Fingerprint();
+  const std::string body = MarkedBvh(20, 7);
+  auto head = [&](const std::string& target, const std::string& role, const std::string& type,
+                  size_t length) {
+    return "POST " + target + " HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " + tokens_[role] +
+           "\r\nContent-Type: " + type + "\r\nContent-Length: " + std::to_string(length) +
+           "\r\n\r\n";
+  };
+  // Each sends its headers and part of its body (or of its headers), then stalls; all at once,
+  // so that the server's one-second read timeouts run side by side. Each gets its answer and
+  // the connection closed right after it (not only once the keep-alive time has passed).
+  struct Stall {
+    std::string what;
+    RawExchange exchange;
+    bool body;  // its headers arrived: a 408 before the close; else a 400 (httplib cannot tell
+                // stalled headers from malformed ones)
+  };
+  std::vector<Stall> stalls;
+  stalls.push_back({"motion body",
+                    SendRaw(server_.port(), head("/v1/clips?name=slow", "author",
+                                                 "application/x-bvh", body.size()) +
+                                                body.substr(0, 40)),
+                    true});
+  stalls.push_back({"JSON body",
+                    SendRaw(server_.port(),
+                            head("/v1/search", "reader", "application/json", 100) + "{\"types\":"),
+                    true});
+  stalls.push_back({"import body",
+                    SendRaw(server_.port(), head("/v1/import?filename=slow.bvh", "admin",
+                                                 "application/octet-stream", body.size()) +
+                                                body.substr(0, 40)),
+                    true});
+  stalls.push_back(
+      {"headers only",
+       SendRaw(server_.port(),
+               head("/v1/clips?name=slow", "author", "application/x-bvh", body.size()) + "\r\n"),
+       true});
+  stalls.push_back({"half the headers",
+                    SendRaw(server_.port(), "POST /v1/search HTTP/1.1\r\nHost: x\r\n"), false});
+  for (Stall& stall : stalls) {
+    SCOPED_TRACE(stall.what);
+    ReadUntilClosed(stall.exchange);
+    EXPECT_TRUE(stall.exchange.closed) << "the server kept a stalled connection for 30 s";
+    const std::string& reply = stall.exchange.reply;
+    EXPECT_EQ(reply.rfind(stall.body ? "HTTP/1.1 408" : "HTTP/1.1 400", 0), 0u) << reply;
+    EXPECT_NE(reply.find("application/problem+json"), std::string::npos) << reply;
+    EXPECT_NE(reply.find("Connection: close"), std::string::npos) << reply;
+    if (stall.body) {
+      EXPECT_NE(reply.find("no bytes for 1 s"), std::string::npos) << reply;
+    }
+  }
+  EXPECT_EQ(Fingerprint(), before);
+  EXPECT_EQ(client_->Get("/v1/health")->status, 200);
+}
+
+TEST_F(ServiceTest, GlbBodiesBecomeClipsAndRevisions) {
+  Start();
+  auto glb = [&](const std::string& clip) {
+    auto res = client_->Get("/v1/clips/" + clip + "/export?format=glb", As("reader"));
+    EXPECT_TRUE(res && res->status == 200);
+    return res ? res->body : std::string();
+  };
+  const std::string walk_a = glb("walk_a");
+  ASSERT_EQ(walk_a.substr(0, 4), "glTF");
+  auto posted = client_->Post("/v1/clips?name=walk_glb&group=from_gltf", As("author"), walk_a,
+                              "model/gltf-binary");
+  ASSERT_TRUE(posted && posted->status == 201) << (posted ? posted->body : "");
+  const json clip = json::parse(posted->body);
+  const json original = json::parse(client_->Get("/v1/clips/walk_a", As("reader"))->body);
+  EXPECT_EQ(clip["frame_count"], 30);
+  EXPECT_EQ(clip["group"], "from_gltf");
+  EXPECT_EQ(clip["tags"]["style"], "normal");  // from the file's extras
+  // A glTF round trip loses nothing: the original source is restored from the extras.
+  EXPECT_EQ(clip["source_file"], original["source_file"]);
+  EXPECT_EQ(clip["content_hash"], original["content_hash"]);
+  auto frames = [&](const std::string& name) {
+    auto res = client_->Get("/v1/clips/" + name + "/frames?format=f32", As("reader"));
+    EXPECT_TRUE(res && res->status == 200);
+    Clip decoded;
+    const std::span<const uint8_t> bytes(reinterpret_cast<const uint8_t*>(res->body.data()),
+                                         res->body.size());
+    EXPECT_TRUE(DecodeFrameBlob(bytes, 3, decoded).ok());
+    return decoded;
+  };
+  const Clip a = frames("walk_a"), b = frames("walk_glb");
+  ASSERT_EQ(a.frame_count(), b.frame_count());
+  EXPECT_EQ(a.root_positions, b.root_positions);
+  for (size_t i = 0; i < a.rotations.size(); ++i) {
+    EXPECT_GT(std::abs(glm::dot(a.rotations[i], b.rotations[i])), 1.0f - 1e-6f) << i;
+  }
+  EXPECT_TRUE(
+      json::parse(client_->Get("/v1/clips/walk_glb", As("reader"))->body)["analysis"].is_object());
+
+  // A new revision from a GLB body.
+  httplib::Headers current = As("author");
+  current.emplace("If-Match", posted->get_header_value("ETag"));
+  auto revised = client_->Put("/v1/clips/walk_glb", current, glb("walk_b"), "model/gltf-binary");
+  ASSERT_TRUE(revised && revised->status == 200) << (revised ? revised->body : "");
+  EXPECT_EQ(json::parse(revised->body)["revision"], 2);
+  EXPECT_EQ(json::parse(revised->body)["frame_count"], 40);
+
+  // Bad GLB bodies are 400s that name the upload, and change nothing.
+  const std::string before = Fingerprint();
+  std::string two;
+  {
+    OpenOptions options;
+    options.read_only = true;
+    auto library = Library::Open(library_, options);
+    ASSERT_TRUE(library.ok());
+    ExportOptions glb_options;
+    auto file = ExportClips(**library, {"walk_a", "walk_b"}, "", glb_options);
+    ASSERT_TRUE(file.ok()) << file.status().ToString();
+    two = file->bytes;
+  }
+  ExpectProblem(client_->Post("/v1/clips?name=two", As("author"), two, "model/gltf-binary"), 400,
+                "two.glb: holds 2 animations");
+  ExpectProblem(
+      client_->Post("/v1/clips?name=cut", As("author"), walk_a.substr(0, 300), "model/gltf-binary"),
+      400, "cut.glb:");
+  EXPECT_EQ(Fingerprint(), before);
+}
+
+TEST_F(ServiceTest, JsonClipBodiesInDenseAndKeyframeForms) {
+  Start();
+  // Dense form, inline skeleton of one joint: two frames, the root 0.25 m further in z.
+  const std::string dense = R"({"format": "motionkb-clip", "version": 1, "name": "dense",
+      "fps": 10, "skeleton": {"name": "stick", "joints": [
+        {"name": "Hips", "parent": null, "offset": [0, 1, 0]}]},
+      "frames": {"root_positions": [[0, 1, 0], [0, 1, 0.25]],
+                 "rotations": [[[0, 0, 0, 1]], [[0, 0.6, 0, 0.8]]]}})";
+  auto posted = client_->Post("/v1/clips?group=authored", As("author"), dense, "application/json");
+  ASSERT_TRUE(posted && posted->status == 201) << (posted ? posted->body : "");
+  const json clip = json::parse(posted->body);
+  EXPECT_EQ(clip["name"], "dense");
+  EXPECT_EQ(clip["group"], "authored");
+  EXPECT_EQ(clip["frame_count"], 2);
+  EXPECT_EQ(clip["joint_count"], 1);
+  const json frames =
+      json::parse(client_->Get("/v1/clips/dense/frames?format=json", As("reader"))->body);
+  EXPECT_FLOAT_EQ(frames["root_positions"][1][2].get<float>(), 0.25f);
+  EXPECT_FLOAT_EQ(frames["rotations"][1][0][1].get<float>(), 0.6f);
+
+  // Keyframe form against the stored three-joint skeleton, by id: 1 s at 10 fps is 11 frames.
+  const json skeletons = json::parse(client_->Get("/v1/skeletons", As("reader"))->body);
+  int64_t three = 0;
+  for (const json& s : skeletons["skeletons"]) {
+    if (s["joint_count"] == 3) three = s["id"].get<int64_t>();
+  }
+  ASSERT_GT(three, 0) << skeletons;
+  auto keyed = [&](double end_z) {
+    return R"({"format": "motionkb-clip", "version": 1, "name": "keyed", "fps": 10,
+        "skeleton": "#)" +
+           std::to_string(three) + R"(", "tags": {"gait": "walk"},
+        "keys": {"duration": 1.0, "root": [{"t": 0, "position": [0, 0.9, 0]},
+                                           {"t": 1, "position": [0, 0.9, )" +
+           std::to_string(end_z) + R"(]}],
+                 "joints": {"Spine": {"keys": [{"t": 0, "euler_deg": [0, 0, 0]},
+                                               {"t": 1, "euler_deg": [0, 30, 0]}]}}}})";
+  };
+  auto put_keys = client_->Post("/v1/clips", As("author"), keyed(1.0), "application/json");
+  ASSERT_TRUE(put_keys && put_keys->status == 201) << (put_keys ? put_keys->body : "");
+  const json keyed_clip = json::parse(put_keys->body);
+  EXPECT_EQ(keyed_clip["frame_count"], 11);
+  EXPECT_EQ(keyed_clip["skeleton_id"], three);
+  EXPECT_EQ(keyed_clip["tags"]["gait"], "walk");
+  // The keys are stored: the JSON export gives them back.
+  auto exported = client_->Get("/v1/clips/keyed/export?format=json", As("reader"));
+  ASSERT_TRUE(exported && exported->status == 200);
+  EXPECT_TRUE(json::parse(exported->body).contains("keys")) << exported->body;
+  const json keyed_frames =
+      json::parse(client_->Get("/v1/clips/keyed/frames?format=json", As("reader"))->body);
+  EXPECT_NEAR(keyed_frames["root_positions"][10][2].get<double>(), 1.0, 1e-5);
+
+  // A new revision from keys: the root now ends at z = 2.
+  httplib::Headers current = As("author");
+  current.emplace("If-Match", put_keys->get_header_value("ETag"));
+  auto revised = client_->Put("/v1/clips/keyed", current, keyed(2.0), "application/json");
+  ASSERT_TRUE(revised && revised->status == 200) << (revised ? revised->body : "");
+  EXPECT_EQ(json::parse(revised->body)["revision"], 2);
+  const json revised_frames =
+      json::parse(client_->Get("/v1/clips/keyed/frames?format=json", As("reader"))->body);
+  EXPECT_NEAR(revised_frames["root_positions"][10][2].get<double>(), 2.0, 1e-5);
+
+  // Bad documents are 4xx problems naming the field, and change nothing.
+  const std::string before = Fingerprint();
+  std::string bad_rotation = dense;
+  bad_rotation.replace(bad_rotation.find("[0, 0.6, 0, 0.8]"), 16, "[0, 0.6, 0]");
+  ExpectProblem(client_->Post("/v1/clips?name=bad", As("author"), bad_rotation, "application/json"),
+                400, "frames.rotations[1][0]");
+  std::string file_reference = keyed(1.0);
+  file_reference.replace(file_reference.find("\"#"), 2 + std::to_string(three).size(),
+                         "\"humanoid.skeleton.json");
+  auto refused =
+      client_->Post("/v1/clips?name=file_ref", As("author"), file_reference, "application/json");
+  ASSERT_TRUE(refused);
+  EXPECT_GE(refused->status, 400);
+  EXPECT_LT(refused->status, 500);
+  ExpectProblem(refused, refused->status, "skeleton: 'humanoid.skeleton.json'");
+  std::string no_skeleton = keyed(1.0);
+  no_skeleton.replace(no_skeleton.find("\"#"), 2, "\"#9999");
+  auto missing =
+      client_->Post("/v1/clips?name=missing", As("author"), no_skeleton, "application/json");
+  ASSERT_TRUE(missing);
+  EXPECT_GE(missing->status, 400);
+  EXPECT_LT(missing->status, 500);
+  std::string unknown_joint = keyed(1.0);
+  unknown_joint.replace(unknown_joint.find("\"Spine\""), 7, "\"Tail\"");
+  ExpectProblem(
+      client_->Post("/v1/clips?name=tail", As("author"), unknown_joint, "application/json"), 400,
+      "keys.joints.Tail");
+  ExpectProblem(client_->Post("/v1/clips", As("author"), keyed(1.0), "application/json"), 409);
+  EXPECT_EQ(Fingerprint(), before);
+}
+
+// ------------------------------------------------------------------ sampling and blending
+
+// The fixture's clips (MarkedBvh): the root at x = marker m, y = 0.9 m, z = 1 cm per frame,
+// the spine (joint 1, 0.2 m above the root) rotated by `marker` degrees about Z.
+TEST_F(ServiceTest, SampleReturnsPosesBetweenFramesAndWrapsLoops) {
+  Start();
+  const json info = json::parse(client_->Get("/v1/clips/walk_a", As("reader"))->body);
+  const double fps = info["fps"].get<double>();
+  const double duration = info["duration_seconds"].get<double>();
+  const json request = {{"clip", "walk_a"},
+                        {"times", {5.0 / fps, 5.5 / fps, duration + 5.0 / fps, -1.0}},
+                        {"wrap", "loop"},
+                        {"world", true}};
+  auto res = client_->Post("/v1/sample", As("reader"), request.dump(), "application/json");
+  ASSERT_TRUE(res && res->status == 200) << (res ? res->body : "");
+  const json out = json::parse(res->body);
+  EXPECT_EQ(out["clip_name"], "walk_a");
+  EXPECT_EQ(out["joints"], json({"Hips", "Spine", "LeftLeg"}));
+  ASSERT_EQ(out["poses"].size(), 4u);
+  const json& at5 = out["poses"][0];
+  EXPECT_NEAR(at5["root_position"][0].get<double>(), 1.0, 1e-5);
+  EXPECT_NEAR(at5["root_position"][1].get<double>(), 0.9, 1e-5);
+  EXPECT_NEAR(at5["root_position"][2].get<double>(), 0.05, 1e-5);
+  const double half = 0.5 * 1.0 * 3.14159265358979 / 180.0;
+  EXPECT_NEAR(at5["rotations"][1][2].get<double>(), std::sin(half), 1e-6);
+  EXPECT_NEAR(at5["rotations"][1][3].get<double>(), std::cos(half), 1e-6);
+  // World position of the spine: the root plus its 0.2 m offset (the root does not rotate).
+  EXPECT_NEAR(at5["world_positions"][1][1].get<double>(), 1.1, 1e-5);
+  EXPECT_NEAR(at5["world_positions"][1][2].get<double>(), 0.05, 1e-5);
+  // Half way between frames 5 and 6.
+  EXPECT_NEAR(out["poses"][1]["root_position"][2].get<double>(), 0.055, 1e-5);
+  // One cycle later: the root has advanced by (last - first) = 0.29 m, rotations wrap.
+  EXPECT_NEAR(out["poses"][2]["root_position"][2].get<double>(), 0.05 + 0.29, 1e-4);
+  EXPECT_NEAR(out["poses"][2]["rotations"][1][2].get<double>(), std::sin(half), 1e-6);
+  // Without world: no world positions; clamp (the default) holds frame 0 before the start.
+  auto clamped = client_->Post("/v1/sample", As("reader"), R"({"clip": "walk_a", "times": [-1]})",
+                               "application/json");
+  ASSERT_TRUE(clamped && clamped->status == 200);
+  const json first = json::parse(clamped->body)["poses"][0];
+  EXPECT_FALSE(first.contains("world_positions"));
+  EXPECT_NEAR(first["root_position"][2].get<double>(), 0.0, 1e-6);
+
+  // Bad requests name the field.
+  auto post = [&](const std::string& body) {
+    return client_->Post("/v1/sample", As("reader"), body, "application/json");
+  };
+  ExpectProblem(post(R"({"clip": "walk_a", "times": [0], "extra": 1})"), 400, "extra");
+  ExpectProblem(post(R"({"clip": "walk_a", "times": [0, "x"]})"), 400, "times[1]");
+  ExpectProblem(post(R"({"clip": "walk_a", "times": [0, 1e300]})"), 400, "times[1]");
+  ExpectProblem(post(R"({"clip": "walk_a", "times": []})"), 400, "times");
+  ExpectProblem(post(R"({"clip": "walk_a", "times": [0], "wrap": "bounce"})"), 400, "wrap");
+  ExpectProblem(post(R"({"clip": "walk_a", "times": [0], "world": 1})"), 400, "world");
+  ExpectProblem(post(R"({"times": [0]})"), 400, "clip");
+  ExpectProblem(post(R"({"clip": "ghost", "times": [0]})"), 404, "ghost");
+  json many = {{"clip", "walk_a"}, {"times", json::array()}};
+  for (int i = 0; i < 10001; ++i) many["times"].push_back(0.0);
+  ExpectProblem(post(many.dump()), 400, "10001");
+  ExpectProblem(client_->Post("/v1/sample", As("none"), R"({"clip": "walk_a", "times": [0]})",
+                              "application/json"),
+                401);
+}
+
+TEST_F(ServiceTest, BlendPosesWeighsSourcesOfOneSkeleton) {
+  Start();
+  const json request = {{"operation", "poses"},
+                        {"sources",
+                         {{{"clip", "walk_a"}, {"time", 0.0}, {"weight", 3.0}},
+                          {{"clip", "walk_b"}, {"time", 0.0}, {"weight", 1.0}}}},
+                        {"world", true}};
+  auto res = client_->Post("/v1/blend", As("reader"), request.dump(), "application/json");
+  ASSERT_TRUE(res && res->status == 200) << (res ? res->body : "");
+  const json out = json::parse(res->body);
+  EXPECT_NEAR(out["sources"][0]["weight"].get<double>(), 0.75, 1e-6);
+  EXPECT_NEAR(out["sources"][1]["weight"].get<double>(), 0.25, 1e-6);
+  const json& pose = out["pose"];
+  // Root x: 0.75 * 1 m + 0.25 * 2 m.
+  EXPECT_NEAR(pose["root_position"][0].get<double>(), 1.25, 1e-5);
+  // The spine: rotations of 1 and 2 degrees about Z blend to about 1.25 degrees.
+  const double angle = 2.0 * std::atan2(pose["rotations"][1][2].get<double>(),
+                                        pose["rotations"][1][3].get<double>());
+  EXPECT_NEAR(angle * 180.0 / 3.14159265358979, 1.25, 1e-3);
+  EXPECT_EQ(pose["world_positions"].size(), 3u);
+
+  // A clip of another skeleton cannot join the blend.
+  const std::string stick = R"({"format": "motionkb-clip", "version": 1, "name": "stick",
+      "fps": 10, "skeleton": {"joints": [{"name": "Hips", "parent": null, "offset": [0, 1, 0]}]},
+      "frames": {"root_positions": [[0, 1, 0]], "rotations": [[[0, 0, 0, 1]]]}})";
+  ASSERT_EQ(client_->Post("/v1/clips", As("author"), stick, "application/json")->status, 201);
+  auto post = [&](const std::string& body) {
+    return client_->Post("/v1/blend", As("reader"), body, "application/json");
+  };
+  ExpectProblem(post(R"({"operation": "poses", "sources": [{"clip": "walk_a", "time": 0},
+                       {"clip": "stick", "time": 0}]})"),
+                400, "sources[1].clip");
+  ExpectProblem(post(R"({"operation": "poses", "sources": [{"clip": "walk_a", "time": 0},
+                       {"clip": "ghost", "time": 0}]})"),
+                404, "sources[1].clip");
+  ExpectProblem(
+      post(R"({"operation": "poses", "sources": [{"clip": "walk_a", "time": 0, "weight": -1}]})"),
+      400, "sources[0].weight");
+  ExpectProblem(
+      post(R"({"operation": "poses", "sources": [{"clip": "walk_a", "time": 0, "weight": 0}]})"),
+      400, "sources");
+  ExpectProblem(post(R"({"operation": "poses", "sources": [{"clip": "walk_a"}]})"), 400,
+                "sources[0].time");
+  ExpectProblem(
+      post(R"({"operation": "poses", "sources": [{"clip": "walk_a", "time": 0, "speed": 1}]})"),
+      400, "sources[0].speed");
+  ExpectProblem(post(R"({"sources": []})"), 400, "operation");
+  ExpectProblem(post(R"({"operation": "dance"})"), 400, "operation");
+}
+
+// Synthesis over a small synthetic walk library (tests/synthetic_gait.h): 12 walks of known
+// speed and turn rate, analysed as they are stored.
+TEST_F(ServiceTest, BlendSynthMeetsTheTargetSpeedAndNamesBadFields) {
+  {
+    auto library = Library::Open(library_);
+    ASSERT_TRUE(library.ok());
+    testing::GaitSpec spec;
+    auto skeleton_id = (*library)->PutSkeleton(testing::SyntheticHumanoid(spec));
+    ASSERT_TRUE(skeleton_id.ok());
+    int n = 0;
+    for (double speed : {0.8, 1.1, 1.4, 1.7}) {
+      for (double turn : {-0.35, 0.0, 0.35}) {
+        spec.speed = speed;
+        spec.cadence = 80.0 + 30.0 * speed;
+        spec.turn_rate = turn;
+        testing::SyntheticGait gait = testing::MakeGait(spec);
+        gait.clip.name = "synthetic-walk-" + std::to_string(n++);
+        gait.clip.group = "locomotion/walk";
+        gait.clip.tags["style"] = "test";
+        gait.clip.skeleton_id = *skeleton_id;
+        ASSERT_TRUE((*library)->PutClip(gait.clip).ok());
+      }
+    }
+  }
+  Start();
+  const json request = {{"operation", "synth"},   {"types", {"locomotion/walk"}},
+                        {"tags", {"style=test"}}, {"speed", 1.25},
+                        {"turn_rate_deg", 5.0},   {"duration", 2.0}};
+  auto res = client_->Post("/v1/blend", As("reader"), request.dump(), "application/json");
+  ASSERT_TRUE(res && res->status == 200) << (res ? res->body : "");
+  const json out = json::parse(res->body);
+  EXPECT_EQ(out["gait_class"], "walk");
+  EXPECT_NEAR(out["measured"]["speed"].get<double>(), 1.25, 0.05 * 1.25) << out["measured"];
+  double weights = 0.0;
+  for (const json& s : out["sources"]) {
+    weights += s["weight"].get<double>();
+    EXPECT_EQ(s["clip"].get<std::string>().rfind("synthetic-walk-", 0), 0u) << s;
+  }
+  EXPECT_NEAR(weights, 1.0, 1e-9);
+  const json& clip = out["clip"];
+  EXPECT_EQ(clip["format"], "motionkb-clip");
+  EXPECT_EQ(clip["frames"]["root_positions"].size(), out["frames"].get<size_t>());
+  EXPECT_GE(out["frames"].get<double>() / out["fps"].get<double>(), 2.0 - 0.1);
+  // The same as a BVH file.
+  json as_bvh = request;
+  as_bvh["format"] = "bvh";
+  auto bvh = client_->Post("/v1/blend", As("reader"), as_bvh.dump(), "application/json");
+  ASSERT_TRUE(bvh && bvh->status == 200) << (bvh ? bvh->body : "");
+  EXPECT_EQ(bvh->body.rfind("HIERARCHY", 0), 0u);
+  EXPECT_FALSE(bvh->get_header_value("Motionkb-Measured-Speed").empty());
+  // Nothing was stored.
+  EXPECT_EQ(client_->Get("/v1/clips/synth", As("reader"))->status, 404);
+
+  auto post = [&](const json& body) {
+    return client_->Post("/v1/blend", As("reader"), body.dump(), "application/json");
+  };
+  json bad = request;
+  bad.erase("speed");
+  ExpectProblem(post(bad), 400, "speed");
+  bad = request;
+  bad["sped"] = 1;
+  ExpectProblem(post(bad), 400, "sped");
+  bad = request;
+  bad["tags"] = {"=x"};
+  ExpectProblem(post(bad), 400, "tags[0]");
+  bad = request;
+  bad["format"] = "csv";
+  ExpectProblem(post(bad), 400, "format");
+  bad = request;
+  bad["max_sources"] = 4;
+  ExpectProblem(post(bad), 400, "max_sources");
+  bad = request;
+  bad["speed"] = 9.0;  // no stored walk is that fast
+  ExpectProblem(post(bad), 422, "");
 }
 
 // ------------------------------------------------------------------ concurrency
