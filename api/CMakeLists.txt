@@ -1,10 +1,17 @@
 # api: the C++ facade over query and importers, and the `motionkb` command line.
 add_library(motionkb_api
+  bench_authoring.cpp
+  bench_blend.cpp
   bench_gltf.cpp
   bench_import.cpp
+  bench_locomotion.cpp
   bench_search.cpp
   cli.cpp
   cli_analysis.cpp
+  cli_blend.cpp
+  cli_authoring.cpp
+  cli_locomotion.cpp
+  clip_output.cpp
   format.cpp
   library_export.cpp
   library_import.cpp

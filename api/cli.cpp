@@ -11,9 +11,13 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "api/bench_authoring.h"
 #include "api/bench_gltf.h"
 #include "api/bench_import.h"
 #include "api/cli_analysis.h"
+#include "api/cli_authoring.h"
+#include "api/cli_blend.h"
+#include "api/cli_locomotion.h"
 #include "api/format.h"
 #include "api/library_export.h"
 #include "api/library_import.h"
@@ -109,6 +113,7 @@ struct ImportArgs {
   std::string skin;
   double fps = 0.0;
   std::string skeleton;
+  std::string limits = "report";  // --limits: the joint-limit policy
 };
 
 int CmdImport(const Globals& g, const ImportArgs& args) {
@@ -134,6 +139,9 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
   options.gltf.fps = args.fps;
   options.csv.fps = args.fps;
   options.csv_skeleton = args.skeleton;
+  options.limits = args.limits == "clamp"    ? LimitPolicy::kClamp
+                   : args.limits == "reject" ? LimitPolicy::kReject
+                                             : LimitPolicy::kReport;
 
   const bool existed = std::filesystem::exists(g.library);
   auto library = OpenLibrary(g, true);
@@ -159,6 +167,8 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
                    std::filesystem::path(file.path).filename().c_str());
       if (!file.ok) std::fprintf(stderr, "\r\033[KFAILED %s\n", file.error.c_str());
       if (done == total) std::fprintf(stderr, "\r\033[K");
+    } else if (file.ok && file.clips.empty()) {
+      std::fprintf(stderr, "skipped %s\n", file.path.c_str());
     } else if (file.ok) {
       std::fprintf(stderr, "%s %s -> %s%s%s (%d frames)\n", file.unchanged ? "unchanged" : "ok",
                    file.path.c_str(), file.group.empty() ? "" : (file.group + "/").c_str(),
@@ -172,6 +182,9 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
     }
     for (const std::string& note : file.notes) {
       std::fprintf(stderr, "  note: %s: %s\n", file.path.c_str(), note.c_str());
+    }
+    if (const std::string limits = LimitSummary(file, options.limits); !limits.empty()) {
+      std::fprintf(stderr, "  %s: %s\n", file.clamped ? "clamped" : "warning", limits.c_str());
     }
   };
   const ImportReport report = ImportMotionFiles(**library, files, options, progress);
@@ -200,6 +213,7 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
         entry["error"] = file.error;
       }
       if (!file.notes.empty()) entry["notes"] = file.notes;
+      AddLimitFields(file, entry);
       per_file.push_back(std::move(entry));
     }
     out["results"] = std::move(per_file);
@@ -370,6 +384,7 @@ struct ExportArgs {
   std::string mesh = "mannequin";
   std::string interpolation = "linear";
   std::string layout = "long";
+  bool external_buffers = false;  // .gltf: the buffer as a .bin beside it
 };
 
 int CmdExport(const Globals& g, const ExportArgs& args) {
@@ -381,7 +396,7 @@ int CmdExport(const Globals& g, const ExportArgs& args) {
   }
   const auto format = ParseExportFormat(format_name);
   if (!format)
-    return Fail("unknown export format '" + format_name + "' (use bvh, glb, gltf or csv)");
+    return Fail("unknown export format '" + format_name + "' (use bvh, glb, gltf, csv or json)");
   auto order = ParseEulerOrder(args.order);
   if (!order) return Fail("unknown rotation order '" + args.order + "' (use XYZ, ZXY, ...)");
   ExportOptions options;
@@ -392,6 +407,16 @@ int CmdExport(const Globals& g, const ExportArgs& args) {
   options.rotation_order = *order;
   options.bvh_scale = args.scale;
   options.csv_layout = args.layout == "wide" ? CsvLayout::kWide : CsvLayout::kLong;
+  std::string bin_path;  // --external-buffers: the .bin beside the .gltf
+  if (args.external_buffers) {
+    if (*format != ExportFormat::kGltf) return Fail("--external-buffers is for .gltf files");
+    if (args.output.empty() || args.output == "-") {
+      return Fail("--external-buffers needs -o FILE.gltf (the .bin is written beside it)");
+    }
+    bin_path = std::filesystem::path(args.output).replace_extension(".bin").string();
+    if (bin_path == args.output) return Fail("--external-buffers: -o must not end in .bin");
+    options.buffer_uri = GltfFileUri(std::filesystem::path(bin_path).filename().string());
+  }
   auto library = OpenLibrary(g, false, true);
   if (!library.ok()) return Fail(library.status());
   auto exported = ExportClips(**library, args.clips, args.group, options);
@@ -401,6 +426,12 @@ int CmdExport(const Globals& g, const ExportArgs& args) {
     return 0;
   }
   const std::string path = args.output.empty() ? exported->default_name : args.output;
+  if (!bin_path.empty()) {  // first, so that the .gltf never names a missing .bin
+    Status written = WriteFileAtomically(bin_path, exported->external_buffer);
+    if (!written.ok()) return Fail(written);
+    std::fprintf(stderr, "wrote %s (the buffer, %s)\n", bin_path.c_str(),
+                 FormatBytes(static_cast<int64_t>(exported->external_buffer.size())).c_str());
+  }
   Status written = WriteFileAtomically(path, exported->bytes);
   if (!written.ok()) return Fail(written);
   std::fprintf(stderr, "wrote %s (%d clip%s of %d skeleton%s, %lld frames, %s)\n", path.c_str(),
@@ -522,7 +553,8 @@ int RunCli(int argc, char** argv) {
 
   ImportArgs import_args;
   auto* import = app.add_subcommand(
-      "import", "import BVH, glTF/GLB or CSV files, or folders (recursively: .bvh .gltf .glb)");
+      "import",
+      "import BVH, glTF/GLB, CSV or JSON clip files, or folders (recursively: .bvh .gltf .glb)");
   import->add_option("paths", import_args.paths, "files and folders")->required();
   import->add_option("--group", import_args.group, "group for the clips (a/b/c)");
   import->add_option("--group-from-name", import_args.pattern,
@@ -549,6 +581,7 @@ int RunCli(int argc, char** argv) {
   import->add_option("--skeleton", import_args.skeleton,
                      "CSV: the table animates this clip's skeleton (default: the one stored "
                      "skeleton with the table's joints)");
+  AddImportLimitsOption(*import, import_args.limits);
   import->add_flag("--json", g.json, "print the report as JSON");
   import->callback([&] { run = [&] { return CmdImport(g, import_args);
 };
@@ -570,14 +603,14 @@ show->add_flag("--json", g.json, "print JSON");
 show->callback([&] { run = [&] { return CmdShow(g, show_name); }; });
 
 ExportArgs export_args;
-auto* exp = app.add_subcommand("export", "write clips to a file (BVH, glTF/GLB or CSV)");
+auto* exp = app.add_subcommand("export", "write clips to a file (BVH, glTF/GLB, CSV or JSON)");
 exp->add_option("clips", export_args.clips,
                 "clip names or #ids (several only for glb/gltf: one animation each)");
 exp->add_option("--group", export_args.group,
                 "export every clip in this group and below (/ for all) into one glb/gltf");
 exp->add_option("--format", export_args.format,
-                "bvh, glb, gltf or csv (default: from the -o extension, else bvh)")
-    ->check(CLI::IsMember({"bvh", "glb", "gltf", "csv"}));
+                "bvh, glb, gltf, csv or json (default: from the -o extension, else bvh)")
+    ->check(CLI::IsMember({"bvh", "glb", "gltf", "csv", "json"}));
 exp->add_option("-o,--output", export_args.output,
                 "output file, - for standard output (default: CLIP or GROUP with the format's "
                 "extension)");
@@ -594,6 +627,8 @@ exp->add_option("--interpolation", export_args.interpolation, "glTF samplers: li
 exp->add_option("--layout", export_args.layout,
                 "CSV: long (a row per joint per frame) or wide (a row per frame)")
     ->check(CLI::IsMember({"long", "wide"}));
+exp->add_flag("--external-buffers", export_args.external_buffers,
+              "gltf: write the buffer as FILE.bin beside -o FILE.gltf (default: embedded)");
 exp->callback([&] { run = [&] { return CmdExport(g, export_args); }; });
 
 std::string mv_name, mv_group, mv_rename;
@@ -639,9 +674,22 @@ bench_gltf->add_option("--frames", bench_gltf_args.frames, "frames of the clip (
 bench_gltf->add_option("--repeat", bench_gltf_args.repeat, "runs per measurement (default 50)")
     ->check(CLI::Range(1, 100'000));
 bench_gltf->callback([&] { run = [&] { return RunGltfBenchmark(bench_gltf_args); }; });
+BenchBakeArgs bench_bake_args;
+auto* bench_bake = bench->add_subcommand(
+    "bake", "keyframe clip baking through the B-splines against slerp between keys, as JSON");
+bench_bake->add_option("--seconds", bench_bake_args.seconds, "clip duration (default 3)")
+    ->check(CLI::Range(0.01, 3600.0));
+bench_bake->add_option("--keys", bench_bake_args.keys, "keys per track (default 9)")
+    ->check(CLI::Range(2, 100'000));
+bench_bake->add_option("--repeat", bench_bake_args.repeat, "runs per measurement (default 200)")
+    ->check(CLI::Range(1, 100'000));
+bench_bake->callback([&] { run = [&] { return RunBakeBenchmark(bench_bake_args); }; });
 
 const auto service_commands = AddServiceCommands(app, g.library, run);
 const auto analysis_commands = AddAnalysisCommands(app, *bench, g.library, g.json, run);
+const auto authoring_commands = AddAuthoringCommands(app, g.library, g.json, run);
+const auto locomotion_commands = AddLocomotionCommands(app, *bench, g.library, g.json, run);
+const auto blend_commands = AddBlendCommands(app, *bench, g.library, g.json, run);
 
 try {
   app.parse(argc, argv);

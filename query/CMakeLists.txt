@@ -1,5 +1,13 @@
 # query: search, match, blend, plan and sync over the db layer (depends on db/ only).
 add_library(motionkb_query
+  pose.cpp
+  locomotion_blend.cpp
+  motion_quality.cpp
+  phase.cpp
+  retime.cpp
   search.cpp
+  step_control.cpp
+  synthesis.cpp
+  transition.cpp
 )
 target_link_libraries(motionkb_query PUBLIC motionkb_db)

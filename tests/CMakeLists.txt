@@ -58,10 +58,12 @@ target_compile_definitions(mocap_tests PRIVATE MOTIONKB_NODE="${MOTIONKB_NODE}")
 # glTF, meshes and CSV in and out, with the Khronos validator and three.js as references.
 motionkb_test(formats_tests
   csv_table_test.cpp
+  gltf_analysis_test.cpp
   gltf_cli_test.cpp
   gltf_reader_test.cpp
   gltf_test_fixtures.cpp
   gltf_writer_test.cpp
+  synthetic_gait.cpp
 )
 target_link_libraries(formats_tests PRIVATE motionkb_api)
 target_compile_definitions(formats_tests PRIVATE MOTIONKB_NODE="${MOTIONKB_NODE}")
@@ -82,5 +84,57 @@ motionkb_test(service_tests
   service_library_test.cpp
   service_support.cpp
   service_test.cpp
+  synthetic_gait.cpp
 )
 target_link_libraries(service_tests PRIVATE motionkb_api)
+
+# Sampling, pose blending, transitions and motion quality (synthetic clips and the Bandai set);
+# the `sample`, `transition` and `quality` commands through the real binary.
+motionkb_test(blend_tests
+  blend_cli_test.cpp
+  motion_quality_test.cpp
+  pose_test.cpp
+  synthetic_gait.cpp
+  transition_test.cpp
+)
+target_link_libraries(blend_tests PRIVATE motionkb_api)
+
+# Authoring: B-splines, keyframe clips, joint limits, stored keys and retiming.
+motionkb_test(authoring_tests
+  bspline_test.cpp
+  joint_limits_test.cpp
+  keyframe_clip_test.cpp
+  library_keys_test.cpp
+  retime_test.cpp
+  synthetic_gait.cpp
+)
+target_link_libraries(authoring_tests PRIVATE motionkb_query motionkb_importers)
+
+# Locomotion synthesis: gait phase, phase-aligned blending, speed-parametric synthesis, step
+# control and their commands (synthetic gaits and the Bandai set).
+motionkb_test(locomotion_tests
+  locomotion_cli_test.cpp
+  phase_test.cpp
+  step_control_test.cpp
+  synthesis_test.cpp
+  synthetic_gait.cpp
+)
+target_link_libraries(locomotion_tests PRIVATE motionkb_api)
+
+# JSON clip interchange: the reader and writer, its JSON Schema checked by ajv (tests/js), and
+# `import`/`export` of .json, `import --limits` and `limits` through the real binary.
+motionkb_test(json_tests
+  json_cli_test.cpp
+  json_clip_test.cpp
+  json_schema_test.cpp
+  synthetic_gait.cpp
+)
+target_link_libraries(json_tests PRIVATE motionkb_api)
+target_compile_definitions(json_tests PRIVATE MOTIONKB_NODE="${MOTIONKB_NODE}")
+
+# The sample library (data/*.json): read, baked and analysed as what each clip is; joint
+# limits, foot skate, loops; and `motionkb import` of the files as `./run demo` does it.
+motionkb_test(samples_tests
+  sample_library_test.cpp
+)
+target_link_libraries(samples_tests PRIVATE motionkb_importers)
