@@ -1145,7 +1145,9 @@ TEST_F(ServiceTest, BlendPosesWeighsSourcesOfOneSkeleton) {
   const std::string stick = R"({"format": "motionkb-clip", "version": 1, "name": "stick",
       "fps": 10, "skeleton": {"joints": [{"name": "Hips", "parent": null, "offset": [0, 1, 0]}]},
       "frames": {"root_positions": [[0, 1, 0]], "rotations": [[[0, 0, 0, 1]]]}})";
-  ASSERT_EQ(client_->Post("/v1/clips", As("author"), stick, "application/json")->status, 201);
+  auto stored = client_->Post("/v1/clips", As("author"), stick, "application/json");
+  ASSERT_TRUE(stored) << "no answer: " << httplib::to_string(stored.error());
+  ASSERT_EQ(stored->status, 201) << stored->body;
   auto post = [&](const std::string& body) {
     return client_->Post("/v1/blend", As("reader"), body, "application/json");
   };
