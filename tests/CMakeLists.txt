@@ -11,7 +11,8 @@ add_library(motionkb_test_support STATIC test_support.cpp)
 target_link_libraries(motionkb_test_support PUBLIC motionkb_db GTest::gtest)
 target_compile_definitions(motionkb_test_support PRIVATE
   MOTIONKB_BINARY="$<TARGET_FILE:motionkb>"
-  MOTIONKB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  MOTIONKB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MOTIONKB_NODE="${MOTIONKB_NODE}")
 add_dependencies(motionkb_test_support motionkb)
 
 function(motionkb_test name)
@@ -53,7 +54,6 @@ motionkb_test(mocap_tests
   reference_readers_test.cpp
 )
 target_link_libraries(mocap_tests PRIVATE motionkb_api assimp::assimp)
-target_compile_definitions(mocap_tests PRIVATE MOTIONKB_NODE="${MOTIONKB_NODE}")
 
 # glTF, meshes and CSV in and out, with the Khronos validator and three.js as references.
 motionkb_test(formats_tests
@@ -66,7 +66,6 @@ motionkb_test(formats_tests
   synthetic_gait.cpp
 )
 target_link_libraries(formats_tests PRIVATE motionkb_api)
-target_compile_definitions(formats_tests PRIVATE MOTIONKB_NODE="${MOTIONKB_NODE}")
 
 # Gait and orientation analysis, indices and search (synthetic gaits and the Bandai set).
 motionkb_test(analysis_tests
@@ -130,7 +129,6 @@ motionkb_test(json_tests
   synthetic_gait.cpp
 )
 target_link_libraries(json_tests PRIVATE motionkb_api)
-target_compile_definitions(json_tests PRIVATE MOTIONKB_NODE="${MOTIONKB_NODE}")
 
 # The sample library (data/*.json): read, baked and analysed as what each clip is; joint
 # limits, foot skate, loops; and `motionkb import` of the files as `./run demo` does it.

@@ -2,14 +2,11 @@
 // files: small hand-written BVH clips, and the Bandai walks and runs when present.
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "tests/test_support.h"
 
@@ -19,24 +16,7 @@ namespace {
 using nlohmann::json;
 using testing::TempDir;
 
-struct Process {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string Quoted(const std::string& arg) {
-  std::string out = "'";
-  for (char c : arg) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream out;
-  out << in.rdbuf();
-  return out.str();
-}
+using testing::Process;
 
 // Hips moving 1 cm per frame along +X at 90 cm height, Spine turning 1 degree per frame about Z.
 std::string LineBvh(int frames) {
@@ -55,20 +35,9 @@ std::string LineBvh(int frames) {
 class BlendCliTest : public ::testing::Test {
  protected:
   Process Motionkb(const std::vector<std::string>& args) {
-    std::string command = Quoted(testing::MotionkbBinary());
-    for (const std::string& arg : args) command += " " + Quoted(arg);
-    command += " --library " + Quoted(library_);
-    const std::string err_file = temp_.File("stderr.txt");
-    command += " 2>" + Quoted(err_file) + " </dev/null";
-    Process run;
-    FILE* pipe = popen(command.c_str(), "r");
-    char buffer[4096];
-    size_t n;
-    while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) run.out.append(buffer, n);
-    const int status = pclose(pipe);
-    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    run.err = Slurp(err_file);
-    return run;
+    std::vector<std::string> all = args;
+    all.insert(all.end(), {"--library", library_});
+    return testing::RunMotionkb(all, temp_);
   }
 
   void SetUp() override {
@@ -144,7 +113,7 @@ TEST_F(BlendCliTest, TransitionWritesAFileAndSavesAClip) {
   EXPECT_NEAR(report["half_life"].get<double>(), 0.05, 1e-9);
   EXPECT_TRUE(report["quality"]["continuity"]["finite"].get<bool>());
   EXPECT_TRUE(std::filesystem::exists(out));
-  EXPECT_NE(Slurp(out).find("Frames: 36"), std::string::npos);
+  EXPECT_NE(testing::ReadFile(out).find("Frames: 36"), std::string::npos);
   Process show = Motionkb({"show", "joined", "--json"});
   ASSERT_EQ(show.exit_code, 0) << show.err;
   EXPECT_EQ(json::parse(show.out)["frames"], 36);
@@ -164,7 +133,7 @@ TEST_F(BlendCliTest, RetimeStretchesAClipAlongTheSamePath) {
   const json report = json::parse(run.out);
   EXPECT_EQ(report["frames"], 61);
   EXPECT_NEAR(report["source_duration"].get<double>(), 1.0, 1e-6);
-  EXPECT_NE(Slurp(out).find("Frames: 61"), std::string::npos);
+  EXPECT_NE(testing::ReadFile(out).find("Frames: 61"), std::string::npos);
   Process end = Motionkb({"sample", "slow", "--time", "2", "--json"});
   ASSERT_EQ(end.exit_code, 0) << end.err;
   EXPECT_NEAR(json::parse(end.out)["root_position"][0].get<double>(), 0.30, 1e-4);

@@ -2,12 +2,8 @@
 
 #include <gtest/gtest.h>
 #include <sqlite3.h>
-#include <sys/wait.h>
 
-#include <cstdio>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "tests/test_support.h"
 
@@ -16,44 +12,17 @@ namespace {
 
 using testing::TempDir;
 
-struct Process {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string Quoted(const std::string& arg) {
-  std::string out = "'";
-  for (char c : arg) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream out;
-  out << in.rdbuf();
-  return out.str();
-}
+using testing::Process;
+using testing::ShellQuoted;
 
 class CliTest : public ::testing::Test {
  protected:
   // Runs motionkb with `args` (plus --library unless `with_library` is false).
   Process Motionkb(const std::vector<std::string>& args, bool with_library = true,
                    const std::string& env = "") {
-    std::string command = env + " " + Quoted(testing::MotionkbBinary());
-    for (const std::string& arg : args) command += " " + Quoted(arg);
-    if (with_library) command += " --library " + Quoted(library_);
-    const std::string err_file = temp_.File("stderr.txt");
-    command += " 2>" + Quoted(err_file) + " </dev/null";
-    Process run;
-    FILE* pipe = popen(command.c_str(), "r");
-    char buffer[4096];
-    size_t n;
-    while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) run.out.append(buffer, n);
-    const int status = pclose(pipe);
-    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    run.err = Slurp(err_file);
-    return run;
+    std::vector<std::string> all = args;
+    if (with_library) all.insert(all.end(), {"--library", library_});
+    return testing::RunMotionkb(all, temp_, env);
   }
 
   // A two-joint clip: a root moving along +X by 1 cm per frame and a child rotating about Z.
@@ -176,7 +145,7 @@ TEST_F(CliTest, ShowAndLsReadAsAPersonExpects) {
 }
 
 TEST_F(CliTest, LibraryComesFromTheEnvironment) {
-  const std::string env = "MOTIONKB_LIBRARY=" + Quoted(library_);
+  const std::string env = "MOTIONKB_LIBRARY=" + ShellQuoted(library_);
   ASSERT_EQ(Motionkb({"import", good_a_}, false, env).exit_code, 0);
   Process show = Motionkb({"show", "studio_walk_slow_01"}, false, env);
   EXPECT_EQ(show.exit_code, 0) << show.err;
@@ -188,7 +157,7 @@ TEST_F(CliTest, ExportWritesBvhThatImportsBackToTheSameFrames) {
   Process exported = Motionkb(
       {"export", "studio_walk_fast_02", "--format", "bvh", "-o", out, "--rotation-order", "XYZ"});
   ASSERT_EQ(exported.exit_code, 0) << exported.err;
-  const std::string text = Slurp(out);
+  const std::string text = testing::ReadFile(out);
   EXPECT_NE(text.find("CHANNELS 6 Xposition Yposition Zposition Xrotation Yrotation Zrotation"),
             std::string::npos);
   EXPECT_NE(text.find("Frames: 20"), std::string::npos);

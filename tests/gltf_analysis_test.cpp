@@ -399,7 +399,8 @@ TEST_F(GltfAnalysisTest, ValidatorAndThreeJsReadTheAnalysisAndTheExternalBuffer)
 
   json report;
   std::string why;
-  if (!testing::RunNodeScript("validate_gltf.mjs", {dir.string()}, &report, &why)) {
+  if (!testing::RunNodeScript("validate_gltf.mjs", {dir.string()}, {"gltf-validator"}, &report,
+                              &why)) {
     GTEST_SKIP() << why;
   }
   ASSERT_EQ(report["files"].size(), 2u);
@@ -420,7 +421,8 @@ TEST_F(GltfAnalysisTest, ValidatorAndThreeJsReadTheAnalysisAndTheExternalBuffer)
   json three;
   ASSERT_TRUE(testing::RunNodeScript(
       "gltf_world_positions.mjs",
-      {"--times", times, (dir / "run.gltf").string(), (dir / "scene.glb").string()}, &three, &why))
+      {"--times", times, (dir / "run.gltf").string(), (dir / "scene.glb").string()}, {"three"},
+      &three, &why))
       << why;
   ASSERT_EQ(three["files"].size(), 2u);
   const json written = GlbJson(glb.bytes);

@@ -6,9 +6,7 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "importers/gltf_reader.h"
 #include "importers/mannequin.h"
@@ -21,24 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string Quoted(const std::string& arg) {
-  std::string out = "'";
-  for (char c : arg) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream out;
-  out << in.rdbuf();
-  return out.str();
-}
+using testing::Process;
 
 // A two-clip walk in centimetres, as BVH.
 std::string WalkBvh(int frames, double step) {
@@ -65,21 +46,10 @@ class GltfCliTest : public ::testing::Test {
     walk_ = temp_.Write("studio_walk.bvh", WalkBvh(30, 1.0));
     run_ = temp_.Write("studio_run.bvh", WalkBvh(20, 3.0));
   }
-  Outcome Motionkb(const std::vector<std::string>& args, const std::string& library = "") {
-    std::string command = Quoted(testing::MotionkbBinary());
-    for (const std::string& arg : args) command += " " + Quoted(arg);
-    command += " --library " + Quoted(library.empty() ? library_ : library);
-    const std::string err_file = temp_.File("stderr.txt");
-    command += " 2>" + Quoted(err_file) + " </dev/null";
-    Outcome run;
-    FILE* pipe = popen(command.c_str(), "r");
-    char buffer[4096];
-    size_t n;
-    while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) run.out.append(buffer, n);
-    const int status = pclose(pipe);
-    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    run.err = Slurp(err_file);
-    return run;
+  Process Motionkb(const std::vector<std::string>& args, const std::string& library = "") {
+    std::vector<std::string> all = args;
+    all.insert(all.end(), {"--library", library.empty() ? library_ : library});
+    return testing::RunMotionkb(all, temp_);
   }
 
   testing::TempDir temp_;
@@ -90,19 +60,19 @@ TEST_F(GltfCliTest, ExportsEveryFormatAndImportsGltfBackIntoAnotherLibrary) {
   ASSERT_EQ(Motionkb({"import", walk_, run_, "--group", "studio", "--tag", "actor=kim"}).exit_code,
             0);
   const std::string glb = temp_.File("walk.glb");
-  Outcome exported = Motionkb({"export", "studio_walk", "--format", "glb", "-o", glb});
+  Process exported = Motionkb({"export", "studio_walk", "--format", "glb", "-o", glb});
   ASSERT_EQ(exported.exit_code, 0) << exported.err;
   EXPECT_NE(exported.err.find("wrote " + glb + " (1 clip of 1 skeleton, 30 frames"),
             std::string::npos)
       << exported.err;
-  EXPECT_EQ(Slurp(glb).substr(0, 4), "glTF");
+  EXPECT_EQ(testing::ReadFile(glb).substr(0, 4), "glTF");
   // The format also follows from the output's extension; --mesh none leaves the body out.
   const std::string gltf = temp_.File("walk.gltf");
   ASSERT_EQ(
       Motionkb({"export", "studio_walk", "--mesh", "none", "--interpolation", "step", "-o", gltf})
           .exit_code,
       0);
-  const nlohmann::json document = nlohmann::json::parse(Slurp(gltf));
+  const nlohmann::json document = nlohmann::json::parse(testing::ReadFile(gltf));
   EXPECT_FALSE(document.contains("meshes"));
   EXPECT_EQ(document["animations"][0]["samplers"][0]["interpolation"], "STEP");
   EXPECT_EQ(document["animations"][0]["extras"]["motionkb"]["tags"]["actor"], "kim");
@@ -113,12 +83,13 @@ TEST_F(GltfCliTest, ExportsEveryFormatAndImportsGltfBackIntoAnotherLibrary) {
       Motionkb({"export", "studio_walk", "--format", "csv", "--rotation-order", "XYZ", "-o", csv})
           .exit_code,
       0);
-  EXPECT_EQ(Slurp(csv).substr(0, 55), "frame,time,joint,rx_deg,ry_deg,rz_deg,tx_m,ty_m,tz_m\n0,");
+  EXPECT_EQ(testing::ReadFile(csv).substr(0, 55),
+            "frame,time,joint,rx_deg,ry_deg,rz_deg,tx_m,ty_m,tz_m\n0,");
   const std::string wide = temp_.File("wide.csv");
   ASSERT_EQ(Motionkb({"export", "studio_walk", "--format", "csv", "--layout", "wide", "-o", wide})
                 .exit_code,
             0);
-  EXPECT_EQ(Slurp(wide).substr(0, 40), "frame,time,Hips.tx_m,Hips.ty_m,Hips.tz_m");
+  EXPECT_EQ(testing::ReadFile(wide).substr(0, 40), "frame,time,Hips.tx_m,Hips.ty_m,Hips.tz_m");
   ASSERT_EQ(
       Motionkb({"export", "studio_walk", "--format", "bvh", "-o", temp_.File("w.bvh")}).exit_code,
       0);
@@ -133,9 +104,9 @@ TEST_F(GltfCliTest, ExportsEveryFormatAndImportsGltfBackIntoAnotherLibrary) {
     ASSERT_TRUE(WriteBodyMesh(*body, obj).ok());
   }
   const std::string with_mesh = temp_.File("mesh.glb");
-  Outcome meshed = Motionkb({"export", "studio_walk", "--mesh", obj, "-o", with_mesh});
+  Process meshed = Motionkb({"export", "studio_walk", "--mesh", obj, "-o", with_mesh});
   ASSERT_EQ(meshed.exit_code, 0) << meshed.err;
-  Outcome missing_mesh = Motionkb(
+  Process missing_mesh = Motionkb(
       {"export", "studio_walk", "--mesh", temp_.File("no.obj"), "-o", temp_.File("never.glb")});
   EXPECT_EQ(missing_mesh.exit_code, 1);
   EXPECT_NE(missing_mesh.err.find("no.obj: no such mesh file"), std::string::npos);
@@ -143,22 +114,22 @@ TEST_F(GltfCliTest, ExportsEveryFormatAndImportsGltfBackIntoAnotherLibrary) {
 
   // Import the GLB and the CSV (naming the clip whose skeleton the table animates) elsewhere.
   const std::string second = temp_.File("second.mkb");
-  Outcome imported = Motionkb({"import", glb, "--json"}, second);
+  Process imported = Motionkb({"import", glb, "--json"}, second);
   ASSERT_EQ(imported.exit_code, 0) << imported.err;
   const nlohmann::json report = nlohmann::json::parse(imported.out);
   EXPECT_EQ(report["clips"], 1);
   EXPECT_EQ(report["results"][0]["clips"], nlohmann::json::array({"studio_walk"}));
-  Outcome show = Motionkb({"show", "studio_walk", "--json"}, second);
+  Process show = Motionkb({"show", "studio_walk", "--json"}, second);
   ASSERT_EQ(show.exit_code, 0);
   const nlohmann::json clip = nlohmann::json::parse(show.out);
   EXPECT_EQ(clip["group"], "studio");
   EXPECT_EQ(clip["tags"]["actor"], "kim");
   EXPECT_EQ(clip["source_file"], "studio_walk.bvh");
   EXPECT_EQ(clip["skeleton"]["unit_scale"], 0.009999999776482582);  // centimetres, as imported
-  Outcome table =
+  Process table =
       Motionkb({"import", csv, "--skeleton", "studio_walk", "--group", "tables"}, second);
   ASSERT_EQ(table.exit_code, 0) << table.err;
-  Outcome shown = Motionkb({"show", "walk", "--json"}, second);
+  Process shown = Motionkb({"show", "walk", "--json"}, second);
   ASSERT_EQ(shown.exit_code, 0) << shown.err;
   EXPECT_EQ(nlohmann::json::parse(shown.out)["group"], "tables");
   EXPECT_EQ(nlohmann::json::parse(shown.out)["frames"], 30);
@@ -167,7 +138,7 @@ TEST_F(GltfCliTest, ExportsEveryFormatAndImportsGltfBackIntoAnotherLibrary) {
 TEST_F(GltfCliTest, ExportsAGroupAsOneFileAndRefusesWhatDoesNotFit) {
   ASSERT_EQ(Motionkb({"import", walk_, run_, "--group", "studio"}).exit_code, 0);
   const std::string out = temp_.File("studio.glb");
-  Outcome group = Motionkb({"export", "--group", "studio", "--format", "glb", "-o", out});
+  Process group = Motionkb({"export", "--group", "studio", "--format", "glb", "-o", out});
   ASSERT_EQ(group.exit_code, 0) << group.err;
   EXPECT_NE(group.err.find("(2 clips of 1 skeleton, 50 frames"), std::string::npos) << group.err;
   auto motions = ReadGltfFile(out);
@@ -179,14 +150,14 @@ TEST_F(GltfCliTest, ExportsAGroupAsOneFileAndRefusesWhatDoesNotFit) {
   ASSERT_EQ(
       Motionkb({"export", "studio_walk", "studio_run", "-o", temp_.File("two.glb")}).exit_code, 0);
 
-  Outcome bvh =
+  Process bvh =
       Motionkb({"export", "--group", "studio", "--format", "bvh", "-o", temp_.File("x.bvh")});
   EXPECT_EQ(bvh.exit_code, 1);
   EXPECT_NE(bvh.err.find("BVH holds one clip, and 2 were named"), std::string::npos) << bvh.err;
-  Outcome empty = Motionkb({"export", "--group", "nowhere", "--format", "glb", "-o", out});
+  Process empty = Motionkb({"export", "--group", "nowhere", "--format", "glb", "-o", out});
   EXPECT_EQ(empty.exit_code, 1);
   EXPECT_NE(empty.err.find("group 'nowhere' holds no clips"), std::string::npos) << empty.err;
-  Outcome both = Motionkb({"export", "studio_walk", "--group", "studio", "-o", out});
+  Process both = Motionkb({"export", "studio_walk", "--group", "studio", "-o", out});
   EXPECT_EQ(both.exit_code, 1);
   EXPECT_NE(both.err.find("name the clips to export, or one --group"), std::string::npos);
   EXPECT_EQ(Motionkb({"export", "studio_walk", "--format", "fbx"}).exit_code, 2);
@@ -198,20 +169,21 @@ TEST_F(GltfCliTest, ExportsAGltfWithItsBufferInAFileBesideItByOption) {
   // By default a .gltf embeds its buffer as a data: URI.
   const std::string embedded = temp_.File("embedded.gltf");
   ASSERT_EQ(Motionkb({"export", "studio_walk", "-o", embedded}).exit_code, 0);
-  const std::string embedded_uri = nlohmann::json::parse(Slurp(embedded))["buffers"][0]["uri"];
+  const std::string embedded_uri =
+      nlohmann::json::parse(testing::ReadFile(embedded))["buffers"][0]["uri"];
   EXPECT_EQ(embedded_uri.rfind("data:application/octet-stream;base64,", 0), 0u);
   EXPECT_FALSE(fs::exists(temp_.File("embedded.bin")));
 
   const fs::path folder = temp_.path() / "out";
   fs::create_directories(folder);
   const std::string gltf = (folder / "two clips.gltf").string();
-  Outcome run = Motionkb({"export", "studio_walk", "studio_run", "--format", "gltf",
+  Process run = Motionkb({"export", "studio_walk", "studio_run", "--format", "gltf",
                           "--external-buffers", "-o", gltf});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const std::string bin = (folder / "two clips.bin").string();
   EXPECT_NE(run.err.find("wrote " + bin + " (the buffer,"), std::string::npos) << run.err;
   EXPECT_NE(run.err.find("wrote " + gltf + " (2 clips of 1 skeleton"), std::string::npos);
-  const nlohmann::json document = nlohmann::json::parse(Slurp(gltf));
+  const nlohmann::json document = nlohmann::json::parse(testing::ReadFile(gltf));
   ASSERT_EQ(document["buffers"].size(), 1u);
   EXPECT_EQ(document["buffers"][0]["uri"], "two%20clips.bin");
   EXPECT_EQ(document["buffers"][0]["byteLength"], fs::file_size(bin));
@@ -227,11 +199,11 @@ TEST_F(GltfCliTest, ExportsAGltfWithItsBufferInAFileBesideItByOption) {
   EXPECT_EQ(walk.root_positions, inline_file->clips[0].root_positions);
 
   // The option is for .gltf files written to a named file.
-  Outcome glb =
+  Process glb =
       Motionkb({"export", "studio_walk", "--external-buffers", "-o", temp_.File("x.glb")});
   EXPECT_EQ(glb.exit_code, 1);
   EXPECT_NE(glb.err.find("--external-buffers is for .gltf files"), std::string::npos) << glb.err;
-  Outcome out =
+  Process out =
       Motionkb({"export", "studio_walk", "--format", "gltf", "--external-buffers", "-o", "-"});
   EXPECT_EQ(out.exit_code, 1);
   EXPECT_NE(out.err.find("--external-buffers needs -o FILE.gltf"), std::string::npos) << out.err;
@@ -244,20 +216,20 @@ TEST_F(GltfCliTest, ImportingABadGlbFailsNamingItAndStoresNothing) {
   b.AddNode("Hips", {0, 1, 0});
   b.AddChannel(0, "translation", {0.0f, 1.0f, 0.5f}, {0, 0, 0, 1, 1, 1, 2, 2, 2});
   const std::string bad = temp_.Write("bad.glb", b.Glb());
-  Outcome run = Motionkb({"import", bad, walk_});
+  Process run = Motionkb({"import", bad, walk_});
   EXPECT_EQ(run.exit_code, 1);
   EXPECT_NE(run.out.find("failed: " + bad +
                          ": accessor 0 (animation 0 ('anim') sampler 0 input): "
                          "times do not increase at key 2"),
             std::string::npos)
       << run.out;
-  Outcome ls = Motionkb({"ls", "--json"});
+  Process ls = Motionkb({"ls", "--json"});
   ASSERT_EQ(ls.exit_code, 0);
   EXPECT_EQ(nlohmann::json::parse(ls.out)["clips"], 1);  // only the BVH
 }
 
 TEST_F(GltfCliTest, BenchGltfPrintsMediansAsJson) {
-  Outcome bench = Motionkb({"bench", "gltf", "--frames", "100", "--repeat", "3"});
+  Process bench = Motionkb({"bench", "gltf", "--frames", "100", "--repeat", "3"});
   ASSERT_EQ(bench.exit_code, 0) << bench.err;
   const nlohmann::json out = nlohmann::json::parse(bench.out);
   EXPECT_EQ(out["benchmark"], "gltf");

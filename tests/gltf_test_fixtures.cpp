@@ -204,46 +204,4 @@ std::string GltfBuilder::Glb() const {
   return out;
 }
 
-bool RunNodeScript(const std::string& script, const std::vector<std::string>& args,
-                   nlohmann::json* out, std::string* why) {
-  const fs::path js = SourceDir() / "tests" / "js";
-  if (std::string(MOTIONKB_NODE).empty() || !fs::exists(js / "node_modules" / "three") ||
-      !fs::exists(js / "node_modules" / "gltf-validator")) {
-    *why =
-        "node or the pinned npm packages are missing (./run test installs them with npm ci in "
-        "tests/js)";
-    return false;
-  }
-  auto quoted = [](const std::string& arg) {
-    std::string q = "'";
-    for (char c : arg) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-  };
-  std::string command = quoted(MOTIONKB_NODE) + " " + quoted((js / script).string());
-  for (const std::string& arg : args) command += " " + quoted(arg);
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) {
-    *why = "cannot run " + command;
-    return false;
-  }
-  std::string text;
-  char buffer[65536];
-  size_t n;
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) text.append(buffer, n);
-  const int status = pclose(pipe);
-  // Node and the packages are here, so a failing script is a failing test, not a skip.
-  if (status != 0) {
-    *why = command + " failed with status " + std::to_string(status);
-    ADD_FAILURE() << *why;
-    return false;
-  }
-  *out = nlohmann::json::parse(text, nullptr, false);
-  if (out->is_discarded()) {
-    *why = command + " printed something that is not JSON";
-    ADD_FAILURE() << *why;
-    return false;
-  }
-  return true;
-}
-
 }  // namespace motionkb::testing

@@ -53,9 +53,4 @@ class GltfBuilder {
   std::vector<uint8_t> buffer_;
 };
 
-// Runs `node tests/js/SCRIPT ARGS...` and parses its standard output as JSON. False (with the
-// reason) when node or the npm packages are missing or the script fails.
-bool RunNodeScript(const std::string& script, const std::vector<std::string>& args,
-                   nlohmann::json* out, std::string* why);
-
 }  // namespace motionkb::testing

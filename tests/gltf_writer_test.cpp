@@ -466,7 +466,8 @@ TEST_F(BandaiGltfTest, TheKhronosValidatorFindsNoErrorsOrWarningsInAnythingWeWri
 
   nlohmann::json report;
   std::string why;
-  if (!testing::RunNodeScript("validate_gltf.mjs", {dir.string()}, &report, &why)) {
+  if (!testing::RunNodeScript("validate_gltf.mjs", {dir.string()}, {"gltf-validator"}, &report,
+                              &why)) {
     GTEST_SKIP() << why;
   }
   ASSERT_EQ(report["files"].size(), 11u + 2u * 20u);
@@ -522,7 +523,7 @@ TEST_F(BandaiGltfTest, ThreeJsPlaysOurFilesAsWeMeantThem) {
   for (const auto& [name, characters] : files) args.push_back((dir / name).string());
   nlohmann::json result;
   std::string why;
-  if (!testing::RunNodeScript("gltf_world_positions.mjs", args, &result, &why)) {
+  if (!testing::RunNodeScript("gltf_world_positions.mjs", args, {"three"}, &result, &why)) {
     GTEST_SKIP() << why;
   }
   double worst = 0.0;
@@ -583,7 +584,8 @@ TEST(GltfWriter, ImportsWhatThreeJsGltfExporterWroteFromAKnownAnimation) {
   testing::TempDir temp;
   nlohmann::json written;
   std::string why;
-  if (!testing::RunNodeScript("make_gltf_with_three.mjs", {temp.path().string()}, &written, &why)) {
+  if (!testing::RunNodeScript("make_gltf_with_three.mjs", {temp.path().string()}, {"three"},
+                              &written, &why)) {
     GTEST_SKIP() << why;
   }
   EXPECT_EQ(written["written"].size(), 3u);

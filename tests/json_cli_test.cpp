@@ -10,10 +10,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
-#include <sstream>
 
 #include "api/clip_output.h"
 #include "db/content_hash.h"
@@ -27,24 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Outcome {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string Quoted(const std::string& arg) {
-  std::string out = "'";
-  for (char c : arg) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream out;
-  out << in.rdbuf();
-  return out.str();
-}
+using testing::Process;
 
 // Hips (position + ZXY), Spine and LeftLeg (ZXY); LeftLeg turns about X by `step` degrees per
 // frame, so frame f's only non-zero angle is f * step about X.
@@ -73,21 +54,10 @@ class JsonCliTest : public ::testing::Test {
  protected:
   void SetUp() override { library_ = temp_.File("lib.mkb"); }
 
-  Outcome Motionkb(const std::vector<std::string>& args, const std::string& library = "") {
-    std::string command = Quoted(testing::MotionkbBinary());
-    for (const std::string& arg : args) command += " " + Quoted(arg);
-    command += " --library " + Quoted(library.empty() ? library_ : library);
-    const std::string err_file = temp_.File("stderr.txt");
-    command += " 2>" + Quoted(err_file) + " </dev/null";
-    Outcome run;
-    FILE* pipe = popen(command.c_str(), "r");
-    char buffer[4096];
-    size_t n;
-    while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) run.out.append(buffer, n);
-    const int status = pclose(pipe);
-    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    run.err = Slurp(err_file);
-    return run;
+  Process Motionkb(const std::vector<std::string>& args, const std::string& library = "") {
+    std::vector<std::string> all = args;
+    all.insert(all.end(), {"--library", library.empty() ? library_ : library});
+    return testing::RunMotionkb(all, temp_);
   }
 
   std::unique_ptr<Library> Open(const std::string& library = "") {
@@ -115,7 +85,7 @@ class JsonCliTest : public ::testing::Test {
   void StoreSkeletonWithLegLimit() {
     const std::string base = temp_.Write("base.bvh", LegBvh(3, 10.0));
     ASSERT_EQ(Motionkb({"import", base}).exit_code, 0);
-    const Outcome set = Motionkb({"limits", "base", "--set", "LeftLeg:x=-5..50", "--order", "ZXY"});
+    const Process set = Motionkb({"limits", "base", "--set", "LeftLeg:x=-5..50", "--order", "ZXY"});
     ASSERT_EQ(set.exit_code, 0) << set.err;
   }
 
@@ -127,10 +97,10 @@ TEST_F(JsonCliTest, ExportImportRoundTripIsBitExact) {
   const std::string bvh = temp_.Write("walk.bvh", LegBvh(30, 3.7));
   ASSERT_EQ(Motionkb({"import", bvh, "--group", "studio", "--tag", "actor=kim"}).exit_code, 0);
   const std::string out = temp_.File("walk.json");
-  const Outcome exported = Motionkb({"export", "walk", "-o", out});
+  const Process exported = Motionkb({"export", "walk", "-o", out});
   ASSERT_EQ(exported.exit_code, 0) << exported.err;
   EXPECT_NE(exported.err.find("wrote " + out), std::string::npos) << exported.err;
-  const json doc = json::parse(Slurp(out));
+  const json doc = json::parse(testing::ReadFile(out));
   EXPECT_EQ(doc["format"], "motionkb-clip");
   EXPECT_EQ(doc["group"], "studio");
   EXPECT_EQ(doc["tags"]["actor"], "kim");
@@ -138,7 +108,7 @@ TEST_F(JsonCliTest, ExportImportRoundTripIsBitExact) {
   EXPECT_TRUE(doc.contains("frames"));
 
   const std::string other = temp_.File("other.mkb");
-  const Outcome imported = Motionkb({"import", out}, other);
+  const Process imported = Motionkb({"import", out}, other);
   ASSERT_EQ(imported.exit_code, 0) << imported.err;
   const Clip a = Stored("walk");
   const Clip b = Stored("walk", other);
@@ -156,12 +126,12 @@ TEST_F(JsonCliTest, ExportImportRoundTripIsBitExact) {
   // Exported again from the second library: the same document; --format json to stdout too.
   const std::string again = temp_.File("again.json");
   ASSERT_EQ(Motionkb({"export", "walk", "-o", again}, other).exit_code, 0);
-  EXPECT_EQ(Slurp(again), Slurp(out));
-  const Outcome piped = Motionkb({"export", "walk", "--format", "json", "-o", "-"});
+  EXPECT_EQ(testing::ReadFile(again), testing::ReadFile(out));
+  const Process piped = Motionkb({"export", "walk", "--format", "json", "-o", "-"});
   ASSERT_EQ(piped.exit_code, 0) << piped.err;
-  EXPECT_EQ(piped.out, Slurp(out));
+  EXPECT_EQ(piped.out, testing::ReadFile(out));
   // Importing the same document again changes nothing.
-  const Outcome unchanged = Motionkb({"import", out}, other);
+  const Process unchanged = Motionkb({"import", out}, other);
   ASSERT_EQ(unchanged.exit_code, 0);
   EXPECT_NE(unchanged.err.find("unchanged"), std::string::npos) << unchanged.err;
 }
@@ -188,7 +158,7 @@ TEST_F(JsonCliTest, KeyframeDocumentsAreStoredAsKeysAndExportedAsKeys) {
                             {{"t", 0.5}, {"euler_deg", {40, 0, 0}}},
                             {{"t", 1}, {"euler_deg", {0, 0, 0}}}}}}}}}}}};
   const std::string path = temp_.Write("wave.json", doc.dump(2));
-  const Outcome imported = Motionkb({"import", path, "--tag", "take=2"});
+  const Process imported = Motionkb({"import", path, "--tag", "take=2"});
   ASSERT_EQ(imported.exit_code, 0) << imported.err;
   EXPECT_NE(imported.err.find("authored/gestures/wave (31 frames)"), std::string::npos)
       << imported.err;
@@ -202,9 +172,9 @@ TEST_F(JsonCliTest, KeyframeDocumentsAreStoredAsKeysAndExportedAsKeys) {
   EXPECT_NEAR(XDegrees(clip.rotations[0 * 2 + 1]), 0.0, 1e-3);
 
   const std::string out = temp_.File("wave_out.json");
-  const Outcome exported = Motionkb({"export", "wave", "-o", out});
+  const Process exported = Motionkb({"export", "wave", "-o", out});
   ASSERT_EQ(exported.exit_code, 0) << exported.err;
-  const json back = json::parse(Slurp(out));
+  const json back = json::parse(testing::ReadFile(out));
   ASSERT_TRUE(back.contains("keys")) << "exported as dense frames: the keys were not stored";
   EXPECT_FALSE(back.contains("frames"));
   EXPECT_EQ(back["keys"]["joints"]["Arm"]["keys"].size(), 3u);
@@ -220,11 +190,11 @@ TEST_F(JsonCliTest, KeyframeDocumentsAreStoredAsKeysAndExportedAsKeys) {
   // the keys stay (a later export is still the keyframe form).
   EXPECT_EQ(clip.source_file, "wave.json");
   EXPECT_EQ(clip.content_hash.rfind("xxh3-128:", 0), 0u) << clip.content_hash;
-  const Outcome repeated = Motionkb({"import", path, "--tag", "take=2"});
+  const Process repeated = Motionkb({"import", path, "--tag", "take=2"});
   ASSERT_EQ(repeated.exit_code, 0) << repeated.err;
   EXPECT_NE(repeated.err.find("unchanged"), std::string::npos) << repeated.err;
   ASSERT_EQ(Motionkb({"export", "wave", "-o", out}).exit_code, 0);
-  EXPECT_TRUE(json::parse(Slurp(out)).contains("keys"));
+  EXPECT_TRUE(json::parse(testing::ReadFile(out)).contains("keys"));
 }
 
 TEST_F(JsonCliTest, GroupFlagOverridesTheDocumentsGroup) {
@@ -233,7 +203,7 @@ TEST_F(JsonCliTest, GroupFlagOverridesTheDocumentsGroup) {
   const std::string out = temp_.File("walk.json");
   ASSERT_EQ(Motionkb({"export", "walk", "-o", out}).exit_code, 0);
   const std::string other = temp_.File("other.mkb");
-  const Outcome imported = Motionkb({"import", out, "--group", "elsewhere"}, other);
+  const Process imported = Motionkb({"import", out, "--group", "elsewhere"}, other);
   ASSERT_EQ(imported.exit_code, 0) << imported.err;
   EXPECT_EQ(Stored("walk", other).group, "elsewhere");
 }
@@ -243,7 +213,7 @@ TEST_F(JsonCliTest, SkeletonReferencesResolveByIdFileAndName) {
   ASSERT_EQ(Motionkb({"import", bvh}).exit_code, 0);
   const std::string dense = temp_.File("walk.json");
   ASSERT_EQ(Motionkb({"export", "walk", "-o", dense}).exit_code, 0);
-  json doc = json::parse(Slurp(dense));
+  json doc = json::parse(testing::ReadFile(dense));
   const json skeleton = doc["skeleton"];
 
   // "#1": the stored record.
@@ -254,7 +224,7 @@ TEST_F(JsonCliTest, SkeletonReferencesResolveByIdFileAndName) {
   doc["name"] = "by_name";
   doc["skeleton"] = "walk.bvh";
   fs::remove(bvh);  // so that the name cannot be taken for a file beside the clip
-  const Outcome by_name = Motionkb({"import", temp_.Write("by_name.json", doc.dump())});
+  const Process by_name = Motionkb({"import", temp_.Write("by_name.json", doc.dump())});
   ASSERT_EQ(by_name.exit_code, 0) << by_name.err;
   // A skeleton document beside the clip, into a library that has no skeleton yet.
   json skeleton_doc = skeleton;
@@ -267,7 +237,7 @@ TEST_F(JsonCliTest, SkeletonReferencesResolveByIdFileAndName) {
   const std::string by_file = temp_.Write("clips/by_file.json", doc.dump());
   const std::string fresh = temp_.File("fresh.mkb");
   // The skeleton document named beside the clip (a glob would) is skipped, not failed.
-  const Outcome from_file =
+  const Process from_file =
       Motionkb({"import", temp_.File("clips/humanoid.skeleton.json"), by_file}, fresh);
   ASSERT_EQ(from_file.exit_code, 0) << from_file.out << from_file.err;
   EXPECT_NE(from_file.err.find("skipped " + temp_.File("clips/humanoid.skeleton.json")),
@@ -285,12 +255,12 @@ TEST_F(JsonCliTest, SkeletonReferencesResolveByIdFileAndName) {
   // A reference that names nothing fails, naming it; nothing is stored.
   doc["name"] = "dangling";
   doc["skeleton"] = "#99";
-  const Outcome dangling = Motionkb({"import", temp_.Write("dangling.json", doc.dump())});
+  const Process dangling = Motionkb({"import", temp_.Write("dangling.json", doc.dump())});
   EXPECT_EQ(dangling.exit_code, 1);
   EXPECT_NE(dangling.out.find("dangling.json: skeleton: no stored skeleton #99"), std::string::npos)
       << dangling.out;
   doc["skeleton"] = "nobody";
-  const Outcome nobody = Motionkb({"import", temp_.Write("nobody.json", doc.dump())});
+  const Process nobody = Motionkb({"import", temp_.Write("nobody.json", doc.dump())});
   EXPECT_EQ(nobody.exit_code, 1);
   EXPECT_NE(nobody.out.find("no stored skeleton named 'nobody'"), std::string::npos) << nobody.out;
   EXPECT_EQ(ClipCount(), 3);
@@ -301,14 +271,14 @@ TEST_F(JsonCliTest, BadDocumentsFailNamingFileAndFieldAndStoreNothing) {
   ASSERT_EQ(Motionkb({"import", bvh}).exit_code, 0);
   const std::string out = temp_.File("walk.json");
   ASSERT_EQ(Motionkb({"export", "walk", "-o", out}).exit_code, 0);
-  json doc = json::parse(Slurp(out));
+  json doc = json::parse(testing::ReadFile(out));
   doc["name"] = "broken";
   doc["frames"]["rotations"][3][2] = {0, 0, 1};
   const std::string broken = temp_.Write("broken.json", doc.dump(2));
   const std::string syntax =
       temp_.Write("syntax.json", "{\n  \"format\": \"motionkb-clip\"\n  \"version\": 1\n}\n");
   const std::string other = temp_.File("other.mkb");
-  const Outcome failed = Motionkb({"import", broken, syntax}, other);
+  const Process failed = Motionkb({"import", broken, syntax}, other);
   EXPECT_EQ(failed.exit_code, 1);
   EXPECT_NE(failed.out.find(broken +
                             ": frames.rotations[3][2]: expected a quaternion [x, y, z, w], found "
@@ -325,7 +295,7 @@ TEST_F(JsonCliTest, LimitsRejectStoresNothingAndNamesTheJointFrameAndAngle) {
   StoreSkeletonWithLegLimit();
   // LeftLeg reaches 54 degrees at frame 6 (9 per frame), beyond the 50 allowed.
   const std::string over = temp_.Write("over.bvh", LegBvh(10, 9.0));
-  const Outcome rejected = Motionkb({"import", over, "--limits", "reject"});
+  const Process rejected = Motionkb({"import", over, "--limits", "reject"});
   EXPECT_EQ(rejected.exit_code, 1);
   EXPECT_NE(rejected.out.find("over.bvh"), std::string::npos) << rejected.out;
   EXPECT_NE(rejected.out.find("'LeftLeg'"), std::string::npos) << rejected.out;
@@ -339,7 +309,7 @@ TEST_F(JsonCliTest, LimitsRejectStoresNothingAndNamesTheJointFrameAndAngle) {
 TEST_F(JsonCliTest, LimitsReportStoresAsIsAndClampStoresClampedAngles) {
   StoreSkeletonWithLegLimit();
   const std::string over = temp_.Write("over.bvh", LegBvh(10, 9.0));  // 54..81 deg at 6..9
-  const Outcome reported = Motionkb({"import", over});                // report is the default
+  const Process reported = Motionkb({"import", over});                // report is the default
   ASSERT_EQ(reported.exit_code, 0) << reported.err;
   EXPECT_NE(reported.err.find("warning: " + over + ": 4 joint angles outside their joint limits"),
             std::string::npos)
@@ -349,7 +319,7 @@ TEST_F(JsonCliTest, LimitsReportStoresAsIsAndClampStoresClampedAngles) {
   const Clip as_is = Stored("over");
   EXPECT_NEAR(XDegrees(as_is.rotations[9 * 3 + 2]), 81.0, 1e-3);
 
-  const Outcome clamped = Motionkb({"import", over, "--limits", "clamp", "--replace", "--json"});
+  const Process clamped = Motionkb({"import", over, "--limits", "clamp", "--replace", "--json"});
   ASSERT_EQ(clamped.exit_code, 0) << clamped.err;
   const json report = json::parse(clamped.out);
   EXPECT_EQ(report["results"][0]["limit_violations"], 4);
@@ -368,7 +338,7 @@ TEST_F(JsonCliTest, LimitsReportStoresAsIsAndClampStoresClampedAngles) {
   testing::ExpectSameBits(clip.root_positions, as_is.root_positions, "root positions");
 
   // Text output says what was clamped.
-  const Outcome text = Motionkb({"import", over, "--limits", "clamp", "--replace"});
+  const Process text = Motionkb({"import", over, "--limits", "clamp", "--replace"});
   ASSERT_EQ(text.exit_code, 0) << text.err;
   EXPECT_NE(text.err.find("clamped: " + over + ": 4 joint angles clamped into their joint limits"),
             std::string::npos)
@@ -380,12 +350,12 @@ TEST_F(JsonCliTest, LimitsApplyToJsonDocumentsWithInlineLimits) {
   ASSERT_EQ(Motionkb({"import", bvh}).exit_code, 0);
   const std::string out = temp_.File("leg.json");
   ASSERT_EQ(Motionkb({"export", "leg", "-o", out}).exit_code, 0);
-  json doc = json::parse(Slurp(out));
+  json doc = json::parse(testing::ReadFile(out));
   doc["skeleton"]["joints"][2]["limits"] = {
       {"order", "ZXY"}, {"min_deg", {-180, -5, -180}}, {"max_deg", {180, 50, 180}}};
   const std::string limited = temp_.Write("limited.json", doc.dump());
   const std::string other = temp_.File("other.mkb");
-  const Outcome rejected = Motionkb({"import", limited, "--limits", "reject"}, other);
+  const Process rejected = Motionkb({"import", limited, "--limits", "reject"}, other);
   EXPECT_EQ(rejected.exit_code, 1);
   EXPECT_NE(rejected.out.find("frame 6"), std::string::npos) << rejected.out;
   EXPECT_EQ(ClipCount(other), 0);
@@ -395,7 +365,7 @@ TEST_F(JsonCliTest, LimitsCommandShowsSetsAndClears) {
   const std::string bvh = temp_.Write("walk.bvh", LegBvh(3, 1.0));
   ASSERT_EQ(Motionkb({"import", bvh}).exit_code, 0);
   // A joint without limits starts unlimited on the other axes, in --order.
-  Outcome set = Motionkb({"limits", "#1", "--set", "LeftLeg:x=-120..30", "--set",
+  Process set = Motionkb({"limits", "#1", "--set", "LeftLeg:x=-120..30", "--set",
                           "LeftLeg:z=-45..30", "--order", "XYZ"});
   ASSERT_EQ(set.exit_code, 0) << set.err;
   EXPECT_NE(set.out.find("LeftLeg  XYZ    x -120..30  y -180..180  z -45..30"), std::string::npos)
@@ -403,7 +373,7 @@ TEST_F(JsonCliTest, LimitsCommandShowsSetsAndClears) {
   // Setting one axis keeps the others; the clip name finds its skeleton.
   set = Motionkb({"limits", "walk", "--set", "LeftLeg:y=-40..40", "--set", "Spine:y=-10..10"});
   ASSERT_EQ(set.exit_code, 0) << set.err;
-  const Outcome shown = Motionkb({"limits", "1", "--json"});
+  const Process shown = Motionkb({"limits", "1", "--json"});
   ASSERT_EQ(shown.exit_code, 0) << shown.err;
   const json limits = json::parse(shown.out);
   EXPECT_EQ(limits["skeleton"]["id"], 1);
@@ -430,12 +400,12 @@ TEST_F(JsonCliTest, LimitsCommandShowsSetsAndClears) {
     EXPECT_NEAR(skeleton->joints[2].limits->min.x, -120.0 * std::numbers::pi / 180.0, 1e-6);
   }
 
-  const Outcome cleared = Motionkb({"limits", "1", "--clear", "Spine", "--json"});
+  const Process cleared = Motionkb({"limits", "1", "--clear", "Spine", "--json"});
   ASSERT_EQ(cleared.exit_code, 0) << cleared.err;
   EXPECT_TRUE(json::parse(cleared.out)["joints"][1]["limits"].is_null());
 
   // Errors name the joint or the malformed flag, and change nothing.
-  Outcome bad = Motionkb({"limits", "1", "--set", "LeftLge:x=1..2"});
+  Process bad = Motionkb({"limits", "1", "--set", "LeftLge:x=1..2"});
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("no joint 'LeftLge'"), std::string::npos) << bad.err;
   bad = Motionkb({"limits", "1", "--set", "LeftLeg:x=30"});
@@ -471,7 +441,7 @@ TEST_F(JsonCliTest, LimitsFromASkeletonDocument) {
          {"limits",
           {{"order", "ZXY"}, {"min_deg", {-10, -5, -20}}, {"max_deg", {10, 150, 20}}}}}}}};
   const std::string path = temp_.Write("walk.skeleton.json", document.dump(2));
-  const Outcome from = Motionkb({"limits", "walk", "--from", path, "--json"});
+  const Process from = Motionkb({"limits", "walk", "--from", path, "--json"});
   ASSERT_EQ(from.exit_code, 0) << from.err;
   const json limits = json::parse(from.out);
   // The document lists Spine without limits: it is free now.
@@ -480,7 +450,7 @@ TEST_F(JsonCliTest, LimitsFromASkeletonDocument) {
 
   json wrong = document;
   wrong["joints"][2]["name"] = "RightLeg";
-  const Outcome bad =
+  const Process bad =
       Motionkb({"limits", "walk", "--from", temp_.Write("wrong.skeleton.json", wrong.dump())});
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("joint 'RightLeg' is not in skeleton #1"), std::string::npos) << bad.err;
@@ -556,7 +526,7 @@ TEST_F(ClipOutputTest, WritesEachFormatAndSavesTheClip) {
   EXPECT_EQ(stored->group, "computed/steps");
   EXPECT_EQ(stored->skeleton_id, skeleton_.id);
   EXPECT_EQ(stored->source_file, "out.json");
-  EXPECT_EQ(stored->content_hash, ContentHash(Slurp(json_path)));
+  EXPECT_EQ(stored->content_hash, ContentHash(testing::ReadFile(json_path)));
   testing::ExpectSameBits(stored->rotations, clip_.rotations, "stored rotations");
   testing::ExpectSameBits(stored->root_positions, clip_.root_positions, "stored positions");
 
@@ -566,11 +536,11 @@ TEST_F(ClipOutputTest, WritesEachFormatAndSavesTheClip) {
     auto written = WriteClipOutput(*library_, skeleton_, clip_, {.path = path});
     ASSERT_TRUE(written.ok()) << name << ": " << written.status().message();
     EXPECT_EQ(*written, 0);
-    EXPECT_FALSE(Slurp(path).empty()) << name;
+    EXPECT_FALSE(testing::ReadFile(path).empty()) << name;
   }
-  EXPECT_EQ(Slurp(temp_.File("out.bvh")).rfind("HIERARCHY", 0), 0u);
-  EXPECT_EQ(Slurp(temp_.File("out.glb")).rfind("glTF", 0), 0u);
-  EXPECT_EQ(Slurp(temp_.File("out.csv")).rfind("frame,time,joint", 0), 0u);
+  EXPECT_EQ(testing::ReadFile(temp_.File("out.bvh")).rfind("HIERARCHY", 0), 0u);
+  EXPECT_EQ(testing::ReadFile(temp_.File("out.glb")).rfind("glTF", 0), 0u);
+  EXPECT_EQ(testing::ReadFile(temp_.File("out.csv")).rfind("frame,time,joint", 0), 0u);
 
   // A taken name fails before any file is written; --replace replaces it.
   const std::string again = temp_.File("again.bvh");

@@ -26,40 +26,13 @@ using nlohmann::json;
 // Runs tests/js/validate_json_schema.mjs over `files`; false (with the reason) when node or ajv
 // is missing. A script that fails while both are present is a test failure.
 bool ValidateWithAjv(const std::vector<std::string>& files, json* report, std::string* why) {
-  const fs::path js = testing::SourceDir() / "tests" / "js";
-  if (std::string(MOTIONKB_NODE).empty() || !fs::exists(js / "node_modules" / "ajv")) {
-    *why = "node or the pinned ajv package is missing (npm ci in tests/js installs it)";
+  std::vector<std::string> args{(testing::SourceDir() / "docs" / "json-clip.schema.json").string()};
+  args.insert(args.end(), files.begin(), files.end());
+  if (!testing::RunNodeScript("validate_json_schema.mjs", args, {"ajv"}, report, why)) {
     return false;
   }
-  auto quoted = [](const std::string& arg) {
-    std::string q = "'";
-    for (char c : arg) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-  };
-  std::string command = quoted(MOTIONKB_NODE) + " " +
-                        quoted((js / "validate_json_schema.mjs").string()) + " " +
-                        quoted((testing::SourceDir() / "docs" / "json-clip.schema.json").string());
-  for (const std::string& file : files) command += " " + quoted(file);
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) {
-    *why = "cannot run " + command;
-    ADD_FAILURE() << *why;
-    return false;
-  }
-  std::string text;
-  char buffer[65536];
-  size_t n;
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) text.append(buffer, n);
-  const int status = pclose(pipe);
-  if (status != 0) {
-    *why = command + " failed with status " + std::to_string(status);
-    ADD_FAILURE() << *why;
-    return false;
-  }
-  *report = json::parse(text, nullptr, false);
-  if (report->is_discarded() || !(*report)["files"].is_array() ||
-      (*report)["files"].size() != files.size()) {
-    *why = command + " printed something unexpected: " + text;
+  if (!(*report)["files"].is_array() || (*report)["files"].size() != files.size()) {
+    *why = "validate_json_schema.mjs printed something unexpected: " + report->dump();
     ADD_FAILURE() << *why;
     return false;
   }

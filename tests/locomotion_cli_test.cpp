@@ -2,13 +2,10 @@
 // synthetic walk library.
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "db/library.h"
 #include "tests/synthetic_gait.h"
@@ -17,24 +14,7 @@
 namespace motionkb {
 namespace {
 
-struct Process {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string Quoted(const std::string& arg) {
-  std::string out = "'";
-  for (char c : arg) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream out;
-  out << in.rdbuf();
-  return out.str();
-}
+using testing::Process;
 
 class LocomotionCliTest : public ::testing::Test {
  protected:
@@ -59,20 +39,9 @@ class LocomotionCliTest : public ::testing::Test {
   }
 
   Process Motionkb(const std::vector<std::string>& args) {
-    std::string command = Quoted(testing::MotionkbBinary());
-    for (const std::string& arg : args) command += " " + Quoted(arg);
-    command += " --library " + Quoted(library_);
-    const std::string err_file = temp_.File("stderr.txt");
-    command += " 2>" + Quoted(err_file) + " </dev/null";
-    Process run;
-    FILE* pipe = popen(command.c_str(), "r");
-    char buffer[4096];
-    size_t n;
-    while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) run.out.append(buffer, n);
-    const int status = pclose(pipe);
-    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    run.err = Slurp(err_file);
-    return run;
+    std::vector<std::string> all = args;
+    all.insert(all.end(), {"--library", library_});
+    return testing::RunMotionkb(all, temp_);
   }
 
   testing::TempDir temp_;
@@ -92,7 +61,7 @@ TEST_F(LocomotionCliTest, SynthWritesAClipAndReportsSourcesAndMeasuredSpeed) {
   EXPECT_NEAR(j["measured"]["speed"].get<double>(), 1.1, 0.05 * 1.1);
   EXPECT_EQ(j["frames"].get<int>(), 91);
   EXPECT_TRUE(std::filesystem::exists(out));
-  EXPECT_EQ(Slurp(out).rfind("HIERARCHY", 0), 0u);
+  EXPECT_EQ(testing::ReadFile(out).rfind("HIERARCHY", 0), 0u);
   // Saved into the library, then fit to a distance from there; JSON output this time.
   Process saved =
       Motionkb({"synth", "--type", "walk", "--speed", "1.5", "--duration", "4", "--save-as",

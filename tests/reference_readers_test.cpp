@@ -72,42 +72,14 @@ TEST(ReferenceReaders, AssimpAgreesOnEveryBandaiFileWithinATenthOfAMillimetre) {
   std::printf("worst distance from Assimp over 174 files, every 10th frame: %.5f mm\n", worst_mm);
 }
 
-// Runs three.js's BVHLoader through tests/js/bvh_world_positions.mjs.
-bool RunThreeJs(const std::string& bvh, nlohmann::json* out, std::string* why) {
-  const fs::path script = testing::SourceDir() / "tests" / "js" / "bvh_world_positions.mjs";
-  const fs::path three = testing::SourceDir() / "tests" / "js" / "node_modules" / "three";
-  if (std::string(MOTIONKB_NODE).empty() || !fs::exists(three)) {
-    *why =
-        "node or the pinned three.js package is missing (./run test installs them with npm "
-        "ci in tests/js)";
-    return false;
-  }
-  const std::string command =
-      std::string(MOTIONKB_NODE) + " '" + script.string() + "' '" + bvh + "'";
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) {
-    *why = "cannot run " + command;
-    return false;
-  }
-  std::string text;
-  char buffer[65536];
-  size_t n;
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) text.append(buffer, n);
-  const int status = pclose(pipe);
-  if (status != 0) {
-    *why = command + " failed with status " + std::to_string(status);
-    return false;
-  }
-  *out = nlohmann::json::parse(text);
-  return true;
-}
-
 TEST(ReferenceReaders, ThreeJsBvhLoaderAgreesOnARotationOnlyRootInZyxOrder) {
   const std::string file =
       (testing::SourceDir() / "tests" / "js" / "fixtures" / "zyx_rotation_only_root.bvh").string();
   nlohmann::json reference;
   std::string why;
-  if (!RunThreeJs(file, &reference, &why)) GTEST_SKIP() << why;
+  if (!testing::RunNodeScript("bvh_world_positions.mjs", {file}, {"three"}, &reference, &why)) {
+    GTEST_SKIP() << why;
+  }
 
   BvhReader reader;
   auto motion = reader.ReadFile(file);

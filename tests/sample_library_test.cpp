@@ -6,7 +6,6 @@
 // library from the files the way `./run demo` does.
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <cmath>
@@ -440,41 +439,19 @@ TEST_F(SampleLibraryTest, LoopsCloseAndAdvanceWholeStrides) {
 
 // `./run demo`'s path: `motionkb import` of the clip documents (no --group: each keeps its
 // own), then `ls --json`.
-struct Process {
-  int exit_code = -1;
-  std::string out;
-};
-
-Process RunCommand(const std::string& command) {
-  Process run;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return run;
-  char buffer[4096];
-  size_t n;
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) run.out.append(buffer, n);
-  const int status = pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
-
-std::string Quoted(const std::string& arg) {
-  std::string out = "'";
-  for (char c : arg) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
+using testing::Process;
 
 TEST(SampleLibraryImportTest, TheCommandLineImportsEverySampleIntoItsGroup) {
   testing::TempDir temp;
-  const std::string bin = Quoted(testing::MotionkbBinary());
-  const std::string lib = Quoted(temp.File("samples.mkb"));
-  ASSERT_EQ(RunCommand(bin + " init --library " + lib).exit_code, 0);
-  std::string files;
+  const std::string lib = temp.File("samples.mkb");
+  ASSERT_EQ(testing::RunMotionkb({"init", "--library", lib}, temp).exit_code, 0);
+  std::vector<std::string> import_args{"import", "--library", lib};
   const std::vector<fs::path> clips = ClipFiles();
-  for (const fs::path& p : clips) files += " " + Quoted(p.string());
-  const Process import = RunCommand(bin + " import --library " + lib + files);
-  ASSERT_EQ(import.exit_code, 0) << import.out;
-  const Process ls = RunCommand(bin + " ls --json --library " + lib);
-  ASSERT_EQ(ls.exit_code, 0) << ls.out;
+  for (const fs::path& p : clips) import_args.push_back(p.string());
+  const Process import = testing::RunMotionkb(import_args, temp);
+  ASSERT_EQ(import.exit_code, 0) << import.err;
+  const Process ls = testing::RunMotionkb({"ls", "--json", "--library", lib}, temp);
+  ASSERT_EQ(ls.exit_code, 0) << ls.err;
   const auto tree = nlohmann::json::parse(ls.out, nullptr, false);
   ASSERT_FALSE(tree.is_discarded()) << ls.out;
   EXPECT_EQ(tree["clips"], clips.size());
@@ -492,8 +469,9 @@ TEST(SampleLibraryImportTest, TheCommandLineImportsEverySampleIntoItsGroup) {
     EXPECT_NE(std::find(groups.begin(), groups.end(), group), groups.end()) << group;
   }
   // The stored analysis agrees: `show` reports the walk as a walk.
-  const Process show = RunCommand(bin + " show walk_neutral --json --library " + lib);
-  ASSERT_EQ(show.exit_code, 0) << show.out;
+  const Process show =
+      testing::RunMotionkb({"show", "walk_neutral", "--json", "--library", lib}, temp);
+  ASSERT_EQ(show.exit_code, 0) << show.err;
   EXPECT_NE(show.out.find("\"walk\""), std::string::npos) << show.out;
 }
 

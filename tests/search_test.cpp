@@ -5,15 +5,12 @@
 
 #include <gtest/gtest.h>
 #include <sqlite3.h>
-#include <sys/wait.h>
 
 #include <cmath>
-#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <set>
-#include <sstream>
 
 #include "api/cli_analysis.h"
 #include "db/clip_index.h"
@@ -660,33 +657,10 @@ TEST(SearchFlagsTest, BadValuesNameTheFlagAndTheValue) {
 
 // ---------------------------------------------------------------- the command line
 
-struct Process {
-  int exit_code = -1;
-  std::string out, err;
-};
+using testing::Process;
 
 Process Motionkb(const testing::TempDir& dir, const std::vector<std::string>& args) {
-  auto quoted = [](const std::string& arg) {
-    std::string out = "'";
-    for (char c : arg) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return out + "'";
-  };
-  std::string command = quoted(testing::MotionkbBinary());
-  for (const std::string& arg : args) command += " " + quoted(arg);
-  const std::string err_file = dir.File("stderr.txt");
-  command += " 2>" + quoted(err_file) + " </dev/null";
-  Process run;
-  FILE* pipe = popen(command.c_str(), "r");
-  char buffer[4096];
-  size_t n;
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) run.out.append(buffer, n);
-  const int status = pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err_file);
-  std::ostringstream err;
-  err << in.rdbuf();
-  run.err = err.str();
-  return run;
+  return testing::RunMotionkb(args, dir);
 }
 
 TEST_F(SearchWriteTest, CommandLineSearchShowAnalyzeAndFeet) {

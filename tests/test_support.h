@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -45,6 +46,32 @@ void ExpectSameBits(const std::vector<T>& a, const std::vector<T>& b, const std:
 
 // Path of the built `motionkb` binary (set by CMake).
 std::string MotionkbBinary();
+
+// `arg` quoted for /bin/sh: inside single quotes, with each ' written as '\''.
+std::string ShellQuoted(const std::string& arg);
+// The whole file as bytes; empty when it cannot be read.
+std::string ReadFile(const std::string& path);
+
+// A finished child process: its exit status (-1 when it did not exit normally) and output.
+struct Process {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+// Runs `argv` through /bin/sh with stdin from /dev/null, collecting stdout and stderr (stderr
+// goes through a file in `scratch`). `env` is prefixed to the command as is (`A=1 B=2`).
+Process RunProcess(const std::vector<std::string>& argv, const TempDir& scratch,
+                   const std::string& env = "");
+// RunProcess of the built motionkb with `args`.
+Process RunMotionkb(const std::vector<std::string>& args, const TempDir& scratch,
+                    const std::string& env = "");
+
+// Runs `node tests/js/SCRIPT ARGS...` (the npm tools pinned in tests/js) and parses its standard
+// output as JSON into *out. False, with the reason in *why, when node or one of `packages`
+// (folders under tests/js/node_modules) is missing: the caller skips, saying why. With node and
+// the packages present, a failing script or output that is not JSON is also a test failure.
+bool RunNodeScript(const std::string& script, const std::vector<std::string>& args,
+                   const std::vector<std::string>& packages, nlohmann::json* out, std::string* why);
 // The repository root (set by CMake).
 std::filesystem::path SourceDir();
 
