@@ -7,17 +7,29 @@ if(NOT MOTIONKB_NODE)
 endif()
 
 # One test binary per layer keeps rebuilds small; all share test_support.
-add_library(motionkb_test_support STATIC test_support.cpp)
+add_library(motionkb_test_support STATIC test_support.cpp synthetic_gait.cpp)
 target_link_libraries(motionkb_test_support PUBLIC motionkb_db GTest::gtest)
-target_compile_definitions(motionkb_test_support PRIVATE
-  MOTIONKB_BINARY="$<TARGET_FILE:motionkb>"
-  MOTIONKB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  MOTIONKB_NODE="${MOTIONKB_NODE}")
+# On the one source that needs them, not the target: the shared PCH below is built with the
+# target's flags, and GCC uses a PCH only where every macro it was built with is defined.
+set_source_files_properties(test_support.cpp PROPERTIES COMPILE_DEFINITIONS
+  "MOTIONKB_BINARY=\"$<TARGET_FILE:motionkb>\";MOTIONKB_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\";MOTIONKB_NODE=\"${MOTIONKB_NODE}\"")
 add_dependencies(motionkb_test_support motionkb)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # Once <string> comes from the PCH, GCC 12 reports false -Wstringop-overflow and
+  # -Warray-bounds errors inside std::string's operator+ (the -Wrestrict bug's family, GCC bugs
+  # 105329 and 105651); test code only, the libraries under test keep both warnings.
+  target_compile_options(motionkb_test_support PUBLIC -Wno-stringop-overflow -Wno-array-bounds)
+endif()
+# Every test file parses GoogleTest, and most nlohmann-json and GLM: about 7 s of a test file's
+# compile, parsed once here and reused by every test binary (same flags, so the PCH is valid).
+target_precompile_headers(motionkb_test_support PRIVATE
+  <gtest/gtest.h> <nlohmann/json.hpp> <glm/glm.hpp> <glm/gtc/quaternion.hpp>
+  <filesystem> <string> <vector>)
 
 function(motionkb_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE motionkb_test_support GTest::gtest_main)
+  target_precompile_headers(${name} REUSE_FROM motionkb_test_support)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
@@ -63,7 +75,6 @@ motionkb_test(formats_tests
   gltf_reader_test.cpp
   gltf_test_fixtures.cpp
   gltf_writer_test.cpp
-  synthetic_gait.cpp
 )
 target_link_libraries(formats_tests PRIVATE motionkb_api)
 
@@ -73,7 +84,6 @@ motionkb_test(analysis_tests
   clip_analysis_test.cpp
   feet_test.cpp
   search_test.cpp
-  synthetic_gait.cpp
 )
 target_link_libraries(analysis_tests PRIVATE motionkb_api)
 
@@ -83,7 +93,6 @@ motionkb_test(service_tests
   service_library_test.cpp
   service_support.cpp
   service_test.cpp
-  synthetic_gait.cpp
 )
 target_link_libraries(service_tests PRIVATE motionkb_api)
 
@@ -93,7 +102,6 @@ motionkb_test(blend_tests
   blend_cli_test.cpp
   motion_quality_test.cpp
   pose_test.cpp
-  synthetic_gait.cpp
   transition_test.cpp
 )
 target_link_libraries(blend_tests PRIVATE motionkb_api)
@@ -105,7 +113,6 @@ motionkb_test(authoring_tests
   keyframe_clip_test.cpp
   library_keys_test.cpp
   retime_test.cpp
-  synthetic_gait.cpp
 )
 target_link_libraries(authoring_tests PRIVATE motionkb_query motionkb_importers)
 
@@ -116,7 +123,6 @@ motionkb_test(locomotion_tests
   phase_test.cpp
   step_control_test.cpp
   synthesis_test.cpp
-  synthetic_gait.cpp
 )
 target_link_libraries(locomotion_tests PRIVATE motionkb_api)
 
@@ -126,7 +132,6 @@ motionkb_test(json_tests
   json_cli_test.cpp
   json_clip_test.cpp
   json_schema_test.cpp
-  synthetic_gait.cpp
 )
 target_link_libraries(json_tests PRIVATE motionkb_api)
 
