@@ -173,22 +173,33 @@ Status TokenVerifier::ReloadFileIfChanged() {
   return Status::Ok();
 }
 
-TokenEntry TokenVerifier::Verify(std::string_view token) {
+TokenEntry TokenVerifier::Verify(std::string_view token,
+                                 std::chrono::steady_clock::time_point now) {
   if (token.empty()) return {};
   const std::string hash = HashToken(token);
-  const auto now = std::chrono::steady_clock::now();
-  std::lock_guard<std::mutex> lock(mutex_);
-  auto it = cache_.find(hash);
-  if (it != cache_.end() && it->second.expires > now) return it->second.entry;
   if (!file_.empty()) {
-    // A changed file may hold the token now (or no longer hold it).
-    if (!ReloadFileIfChanged().ok()) return {};
-    it = cache_.find(hash);
+    std::lock_guard<std::mutex> lock(mutex_);
+    // At most once per cache time, a changed file may add tokens or remove cached ones.
+    if (now >= file_checked_ + kCacheTime || !cache_.contains(hash)) {
+      file_checked_ = now;
+      if (!ReloadFileIfChanged().ok()) return {};
+    }
+    auto it = cache_.find(hash);
     return it != cache_.end() ? it->second.entry : TokenEntry{};
   }
-  if (it != cache_.end()) cache_.erase(it);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = cache_.find(hash);
+    if (it != cache_.end() && it->second.expires > now) return it->second.entry;
+  }
+  // The library lookup runs without the lock, so that one slow miss does not hold up every
+  // other request's check; two concurrent misses for one token both look it up, harmlessly.
   auto record = lookup_(hash);
-  if (!record.ok()) return {};
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!record.ok()) {
+    cache_.erase(hash);
+    return {};
+  }
   auto role = ParseRole(record->role);
   if (!role) return {};
   TokenEntry entry{hash, *role, record->name};

@@ -45,9 +45,9 @@ Result<std::vector<TokenEntry>> ParseTokensFile(std::string_view text, std::stri
 // Appends a token line to `path`, creating it with mode 0600.
 Status AppendTokenToFile(const std::string& path, const TokenEntry& entry);
 
-// Answers "which role does this bearer token have". Thread-safe. Known hashes are cached for a
-// few seconds, so a token removed from the library stops working within that time; unknown
-// hashes are looked up on each miss (a tokens file is re-read when it changed on disk).
+// Answers "which role does this bearer token have". Thread-safe. Known hashes are cached for 5
+// seconds, so a token removed from the library or the file stops working within that time;
+// unknown hashes are looked up on each miss (a tokens file is re-read when it changed on disk).
 class TokenVerifier {
  public:
   // Looks a token hash up in the library; used on cache misses. Must be thread-safe.
@@ -59,7 +59,11 @@ class TokenVerifier {
   static std::unique_ptr<TokenVerifier> FromLibrary(LibraryLookup lookup);
 
   // The role and name of `token`; kNone when it is unknown.
-  TokenEntry Verify(std::string_view token);
+  TokenEntry Verify(std::string_view token) {
+    return Verify(token, std::chrono::steady_clock::now());
+  }
+  // The same at a given time (tests drive the cache's clock with it).
+  TokenEntry Verify(std::string_view token, std::chrono::steady_clock::time_point now);
   // How many tokens are known (for the startup log); -1 when they live in the library.
   int64_t known_count() const;
 
@@ -69,6 +73,7 @@ class TokenVerifier {
 
   std::string file_;  // "" when tokens live in the library
   std::filesystem::file_time_type file_mtime_{};
+  std::chrono::steady_clock::time_point file_checked_{};  // when the file's mtime was last read
   LibraryLookup lookup_;
   mutable std::mutex mutex_;
   struct Cached {

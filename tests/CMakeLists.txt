@@ -52,8 +52,9 @@ motionkb_test(importers_tests
 )
 target_link_libraries(importers_tests PRIVATE motionkb_importers)
 
-# api/: folder import and the command line (runs the real binary).
+# api/: bearer tokens, folder import and the command line (runs the real binary).
 motionkb_test(api_tests
+  auth_test.cpp
   cli_test.cpp
   library_import_test.cpp
 )
