@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <unordered_map>
 
 #include "db/content_hash.h"
@@ -99,6 +100,34 @@ ClipInfo ClipInfoFromRow(const sqlite::Statement& row) {
   info.content_hash = row.ColumnText(10);
   info.frames_bytes = row.ColumnInt(11);
   return info;
+}
+
+// The clips `rows` (kClipInfoSelect) selects, in its order, each with its tags.
+Result<std::vector<ClipInfo>> ReadClipInfos(sqlite::Database& db, sqlite::Statement& rows) {
+  std::vector<ClipInfo> out;
+  std::unordered_map<int64_t, size_t> index;
+  int64_t lowest = std::numeric_limits<int64_t>::max();
+  int64_t highest = std::numeric_limits<int64_t>::min();
+  Status status;
+  while (rows.Step(&status)) {
+    const int64_t id = rows.ColumnInt(0);
+    index[id] = out.size();
+    lowest = std::min(lowest, id);
+    highest = std::max(highest, id);
+    out.push_back(ClipInfoFromRow(rows));
+  }
+  if (!status.ok()) return status;
+  if (out.empty()) return out;
+  auto tags = db.Prepare(
+      "SELECT clip_id, key, value FROM clip_tags WHERE clip_id BETWEEN ? AND ? ORDER BY key");
+  if (!tags.ok()) return tags.status();
+  tags->Bind(1, lowest).Bind(2, highest);
+  while (tags->Step(&status)) {
+    auto it = index.find(tags->ColumnInt(0));
+    if (it != index.end()) out[it->second].tags.emplace(tags->ColumnText(1), tags->ColumnText(2));
+  }
+  if (!status.ok()) return status;
+  return out;
 }
 
 }  // namespace
@@ -687,22 +716,7 @@ Result<std::vector<ClipInfo>> Library::ListClips(std::string_view group) {
                           "?1 || '/' ORDER BY g.path, c.name");
   if (!rows.ok()) return rows.status();
   rows->Bind(1, std::string_view(*normalized));
-  std::vector<ClipInfo> out;
-  std::unordered_map<int64_t, size_t> index;
-  Status status;
-  while (rows->Step(&status)) {
-    index[rows->ColumnInt(0)] = out.size();
-    out.push_back(ClipInfoFromRow(*rows));
-  }
-  if (!status.ok()) return status;
-  auto tags = db_.Prepare("SELECT clip_id, key, value FROM clip_tags");
-  if (!tags.ok()) return tags.status();
-  while (tags->Step(&status)) {
-    auto it = index.find(tags->ColumnInt(0));
-    if (it != index.end()) out[it->second].tags.emplace(tags->ColumnText(1), tags->ColumnText(2));
-  }
-  if (!status.ok()) return status;
-  return out;
+  return ReadClipInfos(db_, *rows);
 }
 
 Status Library::MoveClip(int64_t id, std::string_view new_group) {
@@ -836,25 +850,7 @@ Result<std::vector<ClipInfo>> Library::QueryClips(const ClipQuery& query) {
     rows->Bind(next++, std::string_view(key));
     if (value) rows->Bind(next++, std::string_view(*value));
   }
-  std::vector<ClipInfo> out;
-  std::unordered_map<int64_t, size_t> index;
-  Status status;
-  while (rows->Step(&status)) {
-    index[rows->ColumnInt(0)] = out.size();
-    out.push_back(ClipInfoFromRow(*rows));
-  }
-  if (!status.ok()) return status;
-  if (out.empty()) return out;
-  auto tags = db_.Prepare(
-      "SELECT clip_id, key, value FROM clip_tags WHERE clip_id BETWEEN ? AND ? ORDER BY key");
-  if (!tags.ok()) return tags.status();
-  tags->Bind(1, out.front().id).Bind(2, out.back().id);
-  while (tags->Step(&status)) {
-    auto it = index.find(tags->ColumnInt(0));
-    if (it != index.end()) out[it->second].tags.emplace(tags->ColumnText(1), tags->ColumnText(2));
-  }
-  if (!status.ok()) return status;
-  return out;
+  return ReadClipInfos(db_, *rows);
 }
 
 // ---------------------------------------------------------------- revisions
