@@ -11,6 +11,7 @@ add_library(motionkb_api
   cli_blend.cpp
   cli_authoring.cpp
   cli_locomotion.cpp
+  clip_operations.cpp
   clip_output.cpp
   format.cpp
   library_export.cpp

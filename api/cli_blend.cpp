@@ -1,6 +1,7 @@
 #include "api/cli_blend.h"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include <numbers>
 
 #include "api/bench_blend.h"
+#include "api/clip_operations.h"
 #include "api/clip_output.h"
 #include "db/euler.h"
 #include "db/forward_kinematics.h"
@@ -100,31 +102,7 @@ Status ParseClipAtFrame(const std::string& what, const std::string& text, std::s
 }
 
 json QualityJson(const Skeleton& skeleton, const MotionQuality& q) {
-  const ContinuityReport& c = q.continuity;
-  json skate = nullptr;
-  if (q.has_feet) {
-    skate = {{"contacts", q.skate.contacts},
-             {"mean_cm", q.skate.mean_cm},
-             {"max_cm", q.skate.max_cm},
-             {"p95_cm", q.skate.p95_cm}};
-  }
-  json limits = {{"violations", c.limits.violations},
-                 {"worst_excess_deg", c.limits.worst_excess * kDegPerRad}};
-  if (!c.limits.listed.empty()) {
-    limits["first"] = DescribeViolation(skeleton, c.limits.listed.front());
-  }
-  return {{"skate", std::move(skate)},
-          {"note", q.note},
-          {"continuity",
-           {{"finite", c.finite},
-            {"first_non_finite_frame", c.first_non_finite},
-            {"max_rotation_step_deg", c.max_step_rad * kDegPerRad},
-            {"max_rotation_step_joint",
-             c.max_step_joint >= 0 ? json(skeleton.joints[c.max_step_joint].name) : json(nullptr)},
-            {"max_rotation_step_frame", c.max_step_frame},
-            {"sign_flips", c.sign_flips},
-            {"max_root_step_m", c.max_root_step_m}}},
-          {"joint_limits", std::move(limits)}};
+  return MotionQualityJson(skeleton, q);
 }
 
 void PrintQuality(const Skeleton& skeleton, const MotionQuality& q) {
@@ -224,17 +202,19 @@ int CmdTransition(const std::string& library_path, bool as_json, const BlendComm
   Status parsed = ParseClipAtFrame("from", a.from, &name_a, &frame_a);
   if (parsed.ok()) parsed = ParseClipAtFrame("to", a.to, &name_b, &frame_b);
   if (!parsed.ok()) return Fail(parsed);
-  auto method = ParseTransitionMethod(a.method);
-  if (!method.ok()) return Fail("--method: " + method.status().message());
-  if (!(a.duration > 0.0) || !std::isfinite(a.duration)) {
-    return Fail("--duration must be a positive number of seconds");
-  }
-  if (!(a.half_life >= 0.0) || !std::isfinite(a.half_life)) {
-    return Fail("--half-life must be a number of seconds >= 0");
-  }
-  if (a.half_life > 0.0 && *method != TransitionMethod::kInertialize) {
-    return Fail("--half-life applies to --method inertialize");
-  }
+  TransitionSettings settings;
+  settings.method = a.method;
+  settings.duration = a.duration;
+  settings.half_life = a.half_life;
+  settings.phase_align = !a.no_phase_align;
+  settings.head_frames = a.head_frames;
+  settings.tail_frames = a.tail_frames;
+  auto options = MakeTransitionOptions(settings, [](std::string_view setting) {
+    std::string flag = "--" + std::string(setting);
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    return flag;
+  });
+  if (!options.ok()) return Fail(options.status());
   Status valid = ValidateClipOutput(a.output);
   if (!valid.ok()) return Fail(valid);
   auto library = OpenExisting(library_path, a.output.save_as.empty());
@@ -248,15 +228,8 @@ int CmdTransition(const std::string& library_path, bool as_json, const BlendComm
                 std::to_string(la->info.skeleton_id) + " and #" +
                 std::to_string(lb->info.skeleton_id) + "); a transition needs one skeleton");
   }
-  TransitionOptions options;
-  options.method = *method;
-  options.duration = a.duration;
-  options.half_life = a.half_life;
-  options.phase_align = !a.no_phase_align;
-  options.head_frames = a.head_frames;
-  options.tail_frames = a.tail_frames;
   TransitionInfo info;
-  auto clip = Transition(la->clip, frame_a, lb->clip, frame_b, la->skeleton, options, &info);
+  auto clip = Transition(la->clip, frame_a, lb->clip, frame_b, la->skeleton, *options, &info);
   if (!clip.ok()) return Fail(clip.status());
   auto quality = MeasureMotionQuality(la->skeleton, *clip);
   if (!quality.ok()) return Fail(quality.status());
@@ -264,30 +237,18 @@ int CmdTransition(const std::string& library_path, bool as_json, const BlendComm
   auto saved = WriteClipOutput(**library, la->skeleton, std::move(clip).value(), a.output);
   if (!saved.ok()) return Fail(saved.status());
   if (as_json) {
-    json out = {{"from", a.from},
-                {"to", a.to},
-                {"method", TransitionMethodName(*method)},
-                {"duration", a.duration},
-                {"half_life", *method == TransitionMethod::kInertialize
-                                  ? json(a.half_life > 0.0 ? a.half_life : a.duration / 4.0)
-                                  : json(nullptr)},
-                {"phase_aligned", info.phase_aligned},
-                {"frames", frames},
-                {"switch_frame", info.switch_frame},
-                {"transition_frames", info.transition_frames},
-                {"heading_change_deg", info.heading_change * kDegPerRad},
-                {"offset_m", {info.offset_x, info.offset_z}},
-                {"drift_m", {info.drift_x, info.drift_z}},
-                {"output", a.output.path.empty() ? json(nullptr) : json(a.output.path)},
-                {"saved_id", *saved != 0 ? json(*saved) : json(nullptr)},
-                {"quality", QualityJson(la->skeleton, *quality)}};
+    json out = {{"from", a.from}, {"to", a.to}};
+    out.update(TransitionFactsJson(*options, info, frames));
+    out["output"] = a.output.path.empty() ? json(nullptr) : json(a.output.path);
+    out["saved_id"] = *saved != 0 ? json(*saved) : json(nullptr);
+    out["quality"] = QualityJson(la->skeleton, *quality);
     std::cout << out.dump(2) << '\n';
     return 0;
   }
   std::printf(
       "%s -> %s by %s over %.3f s%s: %d frames, A alone to frame %d, B turned %.2f deg "
       "and moved %.3f, %.3f m\n",
-      a.from.c_str(), a.to.c_str(), TransitionMethodName(*method), a.duration,
+      a.from.c_str(), a.to.c_str(), TransitionMethodName(options->method), a.duration,
       info.phase_aligned ? " (phase-aligned)" : "", frames, info.switch_frame,
       info.heading_change * kDegPerRad, info.offset_x, info.offset_z);
   PrintQuality(la->skeleton, *quality);

@@ -1,6 +1,7 @@
 #include "api/cli_locomotion.h"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -8,6 +9,7 @@
 #include <numbers>
 
 #include "api/bench_locomotion.h"
+#include "api/clip_operations.h"
 #include "api/clip_output.h"
 #include "db/clip_index.h"
 #include "db/library.h"
@@ -179,94 +181,44 @@ int CmdFitSteps(const std::string& library_path, bool as_json, const LocomotionC
   if (!library.ok()) return Fail(library.status());
   auto info = (*library)->FindClip(a.clip);
   if (!info.ok()) return Fail(info.status());
-  auto clip = (*library)->ReadClip(info->id);
-  if (!clip.ok()) return Fail(clip.status());
-  auto skeleton = (*library)->GetSkeleton(clip->skeleton_id);
-  if (!skeleton.ok()) return Fail(skeleton.status());
-  auto analysis = (*library)->GetClipAnalysis(info->id);
-  if (!analysis.ok()) return Fail(analysis.status());
-  auto feet = (*library)->FeetOf(*skeleton);
-  if (!feet.ok()) return Fail(feet.status());
-  if (analysis->cycles.empty()) {
-    return Fail("clip '" + info->name + "' has no gait cycle (" + GaitClassName(analysis->gait) +
-                "); step control needs a walk or a run");
-  }
-  const int cycle = a.cycle >= 0 ? a.cycle : static_cast<int>(analysis->cycles.size()) / 2;
-  auto prepared = PrepareCycle(CycleSource{&*clip, &*skeleton, &*analysis, cycle, *feet});
-  if (!prepared.ok()) return Fail(prepared.status());
-  // The step range: the library's strides for this gait in the clip's group.
-  StepRequest request;
-  request.distance = a.distance;
-  request.steps = a.steps;
-  request.min_step = a.min_step;
-  request.max_step = a.max_step;
-  request.hold_seconds = a.hold;
-  std::string range_source = "the cycle's step +-20%";
-  if (request.min_step == 0.0 && request.max_step == 0.0) {
-    auto index = ClipIndex::Load(**library);
-    if (!index.ok()) return Fail(index.status());
-    SearchQuery query;
-    if (!info->group.empty()) query.types = {info->group};
-    query.gaits = {prepared->cycle.gait};
-    query.level = SearchLevel::kSegments;
-    query.limit = 100000;
-    auto found = Search(*index, query);
-    if (!found.ok()) return Fail(found.status());
-    double lo = INFINITY, hi = -INFINITY;
-    for (const SearchHit& h : found->hits) {
-      const double stride = h.facts[static_cast<int>(Fact::kStride)];
-      if (!std::isfinite(stride)) continue;
-      lo = std::min(lo, stride / 2.0);
-      hi = std::max(hi, stride / 2.0);
-    }
-    if (found->hits.size() >= 2 && lo < hi) {
-      request.min_step = lo;
-      request.max_step = hi;
-      range_source = "the " + std::string(GaitClassName(prepared->cycle.gait)) + " cycles of " +
-                     (info->group.empty() ? std::string("the library") : info->group);
-    }
-  }
-  auto result = FitSteps(*prepared, request);
-  if (!result.ok()) return Fail(result.status());
-  ClipAnalysis measured;
-  Status analysed = AnalyzeClip(*skeleton, result->clip, *feet, {}, &measured);
-  if (!analysed.ok()) return Fail(analysed);
-  Clip out = result->clip;
-  out.name = a.steps_output.save_as.empty() ? info->name + "-steps" : a.steps_output.save_as;
-  out.description = "fit-steps: " + info->name + " over " + std::to_string(a.distance) + " m";
-  auto saved = WriteClipOutput(**library, *skeleton, std::move(out), a.steps_output);
+  auto index = ClipIndex::Load(**library);
+  if (!index.ok()) return Fail(index.status());
+  FitStepsSettings settings;
+  settings.distance = a.distance;
+  settings.steps = a.steps;
+  settings.cycle = a.cycle;
+  settings.min_step = a.min_step;
+  settings.max_step = a.max_step;
+  settings.hold_seconds = a.hold;
+  auto outcome = FitStepsOfClip(**library, *index, *info, settings, [](std::string_view setting) {
+    if (setting == "hold_seconds") return std::string("--hold");
+    std::string flag = "--" + std::string(setting);
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    return flag;
+  });
+  if (!outcome.ok()) return Fail(outcome.status());
+  const FitStepsOutcome& o = *outcome;
+  Clip out = o.result.clip;
+  if (!a.steps_output.save_as.empty()) out.name = a.steps_output.save_as;
+  auto saved = WriteClipOutput(**library, o.skeleton, std::move(out), a.steps_output);
   if (!saved.ok()) return Fail(saved.status());
-  const StepResult& r = *result;
+  const StepResult& r = o.result;
   if (as_json) {
-    std::cout << json{{"clip", info->name},
-                      {"cycle", cycle},
-                      {"distance", a.distance},
-                      {"steps", r.steps},
-                      {"steps_counted", measured.step_count},
-                      {"step_length", r.step_length},
-                      {"stride", 2.0 * r.step_length},
-                      {"cycle_step", r.cycle_step},
-                      {"step_range", {request.min_step, request.max_step}},
-                      {"travel_scale", r.travel_scale},
-                      {"time_scale", r.time_scale},
-                      {"travelled", r.travelled},
-                      {"end_error_cm", 100.0 * r.end_error},
-                      {"frames", r.clip.frame_count()},
-                      {"output", a.steps_output.path},
-                      {"saved_clip_id", *saved}}
-                     .dump(2)
-              << '\n';
+    json facts = FitStepsFactsJson(o);
+    facts["output"] = a.steps_output.path;
+    facts["saved_clip_id"] = *saved;
+    std::cout << facts.dump(2) << '\n';
     return 0;
   }
   std::printf("%d steps of %.3f m (stride %.3f m; the cycle's step %.3f m, x%.3f) over %.3f m\n",
               r.steps, r.step_length, 2.0 * r.step_length, r.cycle_step, r.travel_scale,
               a.distance);
-  std::printf("step range %.3f..%.3f m from %s; retimed x%.4f\n", request.min_step,
-              request.max_step, range_source.c_str(), r.time_scale);
+  std::printf("step range %.3f..%.3f m from %s; retimed x%.4f\n", o.min_step, o.max_step,
+              o.range_source.c_str(), r.time_scale);
   std::printf(
       "end position error %.2f cm (travelled %.4f m); the analysis counts %d steps; "
       "%d frames\n",
-      100.0 * r.end_error, r.travelled, measured.step_count, r.clip.frame_count());
+      100.0 * r.end_error, r.travelled, o.steps_counted, r.clip.frame_count());
   if (!a.steps_output.path.empty()) std::printf("wrote %s\n", a.steps_output.path.c_str());
   if (*saved != 0) std::printf("saved as clip #%lld\n", static_cast<long long>(*saved));
   return 0;

@@ -10,7 +10,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
+#include "api/clip_operations.h"
+#include "api/clip_output.h"
 #include "api/library_export.h"
 #include "api/library_import.h"
 #include "api/server_internal.h"
@@ -21,6 +24,7 @@
 #include "importers/bvh_reader.h"
 #include "importers/gltf_reader.h"
 #include "importers/json_clip.h"
+#include "query/motion_quality.h"
 #include "query/pose.h"
 #include "query/search.h"
 #include "query/synthesis.h"
@@ -345,6 +349,33 @@ Result<Skeleton> ResolveStoredSkeleton(Library& library, const std::string& refe
                                     ") are named '" + reference + "'; refer to one by its id");
 }
 
+// A .gltf body's buffers must be embedded (data: URIs): a service cannot fetch the files a
+// buffer names beside the upload. GLB bytes, and JSON that does not parse (the glTF reader
+// names its error), pass.
+Problem CheckEmbeddedBuffers(std::string_view body, const std::string& file_name) {
+  if (body.size() >= 4 && body.substr(0, 4) == "glTF") return {};
+  const json document = json::parse(body, nullptr, false);
+  if (!document.is_object() || !document.contains("buffers") || !document["buffers"].is_array()) {
+    return {};
+  }
+  const json& buffers = document["buffers"];
+  for (size_t i = 0; i < buffers.size(); ++i) {
+    if (!buffers[i].is_object() || !buffers[i].contains("uri")) continue;  // GLB-style or bad
+    const json& uri = buffers[i]["uri"];
+    if (uri.is_string() && uri.get<std::string>().rfind("data:", 0) == 0) continue;
+    const std::string field = "buffers[" + std::to_string(i) + "].uri";
+    const std::string text = uri.is_string() ? uri.get<std::string>() : uri.dump();
+    Problem p = BadRequest(file_name + ": " + field + " is the external file '" + text +
+                               "'; the service cannot fetch files beside an upload (embed the "
+                               "buffer as a data: URI, or send a GLB)",
+                           field);
+    p.extra["buffer"] = i;
+    p.extra["uri"] = text;
+    return p;
+  }
+  return {};
+}
+
 // The body of POST or PUT /v1/clips: a glTF file or a JSON clip (docs/json-clip.md, its
 // skeleton reference resolved in `library`) by content type, else BVH (with ?scale= and ?up=),
 // named by ?filename= or else by `stem` and its type's extension.
@@ -390,6 +421,7 @@ Problem ParseMotionBody(const Service::Impl::Call& call, const std::string& stem
       out.clip.content_hash = document->content_hash;
     }
   } else if (gltf) {
+    if (Problem p = CheckEmbeddedBuffers(call.body, file_name)) return p;
     GltfImportOptions options;
     options.max_frames = max_frames;
     auto motions = ParseGltf(call.body, file_name, "", options);
@@ -694,6 +726,463 @@ json JointNamesJson(const Skeleton& skeleton) {
 constexpr size_t kMaxSampleTimes = 10000;
 constexpr size_t kMaxBlendSources = 64;
 constexpr double kMaxSampleTime = 1e7;  // seconds, either sign
+
+// ------------------------------------------------------------------ blend results
+
+// Where POST /v1/blend stores the clip it made: the body's save_as {"name", "group", "tags"}.
+struct SaveAs {
+  std::string name;
+  std::string group;
+  std::map<std::string, std::string> tags;
+};
+
+// body.save_as into `out` (unset when absent); 400s name the field.
+Problem ReadSaveAs(const json& body, std::optional<SaveAs>& out) {
+  const auto it = body.find("save_as");
+  if (it == body.end()) return {};
+  const json& v = *it;
+  if (Problem p = CheckObject(v, "save_as", {"name", "group", "tags"})) return p;
+  SaveAs save;
+  if (!v.contains("name")) {
+    return BadRequest("field 'save_as.name': missing (it is required)", "save_as.name");
+  }
+  if (Problem p = ReadString(v["name"], "save_as.name", 512, save.name)) return p;
+  if (save.name.empty())
+    return BadRequest("field 'save_as.name': the name is empty", "save_as.name");
+  if (save.name.front() == '#') {
+    return BadRequest(
+        "field 'save_as.name': '" + save.name + "' starts with '#', which names clips by id",
+        "save_as.name");
+  }
+  for (const char c : save.name) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      return BadRequest("field 'save_as.name': the name has a control character", "save_as.name");
+    }
+  }
+  if (v.contains("group")) {
+    std::string text;
+    if (Problem p = ReadString(v["group"], "save_as.group", 1024, text)) return p;
+    auto group = NormalizeGroupPath(text);
+    if (!group.ok()) {
+      return BadRequest("field 'save_as.group': " + group.status().message(), "save_as.group");
+    }
+    save.group = std::move(group).value();
+  }
+  if (v.contains("tags")) {
+    const json& tags = v["tags"];
+    if (!tags.is_object()) {
+      return BadRequest(
+          "field 'save_as.tags': expected an object of strings, found " + JsonTypeName(tags),
+          "save_as.tags");
+    }
+    for (const auto& [key, value] : tags.items()) {
+      const std::string field = FieldPath("save_as.tags", key);
+      bool bad_key = key.empty();
+      for (const char c : key)
+        bad_key = bad_key || c == '=' || static_cast<unsigned char>(c) <= 0x20;
+      if (bad_key) {
+        return BadRequest("field '" + field +
+                              "': a tag key is not empty and has no '=', white space or control "
+                              "characters",
+                          key.empty() ? "save_as.tags" : field);
+      }
+      std::string text;
+      if (Problem p = ReadString(value, field, 10000, text)) return p;
+      save.tags[key] = std::move(text);
+    }
+  }
+  out = std::move(save);
+  return {};
+}
+
+// body.format: json (the default), bvh or glb.
+Problem ReadClipFormat(const json& body, ExportFormat& out) {
+  std::string name = "json";
+  if (body.contains("format")) {
+    if (Problem p = ReadString(body["format"], "format", 16, name)) return p;
+  }
+  const std::optional<ExportFormat> format = ParseExportFormat(name);
+  if (!format || *format == ExportFormat::kGltf || *format == ExportFormat::kCsv) {
+    return BadRequest("field 'format': expected json, bvh or glb, found '" + name + "'", "format");
+  }
+  out = *format;
+  return {};
+}
+
+// A computed clip on its way out of POST /v1/blend.
+struct MadeClip {
+  const char* operation;     // "synth", "transition", "fit_steps"
+  const Skeleton* skeleton;  // stored (id set)
+  Clip clip;                 // named; its tags and description are kept when saved
+  json facts;                // the operation's facts, answered with the clip
+  std::map<std::string, std::string> file_headers;  // facts answered beside a BVH or GLB file
+  const char* long_field;  // the field to name when the clip is too long for JSON
+};
+
+// A saved clip's 400 or 409 naming the save_as field the library refused.
+Problem SaveProblem(const Status& status) {
+  Problem p = FromStatus(status);
+  const std::string& message = status.message();
+  if (status.code() == StatusCode::kInvalidArgument && message.rfind("tag", 0) == 0) {
+    return BadRequest("field 'save_as.tags': " + message, "save_as.tags");
+  }
+  if (status.code() == StatusCode::kInvalidArgument ||
+      status.code() == StatusCode::kAlreadyExists) {
+    p.detail = "field 'save_as.name': " + message;
+    p.extra["field"] = "save_as.name";
+  }
+  return p;
+}
+
+// The caller may store clips (author or admin): 401 or 403 naming save_as otherwise.
+Problem RequireAuthorForSave(const Service::Impl::Call& call) {
+  if (call.who.role >= Role::kAuthor) return {};
+  if (call.who.role == Role::kNone) {
+    Problem p = MakeProblem(401,
+                            "field 'save_as' stores a clip: it needs a bearer token with "
+                            "role author or higher");
+    p.extra["field"] = "save_as";
+    return p;
+  }
+  Problem p =
+      MakeProblem(403, "field 'save_as' stores a clip: token '" + call.who.name + "' has role " +
+                           std::string(RoleName(call.who.role)) + "; storing needs author");
+  p.extra["field"] = "save_as";
+  p.extra["role"] = std::string(RoleName(call.who.role));
+  p.extra["required_role"] = "author";
+  return p;
+}
+
+// Answers a computed clip: stored under save_as (201, Location; the facts and the stored clip's
+// record), else the facts with the clip as JSON, or the clip as a file in `format` with the
+// file headers.
+Problem AnswerMadeClip(Service::Impl& impl, Service::Impl::Call& call,
+                       const std::optional<SaveAs>& save, ExportFormat format, MadeClip made) {
+  json& facts = made.facts;
+  facts["operation"] = made.operation;
+  facts["frames"] = made.clip.frame_count();
+  facts["fps"] = made.clip.fps;
+  if (save) {
+    for (const auto& [key, value] : save->tags) made.clip.tags[key] = value;
+    std::unique_lock<std::timed_mutex> lock;
+    if (Problem p = impl.LockWriter(lock, call.res)) return p;
+    const ClipOutput output{.save_as = save->name, .group = save->group};
+    auto id = WriteClipOutput(*impl.writer_, *made.skeleton, std::move(made.clip), output);
+    if (!id.ok()) return SaveProblem(id.status());
+    if (Status s = impl.ReloadIndex(); !s.ok()) return FromStatus(s);
+    auto info = impl.writer_->GetClipInfo(*id);
+    if (!info.ok()) return FromStatus(info.status());
+    lock.unlock();
+    facts["clip_id"] = *id;
+    facts["saved"] = ClipJson(*info, 1);
+    call.res.set_header("Location", "/v1/clips/" + std::to_string(*id));
+    call.res.set_header("ETag", ClipETag(*id, 1));
+    SendJson(call.res, facts, 201);
+    return {};
+  }
+  if (format == ExportFormat::kJson &&
+      made.clip.frame_count() > impl.options_.limits.max_json_frames) {
+    return BadRequest(
+        "field '" + std::string(made.long_field) + "': the result has " +
+            std::to_string(made.clip.frame_count()) + " frames; format json returns at most " +
+            std::to_string(impl.options_.limits.max_json_frames) + " (ask for bvh or glb)",
+        made.long_field);
+  }
+  ExportOptions export_options;
+  export_options.format = format;
+  std::string bytes;
+  if (Status s = EncodeClips({{.skeleton = made.skeleton, .clips = {&made.clip}, .analyses = {}}},
+                             export_options, bytes);
+      !s.ok()) {
+    return FromStatus(s);
+  }
+  if (format != ExportFormat::kJson) {
+    call.res.set_header(
+        "Content-Disposition",
+        "attachment; filename=\"" + std::string(made.operation) + ExportExtension(format) + "\"");
+    call.res.set_header("Motionkb-Frame-Count", std::to_string(made.clip.frame_count()));
+    for (const auto& [name, value] : made.file_headers) call.res.set_header(name, value);
+    SetBody(call.res, std::move(bytes),
+            format == ExportFormat::kBvh ? "application/x-bvh" : "model/gltf-binary");
+    return {};
+  }
+  json clip = json::parse(bytes, nullptr, false);
+  if (clip.is_discarded()) return MakeProblem(500, "the computed clip did not encode as JSON");
+  facts["clip"] = std::move(clip);
+  SendJson(call.res, facts);
+  return {};
+}
+
+// How the service names a setting in messages.
+std::string FieldSpelling(std::string_view setting) {
+  return "field '" + std::string(setting) + "'";
+}
+
+// body[key] {"clip", "frame"}: the clip loaded from `library` and the frame checked against it.
+Problem ReadClipAtFrame(Library& library, const json& body, const char* key, LoadedClip& clip,
+                        int& frame) {
+  if (!body.contains(key)) {
+    return BadRequest("field '" + std::string(key) + "': missing (it is required)", key);
+  }
+  const json& v = body[key];
+  if (Problem p = CheckObject(v, key, {"clip", "frame"})) return p;
+  for (const char* required : {"clip", "frame"}) {
+    if (!v.contains(required)) {
+      return BadRequest("field '" + FieldPath(key, required) + "': missing (it is required)",
+                        FieldPath(key, required));
+    }
+  }
+  const std::string frame_field = FieldPath(key, "frame");
+  int64_t value = 0;
+  if (Problem p = ReadInteger(v["frame"], frame_field, std::numeric_limits<int32_t>::min(),
+                              std::numeric_limits<int32_t>::max(), value)) {
+    return p;
+  }
+  if (Problem p = LoadClip(library, v["clip"], FieldPath(key, "clip"), clip)) return p;
+  const int frames = clip.clip.frame_count();
+  if (value < 0 || value >= frames) {
+    Problem p =
+        BadRequest("field '" + frame_field + "': frame " + std::to_string(value) +
+                       " is outside clip '" + clip.info.name + "' (" + std::to_string(frames) +
+                       " frames: 0.." + std::to_string(frames - 1) + ")",
+                   frame_field);
+    p.extra["frame"] = value;
+    p.extra["frame_count"] = frames;
+    return p;
+  }
+  frame = static_cast<int>(value);
+  return {};
+}
+
+// POST /v1/blend operation transition: clip A up to a frame, then B from a frame
+// (query/transition.h), as `motionkb transition` makes it.
+Problem BlendTransition(Service::Impl& impl, Service::Impl::Call& call, const json& body) {
+  if (Problem p = CheckObject(body, "",
+                              {"operation", "from", "to", "method", "duration", "half_life",
+                               "phase_align", "head_frames", "tail_frames", "format", "save_as"})) {
+    return p;
+  }
+  std::optional<SaveAs> save;
+  if (Problem p = ReadSaveAs(body, save)) return p;
+  ExportFormat format = ExportFormat::kJson;
+  if (Problem p = ReadClipFormat(body, format)) return p;
+  TransitionSettings settings;
+  if (body.contains("method")) {
+    if (Problem p = ReadString(body["method"], "method", 32, settings.method)) return p;
+  }
+  for (const auto& [key, out] :
+       {std::pair{"duration", &settings.duration}, std::pair{"half_life", &settings.half_life}}) {
+    if (!body.contains(key)) continue;
+    if (Problem p = ReadNumber(body[key], key, -60.0, 60.0, *out)) return p;
+  }
+  if (Problem p = ReadBoolField(body, "phase_align", settings.phase_align)) return p;
+  const int64_t max_frames = impl.options_.limits.max_frames_per_clip;
+  for (const auto& [key, out] : {std::pair{"head_frames", &settings.head_frames},
+                                 std::pair{"tail_frames", &settings.tail_frames}}) {
+    if (!body.contains(key)) continue;
+    int64_t value = 0;
+    if (Problem p = ReadInteger(body[key], key, -1, max_frames, value)) return p;
+    *out = static_cast<int>(value);
+  }
+  std::string bad;
+  auto options = MakeTransitionOptions(settings, FieldSpelling, &bad);
+  if (!options.ok()) return BadRequest(options.status().message(), bad);
+
+  LoadedClip a, b;
+  int frame_a = 0, frame_b = 0;
+  {
+    Service::Impl::Snapshot snapshot;
+    if (Problem p = impl.ReadSnapshot(snapshot)) return p;
+    if (Problem p = ReadClipAtFrame(*snapshot, body, "from", a, frame_a)) return p;
+    if (Problem p = ReadClipAtFrame(*snapshot, body, "to", b, frame_b)) return p;
+  }
+  if (a.info.skeleton_id != b.info.skeleton_id) {
+    return BadRequest("field 'to.clip': clips '" + a.info.name + "' and '" + b.info.name +
+                          "' animate different skeletons (#" + std::to_string(a.info.skeleton_id) +
+                          " and #" + std::to_string(b.info.skeleton_id) +
+                          "); a transition needs one skeleton",
+                      "to.clip");
+  }
+  TransitionInfo info;
+  auto clip = Transition(a.clip, frame_a, b.clip, frame_b, a.skeleton, *options, &info);
+  if (!clip.ok()) return FromStatus(clip.status());
+  auto quality = MeasureMotionQuality(a.skeleton, *clip);
+  if (!quality.ok()) return FromStatus(quality.status());
+  json facts = TransitionFactsJson(*options, info, clip->frame_count());
+  MadeClip made{.operation = "transition",
+                .skeleton = &a.skeleton,
+                .clip = std::move(clip).value(),
+                .facts = std::move(facts),
+                .file_headers = {},
+                .long_field = "tail_frames"};
+  made.clip.description = "transition: " + a.info.name + "@" + std::to_string(frame_a) + " -> " +
+                          b.info.name + "@" + std::to_string(frame_b) + " by " +
+                          TransitionMethodName(options->method);
+  made.facts["from"] = {{"clip", a.info.name}, {"clip_id", a.info.id}, {"frame", frame_a}};
+  made.facts["to"] = {{"clip", b.info.name}, {"clip_id", b.info.id}, {"frame", frame_b}};
+  made.facts["quality"] = MotionQualityJson(a.skeleton, *quality);
+  made.file_headers["Motionkb-Switch-Frame"] = std::to_string(info.switch_frame);
+  made.file_headers["Motionkb-Transition-Frames"] = std::to_string(info.transition_frames);
+  return AnswerMadeClip(impl, call, save, format, std::move(made));
+}
+
+// body.search for fit_steps: the gait cycle nearest a speed among those of the types, tags and
+// gait named; its clip and cycle number into `clip_id` and `cycle`.
+Problem FindCycle(const ClipIndex& index, const json& body, int64_t& clip_id, int& cycle) {
+  const json& v = body["search"];
+  if (Problem p = CheckObject(v, "search", {"types", "tags", "gait", "speed"})) return p;
+  SearchQuery query;
+  query.level = SearchLevel::kSegments;
+  query.limit = 1;
+  if (Problem p = ReadStrings(v, "types", 1024, "an array of group paths",
+                              [&](const std::string& text, const std::string& field) -> Problem {
+                                auto normalized = NormalizeGroupPath(text);
+                                if (!normalized.ok()) {
+                                  return BadRequest("field 'search." + field +
+                                                        "': " + normalized.status().message(),
+                                                    "search." + field);
+                                }
+                                query.types.push_back(std::move(normalized).value());
+                                return {};
+                              })) {
+    return p;
+  }
+  if (Problem p = ReadTags(v, "tags", query.with_tags)) {
+    p.detail = "field 'search." + p.detail.substr(std::strlen("field '"));
+    p.extra["field"] = "search." + p.extra.value("field", std::string("tags"));
+    return p;
+  }
+  if (v.contains("gait")) {
+    std::string text;
+    if (Problem p = ReadString(v["gait"], "search.gait", 64, text)) return p;
+    auto gait = ParseGaitClass(text);
+    if (!gait.ok() || (*gait != GaitClass::kWalk && *gait != GaitClass::kRun)) {
+      return BadRequest("field 'search.gait': expected walk or run, found '" + text + "'",
+                        "search.gait");
+    }
+    query.gaits = {*gait};
+  } else {
+    query.gaits = {GaitClass::kWalk, GaitClass::kRun};
+  }
+  if (!v.contains("speed")) {
+    return BadRequest("field 'search.speed': missing (it is required)", "search.speed");
+  }
+  FactTarget target;
+  target.fact = Fact::kSpeed;
+  if (Problem p = ReadNumber(v["speed"], "search.speed", 1e-3, 100.0, target.value)) return p;
+  query.targets.push_back(target);
+  if (Status s = ValidateQuery(query); !s.ok()) return FromStatus(s);
+  auto found = Search(index, query);
+  if (!found.ok()) return FromStatus(found.status());
+  if (found->hits.empty()) {
+    Problem p = MakeProblem(422, "field 'search': no stored walk or run cycle matches");
+    p.extra["field"] = "search";
+    return p;
+  }
+  clip_id = found->hits.front().clip_id;
+  cycle = found->hits.front().segment;
+  return {};
+}
+
+// POST /v1/blend operation fit_steps: a clip's gait over a distance in whole steps
+// (query/step_control.h), as `motionkb fit-steps` makes it.
+Problem BlendFitSteps(Service::Impl& impl, Service::Impl::Call& call, const json& body) {
+  if (Problem p = CheckObject(body, "",
+                              {"operation", "clip", "search", "cycle", "distance", "steps",
+                               "min_step", "max_step", "hold_seconds", "format", "save_as"})) {
+    return p;
+  }
+  std::optional<SaveAs> save;
+  if (Problem p = ReadSaveAs(body, save)) return p;
+  ExportFormat format = ExportFormat::kJson;
+  if (Problem p = ReadClipFormat(body, format)) return p;
+  const bool by_clip = body.contains("clip"), by_search = body.contains("search");
+  if (by_clip == by_search) {
+    return BadRequest(by_clip ? "fields 'clip' and 'search': give one of them, not both"
+                              : "field 'clip': missing (give a clip, or a search for a cycle)",
+                      by_clip ? "search" : "clip");
+  }
+  if (by_search && body.contains("cycle")) {
+    return BadRequest("field 'cycle': applies to a clip; a search picks the cycle", "cycle");
+  }
+  FitStepsSettings settings;
+  if (!body.contains("distance")) {
+    return BadRequest("field 'distance': missing (it is required)", "distance");
+  }
+  if (Problem p = ReadNumber(body["distance"], "distance", -1e3, 1e3, settings.distance)) return p;
+  for (const auto& [key, out] :
+       {std::pair{"steps", &settings.steps}, std::pair{"cycle", &settings.cycle}}) {
+    if (!body.contains(key)) continue;
+    int64_t value = 0;
+    if (Problem p = ReadInteger(body[key], key, -1, 100000, value)) return p;
+    *out = static_cast<int>(value);
+  }
+  for (const auto& [key, out] :
+       {std::pair{"min_step", &settings.min_step}, std::pair{"max_step", &settings.max_step},
+        std::pair{"hold_seconds", &settings.hold_seconds}}) {
+    if (!body.contains(key)) continue;
+    if (Problem p = ReadNumber(body[key], key, -100.0, 100.0, *out)) return p;
+  }
+  if (body.contains("cycle") && settings.cycle < 0) {
+    return BadRequest("field 'cycle': must be a gait cycle's number >= 0", "cycle");
+  }
+  const std::shared_ptr<const ClipIndex> index = impl.Index();
+  std::optional<FitStepsOutcome> outcome;
+  {
+    Service::Impl::Snapshot snapshot;
+    if (Problem p = impl.ReadSnapshot(snapshot)) return p;
+    json clip_field = by_clip ? body["clip"] : json();
+    if (by_search) {
+      int64_t clip_id = 0;
+      if (Problem p = FindCycle(*index, body, clip_id, settings.cycle)) return p;
+      clip_field = "#" + std::to_string(clip_id);
+    }
+    std::string id;
+    if (Problem p = ReadString(clip_field, "clip", 1024, id)) return p;
+    auto info = snapshot->FindClip(id);
+    if (!info.ok()) {
+      if (info.status().code() == StatusCode::kNotFound) {
+        Problem p = MakeProblem(404, "field 'clip': " + info.status().message());
+        p.extra["field"] = "clip";
+        return p;
+      }
+      return FromStatus(info.status());
+    }
+    std::string bad;
+    auto fitted = FitStepsOfClip(*snapshot, *index, *info, settings, FieldSpelling, &bad);
+    if (!fitted.ok()) {
+      const Status& s = fitted.status();
+      if (s.code() == StatusCode::kFailedPrecondition) {
+        return BadRequest("field 'clip': " + s.message(), "clip");
+      }
+      if (s.code() == StatusCode::kInvalidArgument && !bad.empty()) {
+        return BadRequest(s.message().rfind("field '", 0) == 0
+                              ? s.message()
+                              : "field '" + bad + "': " + s.message(),
+                          bad);
+      }
+      return FromStatus(s);
+    }
+    outcome = std::move(fitted).value();
+  }
+  FitStepsOutcome& o = *outcome;
+  json facts = FitStepsFactsJson(o);
+  facts.erase("clip");  // "clip" is the result; the source clip and cycle go in "source"
+  facts.erase("cycle");
+  facts["source"] = {{"clip", o.info.name}, {"clip_id", o.info.id}, {"cycle", o.cycle}};
+  facts["end_error"] = facts["end_error_cm"].is_number()
+                           ? json(facts["end_error_cm"].get<double>() / 100.0)
+                           : json(nullptr);
+  MadeClip made{
+      .operation = "fit_steps",
+      .skeleton = &o.skeleton,
+      .clip = std::move(o.result.clip),
+      .facts = std::move(facts),
+      .file_headers = {{"Motionkb-Steps", std::to_string(o.result.steps)},
+                       {"Motionkb-End-Error-Cm", json(100.0 * o.result.end_error).dump()}},
+      .long_field = "distance"};
+  return AnswerMadeClip(impl, call, save, format, std::move(made));
+}
 
 }  // namespace
 
@@ -1735,12 +2224,19 @@ Problem Service::Impl::Blend(Call& call) {
     return BadRequest("field 'operation': missing (it is required)", "operation");
   }
   if (Problem p = ReadString((*body)["operation"], "operation", 32, operation)) return p;
-  if (operation == "synth") return Synth(call, *body);
-  if (operation != "poses") {
-    return BadRequest("field 'operation': expected poses or synth, found '" + operation +
-                          "' (transition and fit_steps are not served yet)",
+  if (operation != "poses" && operation != "synth" && operation != "transition" &&
+      operation != "fit_steps") {
+    return BadRequest("field 'operation': expected poses, synth, transition or fit_steps, found '" +
+                          operation + "'",
                       "operation");
   }
+  // Storing the result needs the author role; a blend alone is a read.
+  if (operation != "poses" && body->contains("save_as")) {
+    if (Problem p = RequireAuthorForSave(call)) return p;
+  }
+  if (operation == "synth") return Synth(call, *body);
+  if (operation == "transition") return BlendTransition(*this, call, *body);
+  if (operation == "fit_steps") return BlendFitSteps(*this, call, *body);
   if (Problem p = CheckObject(*body, "", {"operation", "sources", "wrap", "world"})) return p;
   TimeWrap wrap = TimeWrap::kClamp;
   if (Problem p = ReadWrap(*body, wrap)) return p;
@@ -1846,9 +2342,11 @@ Problem Service::Impl::Blend(Call& call) {
 Problem Service::Impl::Synth(Call& call, const json& body) {
   if (Problem p = CheckObject(body, "",
                               {"operation", "types", "tags", "gait", "speed", "turn_rate_deg",
-                               "duration", "max_sources", "correct", "format"})) {
+                               "duration", "max_sources", "correct", "format", "save_as"})) {
     return p;
   }
+  std::optional<SaveAs> save;
+  if (Problem p = ReadSaveAs(body, save)) return p;
   SynthesisRequest request;
   if (Problem p = ReadStrings(
           body, "types", 1024, "an array of group paths",
@@ -1891,15 +2389,8 @@ Problem Service::Impl::Synth(Call& call, const json& body) {
     request.max_sources = static_cast<int>(sources);
   }
   if (Problem p = ReadBoolField(body, "correct", request.correct)) return p;
-  std::string format_name = "json";
-  if (body.contains("format")) {
-    if (Problem p = ReadString(body["format"], "format", 16, format_name)) return p;
-  }
-  const std::optional<ExportFormat> format = ParseExportFormat(format_name);
-  if (!format || *format == ExportFormat::kGltf || *format == ExportFormat::kCsv) {
-    return BadRequest("field 'format': expected json, bvh or glb, found '" + format_name + "'",
-                      "format");
-  }
+  ExportFormat format = ExportFormat::kJson;
+  if (Problem p = ReadClipFormat(body, format)) return p;
 
   std::optional<SynthesisResult> result;
   {
@@ -1922,31 +2413,7 @@ Problem Service::Impl::Synth(Call& call, const json& body) {
   r.clip.name = "synth";
   r.clip.tags["synthesized"] = "speed";
   r.clip.description = "synthesized: " + DescribeRequest(request, r.sources.front().gait);
-  if (r.clip.frame_count() > options_.limits.max_json_frames && *format == ExportFormat::kJson) {
-    return BadRequest("field 'duration': the result has " + std::to_string(r.clip.frame_count()) +
-                          " frames; format json returns at most " +
-                          std::to_string(options_.limits.max_json_frames),
-                      "duration");
-  }
-  ExportOptions export_options;
-  export_options.format = *format;
-  std::string bytes;
-  if (Status s = EncodeClips({{.skeleton = &r.skeleton, .clips = {&r.clip}, .analyses = {}}},
-                             export_options, bytes);
-      !s.ok()) {
-    return FromStatus(s);
-  }
   const auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  if (*format != ExportFormat::kJson) {
-    call.res.set_header("Content-Disposition", std::string("attachment; filename=\"synth") +
-                                                   ExportExtension(*format) + "\"");
-    call.res.set_header("Motionkb-Measured-Speed", finite(r.measured_speed).dump());
-    call.res.set_header("Motionkb-Measured-Turn-Rate-Deg",
-                        finite(Degrees(r.measured_turn_rate)).dump());
-    SetBody(call.res, std::move(bytes),
-            *format == ExportFormat::kBvh ? "application/x-bvh" : "model/gltf-binary");
-    return {};
-  }
   json sources = json::array();
   for (const WeightedSegment& s : r.sources) {
     sources.push_back({{"clip", s.clip_name},
@@ -1958,30 +2425,32 @@ Problem Service::Impl::Synth(Call& call, const json& body) {
                        {"turn_rate_deg", Degrees(s.turn_rate)},
                        {"weight", s.weight}});
   }
-  json clip = json::parse(bytes, nullptr, false);
-  if (clip.is_discarded()) return MakeProblem(500, "the synthesized clip did not encode as JSON");
-  SendJson(call.res,
-           {{"operation", "synth"},
-            {"gait_class", GaitClassName(r.sources.front().gait)},
-            {"target", {{"speed", request.speed}, {"turn_rate_deg", Degrees(request.turn_rate)}}},
-            {"measured",
-             {{"speed", finite(r.measured_speed)},
-              {"turn_rate_deg", finite(Degrees(r.measured_turn_rate))}}},
-            {"correction",
-             {{"rounds", r.corrections},
-              {"time_scale", r.time_scale},
-              {"travel_scale", r.travel_scale},
-              {"extra_turn_deg_per_cycle", Degrees(r.extra_turn)}}},
-            {"cycle", {{"duration", r.info.cycle_duration}, {"stride", r.info.stride}}},
-            {"foot_skate_cm",
-             {{"mean", r.skate.mean_cm},
-              {"max", r.skate.max_cm},
-              {"worst_source_mean", r.worst_source_skate_cm}}},
-            {"sources", std::move(sources)},
-            {"frames", r.clip.frame_count()},
-            {"fps", r.clip.fps},
-            {"clip", std::move(clip)}});
-  return {};
+  json facts = {
+      {"gait_class", GaitClassName(r.sources.front().gait)},
+      {"target", {{"speed", request.speed}, {"turn_rate_deg", Degrees(request.turn_rate)}}},
+      {"measured",
+       {{"speed", finite(r.measured_speed)},
+        {"turn_rate_deg", finite(Degrees(r.measured_turn_rate))}}},
+      {"correction",
+       {{"rounds", r.corrections},
+        {"time_scale", r.time_scale},
+        {"travel_scale", r.travel_scale},
+        {"extra_turn_deg_per_cycle", Degrees(r.extra_turn)}}},
+      {"cycle", {{"duration", r.info.cycle_duration}, {"stride", r.info.stride}}},
+      {"foot_skate_cm",
+       {{"mean", r.skate.mean_cm},
+        {"max", r.skate.max_cm},
+        {"worst_source_mean", r.worst_source_skate_cm}}},
+      {"sources", std::move(sources)}};
+  MadeClip made{.operation = "synth",
+                .skeleton = &r.skeleton,
+                .clip = std::move(r.clip),
+                .facts = std::move(facts),
+                .file_headers = {{"Motionkb-Measured-Speed", finite(r.measured_speed).dump()},
+                                 {"Motionkb-Measured-Turn-Rate-Deg",
+                                  finite(Degrees(r.measured_turn_rate)).dump()}},
+                .long_field = "duration"};
+  return AnswerMadeClip(*this, call, save, format, std::move(made));
 }
 
 }  // namespace motionkb

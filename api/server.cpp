@@ -531,12 +531,13 @@ Problem Service::Impl::ReadBody(Call& call, const Route& route) {
   }
   if (!json && media != "application/x-bvh" && media != "text/plain" &&
       media != "application/octet-stream" && media != "model/gltf-binary" &&
-      media != "application/json") {
+      media != "model/gltf+json" && media != "application/json") {
     call.res.set_header("Connection", "close");
     Problem p =
         MakeProblem(415,
                     "expected a BVH file (Content-Type application/x-bvh, text/plain or "
-                    "application/octet-stream), a GLB file (model/gltf-binary) or a JSON clip "
+                    "application/octet-stream), a GLB file (model/gltf-binary), a glTF file "
+                    "with embedded buffers (model/gltf+json) or a JSON clip "
                     "(application/json), found '" +
                         media + "'");
     return p;

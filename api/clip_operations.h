@@ -1,0 +1,85 @@
+#pragma once
+// The transition and fit-steps operations as both the command line (`motionkb transition`,
+// `motionkb fit-steps`) and the service (POST /v1/blend) run them: the settings validated into
+// the query layer's options, the work, and the facts reported as JSON. Each caller parses its
+// own syntax (flags, JSON fields) and spells the settings its own way in messages.
+
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+
+#include "db/clip_index.h"
+#include "db/library.h"
+#include "query/motion_quality.h"
+#include "query/step_control.h"
+#include "query/transition.h"
+
+namespace motionkb {
+
+// How a caller names a setting in messages: "half_life" -> "--half-life" (the command line)
+// or "field 'half_life'" (the service).
+using SettingSpelling = std::function<std::string(std::string_view setting)>;
+
+// A transition's settings as the flags and the fields give them.
+struct TransitionSettings {
+  std::string method = "crossfade";  // crossfade or inertialize
+  double duration = 0.4;             // s, > 0
+  double half_life = 0.0;            // s, >= 0, inertialize only (0: duration / 4)
+  bool phase_align = true;
+  int head_frames = -1;  // -1: all of A up to its frame
+  int tail_frames = -1;  // -1: all B has left
+};
+
+// The options, or kInvalidArgument naming the setting as `spell` does; `bad` (optional) gets
+// the setting's own name: method, duration, half_life, head_frames or tail_frames.
+Result<TransitionOptions> MakeTransitionOptions(const TransitionSettings& settings,
+                                                const SettingSpelling& spell,
+                                                std::string* bad = nullptr);
+
+// A transition's facts: method, duration, half_life (the one used; null for a crossfade),
+// phase_aligned, frames, switch_frame, transition_frames, heading_change_deg, offset_m,
+// drift_m.
+nlohmann::json TransitionFactsJson(const TransitionOptions& options, const TransitionInfo& info,
+                                   int frames);
+
+// Foot skate (null without feet), note, continuity and joint limits, angles in degrees.
+nlohmann::json MotionQualityJson(const Skeleton& skeleton, const MotionQuality& quality);
+
+// Step control's settings as the flags and the fields give them.
+struct FitStepsSettings {
+  double distance = 0.0;  // m, > 0
+  int steps = 0;          // 0: chosen
+  int cycle = -1;         // the clip's gait cycle; -1: the middle one
+  // m; both 0: the range of the library's strides for the cycle's gait in the clip's group
+  // (else, as one 0 alone, step control's default of the cycle's step +-20%)
+  double min_step = 0.0, max_step = 0.0;
+  double hold_seconds = 0.25;  // s, >= 0
+};
+
+// What FitStepsOfClip made.
+struct FitStepsOutcome {
+  ClipInfo info;      // the source clip
+  Skeleton skeleton;  // its skeleton (the result's)
+  int cycle = 0;      // the gait cycle used
+  StepRequest request;
+  double min_step = 0.0, max_step = 0.0;  // the step range in effect
+  std::string range_source;               // where the range came from, for people
+  StepResult result;                      // result.clip is named "<clip>-steps"
+  int steps_counted = 0;                  // steps the analysis finds in the result
+};
+
+// The stored clip `info` fit to a distance in whole steps (query/step_control.h), the step
+// range from `index` as FitStepsSettings says. kFailedPrecondition when the clip has no gait
+// cycle; kInvalidArgument naming the setting (as `spell` does; `bad` gets its name: distance,
+// steps, cycle, min_step, max_step or hold_seconds) when one is out of range, or naming the
+// range when the distance does not fit it in whole steps (`bad`: distance).
+Result<FitStepsOutcome> FitStepsOfClip(Library& library, const ClipIndex& index,
+                                       const ClipInfo& info, const FitStepsSettings& settings,
+                                       const SettingSpelling& spell, std::string* bad = nullptr);
+
+// clip, cycle, distance, steps, steps_counted, step_length, stride, cycle_step, step_range,
+// step_range_source, travel_scale, time_scale, travelled, end_error_cm, frames.
+nlohmann::json FitStepsFactsJson(const FitStepsOutcome& outcome);
+
+}  // namespace motionkb
