@@ -194,11 +194,29 @@ Status ApplyLimits(const ImportOptions& options, const Skeleton& stored,
     if (options.limits == LimitPolicy::kClamp) {
       report.clamped = true;
       if (file.keys[c]) {
-        // The keys describe the unclamped frames: the clamped frames are stored without them.
-        file.keys[c].reset();
-        report.notes.push_back("clip '" + clip.name +
-                               "': clamped into its joint limits, so it is stored as dense "
-                               "frames without its keys");
+        // Keyframe clips keep their keys: the keys are clamped, and the bake clamps whatever
+        // the curves between them still overshoot (KeyframeClip::clamp_to_limits), so the
+        // stored keys re-bake to the stored frames.
+        KeyframeClip clamped_keys = *file.keys[c];
+        const int changed = ClampKeysToLimits(stored, clamped_keys);
+        auto baked = BakeKeyframeClip(clamped_keys, stored);
+        if (baked.ok()) {
+          clip.rotations = std::move(baked->rotations);
+          clip.root_positions = std::move(baked->root_positions);
+          *file.keys[c] = std::move(clamped_keys);
+          report.notes.push_back("clip '" + clip.name + "': " + std::to_string(changed) +
+                                 " keys clamped into their joint limits; baked frames are "
+                                 "clamped too");
+        } else {
+          // The clamped keys make no curve (say two of them now a half turn apart): the
+          // clamped frames are stored without keys.
+          file.keys[c].reset();
+          report.notes.push_back("clip '" + clip.name +
+                                 "': clamped into its joint limits, but its clamped keys do not "
+                                 "bake (" +
+                                 baked.status().message() +
+                                 "), so it is stored as dense frames without its keys");
+        }
       }
     }
   }

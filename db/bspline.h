@@ -11,6 +11,7 @@
 #include <array>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/vec3.hpp>
+#include <numbers>
 #include <span>
 #include <vector>
 
@@ -22,6 +23,10 @@ namespace motionkb {
 inline constexpr double kMinKeySpacing = 1e-9;
 // The rotation fit iterates until every key is hit within this many radians.
 inline constexpr double kRotationFitTolerance = 1e-7;
+// Consecutive rotation keys further apart than this (radians, 179.9 degrees) are refused: the
+// curve turns the shorter way between keys, and this close to a half turn which way is shorter
+// is not something an author can see.
+inline constexpr double kMaxKeyStep = 179.9 * std::numbers::pi / 180.0;
 
 struct SplineEnds {
   bool periodic = false;  // a cycle: period > 0 and every key time in [t0, t0 + period)
@@ -42,6 +47,9 @@ class BSplineBasis {
   double period() const { return period_; }
   double first_time() const { return first_time_; }
   double last_time() const { return last_time_; }
+  // The Greville abscissa of a control point (the mean of its three inner knots): the control
+  // points P_j = a + b * Greville(j) give the straight line a + b t.
+  double Greville(int control) const;
 
   // The four basis functions that are non-zero at t: weights[k] belongs to control point
   // first + k (indices modulo control_count when periodic). t is clamped into
@@ -93,15 +101,16 @@ class PositionSpline {
 
 // A unit quaternion curve, C2 (so angular velocity and acceleration are continuous), through
 // rotation keys: q(t) = c[a] * exp(B~1(t) w[a+1]) * exp(B~2(t) w[a+2]) * exp(B~3(t) w[a+3]) with
-// w[j] = log(c[j-1]^-1 c[j]) and B~ the cumulative basis. The control quaternions c are solved
-// iteratively so that the curve passes through every key within kRotationFitTolerance.
-// Keys may come in either hemisphere; q and -q are the same rotation.
+// w[j] a log of c[j-1]^-1 c[j] and B~ the cumulative basis. The control quaternions c are solved
+// iteratively so that the curve passes through every key within kRotationFitTolerance; the
+// steps w[j] are followed continuously, so they may exceed half a turn (keys far apart).
+// Keys may come in either hemisphere; q and -q are the same rotation. Between consecutive keys
+// the curve turns the shorter way (docs/authoring.md, "Rotations").
 class RotationSpline {
  public:
-  // Errors as BSplineBasis::Make, plus kInvalidArgument when a key is not finite or zero, or
-  // when the fit does not converge, naming the widest pair of keys: consecutive keys up to
-  // about 60 degrees apart always fit, beyond about 90 degrees (fast turns between sparse keys)
-  // the curve may need control steps of more than half a turn, which it cannot represent.
+  // Errors as BSplineBasis::Make, plus kInvalidArgument when a key is not finite or zero, when
+  // two consecutive keys (periodic: also the last and the first) are more than kMaxKeyStep
+  // apart, or when the fit does not converge, naming the pair of keys and their angle.
   static Result<RotationSpline> Fit(std::span<const double> times,
                                     std::span<const glm::dquat> values, const SplineEnds& ends);
   // Unit length. Consecutive samples of one curve may differ in sign only across the seam of a
@@ -114,7 +123,7 @@ class RotationSpline {
   BSplineBasis basis_;
   std::vector<glm::dquat> controls_;
   std::vector<glm::dvec3> omega_axis_;       // [j]: unit axis of w[j] (w[0] wraps when periodic)
-  std::vector<double> omega_angle_;          // [j]: |w[j]|, half the rotation angle
+  std::vector<double> omega_angle_;          // [j]: |w[j]|, half the step's rotation angle
   glm::dquat constant_{1.0, 0.0, 0.0, 0.0};  // the single key's value
   int iterations_ = 0;
 };

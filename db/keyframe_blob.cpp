@@ -9,6 +9,8 @@ namespace {
 
 constexpr char kMagic[4] = {'M', 'K', 'B', 'K'};
 constexpr uint32_t kFlagLoop = 1u;
+constexpr uint32_t kFlagClampToLimits = 2u;
+constexpr uint32_t kKnownFlags = kFlagLoop | kFlagClampToLimits;
 constexpr size_t kRootKeyBytes = 8 + 3 * 4;      // time, x, y, z
 constexpr size_t kRotationKeyBytes = 8 + 4 * 4;  // time, x, y, z, w
 
@@ -67,7 +69,7 @@ void EncodeKeyBlob(const KeyframeClip& keys, std::vector<uint8_t>& out) {
   for (char c : kMagic) out.push_back(static_cast<uint8_t>(c));
   PutU32(out, kKeyBlobVersion);
   PutU32(out, static_cast<uint32_t>(keys.rotation_keys.size()));
-  PutU32(out, keys.loop ? kFlagLoop : 0u);
+  PutU32(out, (keys.loop ? kFlagLoop : 0u) | (keys.clamp_to_limits ? kFlagClampToLimits : 0u));
   PutF64(out, keys.fps);
   PutF64(out, keys.duration);
   PutU32(out, static_cast<uint32_t>(keys.root_keys.size()));
@@ -105,10 +107,11 @@ Status DecodeKeyBlob(std::span<const uint8_t> blob, int joint_count, KeyframeCli
                               " joints");
   }
   const uint32_t flags = in.U32();
-  if ((flags & ~kFlagLoop) != 0) {
+  if ((flags & ~kKnownFlags) != 0) {
     return Status::Corruption("keys BLOB has unknown flags " + std::to_string(flags));
   }
   keys.loop = (flags & kFlagLoop) != 0;
+  keys.clamp_to_limits = (flags & kFlagClampToLimits) != 0;
   keys.fps = in.F64();
   keys.duration = in.F64();
   const uint32_t root_count = in.U32();

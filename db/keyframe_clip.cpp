@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "db/bspline.h"
+#include "db/joint_limits.h"
 
 namespace motionkb {
 namespace {
@@ -197,7 +198,48 @@ Result<Clip> BakeKeyframeClip(const KeyframeClip& keys, const Skeleton& skeleton
       out[static_cast<size_t>(f) * joints] = glm::quat(q);
     }
   }
+  if (keys.clamp_to_limits) {
+    MOTIONKB_RETURN_IF_ERROR(ApplyLimitPolicy(LimitPolicy::kClamp, skeleton, &clip, nullptr));
+  }
   return clip;
+}
+
+int ClampKeysToLimits(const Skeleton& skeleton, KeyframeClip& keys) {
+  keys.clamp_to_limits = true;
+  const int joints = std::min(skeleton.joint_count(), static_cast<int>(keys.rotation_keys.size()));
+  // The keys as the frames of a clip, frame i holding key i of every track (identity where a
+  // track has fewer keys), clamped by the same rule as baked frames.
+  size_t frames = 0;
+  for (int j = 0; j < joints; ++j) {
+    if (skeleton.joints[j].limits) frames = std::max(frames, keys.rotation_keys[j].size());
+  }
+  if (frames == 0) return 0;
+  Clip poses;
+  poses.name = keys.name;
+  poses.joint_count = skeleton.joint_count();
+  poses.fps = keys.fps;
+  poses.root_positions.assign(frames, glm::vec3(0.0f));
+  poses.rotations.assign(frames * skeleton.joint_count(), glm::quat(1.0f, 0.0f, 0.0f, 0.0f));
+  for (int j = 0; j < joints; ++j) {
+    const auto& track = keys.rotation_keys[j];
+    for (size_t i = 0; i < track.size(); ++i) {
+      poses.rotations[i * skeleton.joint_count() + j] = track[i].rotation;
+    }
+  }
+  (void)ApplyLimitPolicy(LimitPolicy::kClamp, skeleton, &poses, nullptr);  // clamp never fails
+  int changed = 0;
+  for (int j = 0; j < joints; ++j) {
+    auto& track = keys.rotation_keys[j];
+    for (size_t i = 0; i < track.size(); ++i) {
+      const glm::quat& q = poses.rotations[i * skeleton.joint_count() + j];
+      const glm::quat& before = track[i].rotation;
+      if (q.x != before.x || q.y != before.y || q.z != before.z || q.w != before.w) {
+        track[i].rotation = q;
+        ++changed;
+      }
+    }
+  }
+  return changed;
 }
 
 }  // namespace motionkb

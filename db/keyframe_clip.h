@@ -36,6 +36,11 @@ struct KeyframeClip {
   // A cycle: the curves are periodic with period `duration` (the state at `duration` equals
   // the state at 0, except that the root may advance by a constant offset per cycle).
   bool loop = false;
+  // Baking clamps into the skeleton's joint limits every frame whose rotation leaves them
+  // (ApplyLimitPolicy's clamp, db/joint_limits.h), after the splines: set by ClampKeysToLimits
+  // (imports with `--limits clamp`) and stored with the keys, so a re-bake of the stored keys
+  // gives the stored frames again. Keys and splines are not changed by it.
+  bool clamp_to_limits = false;
   std::vector<PositionKey> root_keys;  // ascending times in [0, duration]; empty: the root
                                        // stays at the skeleton's rest offset
   // [joint]: ascending times in [0, duration]; an empty track holds the rest pose (identity).
@@ -54,8 +59,15 @@ struct KeyframeClip {
 };
 
 // The dense clip the keys describe: frame f at time f / fps, rotations and root positions from
-// the B-splines through the keys. Name, group, tags, description, provenance and skeleton_id are
-// copied.
+// the B-splines through the keys (clamped into the skeleton's joint limits when
+// keys.clamp_to_limits). Name, group, tags, description, provenance and skeleton_id are copied.
 Result<Clip> BakeKeyframeClip(const KeyframeClip& keys, const Skeleton& skeleton);
+
+// Clamps every rotation key that leaves its joint's limits into them (as ApplyLimitPolicy
+// clamps a frame: the out-of-range Euler angles clamped, the key's hemisphere kept; keys inside
+// their limits are left bit for bit) and sets keys.clamp_to_limits, so that baking also clamps
+// what the curves between keys still overshoot. Returns how many keys changed. Track sizes
+// must match the skeleton (Validate).
+int ClampKeysToLimits(const Skeleton& skeleton, KeyframeClip& keys);
 
 }  // namespace motionkb

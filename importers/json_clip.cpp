@@ -429,14 +429,21 @@ class DocumentReader {
 
   Status ReadKeys(const json& value, const Path& path, const Skeleton& skeleton,
                   KeyframeClip* keys) const {
-    MOTIONKB_RETURN_IF_ERROR(
-        CheckObject(value, path, {"duration", "loop", "root", "joints"}, {"duration"}));
+    MOTIONKB_RETURN_IF_ERROR(CheckObject(
+        value, path, {"duration", "loop", "clamp_to_limits", "root", "joints"}, {"duration"}));
     MOTIONKB_RETURN_IF_ERROR(
         GetPositive(value["duration"], path.Field("duration"), &keys->duration));
     if (value.contains("loop")) {
       const json& loop = value["loop"];
       if (!loop.is_boolean()) return Expected(path.Field("loop"), "true or false", loop);
       keys->loop = loop.get<bool>();
+    }
+    if (value.contains("clamp_to_limits")) {  // the bake clamps into joint limits (authoring.md)
+      const json& clamp = value["clamp_to_limits"];
+      if (!clamp.is_boolean()) {
+        return Expected(path.Field("clamp_to_limits"), "true or false", clamp);
+      }
+      keys->clamp_to_limits = clamp.get<bool>();
     }
     keys->rotation_keys.assign(skeleton.joints.size(), {});
     if (value.contains("root")) {
@@ -955,6 +962,7 @@ Status WriteJsonKeyframeClip(const Skeleton& skeleton, const KeyframeClip& keys,
   ObjectWriter key_fields(out, 4);
   AppendDouble(key_fields.Key("duration"), keys.duration);
   key_fields.Key("loop") += keys.loop ? "true" : "false";
+  if (keys.clamp_to_limits) key_fields.Key("clamp_to_limits") += "true";
   if (!keys.root_keys.empty()) {
     std::string& root = key_fields.Key("root");
     root += '[';

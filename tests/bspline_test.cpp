@@ -292,23 +292,141 @@ TEST(RotationSplineTest, PeriodicCurveClosesWithoutAngularVelocityJump) {
   }
 }
 
-TEST(RotationSplineTest, KeysTooFarApartAreAnErrorNamingThem) {
-  // Half-turn steps between keys either way: no curve of half-turn-limited control steps fits.
+// The rotation the curve turns through from `from` to `to` about the world axis `axis`
+// (radians, signed), summed over small samples, so that whole turns count.
+double TurnAbout(const RotationSpline& spline, const glm::dvec3& axis, double from, double to) {
+  const int samples = 2000;
+  double turn = 0.0;
+  glm::dquat previous = spline.Evaluate(from);
+  for (int s = 1; s <= samples; ++s) {
+    const glm::dquat q = spline.Evaluate(from + (to - from) * s / samples);
+    turn += 2.0 * glm::dot(QuatLog(q * glm::conjugate(previous)), axis);
+    previous = q;
+  }
+  return turn;
+}
+
+double Radians(double degrees) { return degrees * kPi / 180.0; }
+
+TEST(RotationSplineTest, FitsKeysUpTo179DegreesApartTurningTheShorterWay) {
+  // Two or three keys of a fast spin or swing about one axis, and zigzags between two poses.
+  const glm::dvec3 axis = glm::normalize(glm::dvec3(0.3, 1.0, -0.2));
+  const glm::dquat base = glm::angleAxis(0.5, glm::normalize(glm::dvec3(1, 0, 1)));
+  for (double step_deg : {120.0, 150.0, 170.0, 179.0}) {
+    const double step = Radians(step_deg);
+    for (int n : {2, 3, 4, 6}) {
+      for (bool zigzag : {false, true}) {
+        std::vector<double> times(n);
+        std::vector<glm::dquat> keys(n);
+        std::vector<double> angles(n);
+        for (int i = 0; i < n; ++i) {
+          times[i] = 0.25 * i + (i % 2 == 1 ? 0.05 : 0.0);  // not evenly spaced
+          angles[i] = zigzag ? (i % 2) * step : i * step;
+          keys[i] = glm::angleAxis(angles[i], axis) * base;
+        }
+        const std::string what = std::to_string(step_deg) + " deg n " + std::to_string(n) +
+                                 (zigzag ? " zigzag" : " spin");
+        auto spline = RotationSpline::Fit(times, keys, {});
+        ASSERT_TRUE(spline.ok()) << what << ": " << spline.status().ToString();
+        ExpectSmoothRotationCurve(*spline, times, keys, 0.0, what);
+        // The curve turns about the keys' axis the shorter way: from key to key by exactly the
+        // keyed step (never the other way round, nor an extra turn).
+        for (int i = 1; i < n; ++i) {
+          const double turn = TurnAbout(*spline, axis, times[i - 1], times[i]);
+          EXPECT_NEAR(turn, angles[i] - angles[i - 1], 1e-3) << what << " keys " << i - 1;
+        }
+      }
+    }
+  }
+}
+
+TEST(RotationSplineTest, FitsRandomKeysFarApartInAnyDirection) {
+  // Random axes, steps up to 179 degrees, uneven times, clamped and periodic.
+  std::mt19937 rng(2026);
+  std::uniform_real_distribution<double> angle(0.0, Radians(179.0));
+  std::uniform_int_distribution<int> count(2, 10);
+  int fitted = 0;
+  for (int trial = 0; trial < 150; ++trial) {
+    const bool periodic = trial % 3 == 2;
+    const int n = count(rng);
+    const std::vector<double> times = NonUniformTimes(n, rng);
+    const double period = times.back() + 0.05 + 0.3 * (trial % 4);
+    std::vector<glm::dquat> keys(n);
+    keys[0] = RandomRotation(rng, kPi);
+    std::normal_distribution<double> normal;
+    for (int i = 1; i < n; ++i) {
+      const glm::dvec3 axis = glm::normalize(glm::dvec3(normal(rng), normal(rng), normal(rng)));
+      keys[i] = keys[i - 1] * glm::angleAxis(angle(rng), axis);
+      if (trial % 2 == 1) keys[i] = -keys[i];  // either hemisphere
+    }
+    const std::string what = "trial " + std::to_string(trial) + " n " + std::to_string(n) +
+                             (periodic ? " periodic" : " clamped");
+    if (periodic) {
+      // The way from the last key back to the first is a step too.
+      const double back = AngleBetween(keys[n - 1], keys[0]);
+      if (back > kMaxKeyStep) continue;
+    }
+    auto spline = RotationSpline::Fit(times, keys, {periodic, periodic ? period : 0.0});
+    ASSERT_TRUE(spline.ok()) << what << ": " << spline.status().ToString();
+    ExpectSmoothRotationCurve(*spline, times, keys, periodic ? period : 0.0, what);
+    if (periodic) {
+      EXPECT_LT(AngleBetween(spline->Evaluate(period), spline->Evaluate(0.0)), 1e-9) << what;
+    }
+    ++fitted;
+  }
+  EXPECT_GE(fitted, 120);
+}
+
+TEST(RotationSplineTest, LoopedFullSpinKeyedEveryThirdOfATurn) {
+  // A 360 degree spin in a loop keyed at 0, 120 and 240 degrees (the key at 360 is the first
+  // again): the curve spins at a constant rate and turns once per cycle.
+  const glm::dvec3 axis(0.0, 1.0, 0.0);
+  for (int n : {3, 4, 6}) {
+    const double period = 1.5;
+    std::vector<double> times(n);
+    std::vector<glm::dquat> keys(n);
+    for (int i = 0; i < n; ++i) {
+      times[i] = period * i / n;
+      keys[i] = glm::angleAxis(2.0 * kPi * i / n, axis);
+    }
+    const std::string what = "spin n " + std::to_string(n);
+    auto spline = RotationSpline::Fit(times, keys, {true, period});
+    ASSERT_TRUE(spline.ok()) << what << ": " << spline.status().ToString();
+    ExpectSmoothRotationCurve(*spline, times, keys, period, what);
+    EXPECT_NEAR(TurnAbout(*spline, axis, 0.0, period), 2.0 * kPi, 1e-6) << what;
+    const double rate = 2.0 * kPi / period;
+    for (double t = 0.01; t < period; t += 0.0937) {
+      const glm::dvec3 velocity = AngularVelocity(*spline, t, 1e-6);
+      EXPECT_NEAR(glm::length(velocity - rate * axis), 0.0, 1e-3 * rate) << what << " at " << t;
+    }
+    EXPECT_LT(AngleBetween(spline->Evaluate(period), spline->Evaluate(0.0)), 1e-9);
+  }
+}
+
+TEST(RotationSplineTest, KeysAHalfTurnApartAreAnErrorNamingThem) {
+  // A half turn either way is the same rotation: which way the curve should go is ambiguous.
   const std::vector<double> times = {0.0, 0.1, 0.2, 0.3};
   const glm::dvec3 axis(0, 1, 0);
-  const std::vector<glm::dquat> keys = {glm::angleAxis(0.0, axis), glm::angleAxis(3.0, axis),
-                                        glm::angleAxis(0.0, axis), glm::angleAxis(3.0, axis)};
+  const std::vector<glm::dquat> keys = {glm::angleAxis(0.0, axis), glm::angleAxis(0.5, axis),
+                                        glm::angleAxis(0.5 + kPi, axis),
+                                        glm::angleAxis(1.0 + kPi, axis)};
   auto spline = RotationSpline::Fit(times, keys, {});
-  if (spline.ok()) {
-    // If it fits after all, it must interpolate.
-    for (size_t i = 0; i < keys.size(); ++i) {
-      EXPECT_LT(AngleBetween(spline->Evaluate(times[i]), keys[i]), 1e-4);
-    }
-  } else {
-    EXPECT_EQ(spline.status().code(), StatusCode::kInvalidArgument);
-    EXPECT_NE(spline.status().message().find("deg apart"), std::string::npos)
-        << spline.status().message();
-  }
+  ASSERT_FALSE(spline.ok());
+  EXPECT_EQ(spline.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(spline.status().message().find("keys 1 and 2 are 180.0 deg apart"), std::string::npos)
+      << spline.status().message();
+  EXPECT_NE(spline.status().message().find("add a key between them"), std::string::npos);
+  // A loop's way back from the last key to the first counts as a step too.
+  const std::vector<double> two = {0.0, 0.5};
+  const std::vector<glm::dquat> opposite = {glm::angleAxis(0.0, axis), glm::angleAxis(kPi, axis)};
+  auto loop = RotationSpline::Fit(two, opposite, {true, 1.0});
+  ASSERT_FALSE(loop.ok());
+  EXPECT_NE(loop.status().message().find("keys 0 and 1 are 180.0 deg apart"), std::string::npos)
+      << loop.status().message();
+  // Just short of the limit fits.
+  const std::vector<glm::dquat> near = {glm::angleAxis(0.0, axis),
+                                        glm::angleAxis(Radians(179.5), axis)};
+  EXPECT_TRUE(RotationSpline::Fit(two, near, {}).ok());
 }
 
 TEST(RotationSplineTest, OneKeyIsConstantAndBadKeysAreRejected) {

@@ -15,6 +15,8 @@
 
 #include "api/clip_output.h"
 #include "db/content_hash.h"
+#include "db/joint_limits.h"
+#include "db/keyframe_clip.h"
 #include "db/library.h"
 #include "importers/json_clip.h"
 #include "tests/test_support.h"
@@ -565,6 +567,97 @@ TEST_F(ClipOutputTest, WritesEachFormatAndSavesTheClip) {
   const std::string bad_path = temp_.File("bad.json");
   EXPECT_FALSE(WriteClipOutput(*library_, skeleton_, bad, {.path = bad_path}).ok());
   EXPECT_FALSE(fs::exists(bad_path));
+}
+
+TEST_F(JsonCliTest, LimitsClampKeepsAKeyframeClipsKeysClampedAndItsFramesReBake) {
+  // A kick whose knee (x within -5..150, the others within 30) is keyed to 165 degrees.
+  const json doc = {
+      {"format", "motionkb-clip"},
+      {"version", 1},
+      {"name", "kick"},
+      {"fps", 30},
+      {"skeleton",
+       {{"name", "leg"},
+        {"joints",
+         {{{"name", "Hips"}, {"parent", nullptr}, {"offset", {0, 0.95, 0}}},
+          {{"name", "Knee"},
+           {"parent", "Hips"},
+           {"offset", {0.1, -0.45, 0}},
+           {"limits", {{"order", "ZXY"}, {"min_deg", {-30, -5, -30}}, {"max_deg", {30, 150, 30}}}}},
+          {{"name", "Foot"}, {"parent", "Knee"}, {"offset", {0, -0.45, 0}}}}}}},
+      {"keys",
+       {{"duration", 1.0},
+        {"joints",
+         {{"Knee",
+           {{"order", "ZXY"},
+            {"keys",
+             {{{"t", 0.0}, {"euler_deg", {0, 10, 0}}},
+              {{"t", 0.3}, {"euler_deg", {0, 140, 0}}},
+              {{"t", 0.5}, {"euler_deg", {0, 165, 0}}},
+              {{"t", 0.7}, {"euler_deg", {0, 145, 0}}},
+              {{"t", 1.0}, {"euler_deg", {0, 0, 0}}}}}}},
+          {"Foot",
+           {{"keys",
+             {{{"t", 0.0}, {"euler_deg", {0, 0, 0}}},
+              {{"t", 1.0}, {"euler_deg", {0, 60, 0}}}}}}}}}}}};
+  const std::string file = temp_.Write("kick.json", doc.dump(2));
+  const Process clamped = Motionkb({"import", file, "--limits", "clamp", "--json"});
+  ASSERT_EQ(clamped.exit_code, 0) << clamped.err << clamped.out;
+  const json report = json::parse(clamped.out);
+  EXPECT_EQ(report["results"][0]["clamped"], true) << clamped.out;
+  EXPECT_GT(report["results"][0]["limit_violations"].get<int>(), 0) << clamped.out;
+
+  auto lib = Open();
+  auto info = lib->FindClip("kick");
+  ASSERT_TRUE(info.ok()) << info.status().message();
+  auto skeleton = lib->GetSkeleton(info->skeleton_id);
+  ASSERT_TRUE(skeleton.ok());
+  auto keys = lib->GetKeyframeClip(info->id);
+  ASSERT_TRUE(keys.ok()) << keys.status().message();  // the keys are kept
+  EXPECT_TRUE(keys->clamp_to_limits);
+  const int knee = skeleton->FindJoint("Knee");
+  ASSERT_EQ(keys->rotation_keys[knee].size(), 5u);
+  // The key at 165 degrees now sits on the limit; the others are as authored.
+  const glm::quat on_limit =
+      glm::angleAxis(150.0f * std::numbers::pi_v<float> / 180.0f, glm::vec3(1.0f, 0.0f, 0.0f));
+  EXPECT_NEAR(std::abs(glm::dot(keys->rotation_keys[knee][2].rotation, on_limit)), 1.0, 1e-6);
+  EXPECT_NEAR(XDegrees(keys->rotation_keys[knee][1].rotation), 140.0, 1e-3);
+  // Every stored frame is within the limits, and the kept keys re-bake to them bit for bit.
+  auto frames = lib->ReadClip(info->id);
+  ASSERT_TRUE(frames.ok());
+  EXPECT_TRUE(CheckJointLimits(*skeleton, *frames).ok());
+  auto rebaked = BakeKeyframeClip(*keys, *skeleton);
+  ASSERT_TRUE(rebaked.ok()) << rebaked.status().message();
+  testing::ExpectSameBits(frames->rotations, rebaked->rotations, "rotations");
+  testing::ExpectSameBits(frames->root_positions, rebaked->root_positions, "root positions");
+  const Process check = Motionkb({"check"});
+  EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
+
+  // Reject still stores nothing; report stores the keys as authored, unclamped.
+  const std::string other = temp_.File("other.mkb");
+  EXPECT_EQ(Motionkb({"import", file, "--limits", "reject"}, other).exit_code, 1);
+  EXPECT_EQ(ClipCount(other), 0);
+  ASSERT_EQ(Motionkb({"import", file}, other).exit_code, 0);
+  auto as_authored = Open(other);
+  auto reported = as_authored->GetKeyframeClip(as_authored->FindClip("kick")->id);
+  ASSERT_TRUE(reported.ok());
+  EXPECT_FALSE(reported->clamp_to_limits);
+  EXPECT_NEAR(XDegrees(reported->rotation_keys[knee][2].rotation), 165.0, 1e-3);
+
+  // Exported, the keys say that their bake clamps; imported anywhere (report by default) they
+  // give the same frames.
+  const std::string out = temp_.File("kick-out.json");
+  const Process exported = Motionkb({"export", "kick", "-o", out});
+  ASSERT_EQ(exported.exit_code, 0) << exported.err;
+  const json written = json::parse(testing::ReadFile(out));
+  EXPECT_EQ(written["keys"]["clamp_to_limits"], true);
+  EXPECT_FALSE(json::parse(testing::ReadFile(file))["keys"].contains("clamp_to_limits"));
+  const std::string third = temp_.File("third.mkb");
+  const Process again = Motionkb({"import", out}, third);
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(again.err.find("outside their joint limits"), std::string::npos) << again.err;
+  const Clip copy = Stored("kick", third);
+  testing::ExpectSameBits(copy.rotations, frames->rotations, "re-imported rotations");
 }
 
 }  // namespace

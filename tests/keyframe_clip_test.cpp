@@ -1,15 +1,20 @@
-// Keyframe clips (db/keyframe_clip.h): validation naming the joint and key, and baking dense
-// frames through the B-splines (keys hit, one hemisphere, loops closing with root drift).
+// Keyframe clips (db/keyframe_clip.h): validation naming the joint and key, baking dense
+// frames through the B-splines (keys hit, one hemisphere, loops closing with root drift, fast
+// spins from few keys), and keys clamped into joint limits with the bake clamping overshoot.
 #include "db/keyframe_clip.h"
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <glm/gtc/quaternion.hpp>
 #include <numbers>
 #include <string>
 
 #include "db/bspline.h"
+#include "db/joint_limits.h"
 
 namespace motionkb {
 namespace {
@@ -20,7 +25,8 @@ Skeleton Chain(int joints) {
   skeleton.name = "chain";
   for (int j = 0; j < joints; ++j) {
     Joint joint;
-    joint.name = "J" + std::to_string(j);
+    joint.name = "J";
+    joint.name += std::to_string(j);  // not "J" + ...: GCC 12 -O3 warns falsely (bug 105651)
     joint.parent = j - 1;
     joint.offset = j == 0 ? glm::vec3(0.0f, 1.0f, 0.0f) : glm::vec3(0.0f, 0.1f, 0.0f);
     skeleton.joints.push_back(joint);
@@ -218,6 +224,187 @@ TEST(KeyframeClipTest, EdgeCasesOneKeyTwoKeysNoRootKeys) {
     // No root keys: the root stays at the skeleton's rest offset.
     EXPECT_EQ(clip->root_positions[f], skeleton.joints[0].offset);
   }
+}
+
+// The signed turn (radians) of joint j about the world axis `axis` over the baked frames, summed
+// frame to frame so that whole turns count.
+double TurnOverFrames(const Clip& clip, int j, const glm::vec3& axis) {
+  double turn = 0.0;
+  const int joints = clip.joint_count;
+  for (int f = 1; f < clip.frame_count(); ++f) {
+    const glm::dquat a(clip.rotations[(f - 1) * joints + j]);
+    const glm::dquat b(clip.rotations[f * joints + j]);
+    turn += 2.0 * glm::dot(QuatLog(b * glm::conjugate(a)), glm::dvec3(axis));
+  }
+  return turn;
+}
+
+TEST(KeyframeClipTest, FastSpinsAndSwingsBakeFromTwoOrThreeKeys) {
+  const Skeleton skeleton = Chain(3);
+  const glm::vec3 up(0.0f, 1.0f, 0.0f);
+  const glm::vec3 side(1.0f, 0.0f, 0.0f);
+  const float pi = std::numbers::pi_v<float>;
+  KeyframeClip keys;
+  keys.name = "spin";
+  keys.fps = 30.0;
+  keys.duration = 1.0;
+  keys.rotation_keys.resize(3);
+  // Joint 0: a 340 degree spin in three keys (170 degrees a step); joint 1: an arm swing of
+  // 120 degrees out and back; joint 2: two keys 175 degrees apart.
+  keys.rotation_keys[0] = {
+      {0.0, Rot(0.0f, up)}, {0.5, Rot(170.0f * pi / 180, up)}, {1.0, Rot(340.0f * pi / 180, up)}};
+  keys.rotation_keys[1] = {{0.0, Rot(-0.2f, side)},
+                           {0.4, Rot(-0.2f + 120.0f * pi / 180, side)},
+                           {1.0, Rot(-0.2f, side)}};
+  keys.rotation_keys[2] = {{0.2, Rot(0.0f, up)}, {0.8, Rot(175.0f * pi / 180, up)}};
+  auto clip = BakeKeyframeClip(keys, skeleton);
+  ASSERT_TRUE(clip.ok()) << clip.status().ToString();
+  for (int j = 0; j < 3; ++j) {
+    for (const RotationKey& key : keys.rotation_keys[j]) {
+      const int f = static_cast<int>(std::lround(key.time * keys.fps));
+      EXPECT_LT(AngleBetween(clip->rotations[f * 3 + j], key.rotation), 1e-4)
+          << "joint " << j << " frame " << f;
+    }
+    for (int f = 1; f < clip->frame_count(); ++f) {
+      EXPECT_GT(glm::dot(clip->rotations[f * 3 + j], clip->rotations[(f - 1) * 3 + j]), 0.0f)
+          << "joint " << j << " flips at frame " << f;
+    }
+  }
+  // Each turns the way it was keyed: the spin the long way round in shorter-arc steps.
+  EXPECT_NEAR(TurnOverFrames(*clip, 0, up), 340.0 * std::numbers::pi / 180, 1e-3);
+  EXPECT_NEAR(TurnOverFrames(*clip, 1, side), 0.0, 1e-3);
+  EXPECT_NEAR(TurnOverFrames(*clip, 2, up), 175.0 * std::numbers::pi / 180, 1e-3);
+
+  // A loop spinning a whole turn, keyed at 0, 120, 240 and 360 degrees: it turns once per
+  // cycle, evenly, and its last frame is its first.
+  KeyframeClip loop;
+  loop.name = "turntable";
+  loop.fps = 30.0;
+  loop.duration = 1.2;
+  loop.loop = true;
+  loop.rotation_keys.resize(3);
+  for (int i = 0; i <= 3; ++i) {
+    loop.rotation_keys[0].push_back({0.4 * i, Rot(2.0f * pi * static_cast<float>(i) / 3, up)});
+  }
+  auto spun = BakeKeyframeClip(loop, skeleton);
+  ASSERT_TRUE(spun.ok()) << spun.status().ToString();
+  EXPECT_NEAR(TurnOverFrames(*spun, 0, up), 2.0 * std::numbers::pi, 1e-3);
+  const int last = spun->frame_count() - 1;
+  EXPECT_LT(AngleBetween(spun->rotations[last * 3], spun->rotations[0]), 1e-4);
+  const double step = 2.0 * std::numbers::pi / last;
+  for (int f = 1; f <= last; ++f) {
+    EXPECT_NEAR(AngleBetween(spun->rotations[(f - 1) * 3], spun->rotations[f * 3]), step, 1e-4)
+        << "frame " << f;
+  }
+
+  // Keys a half turn apart say nothing about which way to turn: an error naming joint and keys.
+  KeyframeClip half = keys;
+  half.rotation_keys[2][1].rotation = Rot(pi, up);
+  auto refused = BakeKeyframeClip(half, skeleton);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.status().message().find("joint 'J2' keys 0 and 1 are 180.0 deg apart"),
+            std::string::npos)
+      << refused.status().message();
+}
+
+// The same float bits in every component.
+bool SameBits(const glm::quat& a, const glm::quat& b) {
+  for (int k = 0; k < 4; ++k) {
+    if (std::bit_cast<uint32_t>(a[k]) != std::bit_cast<uint32_t>(b[k])) return false;
+  }
+  return true;
+}
+
+// A chain whose J1 is a knee: its x angle (the middle of ZXY) within -5..150 degrees, z and y
+// within 30.
+Skeleton WithKnee() {
+  Skeleton skeleton = Chain(3);
+  const float deg = std::numbers::pi_v<float> / 180.0f;
+  skeleton.joints[1].limits = JointLimits{EulerOrder::kZXY, glm::vec3(-30.0f, -5.0f, -30.0f) * deg,
+                                          glm::vec3(30.0f, 150.0f, 30.0f) * deg};
+  return skeleton;
+}
+
+TEST(KeyframeClipTest, ClampedKeysStayKeysAndTheBakeClampsWhatTheCurvesOvershoot) {
+  const Skeleton skeleton = WithKnee();
+  const glm::vec3 knee_axis(1.0f, 0.0f, 0.0f);
+  const float deg = std::numbers::pi_v<float> / 180.0f;
+  KeyframeClip keys;
+  keys.name = "kick";
+  keys.fps = 30.0;
+  keys.duration = 1.0;
+  keys.rotation_keys.resize(3);
+  // The knee bends to 165 degrees (15 past its limit) and back; J2 has no limits.
+  keys.rotation_keys[1] = {{0.0, Rot(10.0f * deg, knee_axis)},
+                           {0.3, Rot(140.0f * deg, knee_axis)},
+                           {0.5, Rot(165.0f * deg, knee_axis)},
+                           {0.7, Rot(145.0f * deg, knee_axis)},
+                           {1.0, Rot(0.0f, knee_axis)}};
+  keys.rotation_keys[2] = {{0.0, Rot(0.0f, knee_axis)}, {1.0, Rot(170.0f * deg, knee_axis)}};
+  const KeyframeClip authored = keys;
+  auto raw = BakeKeyframeClip(authored, skeleton);
+  ASSERT_TRUE(raw.ok()) << raw.status().ToString();
+  ASSERT_FALSE(CheckJointLimits(skeleton, *raw).ok());
+
+  EXPECT_EQ(ClampKeysToLimits(skeleton, keys), 1);
+  EXPECT_TRUE(keys.clamp_to_limits);
+  // Only the key outside its limits changed; it now sits on the limit.
+  for (int j = 0; j < 3; ++j) {
+    ASSERT_EQ(keys.rotation_keys[j].size(), authored.rotation_keys[j].size());
+    for (size_t i = 0; i < keys.rotation_keys[j].size(); ++i) {
+      EXPECT_EQ(keys.rotation_keys[j][i].time, authored.rotation_keys[j][i].time);
+      if (j == 1 && i == 2) continue;
+      EXPECT_EQ(keys.rotation_keys[j][i].rotation, authored.rotation_keys[j][i].rotation)
+          << "joint " << j << " key " << i;
+    }
+  }
+  EXPECT_NEAR(AngleBetween(keys.rotation_keys[1][2].rotation, Rot(150.0f * deg, knee_axis)), 0.0,
+              1e-4);
+
+  // The curve through the clamped keys still overshoots 150 degrees beside key 2 ...
+  KeyframeClip unclamped_bake = keys;
+  unclamped_bake.clamp_to_limits = false;
+  auto overshooting = BakeKeyframeClip(unclamped_bake, skeleton);
+  ASSERT_TRUE(overshooting.ok());
+  const LimitReport overshoot = CheckJointLimits(skeleton, *overshooting);
+  EXPECT_GT(overshoot.violations, 0);
+  // ... and the bake with clamp_to_limits clamps those frames, leaves every other frame as the
+  // curve has it, and gives the same bits every time.
+  auto clip = BakeKeyframeClip(keys, skeleton);
+  ASSERT_TRUE(clip.ok()) << clip.status().ToString();
+  EXPECT_TRUE(CheckJointLimits(skeleton, *clip).ok());
+  std::vector<bool> outside(clip->frame_count(), false);
+  for (const LimitViolation& v : CheckJointLimits(skeleton, *overshooting, 1000).listed) {
+    outside[v.frame] = true;
+  }
+  for (int f = 0; f < clip->frame_count(); ++f) {
+    for (int j = 0; j < 3; ++j) {
+      const glm::quat& a = clip->rotations[f * 3 + j];
+      const glm::quat& b = overshooting->rotations[f * 3 + j];
+      if (j == 1 && outside[f]) {
+        EXPECT_LT(AngleBetween(a, b), 0.2) << "frame " << f;  // clamped, not replaced
+      } else {
+        EXPECT_TRUE(SameBits(a, b)) << "joint " << j << " frame " << f;
+      }
+    }
+  }
+  auto again = BakeKeyframeClip(keys, skeleton);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(std::memcmp(again->rotations.data(), clip->rotations.data(),
+                        clip->rotations.size() * sizeof(glm::quat)),
+            0);
+
+  // A skeleton without limits: nothing to clamp, the flag changes nothing.
+  KeyframeClip free = authored;
+  const Skeleton plain = Chain(3);
+  EXPECT_EQ(ClampKeysToLimits(plain, free), 0);
+  auto free_clip = BakeKeyframeClip(free, plain);
+  auto plain_clip = BakeKeyframeClip(authored, plain);
+  ASSERT_TRUE(free_clip.ok() && plain_clip.ok());
+  EXPECT_EQ(std::memcmp(free_clip->rotations.data(), plain_clip->rotations.data(),
+                        plain_clip->rotations.size() * sizeof(glm::quat)),
+            0);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // Keyframe clips in the library (schema migration 4): keys stored beside the baked frames,
-// read back exactly, dropped when dense frames replace them, checked, and migrated from v3.
+// read back exactly, dropped when dense frames replace them, checked, and migrated from v3;
+// keys clamped into joint limits re-bake to their stored frames.
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
@@ -7,8 +8,10 @@
 #include <cstring>
 #include <glm/gtc/quaternion.hpp>
 #include <memory>
+#include <numbers>
 #include <string>
 
+#include "db/joint_limits.h"
 #include "db/keyframe_clip.h"
 #include "db/library.h"
 #include "db/library_schema.h"
@@ -54,8 +57,10 @@ Skeleton Chain(int joints) {
   Skeleton skeleton;
   skeleton.name = "chain";
   for (int j = 0; j < joints; ++j) {
-    skeleton.joints.push_back({"J" + std::to_string(j), j - 1,
-                               j == 0 ? glm::vec3(0, 1, 0) : glm::vec3(0, 0.1f, 0), std::nullopt});
+    std::string name = "J";
+    name += std::to_string(j);  // not "J" + ...: GCC 12 -O3 warns falsely (bug 105651)
+    skeleton.joints.push_back(
+        {name, j - 1, j == 0 ? glm::vec3(0, 1, 0) : glm::vec3(0, 0.1f, 0), std::nullopt});
   }
   return skeleton;
 }
@@ -290,6 +295,70 @@ TEST_F(LibraryKeysTest, ClipsStoredBeforeKeysExistedSurviveTheMigration) {
   auto check = (*library)->Check();
   ASSERT_TRUE(check.ok());
   EXPECT_TRUE(check->ok()) << check->problems.front();
+}
+
+TEST_F(LibraryKeysTest, ClampedKeysReBakeToTheirStoredFramesBitForBit) {
+  // J1 bends about x within -5..40 degrees; the keys swing it to about 69.
+  const float deg = std::numbers::pi_v<float> / 180.0f;
+  const JointLimits knee{EulerOrder::kZXY, glm::vec3(-30.0f, -5.0f, -30.0f) * deg,
+                         glm::vec3(30.0f, 40.0f, 30.0f) * deg};
+  ASSERT_TRUE(library_->SetJointLimits(skeleton_id_, {{"J1", knee}}).ok());
+  auto skeleton = library_->GetSkeleton(skeleton_id_);
+  ASSERT_TRUE(skeleton.ok());
+  KeyframeClip keys = Keys(skeleton_id_, 4, "kick", 1.2f);
+  auto raw = BakeKeyframeClip(keys, *skeleton);
+  ASSERT_TRUE(raw.ok());
+  ASSERT_FALSE(CheckJointLimits(*skeleton, *raw).ok());
+  EXPECT_GT(ClampKeysToLimits(*skeleton, keys), 0);
+  auto id = library_->PutKeyframeClip(keys);
+  ASSERT_TRUE(id.ok()) << id.status().ToString();
+
+  auto back = library_->GetKeyframeClip(*id);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_TRUE(back->clamp_to_limits);
+  for (size_t j = 0; j < keys.rotation_keys.size(); ++j) {
+    for (size_t i = 0; i < keys.rotation_keys[j].size(); ++i) {
+      EXPECT_EQ(back->rotation_keys[j][i].rotation, keys.rotation_keys[j][i].rotation);
+    }
+  }
+  auto frames = library_->ReadClip(*id);
+  ASSERT_TRUE(frames.ok());
+  EXPECT_TRUE(CheckJointLimits(*skeleton, *frames).ok());
+  auto rebaked = BakeKeyframeClip(*back, *skeleton);
+  ASSERT_TRUE(rebaked.ok());
+  ExpectSameBits(frames->rotations, rebaked->rotations, "rotations");
+  ExpectSameBits(frames->root_positions, rebaked->root_positions, "root positions");
+  auto check = library_->Check();
+  ASSERT_TRUE(check.ok());
+  EXPECT_TRUE(check->ok()) << check->problems.front();
+
+  // A revision of the read-back keys keeps the rule: its frames are its keys' clamped bake.
+  KeyframeClip edited = *back;
+  edited.rotation_keys[1][1].rotation = glm::angleAxis(1.3f, glm::vec3(1, 0, 0));
+  ASSERT_TRUE(library_->ReviseKeyframeClip(*id, 1, edited, "author").ok());
+  auto revised = library_->ReadClip(*id);
+  auto revised_keys = library_->GetKeyframeClip(*id);
+  ASSERT_TRUE(revised.ok() && revised_keys.ok());
+  EXPECT_TRUE(revised_keys->clamp_to_limits);
+  EXPECT_TRUE(CheckJointLimits(*skeleton, *revised).ok());
+  auto revised_bake = BakeKeyframeClip(*revised_keys, *skeleton);
+  ASSERT_TRUE(revised_bake.ok());
+  ExpectSameBits(revised->rotations, revised_bake->rotations, "revised rotations");
+
+  // An unknown flag in the keys BLOB (bytes 12..15) is corruption, not silently another bake.
+  library_.reset();
+  {
+    RawDb raw_db(path_);
+    raw_db.Exec(
+        "UPDATE clip_keys SET data = substr(data, 1, 12) || x'06000000' || "
+        "substr(data, 17)");
+  }
+  auto reopened = Library::Open(path_);
+  ASSERT_TRUE(reopened.ok());
+  auto unknown = (*reopened)->GetKeyframeClip(*id);
+  EXPECT_EQ(unknown.status().code(), StatusCode::kCorruption);
+  EXPECT_NE(unknown.status().message().find("unknown flags 6"), std::string::npos)
+      << unknown.status().message();
 }
 
 }  // namespace
