@@ -1,6 +1,7 @@
 # query: search, match, blend, plan and sync over the db layer (depends on db/ only).
 add_library(motionkb_query
   pose.cpp
+  foot_planting.cpp
   locomotion_blend.cpp
   motion_quality.cpp
   phase.cpp

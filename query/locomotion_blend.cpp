@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "db/forward_kinematics.h"
+#include "query/foot_planting.h"
 #include "query/pose.h"
 
 namespace motionkb {
@@ -14,7 +15,6 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 const glm::dvec3 kUp(0.0, 1.0, 0.0);
-constexpr int kPlantRampFrames = 3;  // frames over which a foot's IK correction fades in/out
 
 double WrapAngle(double a) {
   while (a > kPi) a -= 2.0 * kPi;
@@ -131,88 +131,17 @@ bool SameStructure(const Skeleton& a, const Skeleton& b) {
   return true;
 }
 
-// Two-bone IK (hip, knee, ankle), two passes: moves the ankle to `target` by changing the hip
-// and knee local rotations, keeping the ankle's world rotation. `bend_axis` is used when the
-// leg is straight.
-void SolveLeg(Clip& clip, int frame, const LegJoints& leg, int knee, const Skeleton& skeleton,
-              std::span<const JointTransform> world, const glm::vec3& target,
-              const glm::vec3& bend_axis) {
-  const int joints = clip.joint_count;
-  glm::quat* rot = clip.rotations.data() + static_cast<size_t>(frame) * joints;
-  const int hip = leg.hip, ankle = leg.foot;
-  const JointTransform& parent = world[skeleton.joints[hip].parent];
-  const glm::vec3 knee_offset = clip.LocalTranslation(skeleton, frame, knee);
-  const glm::vec3 ankle_offset = clip.LocalTranslation(skeleton, frame, ankle);
-  const glm::quat ankle_world = world[ankle].rotation;
-  const glm::vec3 a = world[hip].position;
-  for (int pass = 0; pass < 2; ++pass) {
-    const glm::quat a_gr = parent.rotation * rot[hip];
-    const glm::vec3 b = a + a_gr * knee_offset;
-    const glm::quat b_gr = a_gr * rot[knee];
-    const glm::vec3 c = b + b_gr * ankle_offset;
-    const float lab = glm::length(b - a), lcb = glm::length(c - b);
-    const float lat = std::clamp(glm::length(target - a), 1e-4f, lab + lcb - 1e-4f);
-    if (lab < 1e-5f || lcb < 1e-5f || glm::length(c - a) < 1e-5f) return;
-    auto angle = [](const glm::vec3& u, const glm::vec3& v) {
-      return std::acos(std::clamp(glm::dot(glm::normalize(u), glm::normalize(v)), -1.0f, 1.0f));
-    };
-    const float ac_ab_0 = angle(c - a, b - a);
-    const float ba_bc_0 = angle(a - b, c - b);
-    const float ac_at_0 = glm::length(target - a) > 1e-5f ? angle(c - a, target - a) : 0.0f;
-    const float ac_ab_1 = std::acos(
-        std::clamp((lcb * lcb - lab * lab - lat * lat) / (-2.0f * lab * lat), -1.0f, 1.0f));
-    const float ba_bc_1 = std::acos(
-        std::clamp((lat * lat - lab * lab - lcb * lcb) / (-2.0f * lab * lcb), -1.0f, 1.0f));
-    glm::vec3 axis0 = glm::cross(c - a, b - a);
-    axis0 = glm::length(axis0) > 1e-6f ? glm::normalize(axis0) : bend_axis;
-    glm::vec3 axis1 = glm::cross(c - a, target - a);
-    const bool swing = glm::length(axis1) > 1e-7f;
-    const glm::quat r0 = glm::angleAxis(ac_ab_1 - ac_ab_0, glm::inverse(a_gr) * axis0);
-    const glm::quat r1 = glm::angleAxis(ba_bc_1 - ba_bc_0, glm::inverse(b_gr) * axis0);
-    const glm::quat r2 = swing ? glm::angleAxis(ac_at_0, glm::inverse(a_gr) * glm::normalize(axis1))
-                               : glm::quat(1.0f, 0.0f, 0.0f, 0.0f);
-    rot[hip] = glm::normalize(rot[hip] * (r0 * r2));
-    rot[knee] = glm::normalize(rot[knee] * r1);
-  }
-  const glm::quat knee_world = parent.rotation * rot[hip] * rot[knee];
-  rot[ankle] = Aligned(glm::normalize(glm::inverse(knee_world) * ankle_world), rot[ankle]);
-}
-
-// Plants the feet: during each contact (phase intervals from `phases`), the ankle's floor
-// position is held at its mean over the contact, by IK; the correction fades over a few
-// frames on either side.
-void PlantFeet(Clip& clip, const Skeleton& skeleton, const SkeletonFeet& feet,
-               const std::vector<double>& phases, const std::vector<double>& headings,
-               double duty_left, double duty_right) {
-  const int n = clip.frame_count(), joints = clip.joint_count;
-  std::vector<int> parents(joints);
-  for (int j = 0; j < joints; ++j) parents[j] = skeleton.joints[j].parent;
-  std::vector<JointTransform> world(static_cast<size_t>(n) * joints);
-  std::vector<glm::vec3> local(joints);
-  auto compute_world = [&](int f) {
-    for (int j = 0; j < joints; ++j) {
-      local[j] = j == 0 ? clip.root_positions[f] : clip.LocalTranslation(skeleton, f, j);
-    }
-    LocalToWorld(
-        parents,
-        std::span<const glm::quat>(clip.rotations.data() + static_cast<size_t>(f) * joints, joints),
-        local, std::span<JointTransform>(world.data() + static_cast<size_t>(f) * joints, joints));
-  };
-  for (int f = 0; f < n; ++f) compute_world(f);
-
-  for (int side = 0; side < 2; ++side) {
-    const LegJoints& leg = side == 0 ? feet.left : feet.right;
-    if (leg.hip < 0 || leg.foot < 0) continue;
-    const int knee = skeleton.joints[leg.foot].parent;
-    if (knee <= 0 || skeleton.joints[knee].parent != leg.hip) continue;
-    const double duty = side == 0 ? duty_left : duty_right;
-    const double onset_fraction = side == 0 ? 0.0 : 0.5;
-    std::vector<glm::vec3> offset(n, glm::vec3(0.0f));
-    std::vector<float> strength(n, 0.0f);
-    auto ankle = [&](int f) { return world[static_cast<size_t>(f) * joints + leg.foot].position; };
-    const double first_phase = phases.front(), last_phase = phases.back();
-    const int first_cycle = static_cast<int>(std::floor(first_phase)) - 1;
-    const int last_cycle = static_cast<int>(std::ceil(last_phase));
+// The blended contacts as frames: for each foot, the frames whose phase lies in an onset's
+// [on, on + duty] (left onsets at integer phases, right at halves).
+std::vector<PlantContact> BlendedContacts(const std::vector<double>& phases, double duty_left,
+                                          double duty_right) {
+  std::vector<PlantContact> contacts;
+  const int n = static_cast<int>(phases.size());
+  const int first_cycle = static_cast<int>(std::floor(phases.front())) - 1;
+  const int last_cycle = static_cast<int>(std::ceil(phases.back()));
+  for (const Side side : {Side::kLeft, Side::kRight}) {
+    const double duty = side == Side::kLeft ? duty_left : duty_right;
+    const double onset_fraction = side == Side::kLeft ? 0.0 : 0.5;
     for (int k = first_cycle; k <= last_cycle; ++k) {
       const double on = k + onset_fraction;
       const double off = on + duty;
@@ -223,35 +152,10 @@ void PlantFeet(Clip& clip, const Skeleton& skeleton, const SkeletonFeet& feet,
           b = f;
         }
       }
-      if (a < 0) continue;
-      glm::dvec2 mean(0.0);
-      for (int f = a; f <= b; ++f) mean += glm::dvec2(ankle(f).x, ankle(f).z);
-      mean /= static_cast<double>(b - a + 1);
-      auto delta = [&](int f) {
-        return glm::vec3(static_cast<float>(mean.x) - ankle(f).x, 0.0f,
-                         static_cast<float>(mean.y) - ankle(f).z);
-      };
-      for (int f = a; f <= b; ++f) {
-        offset[f] = delta(f);
-        strength[f] = 1.0f;
-      }
-      for (int r = 1; r <= kPlantRampFrames; ++r) {
-        const float k = 1.0f - static_cast<float>(r) / (kPlantRampFrames + 1);
-        for (const auto& [f, edge] : {std::pair{a - r, a}, std::pair{b + r, b}}) {
-          if (f < 0 || f >= n || strength[f] >= k) continue;
-          offset[f] = offset[edge] * k;
-          strength[f] = k;
-        }
-      }
-    }
-    for (int f = 0; f < n; ++f) {
-      if (strength[f] <= 0.0f || glm::length(offset[f]) < 1e-5f) continue;
-      const std::span<const JointTransform> pose(world.data() + static_cast<size_t>(f) * joints,
-                                                 joints);
-      const glm::vec3 right = glm::vec3(Yaw(headings[f]) * glm::dvec3(-1.0, 0.0, 0.0));
-      SolveLeg(clip, f, leg, knee, skeleton, pose, ankle(f) + offset[f], right);
+      if (a >= 0) contacts.push_back({side, a, b, -1, {}, {}});
     }
   }
+  return contacts;
 }
 
 }  // namespace
@@ -428,7 +332,7 @@ Result<Clip> BlendCycles(std::span<const PreparedCycle> sources, std::span<const
   glm::vec3 root(0.0f);
   std::vector<glm::quat> rel_rot(joints);
   std::vector<glm::vec3> rel_tr(joints);
-  std::vector<double> phases(n), headings(n);
+  std::vector<double> phases(n);
   for (int m = 0; m < moving; ++m) {
     const double elapsed = m / fps / period;  // cycles since frame 0
     const double phase = options.start_phase + elapsed;
@@ -451,7 +355,6 @@ Result<Clip> BlendCycles(std::span<const PreparedCycle> sources, std::span<const
       tr[0] = glm::vec3(0.0f);
     }
     phases[m] = phase;
-    headings[m] = heading;
   }
   for (int m = moving; m < n; ++m) {
     out.root_positions[m] = out.root_positions[moving - 1];
@@ -462,9 +365,11 @@ Result<Clip> BlendCycles(std::span<const PreparedCycle> sources, std::span<const
                   joints, out.translations.begin() + static_cast<std::ptrdiff_t>(m) * joints);
     }
     phases[m] = phases[moving - 1];
-    headings[m] = headings[moving - 1];
   }
-  if (options.plant_feet) PlantFeet(out, skeleton, main.feet, phases, headings, duty_l, duty_r);
+  if (options.plant_feet) {
+    const std::vector<PlantContact> contacts = BlendedContacts(phases, duty_l, duty_r);
+    MOTIONKB_RETURN_IF_ERROR(PlantFeet(skeleton, main.feet, contacts, PlantOptions{}, &out));
+  }
   // No sign flips between consecutive frames.
   for (int m = 1; m < n; ++m) {
     for (int j = 0; j < joints; ++j) {

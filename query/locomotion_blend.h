@@ -4,7 +4,8 @@
 // character frame (a constant-curvature path through the pelvis at the cycle's two onsets,
 // facing as the hips face there), poses are blended with query/pose.h, the character frames'
 // velocities (forward, sideways, turn; per cycle, in the frame's own coordinates) are blended
-// and integrated, and finally the feet are planted by two-bone IK during the blended contacts.
+// and integrated, and finally the feet are planted during the blended contacts
+// (query/foot_planting.h: ankle, then toe once the heel lifts, by two-bone IK).
 //
 // PrepareCycle does the per-source work once; BlendCycles is then cheap (no library access,
 // a few small allocations per call) and may run on many threads over shared PreparedCycles.
@@ -69,7 +70,7 @@ struct BlendOptions {
   double travel_scale = 1.0;  // multiplies the blended forward/sideways travel (stride), > 0
   double extra_turn = 0.0;    // rad per cycle added to the blended turn
   double start_phase = 0.0;   // cycle phase of frame 0 (0: a left onset)
-  bool plant_feet = true;     // two-bone IK keeps each foot still during its contacts
+  bool plant_feet = true;     // keep each foot still during its contacts (foot_planting.h)
   double hold_seconds = 0.0;  // after the motion, hold the last pose this long (a stop)
 };
 

@@ -6,6 +6,10 @@
 #include <vector>
 
 #include "db/bspline.h"
+#include "db/clip_analysis.h"
+#include "db/feet.h"
+#include "db/forward_kinematics.h"
+#include "query/foot_planting.h"
 
 namespace motionkb {
 namespace {
@@ -19,9 +23,86 @@ glm::dquat SlerpFrames(const std::vector<glm::dquat>& frames, double fps, double
   return glm::slerp(frames[f], frames[f + 1], x - static_cast<double>(f));
 }
 
+// Plants `out`'s feet on the source's contacts, frames scaled by `scale` (output frames per
+// source frame): the planted point of output frame g follows the source's at frame g / scale,
+// linearly interpolated between source frames. Over PlantOptions::ramp_frames on either side
+// of a contact the target fades from that to where `out` has the point, so that an output
+// frame that lands on a source frame keeps showing it there too.
+Status ReplantContacts(const Clip& clip, const Skeleton& skeleton, double scale, Clip* out) {
+  const SkeletonFeet feet = DetectFeet(skeleton);
+  if (!feet.found()) return Status::Ok();
+  ClipAnalysis analysis;
+  MOTIONKB_RETURN_IF_ERROR(AnalyzeClip(skeleton, clip, feet, AnalysisOptions{}, &analysis));
+  if (analysis.contacts.empty()) return Status::Ok();
+  const int joints = clip.joint_count;
+  std::vector<JointTransform> world(static_cast<size_t>(clip.frame_count()) * joints);
+  MOTIONKB_RETURN_IF_ERROR(ComputeWorldPoses(skeleton, clip, world));
+  std::vector<JointTransform> out_world(static_cast<size_t>(out->frame_count()) * joints);
+  MOTIONKB_RETURN_IF_ERROR(ComputeWorldPoses(skeleton, *out, out_world));
+  auto floor_of = [&](const std::vector<JointTransform>& w, int f, int joint) {
+    const glm::vec3& p = w[static_cast<size_t>(f) * joints + joint].position;
+    return glm::vec2(p.x, p.z);
+  };
+  const int source_last = clip.frame_count() - 1;
+  // The source's floor position of `joint` at fractional frame x.
+  auto source_at = [&](double x, int joint) {
+    x = std::clamp(x, 0.0, static_cast<double>(source_last));
+    const int f = std::min(static_cast<int>(x), std::max(source_last - 1, 0));
+    if (f + 1 > source_last) return floor_of(world, f, joint);
+    return glm::mix(floor_of(world, f, joint), floor_of(world, f + 1, joint),
+                    static_cast<float>(x - f));
+  };
+  PlantOptions options;
+  const int ramp = options.ramp_frames;
+  options.ramp_frames = 0;  // the fades are in the targets
+  const int last_out = out->frame_count() - 1;
+  // Each contact's frames in the output, [first, last] (empty when last < first).
+  const size_t count = analysis.contacts.size();
+  std::vector<int> firsts(count), lasts(count);
+  for (size_t i = 0; i < count; ++i) {
+    firsts[i] = static_cast<int>(std::ceil(analysis.contacts[i].first * scale - 1e-9));
+    lasts[i] =
+        std::min(static_cast<int>(std::floor(analysis.contacts[i].last * scale + 1e-9)), last_out);
+  }
+  std::vector<PlantContact> contacts;
+  for (size_t i = 0; i < count; ++i) {
+    const FootContact& c = analysis.contacts[i];
+    const int first = firsts[i], last = lasts[i];
+    if (last < first) continue;
+    const LegJoints& leg = c.foot == Side::kLeft ? feet.left : feet.right;
+    const int lift = ContactHeelLift(skeleton, leg, world, c.first, c.last, options.heel_lift);
+    // The fades stop short of halfway to the same foot's neighbouring contacts.
+    int before = std::max(first - ramp, 0), after = std::min(last + ramp, last_out);
+    for (size_t k = 0; k < count; ++k) {
+      if (k == i || analysis.contacts[k].foot != c.foot || lasts[k] < firsts[k]) continue;
+      if (lasts[k] < first) before = std::max(before, (lasts[k] + first) / 2 + 1);
+      if (firsts[k] > last) after = std::min(after, (firsts[k] + last + 1) / 2 - 1);
+    }
+    PlantContact plant;
+    plant.foot = c.foot;
+    plant.first = std::min(before, first);
+    plant.last = std::max(after, last);
+    plant.toe_from = plant.last + 1;
+    for (int g = plant.first; g <= plant.last; ++g) {
+      const double x = g / scale;
+      const double inside =
+          std::clamp(x, static_cast<double>(c.first), static_cast<double>(c.last));
+      const bool toe = leg.toe >= 0 && inside >= lift - 1e-9;
+      if (toe) plant.toe_from = std::min(plant.toe_from, g);
+      const int joint = toe ? leg.toe : leg.foot;
+      const int outside = g < first ? first - g : g > last ? g - last : 0;
+      const float k = 1.0f - static_cast<float>(outside) / static_cast<float>(ramp + 1);
+      plant.targets.push_back(glm::mix(floor_of(out_world, g, joint), source_at(x, joint), k));
+    }
+    contacts.push_back(std::move(plant));
+  }
+  return PlantFeet(skeleton, feet, contacts, options, out);
+}
+
 }  // namespace
 
-Result<Clip> RetimeClip(const Clip& clip, const Skeleton& skeleton, double new_duration) {
+Result<Clip> RetimeClip(const Clip& clip, const Skeleton& skeleton, double new_duration,
+                        const RetimeOptions& options) {
   MOTIONKB_RETURN_IF_ERROR(clip.Validate(skeleton));
   if (!(new_duration > 0.0) || !std::isfinite(new_duration)) {
     return Status::InvalidArgument("retime '" + clip.name + "': new duration " +
@@ -105,6 +186,10 @@ Result<Clip> RetimeClip(const Clip& clip, const Skeleton& skeleton, double new_d
       previous = q;
       out.rotations[static_cast<size_t>(g) * joints + j] = glm::quat(glm::normalize(q));
     }
+  }
+  if (options.plant_feet && frames > 1) {
+    MOTIONKB_RETURN_IF_ERROR(ReplantContacts(
+        clip, skeleton, static_cast<double>(frames - 1) / (source_frames - 1), &out));
   }
   return out;
 }

@@ -10,6 +10,7 @@
 #include "db/clip_analysis.h"
 #include "db/feet.h"
 #include "db/forward_kinematics.h"
+#include "query/foot_planting.h"
 #include "query/phase.h"
 #include "query/pose.h"
 
@@ -18,6 +19,8 @@ namespace {
 
 // e^-u (1 + u) = 1/2 at u = kHalfLifeRate: a still offset halves after one half-life.
 constexpr double kHalfLifeRate = 1.678346990016661;
+// Times the planted transition's contacts are looked at again (see Transition).
+constexpr int kReplantRounds = 2;
 
 // One sampled pose plus the world transform of the motion root.
 struct Frame {
@@ -161,6 +164,79 @@ std::optional<PhaseTimeline> TimelineOf(const Clip& clip, const Skeleton& skelet
   return std::move(timeline).value();
 }
 
+// A contact is held where the clip has it outside frames first..last (weight 1; frames inside
+// weigh 1e-3, so a contact inside is held at its plain mean).
+void SetWindowWeights(int first, int last, PlantContact* contact) {
+  contact->weights.clear();
+  for (int f = contact->first; f <= contact->last; ++f) {
+    contact->weights.push_back(f < first || f > last ? 1.0f : 1e-3f);
+  }
+}
+
+// Merges `found` into `contacts`: a found contact that overlaps one of the same foot widens it,
+// one that overlaps none is added. True when anything changed.
+bool MergeContacts(const std::vector<PlantContact>& found, int first, int last,
+                   std::vector<PlantContact>* contacts) {
+  bool changed = false;
+  for (const PlantContact& f : found) {
+    PlantContact* same = nullptr;
+    for (PlantContact& c : *contacts) {
+      if (c.foot == f.foot && c.first <= f.last && f.first <= c.last) same = &c;
+    }
+    if (same == nullptr) {
+      contacts->push_back(f);
+      changed = true;
+    } else if (f.first < same->first || f.last > same->last) {
+      same->first = std::min(same->first, f.first);
+      same->last = std::max(same->last, f.last);
+      SetWindowWeights(first, last, same);
+      changed = true;
+    }
+  }
+  return changed;
+}
+
+// The contacts (AnalyzeClip, default options) of `clip` that overlap frames first..last, whole,
+// with SetWindowWeights. Only frames around them are analysed: from a second before to a second
+// after, widened (doubled) while a contact found touches an edge of the analysed range inside the
+// clip.
+Result<std::vector<PlantContact>> ContactsOverlapping(const Clip& clip, const Skeleton& skeleton,
+                                                      const SkeletonFeet& feet, int first,
+                                                      int last) {
+  const int n = clip.frame_count(), joints = clip.joint_count;
+  int margin = std::max(1, static_cast<int>(std::lround(clip.fps)));
+  Clip part;
+  part.fps = clip.fps;
+  part.joint_count = joints;
+  ClipAnalysis analysis;
+  TrackBuffers buffers;
+  for (;;) {
+    const int lo = std::max(0, first - margin), hi = std::min(n - 1, last + margin);
+    part.root_positions.assign(clip.root_positions.begin() + lo,
+                               clip.root_positions.begin() + hi + 1);
+    const auto cells = [&](int f) { return static_cast<std::ptrdiff_t>(f) * joints; };
+    part.rotations.assign(clip.rotations.begin() + cells(lo),
+                          clip.rotations.begin() + cells(hi + 1));
+    if (clip.has_translations()) {
+      part.translations.assign(clip.translations.begin() + cells(lo),
+                               clip.translations.begin() + cells(hi + 1));
+    }
+    MOTIONKB_RETURN_IF_ERROR(
+        AnalyzeClip(skeleton, part, feet, AnalysisOptions{}, &analysis, &buffers));
+    std::vector<PlantContact> contacts;
+    bool touches = false;
+    for (const FootContact& c : analysis.contacts) {
+      const int from = c.first + lo, to = c.last + lo;
+      if (to < first || from > last) continue;
+      touches = touches || (from == lo && lo > 0) || (to == hi && hi < n - 1);
+      contacts.push_back({c.foot, from, to, -1, {}, {}});
+      SetWindowWeights(first, last, &contacts.back());
+    }
+    if (!touches || (lo == 0 && hi == n - 1)) return contacts;
+    margin *= 2;
+  }
+}
+
 }  // namespace
 
 const char* TransitionMethodName(TransitionMethod method) {
@@ -262,14 +338,9 @@ Result<Clip> Transition(const Clip& a, int frame_a, const Clip& b, int frame_b,
       if (phase_a) phase_b = TimelineOf(b, skeleton, feet);
     }
     facts.phase_aligned = phase_a.has_value() && phase_b.has_value();
+    // The clips' frame positions through the fade, [k] for output frame switch + k.
+    std::vector<double> a_at(n, frame_a), b_at(n, frame_b);
     double a_pos = frame_a;
-    // The motion root's floor position integrates the blended per-frame displacements (a
-    // blend of positions would add the speed at which A and B drift apart); its height and
-    // rotation blend directly.
-    source_a.Load(a_pos, &fa);
-    source_b.Load(b_pos, &fb);
-    glm::vec3 floor = fa.motion.position;
-    glm::vec3 last_a = fa.motion.position, last_b = fb.motion.position;
     for (int k = 1; k < n; ++k) {
       const float w = Smoothstep(static_cast<float>(k) / static_cast<float>(n));
       if (facts.phase_aligned) {
@@ -284,8 +355,30 @@ Result<Clip> Transition(const Clip& a, int frame_a, const Clip& b, int frame_b,
         a_pos += 1.0;
         b_pos += step_b;
       }
-      source_a.Load(a_pos, &fa);
-      source_b.Load(b_pos, &fb);
+      a_at[k] = a_pos;
+      b_at[k] = b_pos;
+    }
+    // When B has A's frame rate, its tail plays B's own frames: the fractional frame the fade
+    // ends on is moved to the nearest whole one, the shift spread over the fade (B's pace
+    // changes by at most half a frame per fade). A tail sampled between frames would skate
+    // differently from B.
+    if (std::abs(step_b - std::round(step_b)) < 1e-9) {
+      const double end = b_pos + step_b;
+      const double shift = std::round(end) - end;
+      for (int k = 1; k < n; ++k) b_at[k] += shift * k / n;
+      b_pos += shift;
+    }
+    // The motion root's floor position integrates the blended per-frame displacements (a
+    // blend of positions would add the speed at which A and B drift apart); its height and
+    // rotation blend directly.
+    source_a.Load(frame_a, &fa);
+    source_b.Load(frame_b, &fb);
+    glm::vec3 floor = fa.motion.position;
+    glm::vec3 last_a = fa.motion.position, last_b = fb.motion.position;
+    for (int k = 1; k < n; ++k) {
+      const float w = Smoothstep(static_cast<float>(k) / static_cast<float>(n));
+      source_a.Load(a_at[k], &fa);
+      source_b.Load(b_at[k], &fb);
       for (int j = 1; j < joints; ++j) {
         blended.rotations[j] = FastSlerp(fa.rotations[j], fb.rotations[j], w);
         blended.translations[j] = glm::mix(fa.translations[j], fb.translations[j], w);
@@ -377,6 +470,28 @@ Result<Clip> Transition(const Clip& a, int frame_a, const Clip& b, int frame_b,
       source_b.SolveRoot(&blended);
       AppendFrame(blended, with_translations, &out);
     }
+  }
+  if (options.plant_feet && feet.found()) {
+    // The result's contacts that overlap the frames that mix A and B (inertialize: its nominal
+    // duration; the offsets left after it are below 1%), planted whole where A or B alone have
+    // them. Planting slows a foot in the frames around its contact, so the planted result may
+    // have a contact a frame longer (or one more): those are planted again, on the unplanted
+    // frames, a few rounds at most.
+    const int first = facts.switch_frame + 1;
+    const int last = facts.switch_frame + facts.transition_frames;
+    auto contacts = ContactsOverlapping(out, skeleton, feet, first, last);
+    if (!contacts.ok()) return contacts.status();
+    Clip planted;
+    for (int round = 0;; ++round) {
+      planted = out;
+      MOTIONKB_RETURN_IF_ERROR(PlantFeet(skeleton, feet, *contacts, PlantOptions{}, &planted));
+      if (round == kReplantRounds) break;
+      auto found = ContactsOverlapping(planted, skeleton, feet, first, last);
+      if (!found.ok()) return found.status();
+      if (!MergeContacts(*found, first, last, &*contacts)) break;
+    }
+    out = std::move(planted);
+    facts.planted_contacts = static_cast<int>(contacts->size());
   }
   if (info != nullptr) *info = facts;
   return out;

@@ -28,6 +28,9 @@ struct TransitionOptions {
   // common phase rate during the fade (A's at its start, B's at its end) so that their steps
   // stay in step. Without phases (or false) both play at their own rate.
   bool phase_align = true;
+  // Plant the feet (query/foot_planting.h) during the result's contacts that overlap the
+  // transition (from the frame after the switch to the end of its duration), each contact whole.
+  bool plant_feet = true;
   int head_frames = -1;  // frames of A before frame i to keep (-1: all of A up to i)
   int tail_frames = -1;  // frames of B after the transition to keep (-1: all B has left)
 };
@@ -43,13 +46,15 @@ struct TransitionInfo {
   // so it ends where A's and B's paces take it, not where B alone would be).
   double drift_x = 0.0, drift_z = 0.0;
   bool phase_aligned = false;  // the crossfade used both clips' phases
+  int planted_contacts = 0;    // contacts whose feet were planted (plant_feet)
 };
 
 // The clip A[.. i], the transition, then B from j on (re-aligned: rotated about the vertical
 // through its motion root so that its facing at j is A's at i, moved so that the motion root's
 // floor position at j is A's at i; heights are B's). The motion root is the feet's pelvis
 // (db/feet.h), else joint 0; facings are those of db/clip_analysis.h (from the hips), else
-// the motion root's +Z axis. B is resampled at A's frame rate. Where A or B run out of frames
+// the motion root's +Z axis. B is resampled at A's frame rate. The feet are then planted during
+// the transition (TransitionOptions::plant_feet). Where A or B run out of frames
 // during the transition their last pose holds and the motion root keeps its last velocity.
 // kInvalidArgument when the clips' joint counts (or skeleton ids, when both are set) differ
 // from each other or the skeleton, a frame is out of range (the message names the clip and its

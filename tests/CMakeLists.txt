@@ -101,6 +101,7 @@ target_link_libraries(service_tests PRIVATE motionkb_api)
 # the `sample`, `transition` and `quality` commands through the real binary.
 motionkb_test(blend_tests
   blend_cli_test.cpp
+  foot_planting_test.cpp
   motion_quality_test.cpp
   pose_test.cpp
   transition_test.cpp
@@ -142,3 +143,4 @@ motionkb_test(samples_tests
   sample_library_test.cpp
 )
 target_link_libraries(samples_tests PRIVATE motionkb_importers)
+target_link_libraries(samples_tests PRIVATE motionkb_query)

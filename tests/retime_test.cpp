@@ -27,7 +27,9 @@ double AngleBetween(const glm::quat& a, const glm::quat& b) {
 }
 
 struct Skate {
-  double metres = 0.0;  // horizontal ankle travel during contacts, both feet
+  double metres = 0.0;   // horizontal ankle travel during contacts, both feet
+  double planted = 0.0;  // travel of the planted point: per frame step the smaller of the
+                         // ankle's and the toe's (as query/motion_quality.h measures)
   int contacts = 0;
   int contact_frames = 0;
 };
@@ -47,7 +49,8 @@ Skate MeasureSkate(const Skeleton& skeleton, const Clip& clip, const Clip& refer
   std::vector<JointTransform> world(static_cast<size_t>(clip.frame_count()) * clip.joint_count);
   EXPECT_TRUE(ComputeWorldPoses(skeleton, clip, world).ok());
   for (const FootContact& contact : analysis.contacts) {
-    const int ankle = contact.foot == Side::kLeft ? feet.left.foot : feet.right.foot;
+    const LegJoints& leg = contact.foot == Side::kLeft ? feet.left : feet.right;
+    const int ankle = leg.foot;
     const int first = static_cast<int>(std::ceil(contact.first * frame_scale - 1e-9));
     const int last = std::min(static_cast<int>(std::floor(contact.last * frame_scale + 1e-9)),
                               clip.frame_count() - 1);
@@ -56,6 +59,10 @@ Skate MeasureSkate(const Skeleton& skeleton, const Clip& clip, const Clip& refer
       const glm::vec3 a = world[static_cast<size_t>(f) * clip.joint_count + ankle].position;
       const glm::vec3 b = world[static_cast<size_t>(f + 1) * clip.joint_count + ankle].position;
       skate.metres += std::hypot(b.x - a.x, b.z - a.z);
+      const glm::vec3 ta = world[static_cast<size_t>(f) * clip.joint_count + leg.toe].position;
+      const glm::vec3 tb = world[static_cast<size_t>(f + 1) * clip.joint_count + leg.toe].position;
+      skate.planted +=
+          std::min(std::hypot(b.x - a.x, b.z - a.z), std::hypot(tb.x - ta.x, tb.z - ta.z));
       ++skate.contact_frames;
     }
   }
@@ -108,12 +115,27 @@ void ExpectRetimedWell(const Skeleton& skeleton, const Clip& source, double fact
   const Skate after =
       MeasureSkate(skeleton, *retimed, source, static_cast<double>(last) / source_last);
   EXPECT_GT(after.contacts, 0) << what;
-  EXPECT_LE(after.metres, before.metres * 1.05 + skate_per_contact * before.contacts)
+  EXPECT_LE(after.metres, before.metres + skate_per_contact * before.contacts)
       << what << ": source " << before.metres << " m over " << before.contacts
       << " contacts, retimed " << after.metres << " m over " << after.contacts;
-  std::printf("%s: foot skate %.4f m over %d contacts (%d frames) -> %.4f m over %d (%d frames)\n",
-              what.c_str(), before.metres, before.contacts, before.contact_frames, after.metres,
-              after.contacts, after.contact_frames);
+  EXPECT_LE(after.planted, before.planted + skate_per_contact * before.contacts)
+      << what << ": source " << before.planted << " m, retimed " << after.planted << " m";
+  std::printf(
+      "%s: foot skate %.4f m over %d contacts (%d frames) -> %.4f m over %d (%d frames); "
+      "planted point %.4f m -> %.4f m\n",
+      what.c_str(), before.metres, before.contacts, before.contact_frames, after.metres,
+      after.contacts, after.contact_frames, before.planted, after.planted);
+  // Without re-planting the curves' ringing stays (the synthetic walk's feet are still, so it
+  // shows there): planting is what removes it.
+  RetimeOptions raw;
+  raw.plant_feet = false;
+  auto unplanted = RetimeClip(source, skeleton, duration, raw);
+  ASSERT_TRUE(unplanted.ok());
+  const Skate ringing =
+      MeasureSkate(skeleton, *unplanted, source, static_cast<double>(last) / source_last);
+  EXPECT_LE(after.metres, ringing.metres) << what;
+  std::printf("%s: without re-planting %.4f m, planted point %.4f m\n", what.c_str(),
+              ringing.metres, ringing.planted);
 }
 
 TEST(RetimeTest, SyntheticWalkSlowerAndFasterKeepsPathAndFeet) {
@@ -122,10 +144,10 @@ TEST(RetimeTest, SyntheticWalkSlowerAndFasterKeepsPathAndFeet) {
   const testing::SyntheticGait gait = testing::MakeGait(spec);
   // The synthetic feet are exactly still during contacts (the source measures 0), and its
   // swing meets the stance with a kink in the foot's velocity that an interpolating cubic
-  // rings over for a frame or two: allow 5 mm of ankle travel per contact (measured: 3.6 mm
-  // at x1.5, 1.4 mm at x0.75).
-  ExpectRetimedWell(gait.skeleton, gait.clip, 1.5, 0.005, "synthetic walk x1.5");
-  ExpectRetimedWell(gait.skeleton, gait.clip, 0.75, 0.005, "synthetic walk x0.75");
+  // rings over for a frame or two (3.6 mm of ankle travel per contact at x1.5, 1.4 mm at
+  // x0.75); re-planting the source's contacts takes that away: at most 0.5 mm per contact.
+  ExpectRetimedWell(gait.skeleton, gait.clip, 1.5, 0.0005, "synthetic walk x1.5");
+  ExpectRetimedWell(gait.skeleton, gait.clip, 0.75, 0.0005, "synthetic walk x0.75");
 }
 
 TEST(RetimeTest, BandaiWalkSlowerKeepsPathAndFeet) {
@@ -133,8 +155,8 @@ TEST(RetimeTest, BandaiWalkSlowerKeepsPathAndFeet) {
   BvhReader reader;
   auto motion = reader.ReadFile((dir / "dataset-1_walk_active_001.bvh").string());
   ASSERT_TRUE(motion.ok()) << motion.status().ToString();
-  // Captured feet slide a little already; the retimed walk may not slide more (measured:
-  // 0.728 m over 10 contacts before, 0.655 m after).
+  // Captured feet slide a little already; the retimed walk may not slide more, by the ankle or
+  // by the planted point.
   ExpectRetimedWell(motion->skeleton, motion->clip, 1.5, 0.0, "bandai walk_active_001 x1.5");
 }
 

@@ -24,6 +24,9 @@
 #include "db/joint_limits.h"
 #include "db/keyframe_clip.h"
 #include "importers/json_clip.h"
+#include "query/foot_planting.h"
+#include "query/motion_quality.h"
+#include "query/synthesis.h"
 #include "tests/test_support.h"
 
 namespace motionkb {
@@ -435,6 +438,95 @@ TEST_F(SampleLibraryTest, LoopsCloseAndAdvanceWholeStrides) {
                 0.03f * s.analysis.facts.speed);
   }
   EXPECT_GE(loops, 3) << "walk, run and idle loop";
+}
+
+// Synthesis from the sample gaits (what `motionkb synth` does on the demo library): no contact
+// of 4 s synthesised at the source cycle's speed skates more than the source's worst contact
+// plus 1 cm, nor the mean more than the source's mean plus 1 cm. The authored walk rolls from
+// heel to toe, so this needs the planted point to move from the ankle to the toe.
+TEST_F(SampleLibraryTest, SynthesisSkatesNoMoreThanItsSourcePlusOneCentimetre) {
+  for (const char* name : {"walk_neutral", "run_neutral"}) {
+    SCOPED_TRACE(name);
+    const Sample* s = Get(name);
+    ASSERT_NE(s, nullptr);
+    ASSERT_FALSE(s->analysis.cycles.empty());
+    const int cycle = static_cast<int>(s->analysis.cycles.size()) / 2;
+    auto prepared = PrepareCycle(CycleSource{&s->clip, &s->skeleton, &s->analysis, cycle, s->feet});
+    ASSERT_TRUE(prepared.ok()) << prepared.status().message();
+    auto source = MeasureFootSkate(s->skeleton, s->clip, s->feet, s->analysis);
+    ASSERT_TRUE(source.ok());
+    const std::vector<PreparedCycle> cycles = {*prepared};
+    const double speed = s->analysis.cycles[cycle].facts.speed;
+    auto r = SynthesizeFromCycles(cycles, std::vector<float>{1.0f}, speed, 0.0, 4.0, true);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    ASSERT_GT(r->skate.contacts, 6);
+    EXPECT_LE(r->skate.max_cm, source->max_cm + 1.0);
+    EXPECT_LE(r->skate.mean_cm, source->mean_cm + 1.0);
+    std::printf(
+        "[ synth    ] %-16s skate per contact mean %.2f max %.2f cm over %d contacts; "
+        "source mean %.2f max %.2f\n",
+        name, r->skate.mean_cm, r->skate.max_cm, r->skate.contacts, source->mean_cm,
+        source->max_cm);
+  }
+}
+
+// Planting a sliding copy of the walk on its contacts keeps the heel-to-toe roll: once the heel
+// lifts, the toe stays where it is while the ankle rolls forward over it as authored (planting
+// the ankle instead would keep the ankle still and slide the toe).
+TEST_F(SampleLibraryTest, PlantingRollsTheFootOverTheToe) {
+  const Sample* walk = Get("walk_neutral");
+  ASSERT_NE(walk, nullptr);
+  Clip sliding = walk->clip;
+  for (int f = 0; f < sliding.frame_count(); ++f) {
+    sliding.root_positions[f] += glm::vec3(0.0f, 0.0f, 0.0005f * f);  // 1.5 cm/s
+  }
+  std::vector<PlantContact> contacts;
+  for (const FootContact& c : walk->analysis.contacts) {
+    PlantContact p;
+    p.foot = c.foot;
+    p.first = c.first;
+    p.last = c.last;
+    contacts.push_back(p);
+  }
+  Clip planted = sliding;
+  ASSERT_TRUE(PlantFeet(walk->skeleton, walk->feet, contacts, {}, &planted).ok());
+  const size_t joints = walk->skeleton.joints.size();
+  std::vector<JointTransform> world(static_cast<size_t>(planted.frame_count()) * joints);
+  ASSERT_TRUE(ComputeWorldPoses(walk->skeleton, planted, world).ok());
+  auto at = [&](int f, int joint) { return world[f * joints + joint].position; };
+  auto skate = MeasureFootSkate(walk->skeleton, planted, walk->feet, walk->analysis);
+  ASSERT_TRUE(skate.ok());
+  // (At heel strike the authored leg is straight: there the reach limits the correction.)
+  EXPECT_LT(skate->max_cm, 0.25);
+  int rolls = 0;
+  for (const FootContact& c : walk->analysis.contacts) {
+    const LegJoints& leg = c.foot == Side::kLeft ? walk->feet.left : walk->feet.right;
+    // The heel has surely lifted where the authored ankle has risen 2 cm above its lowest in
+    // the contact.
+    int lowest = c.first;
+    for (int f = c.first; f <= c.last; ++f) {
+      if (walk->At(f, leg.foot).position.y < walk->At(lowest, leg.foot).position.y) lowest = f;
+    }
+    int lift = -1;
+    for (int f = lowest; f <= c.last && lift < 0; ++f) {
+      if (walk->At(f, leg.foot).position.y > walk->At(lowest, leg.foot).position.y + 0.02f) {
+        lift = f;
+      }
+    }
+    if (lift < 0 || c.last - lift < 4) continue;
+    ++rolls;
+    float toe = 0.0f, ankle = 0.0f, authored_ankle = 0.0f;
+    for (int f = lift + 1; f <= c.last; ++f) {
+      toe += Horizontal(at(f, leg.toe), at(f - 1, leg.toe));
+      ankle += Horizontal(at(f, leg.foot), at(f - 1, leg.foot));
+      authored_ankle +=
+          Horizontal(walk->At(f, leg.foot).position, walk->At(f - 1, leg.foot).position);
+    }
+    EXPECT_LT(toe, 0.002f) << "contact at frame " << c.first;  // (the reach again, at toe-off)
+    EXPECT_GT(authored_ankle, 0.03f);
+    EXPECT_NEAR(ankle, authored_ankle, 0.25f * authored_ankle) << "contact at frame " << c.first;
+  }
+  EXPECT_GE(rolls, 2);
 }
 
 // `./run demo`'s path: `motionkb import` of the clip documents (no --group: each keeps its

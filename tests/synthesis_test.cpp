@@ -377,5 +377,64 @@ TEST_F(BandaiSynthesisTest, FitStepsOnARealWalk) {
   }
 }
 
+// The bound per contact on real walks: across speeds and turn rates, no contact of a
+// 4 s synthesis skates more than the worst contact of its source clips plus 1 cm, nor the mean
+// more than the worst source's mean plus 1 cm; and planting never leaves more skate than the
+// same blend unplanted.
+TEST_F(BandaiSynthesisTest, PerContactSkateWithinTheWorstSourcePlusOneCentimetre) {
+  SynthesisRequest request;
+  request.types = {"walk"};
+  request.duration = 4.0;
+  request.speed = 1.0;
+  Coverage cover;
+  ASSERT_TRUE(ChooseSources(*index_, request, &cover).ok());
+  std::vector<std::pair<double, double>> targets;
+  for (int k = 0; k < 5; ++k) {
+    targets.push_back(
+        {cover.speed_min + (k + 0.5) / 5.0 * (cover.speed_max - cover.speed_min), 0.0});
+  }
+  for (double deg : {-4.0, 8.0}) targets.push_back({1.2, deg * kDeg});
+  for (const auto& [speed, turn] : targets) {
+    request.speed = speed;
+    request.turn_rate = turn;
+    auto chosen = ChooseSources(*index_, request);
+    ASSERT_TRUE(chosen.ok()) << chosen.status().message();
+    auto loaded = LoadCycles(*library_, *chosen);
+    ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+    double worst_max = 0.0, worst_mean = 0.0;
+    for (const auto& source : loaded->sources) {
+      const SkeletonFeet feet = *library_->FeetOf(source->skeleton);
+      auto skate = MeasureFootSkate(source->skeleton, source->clip, feet, source->analysis);
+      ASSERT_TRUE(skate.ok());
+      worst_max = std::max(worst_max, skate->max_cm);
+      worst_mean = std::max(worst_mean, skate->mean_cm);
+    }
+    auto r = SynthesizeFromCycles(loaded->cycles, loaded->weights, speed, turn, 4.0, true);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    EXPECT_LE(r->skate.max_cm, worst_max + 1.0) << speed << " m/s " << turn / kDeg << " deg/s";
+    EXPECT_LE(r->skate.mean_cm, worst_mean + 1.0) << speed << " m/s";
+    // The same blend (the correction's factors) without planting.
+    BlendOptions options;
+    options.duration = 4.0;
+    options.time_scale = r->time_scale;
+    options.travel_scale = r->travel_scale;
+    options.extra_turn = r->extra_turn;
+    options.plant_feet = false;
+    auto raw = BlendCycles(loaded->cycles, loaded->weights, options);
+    ASSERT_TRUE(raw.ok());
+    ClipAnalysis analysis;
+    const SkeletonFeet& feet = loaded->cycles.front().feet;
+    ASSERT_TRUE(AnalyzeClip(r->skeleton, *raw, feet, {}, &analysis).ok());
+    auto unplanted = MeasureFootSkate(r->skeleton, *raw, feet, analysis);
+    ASSERT_TRUE(unplanted.ok());
+    EXPECT_LE(r->skate.mean_cm, unplanted->mean_cm) << speed << " m/s";
+    std::printf(
+        "Bandai synthesis %.2f m/s %.1f deg/s: skate per contact mean %.2f max %.2f cm "
+        "(unplanted %.2f / %.2f; worst source %.2f / %.2f)\n",
+        speed, turn / kDeg, r->skate.mean_cm, r->skate.max_cm, unplanted->mean_cm,
+        unplanted->max_cm, worst_mean, worst_max);
+  }
+}
+
 }  // namespace
 }  // namespace motionkb

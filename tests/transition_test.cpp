@@ -6,12 +6,18 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
+#include <string>
 #include <vector>
 
+#include "db/clip_analysis.h"
 #include "db/feet.h"
 #include "db/forward_kinematics.h"
+#include "importers/bvh_reader.h"
+#include "query/motion_quality.h"
 #include "tests/synthetic_gait.h"
+#include "tests/test_support.h"
 
 namespace motionkb {
 namespace {
@@ -112,7 +118,11 @@ TEST_P(TransitionTest, NoJumpAtTheSwitch) {
   const Skeleton& skeleton = a_.skeleton;
   const int i = 70, j = 20;
   TransitionInfo info;
-  auto out = Transition(a_.clip, i, b_.clip, j, skeleton, Options(), &info);
+  // The switch itself (alignment, blending); foot planting's IK is checked separately
+  // (PlantingKeepsJointStepsWithinAFewDegreesPerFrame).
+  TransitionOptions options = Options();
+  options.plant_feet = false;
+  auto out = Transition(a_.clip, i, b_.clip, j, skeleton, options, &info);
   ASSERT_TRUE(out.ok()) << out.status().ToString();
   const auto wa = World(skeleton, a_.clip), wb = World(skeleton, b_.clip);
   const auto wo = World(skeleton, *out);
@@ -151,6 +161,34 @@ TEST_P(TransitionTest, NoJumpAtTheSwitch) {
   EXPECT_LE(max_rotation_step(*out), source_step + 0.05) << source_step;
 }
 
+// Planting changes hip and knee angles gradually: per frame no more than a few degrees beyond
+// the sources' own pace. The synthetic legs are straight at landing, where reaching a few
+// millimetres further straightens the knee by degrees (the IK's singular point), so the bound
+// is 0.1 rad above the sources' largest step (measured: 0.088 rad against 0.021 for a knee).
+TEST_P(TransitionTest, PlantingKeepsJointStepsWithinAFewDegreesPerFrame) {
+  const Skeleton& skeleton = a_.skeleton;
+  TransitionOptions options = Options();
+  TransitionInfo info;
+  auto out = Transition(a_.clip, 70, b_.clip, 20, skeleton, options, &info);
+  ASSERT_TRUE(out.ok()) << out.status().ToString();
+  ASSERT_GE(info.planted_contacts, 1);
+  const int joints = skeleton.joint_count();
+  auto max_rotation_step = [&](const Clip& clip) {
+    double worst = 0.0;
+    for (int f = 1; f < clip.frame_count(); ++f) {
+      for (int k = 0; k < joints; ++k) {
+        const glm::quat p = clip.rotations[static_cast<size_t>(f - 1) * joints + k];
+        const glm::quat q = clip.rotations[static_cast<size_t>(f) * joints + k];
+        worst = std::max(worst, 2.0 * std::acos(std::min(1.0f, std::abs(glm::dot(p, q)))));
+      }
+    }
+    return worst;
+  };
+  const double source_step = std::max(max_rotation_step(a_.clip), max_rotation_step(b_.clip));
+  EXPECT_LE(max_rotation_step(*out), source_step + 0.1) << source_step;
+  EXPECT_EQ(MeasureContinuity(skeleton, *out).sign_flips, 0);
+}
+
 TEST_P(TransitionTest, TailAndHeadLengths) {
   TransitionOptions options = Options();
   options.head_frames = 10;
@@ -186,6 +224,9 @@ TEST_F(InertializeTest, OffsetDecaysBelowOnePercentAfterSeveralHalfLives) {
   TransitionOptions options;
   options.method = TransitionMethod::kInertialize;
   options.half_life = 0.1;  // 3 frames
+  // The decay itself: planting would hold the feet of contacts that reach past the duration
+  // (TransitionPlantingTest covers it).
+  options.plant_feet = false;
   const int i = 62, j = 25;
   TransitionInfo info;
   auto out = Transition(a_.clip, i, b_.clip, j, skeleton, options, &info);
@@ -279,6 +320,151 @@ TEST_F(InertializeTest, CrossfadeUsesPhasesWhenBothClipsHaveThem) {
   options.phase_align = false;
   ASSERT_TRUE(Transition(a_.clip, 60, b_.clip, 35, a_.skeleton, options, &info).ok());
   EXPECT_FALSE(info.phase_aligned);
+}
+
+// ------------------------------------------------------------------ foot planting
+
+// The first left step onset at or after `seconds` in the clip's analysis, or -1.
+int LeftOnsetAfter(const Skeleton& skeleton, const Clip& clip, double seconds) {
+  ClipAnalysis analysis;
+  EXPECT_TRUE(AnalyzeClip(skeleton, clip, DetectFeet(skeleton), {}, &analysis).ok());
+  for (const FootContact& c : analysis.contacts) {
+    if (c.foot == Side::kLeft && c.step && c.first >= seconds * clip.fps) return c.first;
+  }
+  return -1;
+}
+
+// The bound, per contact: no contact of the transition skates more than the worst
+// contact of either source plus 1 cm, and the mean per contact no more than the worse source's
+// mean plus 1 cm. Both methods, switching at a left onset in both clips.
+void ExpectPerContactSkateBound(const Skeleton& skeleton, const Clip& a, const Clip& b,
+                                const std::string& label) {
+  const int i = LeftOnsetAfter(skeleton, a, 1.5), j = LeftOnsetAfter(skeleton, b, 1.0);
+  ASSERT_GE(i, 0) << label;
+  ASSERT_GE(j, 0) << label;
+  auto qa = MeasureMotionQuality(skeleton, a), qb = MeasureMotionQuality(skeleton, b);
+  ASSERT_TRUE(qa.ok() && qb.ok()) << label;
+  const double worst_mean = std::max(qa->skate.mean_cm, qb->skate.mean_cm);
+  const double worst_max = std::max(qa->skate.max_cm, qb->skate.max_cm);
+  for (TransitionMethod method : {TransitionMethod::kCrossfade, TransitionMethod::kInertialize}) {
+    TransitionOptions options;
+    options.method = method;
+    TransitionInfo info;
+    auto out = Transition(a, i, b, j, skeleton, options, &info);
+    ASSERT_TRUE(out.ok()) << out.status().ToString();
+    options.plant_feet = false;
+    auto raw = Transition(a, i, b, j, skeleton, options);
+    ASSERT_TRUE(raw.ok());
+    auto q = MeasureMotionQuality(skeleton, *out), q_raw = MeasureMotionQuality(skeleton, *raw);
+    ASSERT_TRUE(q.ok() && q_raw.ok());
+    std::printf(
+        "%s %s: skate per contact mean %.2f max %.2f cm (unplanted %.2f / %.2f; sources' worst "
+        "%.2f / %.2f), %d contacts planted\n",
+        label.c_str(), TransitionMethodName(method), q->skate.mean_cm, q->skate.max_cm,
+        q_raw->skate.mean_cm, q_raw->skate.max_cm, worst_mean, worst_max, info.planted_contacts);
+    EXPECT_GE(info.planted_contacts, 1) << label;
+    EXPECT_LE(q->skate.max_cm, worst_max + 1.0) << label << " " << TransitionMethodName(method);
+    EXPECT_LE(q->skate.mean_cm, worst_mean + 1.0) << label << " " << TransitionMethodName(method);
+    EXPECT_TRUE(q->continuity.finite);
+    EXPECT_EQ(out->frame_count(), raw->frame_count());
+  }
+}
+
+TEST(TransitionPlantingTest, SyntheticGaitsStayWithinTheirSkatePerContact) {
+  GaitSpec walk;
+  walk.seconds = 5.0;
+  const auto a = MakeGait(walk);
+  GaitSpec faster = walk;
+  faster.speed = 1.7;
+  faster.cadence = 125;
+  faster.initial_heading = 0.8;
+  const auto b = MakeGait(faster);
+  GaitSpec run;
+  run.run = true;
+  run.speed = 3.0;
+  run.cadence = 165;
+  run.initial_heading = -0.5;
+  const auto c = MakeGait(run);
+  ExpectPerContactSkateBound(a.skeleton, a.clip, b.clip, "synthetic walk->walk");
+  ExpectPerContactSkateBound(a.skeleton, a.clip, c.clip, "synthetic walk->run");
+  ExpectPerContactSkateBound(a.skeleton, c.clip, a.clip, "synthetic run->walk");
+}
+
+TEST(TransitionPlantingTest, BandaiWalksAndRunsStayWithinTheirSkatePerContact) {
+  MOTIONKB_REQUIRE_BANDAI(dir);
+  BvhReader reader;
+  auto load = [&](const std::string& name) {
+    auto motion = reader.ReadFile((dir / ("dataset-1_" + name + ".bvh")).string());
+    EXPECT_TRUE(motion.ok()) << motion.status().ToString();
+    return std::move(motion).value();
+  };
+  const std::pair<const char*, const char*> pairs[] = {
+      {"walk_normal_001", "walk_happy_001"}, {"walk_active_001", "walk_tired_001"},
+      {"walk_normal_001", "run_happy_001"},  {"walk_angry_001", "run_angry_001"},
+      {"run_happy_001", "walk_normal_001"},  {"run_sad_001", "walk_sad_001"},
+  };
+  for (const auto& [from, to] : pairs) {
+    const ImportedMotion a = load(from), b = load(to);
+    ASSERT_TRUE(a.skeleton.SameStructure(b.skeleton, 1e-3f)) << from << " " << to;
+    ExpectPerContactSkateBound(a.skeleton, a.clip, b.clip,
+                               std::string("bandai ") + from + "->" + to);
+  }
+}
+
+// Planting touches only the contacts around the transition: A's head before them and B's tail
+// after them are what the unplanted transition has; and a phase-aligned crossfade's tail plays
+// B's own frames (no fractional resampling).
+TEST(TransitionPlantingTest, HeadAndTailAwayFromThePlantedContactsAreUntouched) {
+  GaitSpec walk;
+  walk.seconds = 5.0;
+  const auto a = MakeGait(walk);
+  GaitSpec faster = walk;
+  faster.speed = 1.7;
+  faster.cadence = 125;
+  const auto b = MakeGait(faster);
+  const int i = LeftOnsetAfter(a.skeleton, a.clip, 1.5),
+            j = LeftOnsetAfter(a.skeleton, b.clip, 1.0);
+  const int joints = a.skeleton.joint_count();
+  for (TransitionMethod method : {TransitionMethod::kCrossfade, TransitionMethod::kInertialize}) {
+    TransitionOptions options;
+    options.method = method;
+    TransitionInfo info;
+    auto out = Transition(a.clip, i, b.clip, j, a.skeleton, options, &info);
+    options.plant_feet = false;
+    auto raw = Transition(a.clip, i, b.clip, j, a.skeleton, options);
+    ASSERT_TRUE(out.ok() && raw.ok());
+    ASSERT_GE(info.planted_contacts, 1);
+    // The frames that differ lie within a second of the transition's frames.
+    int first_changed = -1, last_changed = -1;
+    for (int f = 0; f < out->frame_count(); ++f) {
+      for (int q = 0; q < joints; ++q) {
+        const size_t k = static_cast<size_t>(f) * joints + q;
+        if (out->rotations[k] != raw->rotations[k]) {
+          if (first_changed < 0) first_changed = f;
+          last_changed = f;
+        }
+      }
+    }
+    ASSERT_GE(first_changed, 0);
+    EXPECT_GT(first_changed, info.switch_frame - 30) << TransitionMethodName(method);
+    EXPECT_LT(last_changed, info.switch_frame + info.transition_frames + 30)
+        << TransitionMethodName(method);
+    EXPECT_LT(last_changed, out->frame_count() - 10);
+    if (method != TransitionMethod::kCrossfade) continue;
+    // The crossfade's last frame is one of B's frames (same fps): its left thigh's local
+    // rotation (moving throughout a walk; untouched there by planting) is exactly one of B's.
+    const int thigh = a.skeleton.FindJoint("LeftUpLeg");
+    ASSERT_GT(thigh, 0);
+    const glm::quat last =
+        out->rotations[static_cast<size_t>(out->frame_count() - 1) * joints + thigh];
+    bool found = false;
+    for (int f = 0; f < b.clip.frame_count() && !found; ++f) {
+      const glm::quat q = b.clip.rotations[static_cast<size_t>(f) * joints + thigh];
+      found = std::abs(std::abs(glm::dot(q, last)) - 1.0f) < 1e-7f &&
+              glm::length(glm::vec3(q.x, q.y, q.z) - glm::vec3(last.x, last.y, last.z)) < 1e-6f;
+    }
+    EXPECT_TRUE(found) << "the crossfade's tail should play B's own frames";
+  }
 }
 
 }  // namespace
