@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -16,9 +17,11 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "db/clip_analysis.h"
+#include "db/clip_index.h"
 #include "db/feet.h"
 #include "db/forward_kinematics.h"
 #include "db/joint_limits.h"
@@ -150,7 +153,7 @@ float ContactSkate(const Sample& s, const FootContact& contact) {
 
 TEST_F(SampleLibraryTest, EveryDocumentReadsAndBakes) {
   for (const std::string& error : *errors_) ADD_FAILURE() << error;
-  EXPECT_GE(samples_->size(), 6u) << "data/ holds the six sample motions";
+  EXPECT_GE(samples_->size(), 8u) << "data/ holds the eight sample motions";
   for (const auto& [name, s] : *samples_) {
     SCOPED_TRACE(s.file);
     EXPECT_EQ(s.file, name + ".json") << "a sample's file is named after its clip";
@@ -565,6 +568,196 @@ TEST(SampleLibraryImportTest, TheCommandLineImportsEverySampleIntoItsGroup) {
       testing::RunMotionkb({"show", "walk_neutral", "--json", "--library", lib}, temp);
   ASSERT_EQ(show.exit_code, 0) << show.err;
   EXPECT_NE(show.out.find("\"walk\""), std::string::npos) << show.out;
+}
+
+// --- The walks at three speeds (walk_slow, walk_neutral, walk_fast): speed-parametric
+// synthesis over the sample library covers 1.0..1.6 m/s instead of a single point.
+
+// The number written before `unit` in a description ("1.6 m/s" -> 1.6); NaN when absent.
+double StatedFigure(const std::string& description, const std::string& unit) {
+  const size_t at = description.find(" " + unit);
+  if (at == std::string::npos) return std::nan("");
+  size_t begin = at;
+  while (begin > 0 && (std::isdigit(static_cast<unsigned char>(description[begin - 1])) != 0 ||
+                       description[begin - 1] == '.')) {
+    --begin;
+  }
+  if (begin == at) return std::nan("");
+  return std::stod(description.substr(begin, at - begin));
+}
+
+// Mean and worst skate per contact of a sample, metres (ContactSkate over its contacts).
+std::pair<float, float> SampleSkate(const Sample& s) {
+  float total = 0.0f, worst = 0.0f;
+  for (const FootContact& c : s.analysis.contacts) {
+    const float skate = ContactSkate(s, c);
+    total += skate;
+    worst = std::max(worst, skate);
+  }
+  const float mean =
+      s.analysis.contacts.empty() ? 0.0f : total / static_cast<float>(s.analysis.contacts.size());
+  return {mean, worst};
+}
+
+TEST_F(SampleLibraryTest, SlowAndFastWalksAreWalksAtTheirStatedSpeedAndCadence) {
+  const Sample* neutral = Get("walk_neutral");
+  ASSERT_NE(neutral, nullptr);
+  const auto [neutral_mean, neutral_worst] = SampleSkate(*neutral);
+  for (const char* name : {"walk_slow", "walk_fast"}) {
+    SCOPED_TRACE(name);
+    const Sample* s = Get(name);
+    ASSERT_NE(s, nullptr);
+    const ClipAnalysis& a = s->analysis;
+    EXPECT_EQ(a.gait, GaitClass::kWalk) << ContactsText(a);
+    ASSERT_FALSE(a.cycles.empty()) << ContactsText(a);
+    for (const GaitCycle& cycle : a.cycles) EXPECT_EQ(cycle.gait, GaitClass::kWalk);
+    EXPECT_EQ(s->clip.group, "samples/locomotion");
+    EXPECT_EQ(s->clip.tags.at("gait"), "walk");
+    EXPECT_EQ(s->clip.tags.at("cycles"), "2");
+    EXPECT_EQ(s->clip.tags.at("style"), std::string(name).substr(5));
+    const double speed = StatedFigure(s->clip.description, "m/s");
+    const double cadence = StatedFigure(s->clip.description, "steps/min");
+    ASSERT_FALSE(std::isnan(speed)) << s->clip.description;
+    ASSERT_FALSE(std::isnan(cadence)) << s->clip.description;
+    EXPECT_NEAR(a.facts.speed, speed, 0.05 * speed);
+    EXPECT_NEAR(a.facts.cadence, cadence, 0.05 * cadence);
+    EXPECT_NEAR(a.facts.travel_direction, 0.0f, 10.0f * kDeg) << "walks forward";
+    EXPECT_NEAR(a.facts.turn_rate, 0.0f, 5.0f * kDeg) << "walks straight";
+    EXPECT_GT(a.facts.vertical_range, 0.015f) << "the pelvis rises and falls";
+    EXPECT_LT(a.facts.vertical_range, 0.08f);
+    const LimitReport limits = CheckJointLimits(s->skeleton, s->clip);
+    EXPECT_TRUE(limits.ok()) << limits.violations << " violations, first "
+                             << (limits.listed.empty()
+                                     ? std::string("-")
+                                     : DescribeViolation(s->skeleton, limits.listed.front()));
+    const auto [mean, worst] = SampleSkate(*s);
+    EXPECT_LE(mean, neutral_mean + 0.01f) << "mean skate " << mean * 100.0f << " cm";
+    EXPECT_LE(worst, neutral_worst + 0.01f) << "worst skate " << worst * 100.0f << " cm";
+    std::printf(
+        "[ walk     ] %-16s %.2f m/s (stated %.2f), %.1f steps/min (stated %.0f), "
+        "stride %.2f m, skate mean %.2f max %.2f cm (neutral %.2f / %.2f)\n",
+        name, a.facts.speed, speed, a.facts.cadence, cadence, a.facts.stride, mean * 100.0f,
+        worst * 100.0f, neutral_mean * 100.0f, neutral_worst * 100.0f);
+  }
+}
+
+TEST_F(SampleLibraryTest, SlowWalkIsShorterAndCalmerThanTheFastWalk) {
+  const Sample* slow = Get("walk_slow");
+  const Sample* neutral = Get("walk_neutral");
+  const Sample* fast = Get("walk_fast");
+  ASSERT_NE(slow, nullptr);
+  ASSERT_NE(neutral, nullptr);
+  ASSERT_NE(fast, nullptr);
+  EXPECT_LT(slow->analysis.facts.stride, neutral->analysis.facts.stride);
+  EXPECT_LT(neutral->analysis.facts.stride, fast->analysis.facts.stride);
+  EXPECT_LT(slow->analysis.facts.cadence, neutral->analysis.facts.cadence);
+  EXPECT_LT(neutral->analysis.facts.cadence, fast->analysis.facts.cadence);
+  // Arm swing: the range of the left hand's forward position relative to the pelvis.
+  auto swing = [](const Sample& s) {
+    const int hand = s.Joint("LeftHand");
+    const int hips = s.Joint("Hips");
+    float lo = 1e9f, hi = -1e9f;
+    for (int f = 0; f < s.clip.frame_count(); ++f) {
+      const float z = s.At(f, hand).position.z - s.At(f, hips).position.z;
+      lo = std::min(lo, z);
+      hi = std::max(hi, z);
+    }
+    return hi - lo;
+  };
+  EXPECT_LT(swing(*slow), swing(*neutral));
+  EXPECT_LT(swing(*neutral), swing(*fast));
+}
+
+// Synthesis over the sample library's locomotion group (the index built from the samples'
+// analyses, the sources chosen as `motionkb synth --type samples/locomotion` chooses them) at
+// six speeds from the slowest walk's to the fastest's: each lands within 5% of its target,
+// and no contact skates more than the worst chosen source's worst contact plus 1 cm (the mean
+// no more than the worst source mean plus 1 cm).
+TEST_F(SampleLibraryTest, SynthesisSweepsTheWalkSpeedsWithinFivePercent) {
+  std::vector<ClipIndex::ClipRecord> records;
+  std::vector<ClipIndex::SegmentRecord> segments;
+  std::vector<const Sample*> by_id;
+  for (const auto& [name, s] : *samples_) {
+    ClipIndex::ClipRecord r;
+    r.id = static_cast<int64_t>(by_id.size()) + 1;
+    r.name = name;
+    r.group = s.clip.group;
+    r.tags = s.clip.tags;
+    r.frame_count = s.clip.frame_count();
+    r.duration = s.clip.duration_seconds();
+    r.gait = s.analysis.gait;
+    r.analysed = true;
+    r.facts = s.analysis.facts;
+    for (size_t c = 0; c < s.analysis.cycles.size(); ++c) {
+      const GaitCycle& cycle = s.analysis.cycles[c];
+      segments.push_back({r.id, static_cast<int>(c), cycle.first, cycle.last,
+                          (cycle.last - cycle.first) / s.clip.fps, cycle.gait, cycle.facts});
+    }
+    records.push_back(std::move(r));
+    by_id.push_back(&s);
+  }
+  const ClipIndex index = ClipIndex::Build(std::move(records), segments);
+  const Sample* slow = Get("walk_slow");
+  const Sample* fast = Get("walk_fast");
+  ASSERT_NE(slow, nullptr);
+  ASSERT_NE(fast, nullptr);
+  ASSERT_FALSE(slow->analysis.cycles.empty());
+  ASSERT_FALSE(fast->analysis.cycles.empty());
+  auto cycle_speed = [](const Sample& s, bool lowest) {
+    float v = s.analysis.cycles.front().facts.speed;
+    for (const GaitCycle& c : s.analysis.cycles) {
+      v = lowest ? std::min(v, c.facts.speed) : std::max(v, c.facts.speed);
+    }
+    return static_cast<double>(v);
+  };
+  const double lo = cycle_speed(*slow, true);
+  const double hi = cycle_speed(*fast, false);
+  ASSERT_LT(lo, hi);
+  constexpr int kSpeeds = 6;
+  for (int i = 0; i < kSpeeds; ++i) {
+    const double target = lo + (hi - lo) * i / (kSpeeds - 1);
+    SCOPED_TRACE(target);
+    SynthesisRequest request;
+    request.types = {"samples/locomotion"};
+    request.speed = target;
+    request.duration = 4.0;
+    auto chosen = ChooseSources(index, request);
+    ASSERT_TRUE(chosen.ok()) << chosen.status().message();
+    std::vector<PreparedCycle> cycles;
+    std::vector<float> weights;
+    double source_mean = 0.0, source_max = 0.0;
+    for (const WeightedSegment& w : *chosen) {
+      ASSERT_GE(w.clip_id, 1);
+      const Sample& s = *by_id[static_cast<size_t>(w.clip_id - 1)];
+      EXPECT_EQ(s.analysis.gait, GaitClass::kWalk) << w.clip_name;
+      auto prepared =
+          PrepareCycle(CycleSource{&s.clip, &s.skeleton, &s.analysis, w.segment, s.feet});
+      ASSERT_TRUE(prepared.ok()) << prepared.status().message();
+      cycles.push_back(*prepared);
+      weights.push_back(static_cast<float>(w.weight));
+      auto skate = MeasureFootSkate(s.skeleton, s.clip, s.feet, s.analysis);
+      ASSERT_TRUE(skate.ok());
+      source_mean = std::max(source_mean, skate->mean_cm);
+      source_max = std::max(source_max, skate->max_cm);
+    }
+    auto r = SynthesizeFromCycles(cycles, weights, target, 0.0, 4.0, true);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    const double error = (r->measured_speed - target) / target;
+    EXPECT_LE(std::abs(error), 0.05) << "measured " << r->measured_speed << " m/s";
+    ASSERT_GT(r->skate.contacts, 4);
+    EXPECT_LE(r->skate.max_cm, source_max + 1.0);
+    EXPECT_LE(r->skate.mean_cm, source_mean + 1.0);
+    std::string names;
+    for (const WeightedSegment& w : *chosen) {
+      names += " " + w.clip_name + "#" + std::to_string(w.segment) + "x" +
+               std::to_string(w.weight).substr(0, 4);
+    }
+    std::printf(
+        "[ sweep    ] %.3f m/s: measured %.3f (%+.2f%%), skate mean %.2f max %.2f cm "
+        "(sources %.2f / %.2f) from%s\n",
+        target, r->measured_speed, error * 100.0, r->skate.mean_cm, r->skate.max_cm, source_mean,
+        source_max, names.c_str());
+  }
 }
 
 }  // namespace

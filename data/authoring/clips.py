@@ -230,6 +230,46 @@ def walk():
     return m
 
 
+def walk_slow():
+    """A slower, shorter-striding walk than walk_neutral: longer stance, less knee flexion at
+    loading, less pelvis motion and arm swing."""
+    m = Gait(period=1.25, speed=1.00, cycles=2, keys_per_cycle=18, phase0=0.25,
+             duty=0.63, rocker=0.10, heel_off=0.32, strike_pitch=11.0, toe_off_pitch=48.0,
+             lift=0.07, lift_peak=0.38, hold=(0.06, 0.06), width=0.08, toe_out=6.0,
+             heel_ahead=0.25,
+             knee=((0.0, 4.0), (0.12, 11.0), (0.3, 5.0), (0.45, 6.0)), max_reach=0.999,
+             sway=0.026, sway_lag=0.05,
+             pelvis_yaw=4.5, pelvis_roll=2.5, pelvis_tilt=3.0, lean=2.0, head_pitch=2.0,
+             arm_raise=8.0, arm_mean=3.0, arm_swing=10.0, arm_lag=0.04, elbow=16.0,
+             elbow_swing=5.0, wrist=8.0)
+    m.name = "walk_slow"
+    m.group = "samples/locomotion"
+    m.description = ("A slow walk along +Z: 2 gait cycles, 1.0 m/s, 96 steps/min, shorter "
+                     "strides and less arm swing than the neutral walk; loops.")
+    m.tags = {"style": "slow", "gait": "walk", "cycles": "2"}
+    return m
+
+
+def walk_fast():
+    """A brisk walk: longer strides, shorter stance, more knee flexion at loading, more pelvis
+    rotation and arm swing, a little more lean."""
+    m = Gait(period=1.0, speed=1.60, cycles=2, keys_per_cycle=16, phase0=0.25,
+             duty=0.59, rocker=0.10, heel_off=0.29, strike_pitch=16.0, toe_off_pitch=58.0,
+             lift=0.08, lift_peak=0.38, hold=(0.06, 0.06), width=0.07, toe_out=5.0,
+             heel_ahead=0.31,
+             knee=((0.0, 5.0), (0.12, 17.0), (0.3, 6.0), (0.45, 7.0)), max_reach=0.999,
+             sway=0.018, sway_lag=0.05,
+             pelvis_yaw=8.0, pelvis_roll=3.5, pelvis_tilt=3.5, lean=4.0, head_pitch=2.0,
+             arm_raise=8.0, arm_mean=5.0, arm_swing=22.0, arm_lag=0.04, elbow=24.0,
+             elbow_swing=11.0, wrist=8.0)
+    m.name = "walk_fast"
+    m.group = "samples/locomotion"
+    m.description = ("A fast walk along +Z: 2 gait cycles, 1.6 m/s, 120 steps/min, longer "
+                     "strides and more arm swing than the neutral walk; loops.")
+    m.tags = {"style": "fast", "gait": "walk", "cycles": "2"}
+    return m
+
+
 def run():
     m = Gait(period=0.75, speed=2.9, cycles=2, keys_per_cycle=12, phase0=0.15,
              duty=0.335, rocker=0.05, heel_off=0.17, strike_pitch=6.0, toe_off_pitch=45.0,
@@ -540,4 +580,4 @@ class Wave(Motion):
 
 
 def all_motions():
-    return [walk(), run(), Idle(), TurnLeft(), Jump(), Wave()]
+    return [walk(), walk_slow(), walk_fast(), run(), Idle(), TurnLeft(), Jump(), Wave()]
