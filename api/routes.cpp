@@ -12,15 +12,19 @@
 #include <fstream>
 #include <limits>
 
+#include "api/cli_authoring.h"
 #include "api/clip_operations.h"
 #include "api/clip_output.h"
 #include "api/library_export.h"
 #include "api/library_import.h"
 #include "api/server_internal.h"
 #include "db/content_hash.h"
+#include "db/euler.h"
 #include "db/forward_kinematics.h"
 #include "db/frame_blob.h"
 #include "db/group_path.h"
+#include "db/joint_limits.h"
+#include "db/keyframe_clip.h"
 #include "importers/bvh_reader.h"
 #include "importers/gltf_reader.h"
 #include "importers/json_clip.h"
@@ -313,6 +317,7 @@ struct ParsedMotion {
   Skeleton skeleton;
   Clip clip;
   std::optional<KeyframeClip> keys;
+  std::string file_name;  // as messages name the upload (?filename= or NAME.bvh)
 };
 
 // A JSON clip's skeleton reference resolved in `library`: "#12" or a stored skeleton's name.
@@ -446,6 +451,98 @@ Problem ParseMotionBody(const Service::Impl::Call& call, const std::string& stem
   }
   if (out.clip.name.empty()) out.clip.name = fs::path(file_name).stem().string();
   if (out.skeleton.name.empty()) out.skeleton.name = file_name;
+  out.file_name = file_name;
+  return {};
+}
+
+// ?limits=report|clamp|reject (default report), as `motionkb import --limits`.
+Problem LimitsParam(const Query& query, LimitPolicy& out) {
+  auto text = Param(query, "limits");
+  if (!text) return {};
+  auto policy = ParseLimitPolicy(*text);
+  if (!policy.ok()) {
+    return BadRequest("query parameter 'limits': " + policy.status().message(), "limits");
+  }
+  out = *policy;
+  return {};
+}
+
+// The 422 for a clip that ?limits=reject refuses: the detail (ApplyLimitPolicy's) names the
+// joint, frame, axis and angle; so do the members joint, frame, axis and angle_deg.
+Problem LimitProblem(const Status& status, const Skeleton& skeleton, const LimitReport& report) {
+  Problem p = MakeProblem(422, status.message() + "; nothing was stored");
+  if (report.listed.empty()) return p;
+  const LimitViolation& v = report.listed.front();
+  if (v.joint >= 0 && v.joint < skeleton.joint_count()) {
+    const Joint& joint = skeleton.joints[v.joint];
+    p.extra["joint"] = joint.name;
+    if (joint.limits && v.axis >= 0 && v.axis < 3) {
+      p.extra["axis"] = std::string(1, "xyz"[EulerAxis(joint.limits->order, v.axis)]);
+    }
+  }
+  p.extra["frame"] = v.frame;
+  p.extra["angle_deg"] = Degrees(v.angle);
+  p.extra["min_deg"] = Degrees(v.min);
+  p.extra["max_deg"] = Degrees(v.max);
+  p.extra["limit_violations"] = report.violations;
+  return p;
+}
+
+// Applies `policy` to a POST or PUT /v1/clips motion against `stored` (the stored record of
+// its skeleton: limits set there rule), as ImportMotionFiles does to each file's clips
+// (api/library_import.cpp ApplyLimits): ApplyLimitPolicy on the frames (baked from the keys
+// for a keyframe clip); clamp rewrites the frames, or clamps the keys (ClampKeysToLimits) so
+// that the stored keys re-bake to the clamped frames. `out` gets the answer's "limits" member.
+Problem ApplyClipLimits(LimitPolicy policy, const Skeleton& stored, ParsedMotion& motion,
+                        json& out) {
+  std::optional<Clip> baked;
+  if (motion.keys) {
+    auto frames = BakeKeyframeClip(*motion.keys, stored);
+    if (!frames.ok()) return FromStatus(frames.status());
+    baked = std::move(frames).value();
+  }
+  Clip& clip = baked ? *baked : motion.clip;
+  LimitReport limits;
+  Status applied = ApplyLimitPolicy(policy, stored, &clip, &limits);
+  if (!applied.ok()) return LimitProblem(applied, stored, limits);
+  FileReport file;  // the import's report fields, so that the answer reads as the CLI's
+  file.path = motion.file_name;
+  file.limit_violations = limits.violations;
+  if (!limits.listed.empty()) {
+    file.first_violation =
+        "clip '" + clip.name + "': " + DescribeViolation(stored, limits.listed.front());
+  }
+  if (!limits.ok() && policy == LimitPolicy::kClamp) {
+    file.clamped = true;
+    if (motion.keys) {
+      KeyframeClip clamped_keys = *motion.keys;
+      const int changed = ClampKeysToLimits(stored, clamped_keys);
+      if (BakeKeyframeClip(clamped_keys, stored).ok()) {
+        *motion.keys = std::move(clamped_keys);
+        file.notes.push_back("clip '" + clip.name + "': " + std::to_string(changed) +
+                             " keys clamped into their joint limits; baked frames are clamped too");
+      } else {
+        // The clamped keys make no curve: the clamped frames are stored without keys, as the
+        // import stores them.
+        motion.clip = std::move(clip);
+        motion.clip.description = motion.keys->description;
+        motion.clip.source_file = motion.keys->source_file;
+        motion.clip.content_hash = motion.keys->content_hash;
+        motion.keys.reset();
+        file.notes.push_back("clip '" + motion.clip.name +
+                             "': clamped into its joint limits, but its clamped keys do not "
+                             "bake, so it is stored as dense frames without its keys");
+      }
+    }
+  }
+  if (std::string summary = LimitSummary(file, policy); !summary.empty()) {
+    file.notes.insert(file.notes.begin(), std::move(summary));
+  }
+  out = {{"policy", LimitPolicyName(policy)},
+         {"limit_violations", file.limit_violations},
+         {"first_violation", file.first_violation},
+         {"clamped", file.clamped},
+         {"notes", file.notes}};
   return {};
 }
 
@@ -672,7 +769,9 @@ Problem LoadClip(Library& library, const json& value, const std::string& field, 
   if (!info.ok()) {
     Problem p = FromStatus(info.status());
     if (info.status().code() == StatusCode::kNotFound) {
-      return MakeProblem(404, "field '" + field + "': " + info.status().message());
+      Problem missing = MakeProblem(404, "field '" + field + "': " + info.status().message());
+      missing.extra["field"] = field;
+      return missing;
     }
     return p;
   }
@@ -1214,7 +1313,7 @@ std::vector<Service::Impl::Route> Service::Impl::MakeRoutes() {
        "/v1/clips",
        Role::kAuthor,
        Body::kMotion,
-       {"name", "group", "tag", "description", "filename", "scale", "up"},
+       {"name", "group", "tag", "description", "filename", "scale", "up", "limits"},
        &I::PostClip,
        {},
        {}},
@@ -1223,7 +1322,7 @@ std::vector<Service::Impl::Route> Service::Impl::MakeRoutes() {
        "/v1/clips/{id}",
        Role::kAuthor,
        Body::kMotion,
-       {"filename", "scale", "up"},
+       {"filename", "scale", "up", "limits"},
        &I::PutClip,
        {},
        {}},
@@ -1259,7 +1358,7 @@ std::vector<Service::Impl::Route> Service::Impl::MakeRoutes() {
        "/v1/import",
        Role::kAdmin,
        Body::kImport,
-       {"group", "pattern", "tag", "scale", "up", "replace", "stop_on_error", "filename"},
+       {"group", "pattern", "tag", "scale", "up", "replace", "stop_on_error", "filename", "limits"},
        &I::Import,
        {},
        {}},
@@ -1565,6 +1664,8 @@ Problem Service::Impl::GetClip(Call& call) {
 
 Problem Service::Impl::PostClip(Call& call) {
   auto name = Param(call.query, "name");
+  LimitPolicy policy = LimitPolicy::kReport;
+  if (Problem p = LimitsParam(call.query, policy)) return p;
   ParsedMotion motion;
   {
     Snapshot snapshot;  // resolves a JSON clip's skeleton reference
@@ -1594,6 +1695,12 @@ Problem Service::Impl::PostClip(Call& call) {
   if (!transaction.ok()) return FromStatus(transaction.status());
   auto skeleton_id = writer_->PutSkeleton(motion.skeleton);
   if (!skeleton_id.ok()) return FromStatus(skeleton_id.status());
+  json limits;
+  {
+    auto stored = writer_->GetSkeleton(*skeleton_id);  // its limits rule (set before, maybe)
+    if (!stored.ok()) return FromStatus(stored.status());
+    if (Problem p = ApplyClipLimits(policy, *stored, motion, limits)) return p;
+  }
   clip.skeleton_id = *skeleton_id;
   Result<int64_t> id = 0;
   if (motion.keys) {
@@ -1608,7 +1715,9 @@ Problem Service::Impl::PostClip(Call& call) {
   if (Problem p = CommitAndReload(*transaction)) return p;
   call.res.set_header("Location", "/v1/clips/" + std::to_string(*id));
   call.res.set_header("ETag", ClipETag(*id, 1));
-  SendJson(call.res, ClipJson(*info, 1), 201);
+  json answer = ClipJson(*info, 1);
+  answer["limits"] = std::move(limits);
+  SendJson(call.res, answer, 201);
   return {};
 }
 
@@ -1619,6 +1728,8 @@ Problem Service::Impl::PutClip(Call& call) {
                        "PUT /v1/clips/{id} needs an If-Match header with the clip's current "
                        "ETag (from GET /v1/clips/{id})");
   }
+  LimitPolicy policy = LimitPolicy::kReport;
+  if (Problem p = LimitsParam(call.query, policy)) return p;
   // The clip and its ETag as a reader sees them, then the body parsed, all before taking the
   // writer: a large body holds up no other write while it is parsed.
   ParsedMotion motion;
@@ -1643,6 +1754,12 @@ Problem Service::Impl::PutClip(Call& call) {
   if (Problem p = CheckIfMatch(*writer_, *info, if_match, call.res, revision)) return p;
   auto skeleton_id = writer_->PutSkeleton(motion.skeleton);
   if (!skeleton_id.ok()) return FromStatus(skeleton_id.status());
+  json limits;
+  {
+    auto stored = writer_->GetSkeleton(*skeleton_id);  // its limits rule (set before, maybe)
+    if (!stored.ok()) return FromStatus(stored.status());
+    if (Problem p = ApplyClipLimits(policy, *stored, motion, limits)) return p;
+  }
   motion.clip.skeleton_id = *skeleton_id;
   Result<int64_t> next = 0;
   if (motion.keys) {
@@ -1656,7 +1773,9 @@ Problem Service::Impl::PutClip(Call& call) {
   if (!after.ok()) return FromStatus(after.status());
   if (Problem p = CommitAndReload(*transaction)) return p;
   call.res.set_header("ETag", ClipETag(info->id, *next));
-  SendJson(call.res, ClipJson(*after, *next));
+  json answer = ClipJson(*after, *next);
+  answer["limits"] = std::move(limits);
+  SendJson(call.res, answer);
   return {};
 }
 
@@ -2001,6 +2120,7 @@ Problem Service::Impl::Import(Call& call) {
   if (Problem p = MotionParams(call.query, options.bvh)) return p;
   if (Problem p = BoolParam(call.query, "replace", options.replace)) return p;
   if (Problem p = BoolParam(call.query, "stop_on_error", options.stop_on_error)) return p;
+  if (Problem p = LimitsParam(call.query, options.limits)) return p;
   options.bvh.max_frames = options_.limits.max_frames_per_clip;
   options.gltf.max_frames = options_.limits.max_frames_per_clip;
 
@@ -2127,7 +2247,13 @@ Problem Service::Impl::Import(Call& call) {
       entry["unchanged"] = file.unchanged;
       json notes = json::array();
       for (const std::string& note : file.notes) notes.push_back(client_text(note));
+      // What --limits did, as the CLI prints it (also as limit_violations, first_violation
+      // and clamped).
+      if (std::string limits = LimitSummary(file, options.limits); !limits.empty()) {
+        notes.push_back(client_text(std::move(limits)));
+      }
       entry["notes"] = std::move(notes);
+      AddLimitFields(file, entry);
     } else {
       entry["error"] = client_text(file.error);
       if (first_error.empty()) first_error = client_text(file.error);
@@ -2143,6 +2269,7 @@ Problem Service::Impl::Import(Call& call) {
                {"seconds", report.seconds},
                {"stopped_early", report.stopped_early},
                {"committed", report.commit_status.ok()},
+               {"limits", LimitPolicyName(options.limits)},
                {"results", std::move(results)}};
   if (!report.commit_status.ok()) {
     Problem p = FromStatus(report.commit_status);
