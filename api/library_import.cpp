@@ -180,44 +180,9 @@ Status ApplyLimits(const ImportOptions& options, const Skeleton& stored,
   for (size_t c = 0; c < file.motions.clips.size(); ++c) {
     if (unchanged[c]) continue;
     Clip& clip = file.motions.clips[c];
-    LimitReport limits;
-    Status applied = ApplyLimitPolicy(options.limits, stored, &clip, &limits);
+    Status applied = ApplyLimitsToClip(options.limits, stored, clip, file.keys[c], report);
     if (!applied.ok()) {
       return Status(applied.code(), "clip '" + clip.name + "': " + applied.message());
-    }
-    if (limits.ok()) continue;
-    if (report.limit_violations == 0 && !limits.listed.empty()) {
-      report.first_violation =
-          "clip '" + clip.name + "': " + DescribeViolation(stored, limits.listed.front());
-    }
-    report.limit_violations += limits.violations;
-    if (options.limits == LimitPolicy::kClamp) {
-      report.clamped = true;
-      if (file.keys[c]) {
-        // Keyframe clips keep their keys: the keys are clamped, and the bake clamps whatever
-        // the curves between them still overshoot (KeyframeClip::clamp_to_limits), so the
-        // stored keys re-bake to the stored frames.
-        KeyframeClip clamped_keys = *file.keys[c];
-        const int changed = ClampKeysToLimits(stored, clamped_keys);
-        auto baked = BakeKeyframeClip(clamped_keys, stored);
-        if (baked.ok()) {
-          clip.rotations = std::move(baked->rotations);
-          clip.root_positions = std::move(baked->root_positions);
-          *file.keys[c] = std::move(clamped_keys);
-          report.notes.push_back("clip '" + clip.name + "': " + std::to_string(changed) +
-                                 " keys clamped into their joint limits; baked frames are "
-                                 "clamped too");
-        } else {
-          // The clamped keys make no curve (say two of them now a half turn apart): the
-          // clamped frames are stored without keys.
-          file.keys[c].reset();
-          report.notes.push_back("clip '" + clip.name +
-                                 "': clamped into its joint limits, but its clamped keys do not "
-                                 "bake (" +
-                                 baked.status().message() +
-                                 "), so it is stored as dense frames without its keys");
-        }
-      }
     }
   }
   return Status::Ok();
@@ -424,6 +389,45 @@ ImportReport ImportMotionFiles(Library& library, const std::vector<std::string>&
   }
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
+}
+
+Status ApplyLimitsToClip(LimitPolicy policy, const Skeleton& stored, Clip& clip,
+                         std::optional<KeyframeClip>& keys, FileReport& report,
+                         LimitReport* limits_out) {
+  LimitReport limits;
+  Status applied = ApplyLimitPolicy(policy, stored, &clip, &limits);
+  if (limits_out != nullptr) *limits_out = limits;
+  if (!applied.ok() || limits.ok()) return applied;
+  if (report.limit_violations == 0 && !limits.listed.empty()) {
+    report.first_violation =
+        "clip '" + clip.name + "': " + DescribeViolation(stored, limits.listed.front());
+  }
+  report.limit_violations += limits.violations;
+  if (policy != LimitPolicy::kClamp) return Status::Ok();
+  report.clamped = true;
+  if (!keys) return Status::Ok();
+  // Keyframe clips keep their keys: the keys are clamped, and the bake clamps whatever the
+  // curves between them still overshoot (KeyframeClip::clamp_to_limits), so the stored keys
+  // re-bake to the stored frames.
+  KeyframeClip clamped_keys = *keys;
+  const int changed = ClampKeysToLimits(stored, clamped_keys);
+  auto baked = BakeKeyframeClip(clamped_keys, stored);
+  if (baked.ok()) {
+    clip.rotations = std::move(baked->rotations);
+    clip.root_positions = std::move(baked->root_positions);
+    *keys = std::move(clamped_keys);
+    report.notes.push_back("clip '" + clip.name + "': " + std::to_string(changed) +
+                           " keys clamped into their joint limits; baked frames are clamped too");
+  } else {
+    // The clamped keys make no curve (say two of them now a half turn apart): the clamped
+    // frames are stored without keys.
+    keys.reset();
+    report.notes.push_back("clip '" + clip.name +
+                           "': clamped into its joint limits, but its clamped keys do not bake (" +
+                           baked.status().message() +
+                           "), so it is stored as dense frames without its keys");
+  }
+  return Status::Ok();
 }
 
 }  // namespace motionkb

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "db/joint_limits.h"
+#include "db/keyframe_clip.h"
 #include "db/library.h"
 #include "importers/bvh_reader.h"
 #include "importers/csv_table.h"
@@ -60,6 +61,17 @@ struct FileReport {
   std::string first_violation;
   bool clamped = false;  // LimitPolicy::kClamp rewrote them
 };
+
+// The joint-limit policy applied to one clip as import applies it, for every path that saves
+// clips (import, the service's clip saves). `clip` holds the frames (a keyframe clip's baked
+// against `stored`), `keys` the clip's keys or nullopt. Adds the clip's violations, the first
+// one described, the clamped flag and notes to `report`; `limits` (optional) gets the check's
+// own report. Under clamp a keyframe clip's keys are clamped and re-baked into `clip`
+// (KeyframeClip::clamp_to_limits); keys that then do not bake are dropped (a note says so) and
+// the clamped frames stand. Under reject the policy's error, `clip` and `keys` unchanged.
+Status ApplyLimitsToClip(LimitPolicy policy, const Skeleton& stored, Clip& clip,
+                         std::optional<KeyframeClip>& keys, FileReport& report,
+                         LimitReport* limits = nullptr);
 
 struct ImportReport {
   std::vector<FileReport> files;

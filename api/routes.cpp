@@ -500,41 +500,19 @@ Problem ApplyClipLimits(LimitPolicy policy, const Skeleton& stored, ParsedMotion
     auto frames = BakeKeyframeClip(*motion.keys, stored);
     if (!frames.ok()) return FromStatus(frames.status());
     baked = std::move(frames).value();
+    baked->description = motion.keys->description;
+    baked->source_file = motion.keys->source_file;
+    baked->content_hash = motion.keys->content_hash;
   }
+  const bool had_keys = motion.keys.has_value();
   Clip& clip = baked ? *baked : motion.clip;
-  LimitReport limits;
-  Status applied = ApplyLimitPolicy(policy, stored, &clip, &limits);
-  if (!applied.ok()) return LimitProblem(applied, stored, limits);
   FileReport file;  // the import's report fields, so that the answer reads as the CLI's
   file.path = motion.file_name;
-  file.limit_violations = limits.violations;
-  if (!limits.listed.empty()) {
-    file.first_violation =
-        "clip '" + clip.name + "': " + DescribeViolation(stored, limits.listed.front());
-  }
-  if (!limits.ok() && policy == LimitPolicy::kClamp) {
-    file.clamped = true;
-    if (motion.keys) {
-      KeyframeClip clamped_keys = *motion.keys;
-      const int changed = ClampKeysToLimits(stored, clamped_keys);
-      if (BakeKeyframeClip(clamped_keys, stored).ok()) {
-        *motion.keys = std::move(clamped_keys);
-        file.notes.push_back("clip '" + clip.name + "': " + std::to_string(changed) +
-                             " keys clamped into their joint limits; baked frames are clamped too");
-      } else {
-        // The clamped keys make no curve: the clamped frames are stored without keys, as the
-        // import stores them.
-        motion.clip = std::move(clip);
-        motion.clip.description = motion.keys->description;
-        motion.clip.source_file = motion.keys->source_file;
-        motion.clip.content_hash = motion.keys->content_hash;
-        motion.keys.reset();
-        file.notes.push_back("clip '" + motion.clip.name +
-                             "': clamped into its joint limits, but its clamped keys do not "
-                             "bake, so it is stored as dense frames without its keys");
-      }
-    }
-  }
+  LimitReport limits;
+  Status applied = ApplyLimitsToClip(policy, stored, clip, motion.keys, file, &limits);
+  if (!applied.ok()) return LimitProblem(applied, stored, limits);
+  // Clamped keys that no longer bake: the clamped frames are stored without keys.
+  if (had_keys && !motion.keys) motion.clip = std::move(*baked);
   if (std::string summary = LimitSummary(file, policy); !summary.empty()) {
     file.notes.insert(file.notes.begin(), std::move(summary));
   }
