@@ -220,7 +220,10 @@ int ClampKeysToLimits(const Skeleton& skeleton, KeyframeClip& keys) {
   poses.fps = keys.fps;
   poses.root_positions.assign(frames, glm::vec3(0.0f));
   poses.rotations.assign(frames * skeleton.joint_count(), glm::quat(1.0f, 0.0f, 0.0f, 0.0f));
+  // Only limited joints: `frames` counts their keys, and a joint without limits has nothing
+  // to clamp (its track may hold more keys than there are frames here).
   for (int j = 0; j < joints; ++j) {
+    if (!skeleton.joints[j].limits) continue;
     const auto& track = keys.rotation_keys[j];
     for (size_t i = 0; i < track.size(); ++i) {
       poses.rotations[i * skeleton.joint_count() + j] = track[i].rotation;
@@ -229,6 +232,7 @@ int ClampKeysToLimits(const Skeleton& skeleton, KeyframeClip& keys) {
   (void)ApplyLimitPolicy(LimitPolicy::kClamp, skeleton, &poses, nullptr);  // clamp never fails
   int changed = 0;
   for (int j = 0; j < joints; ++j) {
+    if (!skeleton.joints[j].limits) continue;
     auto& track = keys.rotation_keys[j];
     for (size_t i = 0; i < track.size(); ++i) {
       const glm::quat& q = poses.rotations[i * skeleton.joint_count() + j];

@@ -407,5 +407,31 @@ TEST(KeyframeClipTest, ClampedKeysStayKeysAndTheBakeClampsWhatTheCurvesOvershoot
             0);
 }
 
+// A joint without limits may hold more keys than every limited joint: its keys are left alone
+// (and, under ASan, nothing is read or written past the scratch frames of the limited ones).
+TEST(KeyframeClipTest, ClampLeavesTheKeysOfJointsWithoutLimitsAloneHoweverManyTheyAre) {
+  const Skeleton skeleton = WithKnee();
+  const glm::vec3 knee_axis(1.0f, 0.0f, 0.0f);
+  const float deg = std::numbers::pi_v<float> / 180.0f;
+  KeyframeClip keys;
+  keys.name = "swing";
+  keys.fps = 30.0;
+  keys.duration = 1.0;
+  keys.rotation_keys.resize(3);
+  keys.rotation_keys[1] = {{0.0, Rot(165.0f * deg, knee_axis)}, {1.0, Rot(10.0f * deg, knee_axis)}};
+  for (int i = 0; i < 6; ++i) {
+    keys.rotation_keys[2].push_back({i / 5.0, Rot((20.0f + 25.0f * i) * deg, knee_axis)});
+  }
+  const KeyframeClip authored = keys;
+  EXPECT_EQ(ClampKeysToLimits(skeleton, keys), 1);
+  EXPECT_NEAR(AngleBetween(keys.rotation_keys[1][0].rotation, Rot(150.0f * deg, knee_axis)), 0.0,
+              1e-4);
+  ASSERT_EQ(keys.rotation_keys[2].size(), authored.rotation_keys[2].size());
+  for (size_t i = 0; i < keys.rotation_keys[2].size(); ++i) {
+    EXPECT_EQ(keys.rotation_keys[2][i].rotation, authored.rotation_keys[2][i].rotation)
+        << "key " << i;
+  }
+}
+
 }  // namespace
 }  // namespace motionkb
