@@ -7,6 +7,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -946,12 +947,17 @@ Problem AnswerMadeClip(Service::Impl& impl, Service::Impl::Call& call,
     const ClipOutput output{.save_as = save->name, .group = save->group};
     auto id = WriteClipOutput(*impl.writer_, *made.skeleton, std::move(made.clip), output);
     if (!id.ok()) return SaveProblem(id.status());
-    if (Status s = impl.ReloadIndex(); !s.ok()) return FromStatus(s);
+    // The clip is committed from here on: the answer is a 201 whatever follows, so that a
+    // client does not retry into a 409 for a save that happened.
+    const Status reloaded = impl.ReloadIndex();
     auto info = impl.writer_->GetClipInfo(*id);
-    if (!info.ok()) return FromStatus(info.status());
     lock.unlock();
     facts["clip_id"] = *id;
-    facts["saved"] = ClipJson(*info, 1);
+    if (info.ok()) facts["saved"] = ClipJson(*info, 1);
+    if (!reloaded.ok()) {
+      std::fprintf(stderr, "motionkb: clip #%lld saved, but the search index did not reload: %s\n",
+                   static_cast<long long>(*id), reloaded.message().c_str());
+    }
     call.res.set_header("Location", "/v1/clips/" + std::to_string(*id));
     call.res.set_header("ETag", ClipETag(*id, 1));
     SendJson(call.res, facts, 201);

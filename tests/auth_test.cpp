@@ -72,10 +72,8 @@ TEST(TokenVerifierTest, LibraryTokensAreCachedForTheCacheTime) {
   auto verifier = TokenVerifier::FromLibrary([&](const std::string& hash) -> Result<TokenRecord> {
     ++lookups;
     if (!present || hash != HashToken("mkb_author")) return Status::NotFound("no such token");
-    TokenRecord record;
-    record.role = "author";
-    record.name = "ci";
-    return record;
+    return TokenRecord{
+        .id = 1, .name = "ci", .role = "author", .token_hash = hash, .created_at = ""};
   });
   const Clock::time_point t0 = Clock::now();
   EXPECT_EQ(verifier->Verify("mkb_author", t0).role, Role::kAuthor);
@@ -96,8 +94,8 @@ TEST(TokenVerifierTest, ALibraryLookupDoesNotHoldUpCachedTokens) {
   std::future<void> other_checked_future = other_checked.get_future();
   std::atomic<bool> waited_in_vain{false};
   auto verifier = TokenVerifier::FromLibrary([&](const std::string& hash) -> Result<TokenRecord> {
-    TokenRecord record;
-    record.role = "reader";
+    const TokenRecord record{
+        .id = 2, .name = "pool", .role = "reader", .token_hash = hash, .created_at = ""};
     // The slow lookup: it waits until the other thread has checked its (cached) token. Were
     // the lookup run under the verifier's lock, that check could not finish: bounded wait.
     if (hash == HashToken("mkb_slow")) {
@@ -111,8 +109,12 @@ TEST(TokenVerifierTest, ALibraryLookupDoesNotHoldUpCachedTokens) {
   const Clock::time_point t0 = Clock::now();
   ASSERT_EQ(verifier->Verify("mkb_fast", t0).role, Role::kReader);  // now cached
   std::thread slow([&] { EXPECT_EQ(verifier->Verify("mkb_slow", t0).role, Role::kReader); });
-  ASSERT_EQ(lookup_started_future.wait_for(seconds(20)), std::future_status::ready);
-  EXPECT_EQ(verifier->Verify("mkb_fast", t0 + seconds(1)).role, Role::kReader);
+  // (No ASSERT while the thread runs: a joinable thread left behind would abort the binary.)
+  const bool started = lookup_started_future.wait_for(seconds(20)) == std::future_status::ready;
+  EXPECT_TRUE(started) << "the library lookup never ran";
+  if (started) {
+    EXPECT_EQ(verifier->Verify("mkb_fast", t0 + seconds(1)).role, Role::kReader);
+  }
   other_checked.set_value();
   slow.join();
   EXPECT_FALSE(waited_in_vain) << "the cached check waited for the library lookup";
