@@ -1,5 +1,7 @@
 #include "db/group_path.h"
 
+#include "db/names.h"
+
 namespace motionkb {
 
 Result<std::string> NormalizeGroupPath(std::string_view path) {
@@ -11,19 +13,11 @@ Result<std::string> NormalizeGroupPath(std::string_view path) {
     size_t end = path.find('/', start);
     if (end == std::string_view::npos) end = path.size();
     std::string_view segment = path.substr(start, end - start);
-    if (segment.empty()) {
-      return Status::InvalidArgument("group path '" + std::string(path) + "' has an empty segment");
-    }
     if (segment == "." || segment == "..") {
       return Status::InvalidArgument("group path '" + std::string(path) + "' has a '" +
                                      std::string(segment) + "' segment");
     }
-    for (char c : segment) {
-      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
-        return Status::InvalidArgument("group path '" + std::string(path) +
-                                       "' has a control character");
-      }
-    }
+    MOTIONKB_RETURN_IF_ERROR(CheckGroupSegment(segment, path));
     start = end + 1;
     if (end == path.size()) break;
   }

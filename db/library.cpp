@@ -13,6 +13,8 @@
 #include "db/group_path.h"
 #include "db/keyframe_blob.h"
 #include "db/library_schema.h"
+#include "db/names.h"
+#include "db/utf8.h"
 
 namespace motionkb {
 namespace {
@@ -45,38 +47,6 @@ std::optional<int64_t> ParseId(std::string_view text) {
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), id);
   if (ec != std::errc() || end != text.data() + text.size() || id <= 0) return std::nullopt;
   return id;
-}
-
-Status CheckClipName(std::string_view name) {
-  if (name.empty()) return Status::InvalidArgument("clip name is empty");
-  if (name.size() > 512) return Status::InvalidArgument("clip name is longer than 512 bytes");
-  for (char c : name) {
-    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
-      return Status::InvalidArgument("clip name '" + std::string(name) +
-                                     "' has a control character");
-    }
-  }
-  if (name.front() == '#') {
-    return Status::InvalidArgument("clip name '" + std::string(name) +
-                                   "' starts with '#', which names clips by id");
-  }
-  return Status::Ok();
-}
-
-Status CheckTag(const std::string& key, const std::string& value) {
-  if (key.empty()) return Status::InvalidArgument("tag key is empty");
-  for (char c : key) {
-    if (c == '=' || static_cast<unsigned char>(c) <= 0x20 || c == 0x7f) {
-      return Status::InvalidArgument("tag key '" + key +
-                                     "' may not contain '=', white space or control characters");
-    }
-  }
-  for (char c : value) {
-    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
-      return Status::InvalidArgument("tag '" + key + "' has a control character in its value");
-    }
-  }
-  return Status::Ok();
 }
 
 constexpr std::string_view kClipInfoSelect =
@@ -553,7 +523,19 @@ Result<GroupNode> Library::GroupTree(std::string_view path) {
 
 // ---------------------------------------------------------------- clips
 
+namespace {
+// Every text field of a clip row follows the library's rules (db/names.h, db/utf8.h).
+Status CheckClipText(const Clip& clip) {
+  MOTIONKB_RETURN_IF_ERROR(CheckClipName(clip.name));
+  for (const auto& [key, value] : clip.tags) MOTIONKB_RETURN_IF_ERROR(CheckTag(key, value));
+  MOTIONKB_RETURN_IF_ERROR(CheckDescription(clip.description, "clip description"));
+  MOTIONKB_RETURN_IF_ERROR(CheckUtf8(clip.source_file, "clip source file"));
+  return CheckUtf8(clip.content_hash, "clip content hash");
+}
+}  // namespace
+
 Result<int64_t> Library::InsertClipRows(const Clip& clip, int64_t group_id) {
+  MOTIONKB_RETURN_IF_ERROR(CheckClipText(clip));
   auto insert = db_.Prepare(
       "INSERT INTO clips (name, group_id, skeleton_id, fps, frame_count, joint_count, "
       "has_translations, description, source_file, content_hash) "
@@ -610,8 +592,7 @@ Status Library::InsertRevisionRow(int64_t clip_id, int64_t revision, const Clip&
 }
 
 Result<int64_t> Library::PutClip(const Clip& clip, const PutClipOptions& options) {
-  MOTIONKB_RETURN_IF_ERROR(CheckClipName(clip.name));
-  for (const auto& [key, value] : clip.tags) MOTIONKB_RETURN_IF_ERROR(CheckTag(key, value));
+  MOTIONKB_RETURN_IF_ERROR(CheckClipText(clip));
   auto group = NormalizeGroupPath(clip.group);
   if (!group.ok()) return group.status();
   auto skeleton = GetSkeleton(clip.skeleton_id);
@@ -869,6 +850,8 @@ Result<int64_t> Library::CurrentRevision(int64_t id) {
 
 Result<int64_t> Library::ReviseClip(int64_t id, int64_t expected_revision, const Clip& clip,
                                     std::string_view author) {
+  MOTIONKB_RETURN_IF_ERROR(CheckUtf8(clip.source_file, "clip source file"));
+  MOTIONKB_RETURN_IF_ERROR(CheckUtf8(author, "revision author"));
   auto info = GetClipInfo(id);
   if (!info.ok()) return info.status();
   auto skeleton = GetSkeleton(clip.skeleton_id);
@@ -1029,11 +1012,7 @@ Result<std::vector<ClipRevision>> Library::ListRevisions(int64_t id) {
 Status Library::SetGroupDescription(std::string_view path, std::string_view description) {
   auto normalized = NormalizeGroupPath(path);
   if (!normalized.ok()) return normalized.status();
-  for (char c : description) {
-    if (static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t') {
-      return Status::InvalidArgument("group description has a control character");
-    }
-  }
+  MOTIONKB_RETURN_IF_ERROR(CheckDescription(description, "group description"));
   auto id = GroupId(*normalized, false);
   if (!id.ok()) return id.status();
   auto update = db_.Prepare("UPDATE groups SET description = ? WHERE id = ?");
@@ -1091,6 +1070,7 @@ Result<int64_t> Library::AddToken(std::string_view name, std::string_view role,
     return Status::InvalidArgument("unknown role '" + std::string(role) +
                                    "' (reader, author or admin)");
   }
+  MOTIONKB_RETURN_IF_ERROR(CheckUtf8(name, "token name"));
   if (token_hash.substr(0, 7) != "sha256:") {
     return Status::InvalidArgument("a token hash starts with 'sha256:'");
   }
@@ -1160,6 +1140,95 @@ Status Library::Checkpoint() { return db_.Exec("PRAGMA wal_checkpoint(TRUNCATE)"
 
 // ---------------------------------------------------------------- check
 
+namespace {
+
+// Every text column the UTF-8 rule covers, with an SQL expression that names the row.
+struct TextColumn {
+  std::string_view table, column, row, what;
+};
+constexpr TextColumn kTextColumns[] = {
+    {"clips", "name", "'clip #' || id", "name"},
+    {"clips", "description", "'clip #' || id", "description"},
+    {"clips", "source_file", "'clip #' || id", "source file"},
+    {"clip_tags", "key", "'clip #' || clip_id", "tag key"},
+    {"clip_tags", "value", "'clip #' || clip_id || ' tag ' || key", "value"},
+    {"groups", "path", "'group #' || id", "path"},
+    {"groups", "description", "'group #' || id", "description"},
+    {"skeletons", "name", "'skeleton #' || id", "name"},
+    {"joints", "name", "'skeleton #' || skeleton_id || ' joint ' || idx", "name"},
+    {"skeleton_feet", "left_foot", "'skeleton #' || skeleton_id", "left foot"},
+    {"skeleton_feet", "left_toe", "'skeleton #' || skeleton_id", "left toe"},
+    {"skeleton_feet", "right_foot", "'skeleton #' || skeleton_id", "right foot"},
+    {"skeleton_feet", "right_toe", "'skeleton #' || skeleton_id", "right toe"},
+    {"clip_revisions", "source_file", "'clip #' || clip_id || ' revision ' || revision",
+     "source file"},
+    {"clip_revisions", "author", "'clip #' || clip_id || ' revision ' || revision", "author"},
+    {"api_tokens", "name", "'token #' || id", "name"},
+};
+
+struct BadText {
+  std::string row;  // "clip #3"
+  std::string bytes;
+};
+
+// The rows of `column` whose bytes are not valid UTF-8.
+Result<std::vector<BadText>> FindBadText(sqlite::Database& db, const TextColumn& column) {
+  auto rows =
+      db.Prepare("SELECT " + std::string(column.row) + ", CAST(" + std::string(column.column) +
+                 " AS BLOB) FROM " + std::string(column.table));
+  if (!rows.ok()) return rows.status();
+  std::vector<BadText> out;
+  Status status;
+  while (rows->Step(&status)) {
+    const std::span<const uint8_t> blob = rows->ColumnBlob(1);
+    const std::string_view bytes(reinterpret_cast<const char*>(blob.data()), blob.size());
+    if (InvalidUtf8Offset(bytes))
+      out.push_back({QuoteForMessage(rows->ColumnText(0)), std::string(bytes)});
+  }
+  if (!status.ok()) return status;
+  return out;
+}
+
+}  // namespace
+
+Result<std::vector<std::string>> Library::RepairText() {
+  auto savepoint = BeginSavepoint();
+  if (!savepoint.ok()) return savepoint.status();
+  std::vector<std::string> changed;
+  for (const TextColumn& column : kTextColumns) {
+    auto bad = FindBadText(db_, column);
+    if (!bad.ok()) return bad.status();
+    for (const BadText& text : *bad) {
+      const std::string fixed = Utf8FromLatin1Bytes(text.bytes);
+      // Rows with these exact bytes (a tag value shared by many clips changes once).
+      std::string chosen = fixed;
+      Status updated;
+      for (int attempt = 0; attempt < 10; ++attempt) {
+        auto update = db_.Prepare("UPDATE " + std::string(column.table) + " SET " +
+                                  std::string(column.column) + " = ?1 WHERE CAST(" +
+                                  std::string(column.column) + " AS BLOB) = ?2");
+        if (!update.ok()) return update.status();
+        update->Bind(1, std::string_view(chosen))
+            .BindBlob(2,
+                      std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(text.bytes.data()),
+                                               text.bytes.size()));
+        updated = update->Run();
+        if (updated.ok()) break;
+        // A unique name that is taken once repaired: try another.
+        chosen = fixed +
+                 (attempt == 0 ? " (repaired)" : " (repaired " + std::to_string(attempt + 1) + ")");
+      }
+      if (!updated.ok()) return updated;
+      if (db_.Changes() > 0) {
+        changed.push_back(text.row + " " + std::string(column.what) + ": '" +
+                          QuoteForMessage(text.bytes) + "' -> '" + chosen + "'");
+      }
+    }
+  }
+  MOTIONKB_RETURN_IF_ERROR(savepoint->Release());
+  return changed;
+}
+
 Result<CheckReport> Library::Check() {
   CheckReport report;
   Status status;
@@ -1170,6 +1239,16 @@ Result<CheckReport> Library::Check() {
     if (line != "ok") report.problems.push_back("SQLite integrity: " + line);
   }
   if (!status.ok()) return status;
+  for (const TextColumn& column : kTextColumns) {
+    auto bad = FindBadText(db_, column);
+    if (!bad.ok()) return bad.status();
+    for (const BadText& text : *bad) {
+      report.problems.push_back(CheckUtf8(text.bytes, text.row + " " + std::string(column.what) +
+                                                          " '" + QuoteForMessage(text.bytes) + "'")
+                                    .message() +
+                                "; motionkb repair reads it as Latin-1");
+    }
+  }
   auto foreign = db_.Prepare("PRAGMA foreign_key_check");
   if (!foreign.ok()) return foreign.status();
   while (foreign->Step(&status)) {

@@ -264,8 +264,15 @@ class Library {
 
   // SQLite's integrity check plus the library's invariants: every clip's frames decode and
   // match its metadata and skeleton, every group's parent exists, every clip has an analysis,
-  // every stored set of keys decodes and fits its clip and skeleton.
+  // every stored set of keys decodes and fits its clip and skeleton, every stored text is
+  // valid UTF-8 (db/utf8.h; libraries written before the rule may hold other bytes).
   Result<CheckReport> Check();
+
+  // Makes every stored text valid UTF-8 by reading the bytes of invalid sequences as
+  // ISO-8859-1 (Utf8FromLatin1Bytes); a repaired unique name that is taken gets " (repaired)"
+  // appended. Returns one line per value changed ("clip #3 name: 'caf\xE9' -> 'café'"). Runs in
+  // a savepoint: all or nothing.
+  Result<std::vector<std::string>> RepairText();
 
  private:
   friend class ClipIndex;  // reads the analysis tables directly to build itself

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <unordered_set>
 
+#include "db/utf8.h"
+
 namespace motionkb {
 namespace {
 
@@ -22,11 +24,19 @@ int Skeleton::FindJoint(std::string_view name) const {
 
 Status Skeleton::Validate() const {
   if (joints.empty()) return Status::InvalidArgument("skeleton has no joints");
+  MOTIONKB_RETURN_IF_ERROR(CheckUtf8(name, "skeleton name"));
   std::unordered_set<std::string_view> names;
   for (size_t i = 0; i < joints.size(); ++i) {
     const Joint& joint = joints[i];
     if (joint.name.empty()) {
       return Status::InvalidArgument("joint " + std::to_string(i) + " has an empty name");
+    }
+    MOTIONKB_RETURN_IF_ERROR(CheckUtf8(joint.name, "joint " + std::to_string(i) + " name"));
+    for (char c : joint.name) {
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+        return Status::InvalidArgument("joint " + std::to_string(i) + " name '" +
+                                       QuoteForMessage(joint.name) + "' has a control character");
+      }
     }
     if (!names.insert(joint.name).second) {
       return Status::InvalidArgument("duplicate joint name '" + joint.name + "'");
