@@ -10,6 +10,7 @@
 
 #include "api/bench_gltf.h"
 #include "db/keyframe_clip.h"
+#include "importers/json_text.h"
 
 namespace motionkb {
 namespace {
@@ -109,7 +110,7 @@ int RunBakeBenchmark(const BenchBakeArgs& args) {
       {"baseline_slerp_ms_median", Median(slerp_ms)},
       {"bake_us_per_frame", 1000.0 * Median(bake_ms) / std::max(frames, 1)},
   };
-  std::cout << out.dump(2) << "\n";
+  std::cout << JsonText(out, 2) << "\n";
   return 0;
 }
 

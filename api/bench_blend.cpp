@@ -13,6 +13,7 @@
 
 #include "db/forward_kinematics.h"
 #include "importers/bvh_reader.h"
+#include "importers/json_text.h"
 #include "query/motion_quality.h"
 #include "query/pose.h"
 #include "query/transition.h"
@@ -346,7 +347,7 @@ int RunBlendBenchmark(const BenchBlendArgs& args) {
   for (const auto& [name, section] : Sections()) {
     report[name] = section(have_bandai ? bandai : synthetic, args.repeat);
   }
-  std::cout << report.dump(2) << '\n';
+  std::cout << JsonText(report, 2) << '\n';
   return 0;
 }
 

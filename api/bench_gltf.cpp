@@ -9,6 +9,7 @@
 
 #include "importers/gltf_reader.h"
 #include "importers/gltf_writer.h"
+#include "importers/json_text.h"
 #include "importers/mannequin.h"
 
 namespace motionkb {
@@ -143,7 +144,7 @@ int RunGltfBenchmark(const BenchGltfArgs& args) {
                         {"import_glb_ms", Median(import_ms)},
                         {"imported_frames", imported_frames},
                         {"targets_ms", {{"export", 5.0}, {"import", 5.0}}}};
-  std::cout << out.dump(2) << '\n';
+  std::cout << JsonText(out, 2) << '\n';
   return 0;
 }
 

@@ -14,6 +14,7 @@
 
 #include "api/library_import.h"
 #include "importers/bvh_reader.h"
+#include "importers/json_text.h"
 
 namespace motionkb {
 namespace {
@@ -133,7 +134,7 @@ int RunImportBenchmark(const BenchImportArgs& args) {
       {"parse_and_store", Throughput(Median(store), bytes, frames)},
       {"peak_rss_bytes", static_cast<int64_t>(usage.ru_maxrss) * 1024},
       {"checksum", sink}};
-  std::cout << out.dump(2) << '\n';
+  std::cout << JsonText(out, 2) << '\n';
   return 0;
 }
 

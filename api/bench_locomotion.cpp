@@ -10,6 +10,7 @@
 
 #include "db/clip_index.h"
 #include "db/library.h"
+#include "importers/json_text.h"
 #include "query/motion_quality.h"
 #include "query/pose.h"
 #include "query/synthesis.h"
@@ -252,7 +253,7 @@ int RunSynthBenchmark(const BenchSynthArgs& args) {
               {"sweeps", sweeps},
               {"synthesize_with_library_reads_us", {{"median", Median(synth_micros)}}},
               {"timing", timing}};
-  std::cout << out.dump(2) << '\n';
+  std::cout << JsonText(out, 2) << '\n';
   return 0;
 }
 

@@ -17,6 +17,7 @@
 #include "db/forward_kinematics.h"
 #include "db/group_path.h"
 #include "importers/bvh_reader.h"
+#include "importers/json_text.h"
 #include "query/search.h"
 
 namespace motionkb {
@@ -414,12 +415,13 @@ int RunSearchBenchmark(const BenchSearchArgs& args) {
     (*measured)["build_seconds"] = build_seconds;
     libraries.push_back(std::move(measured).value());
   }
-  std::cout << json{{"benchmark", "search"},
-                    {"statistic",
-                     "per-call latency percentiles in microseconds over queries x runs; index "
-                     "rebuild (open + load) median of 5"},
-                    {"libraries", std::move(libraries)}}
-                   .dump(2)
+  std::cout << JsonText(
+                   json{{"benchmark", "search"},
+                        {"statistic",
+                         "per-call latency percentiles in microseconds over queries x runs; index "
+                         "rebuild (open + load) median of 5"},
+                        {"libraries", std::move(libraries)}},
+                   2)
             << '\n';
   return 0;
 }
@@ -485,25 +487,26 @@ int RunAnalysisBenchmark(const BenchAnalyzeArgs& args) {
     full_fk.push_back(Seconds(start));
   }
   const double per_k = 1e3 * 1e3 / static_cast<double>(frames);  // seconds -> ms per 1000 frames
-  std::cout << json{{"benchmark", "analyze"},
-                    {"input",
-                     {{"dir", args.dir},
-                      {"files", items.size()},
-                      {"frames", frames},
-                      {"joints_per_clip", {min_joints, max_joints}}}},
-                    {"runs", args.repeat},
-                    {"statistic", "median"},
-                    {"analysis_ms_per_1000_frames", Median(whole) * per_k},
-                    {"analysis_without_kinematics_ms_per_1000_frames", Median(tracks_only) * per_k},
-                    {"baseline_full_forward_kinematics_ms_per_1000_frames",
-                     Median(full_fk) * per_k},
-                    {"note",
-                     "analysis = forward kinematics of the followed joints (pelvis, hips, feet, "
-                     "toes and their ancestors) + contacts, steps, cycles, gait class and "
-                     "trajectory facts; the baseline is world transforms of every joint"},
-                    {"checksum", sink}}
-                   .dump(2)
-            << '\n';
+  std::cout
+      << JsonText(
+             json{{"benchmark", "analyze"},
+                  {"input",
+                   {{"dir", args.dir},
+                    {"files", items.size()},
+                    {"frames", frames},
+                    {"joints_per_clip", {min_joints, max_joints}}}},
+                  {"runs", args.repeat},
+                  {"statistic", "median"},
+                  {"analysis_ms_per_1000_frames", Median(whole) * per_k},
+                  {"analysis_without_kinematics_ms_per_1000_frames", Median(tracks_only) * per_k},
+                  {"baseline_full_forward_kinematics_ms_per_1000_frames", Median(full_fk) * per_k},
+                  {"note",
+                   "analysis = forward kinematics of the followed joints (pelvis, hips, feet, "
+                   "toes and their ancestors) + contacts, steps, cycles, gait class and "
+                   "trajectory facts; the baseline is world transforms of every joint"},
+                  {"checksum", sink}},
+             2)
+      << '\n';
   return 0;
 }
 

@@ -25,6 +25,7 @@
 #include "db/group_path.h"
 #include "db/library.h"
 #include "importers/bvh_writer.h"
+#include "importers/json_text.h"
 
 namespace motionkb {
 namespace {
@@ -62,7 +63,7 @@ Result<std::pair<std::string, std::string>> ParseTag(const std::string& text) {
   return std::make_pair(std::move(key), std::move(value));
 }
 
-void PrintJson(const json& value) { std::cout << value.dump(2) << '\n'; }
+void PrintJson(const json& value) { std::cout << JsonText(value, 2) << '\n'; }
 
 json TagsJson(const std::map<std::string, std::string>& tags) {
   json out = json::object();
@@ -114,6 +115,8 @@ struct ImportArgs {
   double fps = 0.0;
   std::string skeleton;
   std::string limits = "report";  // --limits: the joint-limit policy
+  WorkLimits work;                // --max-fps, --max-frames, ...
+  std::string skeleton_dir;       // --skeleton-dir
 };
 
 int CmdImport(const Globals& g, const ImportArgs& args) {
@@ -139,6 +142,8 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
   options.gltf.fps = args.fps;
   options.csv.fps = args.fps;
   options.csv_skeleton = args.skeleton;
+  options.work = args.work;
+  options.skeleton_dir = args.skeleton_dir;
   options.limits = args.limits == "clamp"    ? LimitPolicy::kClamp
                    : args.limits == "reject" ? LimitPolicy::kReject
                                              : LimitPolicy::kReport;
@@ -533,6 +538,27 @@ int CmdCheck(const Globals& g) {
   return report->ok() ? 0 : kExitFailure;
 }
 
+// ------------------------------------------------------------------ repair
+
+int CmdRepair(const Globals& g) {
+  auto library = OpenLibrary(g, false);
+  if (!library.ok()) return Fail(library.status());
+  auto transaction = (*library)->BeginTransaction();
+  if (!transaction.ok()) return Fail(transaction.status());
+  auto changed = (*library)->RepairText();
+  if (!changed.ok()) return Fail(changed.status());
+  Status committed = transaction->Commit();
+  if (!committed.ok()) return Fail(committed);
+  if (g.json) {
+    PrintJson({{"changed", *changed}});
+  } else {
+    for (const std::string& line : *changed) std::printf("repaired %s\n", line.c_str());
+    std::printf("%s: %zu value%s repaired\n", g.library.c_str(), changed->size(),
+                changed->size() == 1 ? "" : "s");
+  }
+  return 0;
+}
+
 }  // namespace
 
 int RunCli(int argc, char** argv) {
@@ -582,6 +608,10 @@ int RunCli(int argc, char** argv) {
                      "CSV: the table animates this clip's skeleton (default: the one stored "
                      "skeleton with the table's joints)");
   AddImportLimitsOption(*import, import_args.limits);
+  AddWorkLimitOptions(*import, import_args.work);
+  import->add_option("--skeleton-dir", import_args.skeleton_dir,
+                     "JSON clips: a folder skeleton references may name files in, besides the "
+                     "clip's own folder");
   import->add_flag("--json", g.json, "print the report as JSON");
   import->callback([&] { run = [&] { return CmdImport(g, import_args);
 };
@@ -656,6 +686,11 @@ tag->callback([&] { run = [&] { return CmdTag(g, tag_name, tag_set, tag_remove);
 auto* check = app.add_subcommand("check", "check SQLite integrity and the library's invariants");
 check->add_flag("--json", g.json, "print JSON");
 check->callback([&] { run = [&] { return CmdCheck(g); }; });
+
+auto* repair = app.add_subcommand(
+    "repair", "make stored text that is not valid UTF-8 valid (its bytes read as Latin-1)");
+repair->add_flag("--json", g.json, "print JSON");
+repair->callback([&] { run = [&] { return CmdRepair(g); }; });
 
 BenchImportArgs bench_args;
 auto* bench = app.add_subcommand("bench", "benchmarks that print JSON");

@@ -11,6 +11,7 @@
 #include "api/bench_search.h"
 #include "api/format.h"
 #include "db/clip_index.h"
+#include "importers/json_text.h"
 
 namespace motionkb {
 
@@ -176,12 +177,14 @@ int CmdSearch(const std::string& library_path, bool as_json, const SearchFlags& 
     for (size_t i = 0; i < result->hits.size(); ++i) {
       hits.push_back(SearchHitJson(result->hits[i], static_cast<int>(i + 1)));
     }
-    std::cout << json{{"matched", result->matched},
-                      {"entries", index->entry_count()},
-                      {"index_seconds", std::chrono::duration<double>(loaded - start).count()},
-                      {"search_seconds", std::chrono::duration<double>(searched - loaded).count()},
-                      {"hits", std::move(hits)}}
-                     .dump(2)
+    std::cout << JsonText(
+                     json{{"matched", result->matched},
+                          {"entries", index->entry_count()},
+                          {"index_seconds", std::chrono::duration<double>(loaded - start).count()},
+                          {"search_seconds",
+                           std::chrono::duration<double>(searched - loaded).count()},
+                          {"hits", std::move(hits)}},
+                     2)
               << '\n';
     return 0;
   }
@@ -254,7 +257,8 @@ int CmdAnalyze(const std::string& library_path, bool as_json,
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (as_json) {
-    std::cout << json{{"clips", rows}, {"frames", frames}, {"seconds", seconds}}.dump(2) << '\n';
+    std::cout << JsonText(json{{"clips", rows}, {"frames", frames}, {"seconds", seconds}}, 2)
+              << '\n';
   } else {
     std::printf("analysed %zu clips (%lld frames) in %.3f s, stored\n", clips.size(),
                 static_cast<long long>(frames), seconds);
@@ -357,7 +361,7 @@ int CmdFeet(const std::string& library_path, bool as_json, const std::string& ta
     json out = FeetJson(*skeleton, *feet);
     out["skeleton"] = *id;
     out["reanalysed_clips"] = reanalysed;
-    std::cout << out.dump(2) << '\n';
+    std::cout << JsonText(out, 2) << '\n';
   } else {
     std::printf("skeleton #%lld %s: feet %s\n", static_cast<long long>(*id), skeleton->name.c_str(),
                 FeetText(*skeleton, *feet).c_str());

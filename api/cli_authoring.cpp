@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "importers/json_clip.h"
+#include "importers/json_text.h"
 
 namespace motionkb {
 
@@ -212,9 +213,9 @@ int CmdLimits(const std::string& library_path, bool as_json, const AuthoringComm
     for (const Joint& joint : skeleton->joints) {
       joints.push_back({{"name", joint.name}, {"limits", LimitsJson(joint.limits)}});
     }
-    std::cout << json({{"skeleton", {{"id", skeleton->id}, {"name", skeleton->name}}},
-                       {"joints", std::move(joints)}})
-                     .dump(2)
+    std::cout << JsonText(json({{"skeleton", {{"id", skeleton->id}, {"name", skeleton->name}}},
+                                {"joints", std::move(joints)}}),
+                          2)
               << '\n';
     return 0;
   }
@@ -284,6 +285,34 @@ void AddImportLimitsOption(CLI::App& import, std::string& policy) {
                   "summary; the default), clamp (clamp, store, print what was clamped) or "
                   "reject (the file fails, nothing of it is stored)")
       ->check(CLI::IsMember({"report", "clamp", "reject"}));
+}
+
+void AddWorkLimitOptions(CLI::App& command, WorkLimits& limits) {
+  const WorkLimits defaults;
+  command
+      .add_option("--max-fps", limits.max_fps,
+                  "most frames per second of one clip (default " +
+                      std::to_string(static_cast<int>(defaults.max_fps)) + ")")
+      ->check(CLI::Range(1.0, 1e6));
+  command
+      .add_option("--max-frames", limits.max_frames,
+                  "most frames of one clip (default " + std::to_string(defaults.max_frames) + ")")
+      ->check(CLI::Range(int64_t{1}, int64_t{100'000'000}));
+  command
+      .add_option(
+          "--max-joints", limits.max_joints,
+          "most joints of one skeleton (default " + std::to_string(defaults.max_joints) + ")")
+      ->check(CLI::Range(1, 100'000));
+  command
+      .add_option(
+          "--max-samples", limits.max_samples,
+          "most frames x joints of one clip (default " + std::to_string(defaults.max_samples) + ")")
+      ->check(CLI::Range(int64_t{1}, int64_t{2'000'000'000}));
+  command
+      .add_option(
+          "--max-keys", limits.max_keys,
+          "most keys of one authored clip (default " + std::to_string(defaults.max_keys) + ")")
+      ->check(CLI::Range(int64_t{1}, int64_t{100'000'000}));
 }
 
 std::string LimitSummary(const FileReport& file, LimitPolicy policy) {

@@ -10,6 +10,7 @@
 
 #include "api/library_import.h"
 #include "db/joint_limits.h"
+#include "db/work_limits.h"
 
 namespace CLI {
 class App;
@@ -26,6 +27,9 @@ std::shared_ptr<AuthoringCommands> AddAuthoringCommands(CLI::App& app, const std
 
 // Adds --limits report|clamp|reject (default report) to `import`, into `policy`.
 void AddImportLimitsOption(CLI::App& import, std::string& policy);
+// --max-fps, --max-frames, --max-joints, --max-samples, --max-keys (db/work_limits.h), the
+// same on `import` and `serve`.
+void AddWorkLimitOptions(CLI::App& command, WorkLimits& limits);
 
 // The line `import` prints for a file whose clips left their joint limits, "" for one that did
 // not: "walk.bvh: 12 joint angles outside their limits (stored as they are); first: clip

@@ -15,6 +15,7 @@
 #include "db/euler.h"
 #include "db/forward_kinematics.h"
 #include "db/library.h"
+#include "importers/json_text.h"
 #include "query/motion_quality.h"
 #include "query/pose.h"
 #include "query/retime.h"
@@ -176,7 +177,7 @@ int CmdSample(const std::string& library_path, bool as_json, const BlendCommands
                 {"root_position", Vec(root)},
                 {"euler_order", EulerOrderName(*order)},
                 {"joints", std::move(rows)}};
-    std::cout << out.dump(2) << '\n';
+    std::cout << JsonText(out, 2) << '\n';
     return 0;
   }
   std::printf("%s at %.4f s (frame %.3f of %d, %s); root at %.4f %.4f %.4f m\n", clip.name.c_str(),
@@ -242,7 +243,7 @@ int CmdTransition(const std::string& library_path, bool as_json, const BlendComm
     out["output"] = a.output.path.empty() ? json(nullptr) : json(a.output.path);
     out["saved_id"] = *saved != 0 ? json(*saved) : json(nullptr);
     out["quality"] = QualityJson(la->skeleton, *quality);
-    std::cout << out.dump(2) << '\n';
+    std::cout << JsonText(out, 2) << '\n';
     return 0;
   }
   std::printf(
@@ -291,7 +292,7 @@ int CmdRetime(const std::string& library_path, bool as_json, const BlendCommands
         {"saved_id", *saved != 0 ? json(*saved) : json(nullptr)},
         {"source_quality", QualityJson(loaded->skeleton, *source_quality)},
         {"quality", QualityJson(loaded->skeleton, *quality)}};
-    std::cout << out.dump(2) << '\n';
+    std::cout << JsonText(out, 2) << '\n';
     return 0;
   }
   std::printf("%s: %.3f s -> %.3f s, %d frames\n", loaded->info.name.c_str(),
@@ -327,7 +328,7 @@ int CmdQuality(const std::string& library_path, bool as_json,
       PrintQuality(loaded->skeleton, *quality);
     }
   }
-  if (as_json) std::cout << json{{"clips", std::move(rows)}}.dump(2) << '\n';
+  if (as_json) std::cout << JsonText(json{{"clips", std::move(rows)}}, 2) << '\n';
   return 0;
 }
 

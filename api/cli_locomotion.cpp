@@ -13,6 +13,7 @@
 #include "api/clip_output.h"
 #include "db/clip_index.h"
 #include "db/library.h"
+#include "importers/json_text.h"
 #include "query/step_control.h"
 #include "query/synthesis.h"
 
@@ -150,7 +151,7 @@ int CmdSynth(const std::string& library_path, bool as_json, const LocomotionComm
                   {"worst_source_mean", r.worst_source_skate_cm}}},
                 {"output", a.synth_output.path},
                 {"saved_clip_id", *saved}};
-    std::cout << out.dump(2) << '\n';
+    std::cout << JsonText(out, 2) << '\n';
     return 0;
   }
   std::printf("%s at %.3f m/s, %.1f deg/s from %zu cycle%s:\n",
@@ -207,7 +208,7 @@ int CmdFitSteps(const std::string& library_path, bool as_json, const LocomotionC
     json facts = FitStepsFactsJson(o);
     facts["output"] = a.steps_output.path;
     facts["saved_clip_id"] = *saved;
-    std::cout << facts.dump(2) << '\n';
+    std::cout << JsonText(facts, 2) << '\n';
     return 0;
   }
   std::printf("%d steps of %.3f m (stride %.3f m; the cycle's step %.3f m, x%.3f) over %.3f m\n",

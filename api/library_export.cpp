@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "db/group_path.h"
+#include "db/names.h"
 #include "importers/mannequin.h"
 #include "importers/mesh_skinning.h"
 
@@ -120,7 +121,9 @@ Result<ExportedFile> ExportClips(Library& library, const std::vector<std::string
   }
   out.clips = static_cast<int>(infos.size());
   out.characters = static_cast<int>(skeletons.size());
-  out.default_name = label + ExportExtension(options.format);
+  // A name becomes a file in the working folder: never a path (a group's '/' or an older
+  // library's "../x" turn into '_').
+  out.default_name = SafeFileStem(label) + ExportExtension(options.format);
 
   if (options.format == ExportFormat::kJson) {
     // An authored clip goes out as its keys, so that it reopens as keys.

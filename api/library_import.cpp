@@ -8,6 +8,8 @@
 
 #include "db/group_path.h"
 #include "db/keyframe_clip.h"
+#include "db/utf8.h"
+#include "importers/file_bytes.h"
 #include "importers/json_clip.h"
 
 namespace motionkb {
@@ -82,7 +84,8 @@ FileMotions OneClip(Skeleton skeleton, Clip clip) {
 }  // namespace
 
 Result<Skeleton> ResolveSkeletonReference(Library& library, const std::string& clip_path,
-                                          const std::string& reference) {
+                                          const std::string& reference,
+                                          const std::string& skeleton_dir) {
   const bool digits =
       !reference.empty() && std::all_of(reference.begin(), reference.end(),
                                         [](unsigned char c) { return std::isdigit(c) != 0; });
@@ -99,9 +102,40 @@ Result<Skeleton> ResolveSkeletonReference(Library& library, const std::string& c
     }
     return skeleton;
   }
-  const fs::path beside = fs::path(clip_path).parent_path() / reference;
-  std::error_code ec;
-  if (fs::is_regular_file(beside, ec)) return ReadJsonSkeletonFile(beside.string());
+  const fs::path relative(reference);
+  bool climbs = false;
+  for (const fs::path& part : relative) climbs = climbs || part == "..";
+  if (relative.is_absolute() || climbs) {
+    return Status::InvalidArgument("skeleton reference '" + reference +
+                                   "': a file reference is a path below the clip's folder" +
+                                   (skeleton_dir.empty() ? "" : " or " + skeleton_dir) +
+                                   " (no absolute paths, no '..')");
+  }
+  fs::path folder = fs::path(clip_path).parent_path();
+  if (folder.empty()) folder = ".";
+  std::vector<fs::path> roots = {folder};
+  if (!skeleton_dir.empty()) roots.emplace_back(skeleton_dir);
+  for (const fs::path& root : roots) {
+    std::error_code ec;
+    const fs::path candidate = root / relative;
+    if (!fs::exists(candidate, ec)) continue;
+    // Symbolic links may not lead out of the folder either.
+    const fs::path real = fs::weakly_canonical(candidate, ec);
+    const fs::path real_root = fs::weakly_canonical(root, ec);
+    if (ec) continue;
+    const auto [root_end, real_it] =
+        std::mismatch(real_root.begin(), real_root.end(), real.begin(), real.end());
+    if (root_end != real_root.end()) {
+      return Status::InvalidArgument("skeleton reference '" + reference + "' leads to " +
+                                     real.string() + ", outside " + real_root.string());
+    }
+    if (!fs::is_regular_file(real, ec)) {
+      return Status::InvalidArgument("skeleton reference '" + reference + "': " + real.string() +
+                                     " is not a regular file");
+    }
+    return ReadJsonSkeletonFile(real.string());
+  }
+  const fs::path beside = folder / relative;
   auto skeletons = library.ListSkeletons();
   if (!skeletons.ok()) return skeletons.status();
   std::vector<int64_t> named;
@@ -121,10 +155,14 @@ Result<Skeleton> ResolveSkeletonReference(Library& library, const std::string& c
 
 namespace {
 
-Result<FileMotions> ReadJsonFile(Library& library, const std::string& path) {
-  auto document = ReadJsonClipFile(path, [&](const std::string& reference) {
-    return ResolveSkeletonReference(library, path, reference);
-  });
+Result<FileMotions> ReadJsonFile(Library& library, const std::string& path,
+                                 const ImportOptions& options) {
+  auto document = ReadJsonClipFile(
+      path,
+      [&](const std::string& reference) {
+        return ResolveSkeletonReference(library, path, reference, options.skeleton_dir);
+      },
+      options.work);
   if (!document.ok()) return document.status();
   if (document->clip) return OneClip(std::move(document->skeleton), std::move(*document->clip));
   auto baked = BakeKeyframeClip(*document->keys, document->skeleton);
@@ -141,12 +179,16 @@ Result<FileMotions> ReadMotionFile(Library& library, BvhReader& reader,
                                    const ImportOptions& options, const std::string& path) {
   switch (KindOf(path)) {
     case FileKind::kBvh: {
-      auto motion = reader.ReadFile(path, options.bvh);
+      BvhImportOptions bvh = options.bvh;
+      bvh.limits = options.work;
+      auto motion = reader.ReadFile(path, bvh);
       if (!motion.ok()) return motion.status();
       return OneClip(std::move(motion->skeleton), std::move(motion->clip));
     }
     case FileKind::kGltf: {
-      auto motions = ReadGltfFile(path, options.gltf);
+      GltfImportOptions gltf = options.gltf;
+      gltf.limits = options.work;
+      auto motions = ReadGltfFile(path, gltf);
       if (!motions.ok()) return motions.status();
       FileMotions out;
       out.motions = std::move(motions).value();
@@ -154,16 +196,18 @@ Result<FileMotions> ReadMotionFile(Library& library, BvhReader& reader,
       return out;
     }
     case FileKind::kCsv: {
-      auto text = ReadTextFile(path);
+      auto text = ReadFileBytes(path);
       if (!text.ok()) return text.status();
       auto skeleton = CsvSkeleton(library, path, *text, options);
       if (!skeleton.ok()) return skeleton.status();
-      auto motion = ParseCsvTable(*text, path, *skeleton, options.csv);
+      CsvImportOptions csv = options.csv;
+      csv.limits = options.work;
+      auto motion = ParseCsvTable(*text, path, *skeleton, csv);
       if (!motion.ok()) return motion.status();
       return OneClip(std::move(motion->skeleton), std::move(motion->clip));
     }
     case FileKind::kJson:
-      return ReadJsonFile(library, path);
+      return ReadJsonFile(library, path, options);
     case FileKind::kUnknown:
       break;
   }
@@ -213,7 +257,14 @@ void ImportOne(Library& library, BvhReader& reader, const ImportOptions& options
   }
   ImportedMotions* motions = &file->motions;
   report.notes = motions->notes;
-  const std::string stem = fs::path(report.path).stem().string();
+  // Names that came from the file system need not be UTF-8 (db/utf8.h): read as Latin-1 where
+  // they are not, as the library's text rule says.
+  motions->skeleton.name = Utf8FromLatin1Bytes(motions->skeleton.name);
+  for (Clip& clip : motions->clips) {
+    clip.name = Utf8FromLatin1Bytes(clip.name);
+    clip.source_file = Utf8FromLatin1Bytes(clip.source_file);
+  }
+  const std::string stem = Utf8FromLatin1Bytes(fs::path(report.path).stem().string());
   std::optional<NameMatch> match;
   if (options.name_pattern) {
     match = options.name_pattern->Match(stem);

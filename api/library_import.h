@@ -41,6 +41,12 @@ struct ImportOptions {
   // Clips whose angles leave the stored skeleton's joint limits: kept and reported (the
   // default), clamped into range, or the file rejected (nothing of it stored).
   LimitPolicy limits = LimitPolicy::kReport;
+  // The work one file may ask for (frames, fps, joints, keys): given to every reader,
+  // replacing bvh.limits and gltf.limits (db/work_limits.h).
+  WorkLimits work;
+  // Besides the clip document's own folder, the one folder a skeleton reference may name a
+  // file in ("" none): `import --skeleton-dir`.
+  std::string skeleton_dir;
 };
 
 struct FileReport {
@@ -98,9 +104,12 @@ std::vector<std::string> CollectMotionFiles(const std::vector<std::string>& path
 
 // The skeleton a JSON clip's reference names (docs/json-clip.md): "#12" (or "12") is stored
 // record 12; otherwise a skeleton document of that name beside `clip_path`, else the one
-// stored skeleton of that name.
+// stored skeleton of that name. A file reference is relative, and the regular file it names
+// (symbolic links followed) lies below the clip's folder or below `skeleton_dir` (when not
+// ""); anything else (an absolute path, "..", a device, /proc) is refused naming the reference.
 Result<Skeleton> ResolveSkeletonReference(Library& library, const std::string& clip_path,
-                                          const std::string& reference);
+                                          const std::string& reference,
+                                          const std::string& skeleton_dir = "");
 
 // Imports `files` (a *.skeleton.json among them is skipped with a note: not a clip).
 ImportReport ImportMotionFiles(Library& library, const std::vector<std::string>& files,

@@ -1,9 +1,15 @@
 #include "api/problem.h"
 
 #include <httplib.h>
+#include <unistd.h>
 
+#include <atomic>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+
+#include "db/utf8.h"
+#include "importers/json_text.h"
 
 namespace motionkb {
 
@@ -123,7 +129,25 @@ void WriteProblem(httplib::Response& res, const Problem& problem, std::string_vi
   body["detail"] = problem.detail;
   if (!instance.empty()) body["instance"] = std::string(instance);
   res.status = problem.status;
-  res.set_content(body.dump(), "application/problem+json");
+  res.set_content(JsonText(body), "application/problem+json");
+}
+
+void WriteInternalError(httplib::Response& res, std::string_view what, std::string_view method,
+                        std::string_view path) {
+  static std::atomic<uint64_t> next{1};
+  char id[32];
+  std::snprintf(id, sizeof id, "E%llu-%lx", static_cast<unsigned long long>(next++),
+                static_cast<unsigned long>(::getpid()));
+  // One line on standard error, the id first so that an operator finds it from the answer.
+  std::fprintf(stderr, "motionkb: internal error %s on %s %s: %s\n", id,
+               QuoteForMessage(method).c_str(), QuoteForMessage(path).c_str(),
+               QuoteForMessage(what).c_str());
+  std::fflush(stderr);
+  Problem problem = MakeProblem(500, std::string("internal error ") + id +
+                                         " (the service log names it): " + QuoteForMessage(what));
+  problem.extra["error_id"] = id;
+  res.body.clear();
+  WriteProblem(res, problem, QuoteForMessage(path));
 }
 
 std::optional<json> ParseJsonBody(std::string_view body, Problem& problem) {
@@ -140,6 +164,13 @@ std::optional<json> ParseJsonBody(std::string_view body, Problem& problem) {
     if (bracket != std::string::npos) what = what.substr(bracket + 2);
     problem = BadRequest("malformed JSON (byte " + std::to_string(e.byte) + "): " + what);
     problem.extra["byte"] = e.byte;
+    return std::nullopt;
+  } catch (const json::exception& e) {
+    // out_of_range 406: a number beyond double's range ("1e309").
+    std::string what = e.what();
+    const size_t bracket = what.find("] ");
+    if (bracket != std::string::npos) what = what.substr(bracket + 2);
+    problem = BadRequest("malformed JSON: " + what);
     return std::nullopt;
   }
 }
@@ -198,8 +229,9 @@ Problem ReadNumber(const json& value, std::string_view path, double min, double 
   }
   const double v = value.get<double>();
   if (!std::isfinite(v) || v < min || v > max) {
-    return BadRequest("field '" + std::string(path) + "': " + value.dump() + " is out of range [" +
-                          json(min).dump() + ", " + json(max).dump() + "]",
+    return BadRequest("field '" + std::string(path) + "': " + JsonText(value) +
+                          " is out of range [" + JsonText(json(min)) + ", " + JsonText(json(max)) +
+                          "]",
                       path);
   }
   out = v;
@@ -210,11 +242,11 @@ Problem ReadInteger(const json& value, std::string_view path, int64_t min, int64
                     int64_t& out) {
   if (!value.is_number_integer()) {
     return BadRequest("field '" + std::string(path) + "': expected an integer, found " +
-                          (value.is_number() ? value.dump() : JsonTypeName(value)),
+                          (value.is_number() ? JsonText(value) : JsonTypeName(value)),
                       path);
   }
   if (value.is_number_unsigned() && value.get<uint64_t>() > static_cast<uint64_t>(max)) {
-    return BadRequest("field '" + std::string(path) + "': " + value.dump() + " is out of range",
+    return BadRequest("field '" + std::string(path) + "': " + JsonText(value) + " is out of range",
                       path);
   }
   const int64_t v = value.get<int64_t>();

@@ -40,6 +40,11 @@ std::string_view StatusTitle(int status);
 // Fills `res` with the problem as application/problem+json.
 void WriteProblem(httplib::Response& res, const Problem& problem, std::string_view instance);
 
+// Fills `res` with a 500 whose detail and "error_id" carry a new id, and writes one line naming
+// the id, `method`, `path` and `what` to standard error. For a handler that threw.
+void WriteInternalError(httplib::Response& res, std::string_view what, std::string_view method,
+                        std::string_view path);
+
 // --- strict JSON input
 // Parses a request body; a syntax error names the byte where it was found.
 std::optional<nlohmann::json> ParseJsonBody(std::string_view body, Problem& problem);

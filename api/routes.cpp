@@ -29,6 +29,7 @@
 #include "importers/bvh_reader.h"
 #include "importers/gltf_reader.h"
 #include "importers/json_clip.h"
+#include "importers/json_text.h"
 #include "query/motion_quality.h"
 #include "query/pose.h"
 #include "query/search.h"
@@ -52,7 +53,7 @@ void SetBody(httplib::Response& res, std::string&& body, const char* type) {
 
 void SendJson(httplib::Response& res, const json& body, int status = 200) {
   res.status = status;
-  SetBody(res, body.dump(), "application/json");
+  SetBody(res, JsonText(body), "application/json");
 }
 
 // The query parameter, or nullopt when absent.
@@ -370,7 +371,7 @@ Problem CheckEmbeddedBuffers(std::string_view body, const std::string& file_name
     const json& uri = buffers[i]["uri"];
     if (uri.is_string() && uri.get<std::string>().rfind("data:", 0) == 0) continue;
     const std::string field = "buffers[" + std::to_string(i) + "].uri";
-    const std::string text = uri.is_string() ? uri.get<std::string>() : uri.dump();
+    const std::string text = uri.is_string() ? uri.get<std::string>() : JsonText(uri);
     Problem p = BadRequest(file_name + ": " + field + " is the external file '" + text +
                                "'; the service cannot fetch files beside an upload (embed the "
                                "buffer as a data: URI, or send a GLB)",
@@ -386,7 +387,7 @@ Problem CheckEmbeddedBuffers(std::string_view body, const std::string& file_name
 // skeleton reference resolved in `library`) by content type, else BVH (with ?scale= and ?up=),
 // named by ?filename= or else by `stem` and its type's extension.
 Problem ParseMotionBody(const Service::Impl::Call& call, const std::string& stem,
-                        int64_t max_frames, Library& library, ParsedMotion& out) {
+                        const WorkLimits& work, Library& library, ParsedMotion& out) {
   BvhImportOptions bvh;
   if (Problem p = MotionParams(call.query, bvh)) return p;
   const std::string media = MediaType(call.req.get_header_value("Content-Type"));
@@ -400,36 +401,24 @@ Problem ParseMotionBody(const Service::Impl::Call& call, const std::string& stem
                                                      : ".bvh");
   }
   if (json_clip) {
-    auto document = ParseJsonClip(call.body, file_name, [&](const std::string& reference) {
-      return ResolveStoredSkeleton(library, reference);
-    });
+    auto document = ParseJsonClip(
+        call.body, file_name,
+        [&](const std::string& reference) { return ResolveStoredSkeleton(library, reference); },
+        work);
     if (!document.ok()) return FromStatus(document.status());
     out.skeleton = std::move(document->skeleton);
     if (document->keys) {
-      if (document->keys->frame_count() > max_frames) {
-        return BadRequest(file_name + ": keys.duration: the keys make " +
-                              std::to_string(document->keys->frame_count()) +
-                              " frames; this service takes " + std::to_string(max_frames) +
-                              " at most",
-                          "keys.duration");
-      }
       out.keys = std::move(document->keys);
       out.clip.name = out.keys->name;
     } else {
       out.clip = std::move(*document->clip);
-      if (out.clip.frame_count() > max_frames) {
-        return BadRequest(file_name + ": frames: " + std::to_string(out.clip.frame_count()) +
-                              " frames; this service takes " + std::to_string(max_frames) +
-                              " at most",
-                          "frames");
-      }
       out.clip.source_file = document->source_file;
       out.clip.content_hash = document->content_hash;
     }
   } else if (gltf) {
     if (Problem p = CheckEmbeddedBuffers(call.body, file_name)) return p;
     GltfImportOptions options;
-    options.max_frames = max_frames;
+    options.limits = work;
     auto motions = ParseGltf(call.body, file_name, "", options);
     if (!motions.ok()) return FromStatus(motions.status());
     if (motions->clips.size() != 1) {
@@ -442,7 +431,7 @@ Problem ParseMotionBody(const Service::Impl::Call& call, const std::string& stem
     // the motion is what motionkb wrote, else this one.)
   } else {
     BvhReader reader;
-    bvh.max_frames = max_frames;
+    bvh.limits = work;
     auto motion = reader.Parse(call.body, file_name, bvh);
     if (!motion.ok()) return FromStatus(motion.status());
     out.skeleton = std::move(motion->skeleton);
@@ -1059,7 +1048,7 @@ Problem BlendTransition(Service::Impl& impl, Service::Impl::Call& call, const js
     if (Problem p = ReadNumber(body[key], key, -60.0, 60.0, *out)) return p;
   }
   if (Problem p = ReadBoolField(body, "phase_align", settings.phase_align)) return p;
-  const int64_t max_frames = impl.options_.limits.max_frames_per_clip;
+  const int64_t max_frames = impl.options_.limits.work.max_frames;
   for (const auto& [key, out] : {std::pair{"head_frames", &settings.head_frames},
                                  std::pair{"tail_frames", &settings.tail_frames}}) {
     if (!body.contains(key)) continue;
@@ -1262,7 +1251,7 @@ Problem BlendFitSteps(Service::Impl& impl, Service::Impl::Call& call, const json
       .clip = std::move(o.result.clip),
       .facts = std::move(facts),
       .file_headers = {{"Motionkb-Steps", std::to_string(o.result.steps)},
-                       {"Motionkb-End-Error-Cm", json(100.0 * o.result.end_error).dump()}},
+                       {"Motionkb-End-Error-Cm", JsonText(json(100.0 * o.result.end_error))}},
       .long_field = "distance"};
   return AnswerMadeClip(impl, call, save, format, std::move(made));
 }
@@ -1654,8 +1643,8 @@ Problem Service::Impl::PostClip(Call& call) {
   {
     Snapshot snapshot;  // resolves a JSON clip's skeleton reference
     if (Problem p = ReadSnapshot(snapshot)) return p;
-    if (Problem p = ParseMotionBody(call, name.value_or("upload"),
-                                    options_.limits.max_frames_per_clip, *snapshot, motion)) {
+    if (Problem p = ParseMotionBody(call, name.value_or("upload"), options_.limits.work, *snapshot,
+                                    motion)) {
       return p;
     }
   }
@@ -1723,8 +1712,7 @@ Problem Service::Impl::PutClip(Call& call) {
     if (Problem p = ReadClipSnapshot(snapshot, call.params[0], info)) return p;
     int64_t revision = 0;
     if (Problem p = CheckIfMatch(*snapshot, *info, if_match, call.res, revision)) return p;
-    if (Problem p = ParseMotionBody(call, info->name, options_.limits.max_frames_per_clip,
-                                    *snapshot, motion)) {
+    if (Problem p = ParseMotionBody(call, info->name, options_.limits.work, *snapshot, motion)) {
       return p;
     }
   }
@@ -1862,7 +1850,7 @@ Problem Service::Impl::GetFrames(Call& call) {
     call.res.set_header("Motionkb-Frame-Count", std::to_string(n));
     call.res.set_header("Motionkb-Joint-Count", std::to_string(joints));
     call.res.set_header("Motionkb-First-Frame", std::to_string(from));
-    call.res.set_header("Motionkb-Fps", json(info->fps).dump());
+    call.res.set_header("Motionkb-Fps", JsonText(json(info->fps)));
     call.res.set_header("Content-Type", "application/octet-stream");
     return {};
   }
@@ -2105,8 +2093,7 @@ Problem Service::Impl::Import(Call& call) {
   if (Problem p = BoolParam(call.query, "replace", options.replace)) return p;
   if (Problem p = BoolParam(call.query, "stop_on_error", options.stop_on_error)) return p;
   if (Problem p = LimitsParam(call.query, options.limits)) return p;
-  options.bvh.max_frames = options_.limits.max_frames_per_clip;
-  options.gltf.max_frames = options_.limits.max_frames_per_clip;
+  options.work = options_.limits.work;
 
   const size_t limit = options_.limits.max_upload_bytes;
   const std::string length_header = call.req.get_header_value("Content-Length");
@@ -2500,6 +2487,7 @@ Problem Service::Impl::Synth(Call& call, const json& body) {
     request.max_sources = static_cast<int>(sources);
   }
   if (Problem p = ReadBoolField(body, "correct", request.correct)) return p;
+  request.limits = options_.limits.work;
   ExportFormat format = ExportFormat::kJson;
   if (Problem p = ReadClipFormat(body, format)) return p;
 
@@ -2557,9 +2545,9 @@ Problem Service::Impl::Synth(Call& call, const json& body) {
                 .skeleton = &r.skeleton,
                 .clip = std::move(r.clip),
                 .facts = std::move(facts),
-                .file_headers = {{"Motionkb-Measured-Speed", finite(r.measured_speed).dump()},
+                .file_headers = {{"Motionkb-Measured-Speed", JsonText(finite(r.measured_speed))},
                                  {"Motionkb-Measured-Turn-Rate-Deg",
-                                  finite(Degrees(r.measured_turn_rate)).dump()}},
+                                  JsonText(finite(Degrees(r.measured_turn_rate)))}},
                 .long_field = "duration"};
   return AnswerMadeClip(*this, call, save, format, std::move(made));
 }

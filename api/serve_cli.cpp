@@ -5,8 +5,10 @@
 #include <nlohmann/json.hpp>
 
 #include "api/auth.h"
+#include "api/cli_authoring.h"
 #include "api/server.h"
 #include "db/library.h"
+#include "importers/json_text.h"
 
 namespace motionkb {
 
@@ -90,7 +92,7 @@ int CmdTokenLs(const std::string& library_path, const ServiceCommands& args) {
                      {"hash_prefix", r.token_hash.substr(0, 19)},
                      {"created_at", r.created_at}});
     }
-    std::printf("%s\n", out.dump(2).c_str());
+    std::printf("%s\n", JsonText(out, 2).c_str());
     return 0;
   }
   std::printf("%-5s %-7s %-20s %-24s %s\n", "ID", "ROLE", "HASH", "CREATED", "NAME");
@@ -136,10 +138,7 @@ std::shared_ptr<ServiceCommands> AddServiceCommands(CLI::App& app, const std::st
       ->check(CLI::Range(0.001, 4096.0));
   serve->add_option("--max-json-kib", a.max_json_kib, "largest JSON request (default 1024)")
       ->check(CLI::Range(1.0, 1048576.0));
-  serve
-      ->add_option("--max-frames", limits.max_frames_per_clip,
-                   "most frames in one clip (default 1000000)")
-      ->check(CLI::Range(int64_t{1}, int64_t{100'000'000}));
+  AddWorkLimitOptions(*serve, limits.work);
   serve->add_option("--max-page", limits.max_page_size, "most clips in one page (default 1000)")
       ->check(CLI::Range(1, 100'000));
   serve

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "api/server_internal.h"
+#include "db/utf8.h"
 
 namespace motionkb {
 namespace {
@@ -367,6 +368,8 @@ Status Service::Impl::Open() {
                  req.path);
     return httplib::Server::HandlerResponse::Handled;
   }));
+  // A handler that throws (any library's exception) answers 500 with an id that the log names;
+  // the service goes on.
   http_.set_exception_handler(
       [](const httplib::Request& req, httplib::Response& res, const std::exception_ptr& error) {
         std::string what = "unknown exception";
@@ -376,7 +379,7 @@ Status Service::Impl::Open() {
           what = e.what();
         } catch (...) {
         }
-        WriteProblem(res, MakeProblem(500, "internal error: " + what), req.path);
+        WriteInternalError(res, what, req.method, req.path);
       });
   // An answer that says "Connection: close" closes the connection once it is written.
   http_.set_post_routing_handler([](const httplib::Request&, httplib::Response& res) {
@@ -403,6 +406,12 @@ Status Service::Impl::Open() {
 void Service::Impl::Dispatch(const httplib::Request& req, httplib::Response& res,
                              const httplib::ContentReader* reader) {
   const std::string_view method = req.method == "HEAD" ? std::string_view("GET") : req.method;
+  // The library's text rule (db/utf8.h) starts at the request line: a path that is not UTF-8
+  // names nothing that can exist.
+  if (Status path_text = CheckUtf8(req.path, "the request path"); !path_text.ok()) {
+    WriteProblem(res, BadRequest(path_text.message(), "path"), QuoteForMessage(req.path));
+    return;
+  }
   const std::vector<std::string> segments = SplitPath(req.path);
   const Route* route = nullptr;
   std::vector<std::string> params;
@@ -457,6 +466,12 @@ void Service::Impl::Dispatch(const httplib::Request& req, httplib::Response& res
 Problem Service::Impl::Prepare(Call& call, const Route& route) {
   // Query parameters: only the documented ones, each once (tag may repeat).
   for (const auto& [key, value] : call.query) {
+    if (Status text = CheckUtf8(key, "a query parameter name"); !text.ok()) {
+      return BadRequest(text.message(), "query");
+    }
+    if (Status text = CheckUtf8(value, "query parameter '" + key + "'"); !text.ok()) {
+      return BadRequest(text.message(), key);
+    }
     bool known = false;
     for (const std::string& name : route.query) known = known || key == name;
     if (!known) {

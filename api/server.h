@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "db/status.h"
+#include "db/work_limits.h"
 
 namespace motionkb {
 
@@ -23,7 +24,7 @@ namespace motionkb {
 struct ServiceLimits {
   size_t max_upload_bytes = 64u << 20;  // a motion file or an import request
   size_t max_json_bytes = 1u << 20;     // a JSON request (queries, limits, groups)
-  int64_t max_frames_per_clip = 1'000'000;
+  WorkLimits work;  // frames, fps, joints, keys of what one request may make (db/work_limits.h)
   int default_page_size = 50;  // GET /v1/clips without ?limit=
   int max_page_size = 1000;
   int max_json_frames = 20'000;           // frames in one ?format=json response (f32 has no limit)

@@ -16,9 +16,12 @@ add_library(motionkb_db
   library.cpp
   library_analysis.cpp
   library_schema.cpp
+  names.cpp
   skeleton.cpp
   sqlite.cpp
   status.cpp
+  utf8.cpp
+  work_limits.cpp
 )
 target_include_directories(motionkb_db PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(motionkb_db PUBLIC glm::glm SQLite::SQLite3 PRIVATE PkgConfig::XXHASH)

@@ -5,11 +5,13 @@ add_library(motionkb_importers
   bvh_reader.cpp
   bvh_writer.cpp
   csv_table.cpp
+  file_bytes.cpp
   float_text.cpp
   gltf_extras.cpp
   gltf_reader.cpp
   gltf_writer.cpp
   json_clip.cpp
+  json_text.cpp
   mannequin.cpp
   mesh_skinning.cpp
   name_pattern.cpp

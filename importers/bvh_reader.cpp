@@ -10,6 +10,8 @@
 #include <unordered_set>
 
 #include "db/content_hash.h"
+#include "db/utf8.h"
+#include "importers/file_bytes.h"
 #include "importers/float_text.h"
 
 namespace motionkb {
@@ -172,25 +174,9 @@ float DetectUnitScale(const Skeleton& skeleton) {
 Result<ImportedMotion> BvhReader::ReadFile(const std::string& path,
                                            const BvhImportOptions& options) {
   // A folder opens, but ftell then reports a huge size that resize() throws on.
-  std::error_code dir_ec;
-  if (std::filesystem::is_directory(path, dir_ec)) {
-    return Status::IoError(path + ": is a folder, not a file");
-  }
-  std::FILE* file = std::fopen(path.c_str(), "rb");
-  if (file == nullptr) {
-    return Status::IoError(path + ": cannot open: " + std::strerror(errno));
-  }
-  std::fseek(file, 0, SEEK_END);
-  const long size = std::ftell(file);
-  std::fseek(file, 0, SEEK_SET);
-  if (size < 0) {
-    std::fclose(file);
-    return Status::IoError(path + ": cannot tell its size");
-  }
-  file_bytes_.resize(static_cast<size_t>(size));
-  const size_t read = std::fread(file_bytes_.data(), 1, file_bytes_.size(), file);
-  std::fclose(file);
-  if (read != file_bytes_.size()) return Status::IoError(path + ": short read");
+  auto bytes = ReadFileBytes(path);
+  if (!bytes.ok()) return bytes.status();
+  file_bytes_ = std::move(bytes).value();
 
   auto motion = Parse(file_bytes_, path, options);
   if (!motion.ok()) return motion;
@@ -245,6 +231,15 @@ Result<ImportedMotion> BvhReader::Parse(std::string_view text, std::string_view 
       }
       if (skeleton.joints.size() >= kMaxJoints) {
         return in.Error("more than " + std::to_string(kMaxJoints) + " joints");
+      }
+      if (Status s = options.limits.CheckJoints(static_cast<int64_t>(skeleton.joints.size()) + 1,
+                                                "HIERARCHY");
+          !s.ok()) {
+        return in.Error(s.message());
+      }
+      // The library's text rule (db/utf8.h), with the line the name is on.
+      if (Status s = CheckUtf8(name, "joint name " + QuoteForMessage(name)); !s.ok()) {
+        return in.Error(s.message());
       }
       Joint joint;
       joint.name = std::string(name);
@@ -343,9 +338,11 @@ Result<ImportedMotion> BvhReader::Parse(std::string_view text, std::string_view 
   MOTIONKB_RETURN_IF_ERROR(in.Expect("Frames:"));
   int64_t frames = 0;
   MOTIONKB_RETURN_IF_ERROR(in.Number("a whole number of frames", &frames));
-  if (frames < 1 || frames > options.max_frames) {
-    return in.Error("Frames: " + std::to_string(frames) + " is outside 1 to " +
-                    std::to_string(options.max_frames));
+  if (frames < 1) return in.Error("Frames: " + std::to_string(frames) + " is below 1");
+  if (Status s = options.limits.CheckFrames(static_cast<double>(frames),
+                                            static_cast<int64_t>(skeleton.joints.size()), "Frames");
+      !s.ok()) {
+    return in.Error(s.message());
   }
   MOTIONKB_RETURN_IF_ERROR(in.Expect("Frame"));
   MOTIONKB_RETURN_IF_ERROR(in.Expect("Time:"));
@@ -353,6 +350,9 @@ Result<ImportedMotion> BvhReader::Parse(std::string_view text, std::string_view 
   MOTIONKB_RETURN_IF_ERROR(in.Number("a frame time in seconds", &frame_time));
   if (!(frame_time > 0.0) || frame_time > 3600.0) {
     return in.Error("Frame Time must be positive seconds, found " + std::to_string(frame_time));
+  }
+  if (Status s = options.limits.CheckFps(1.0 / frame_time, "Frame Time"); !s.ok()) {
+    return in.Error(s.message());
   }
   // Each value needs at least one digit and one separator, so a count the bytes cannot hold
   // is caught before anything is allocated.

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "db/status.h"
+#include "db/work_limits.h"
 #include "importers/imported_motion.h"
 
 namespace motionkb {
@@ -21,8 +22,8 @@ struct BvhImportOptions {
   // Metres per source unit (0.01 for centimetres); 0 detects it from the rest pose's size.
   float scale = 0.0f;
   UpAxis up = UpAxis::kY;  // the source's up axis; kZ rotates the motion into Y-up
-  // Frames: counts above this are rejected before anything is allocated.
-  int64_t max_frames = 10'000'000;
+  // Frames, frame rate and joints over these are rejected before anything is allocated.
+  WorkLimits limits;
 };
 
 // Metres per unit guessed from a rest pose's size: the longest path between two leaves

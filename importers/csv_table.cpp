@@ -508,6 +508,13 @@ Result<ImportedMotion> ParseCsvTable(std::string_view text, std::string_view lab
   } else {
     clip.fps = 30.0;
   }
+  if (Status s = options.limits.CheckFps(clip.fps, std::string(label) + ": the time column");
+      !s.ok()) {
+    return s;
+  }
+  if (Status s = options.limits.CheckFrames(frames, skeleton.joint_count(), label); !s.ok()) {
+    return s;
+  }
   if (any_translation) clip.translations = std::move(joint_translations);
   const fs::path file(std::string{label});
   clip.name = file.stem().string();
@@ -516,14 +523,6 @@ Result<ImportedMotion> ParseCsvTable(std::string_view text, std::string_view lab
   Status valid = clip.Validate(motion.skeleton);
   if (!valid.ok()) return Status::InvalidArgument(std::string(label) + ": " + valid.message());
   return motion;
-}
-
-Result<std::string> ReadTextFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::IoError(path + ": cannot open");
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) return Status::IoError(path + ": cannot read");
-  return bytes;
 }
 
 }  // namespace motionkb

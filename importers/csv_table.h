@@ -19,6 +19,7 @@
 #include "db/euler.h"
 #include "db/skeleton.h"
 #include "db/status.h"
+#include "db/work_limits.h"
 #include "importers/imported_motion.h"
 
 namespace motionkb {
@@ -36,6 +37,7 @@ Status WriteCsvTable(const Skeleton& skeleton, const Clip& clip, const CsvExport
 struct CsvImportOptions {
   double fps = 0.0;  // 0: from the time column (30 for a one-frame table)
   int64_t max_rows = 100'000'000;
+  WorkLimits limits;  // the frame rate the time column gives, frames x joints
 };
 
 // The joint names a table animates, in the order first seen; `label` prefixes errors. Lets a
@@ -47,8 +49,5 @@ Result<std::vector<std::string>> CsvJointNames(std::string_view text, std::strin
 Result<ImportedMotion> ParseCsvTable(std::string_view text, std::string_view label,
                                      const Skeleton& skeleton,
                                      const CsvImportOptions& options = {});
-
-// Reads the file's bytes (for CsvJointNames and ParseCsvTable).
-Result<std::string> ReadTextFile(const std::string& path);
 
 }  // namespace motionkb

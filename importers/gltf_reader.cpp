@@ -15,6 +15,7 @@
 #include <unordered_set>
 
 #include "db/content_hash.h"
+#include "importers/file_bytes.h"
 #include "importers/gltf_extras.h"
 
 namespace motionkb {
@@ -63,12 +64,12 @@ bool ReadFileInBase(std::vector<unsigned char>* out, std::string* err, const std
     if (err) *err += "'" + path + "' is outside the glTF file's folder\n";
     return false;
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    if (err) *err += "cannot open '" + path + "'\n";
+  auto bytes = ReadFileBytes(path);
+  if (!bytes.ok()) {
+    if (err) *err += bytes.status().message() + "\n";
     return false;
   }
-  out->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  out->assign(bytes->begin(), bytes->end());
   return true;
 }
 
@@ -665,6 +666,10 @@ Status Reader::BuildJoints(const std::vector<int>& seeds, int skin) {
   }
   // Names: the node's, made unique.
   std::unordered_set<std::string> names;
+  if (Status s = options_.limits.CheckJoints(static_cast<int64_t>(joint_nodes_.size()), "skin");
+      !s.ok()) {
+    return Error(s.message());
+  }
   skeleton_.joints.resize(joint_nodes_.size());
   for (size_t j = 0; j < joint_nodes_.size(); ++j) {
     const int n = joint_nodes_[j];
@@ -1036,18 +1041,15 @@ Status Reader::ReadAnimation(int index, ImportedMotions& out) {
     start = std::min<double>(start, track.times.front());
     end = std::max<double>(end, track.times.back());
   }
+  if (Status s = options_.limits.CheckFps(fps, label); !s.ok()) return Error(s.message());
   const double frames_exact = (end - start) * fps;
-  if (!(frames_exact < static_cast<double>(options_.max_frames))) {
-    return Error(label + " lasts " + std::to_string(end - start) + " s: at " + std::to_string(fps) +
-                 " fps that is more than " + std::to_string(options_.max_frames) + " frames");
+  const int joints = skeleton_.joint_count();
+  if (Status s = options_.limits.CheckFrames(std::floor(frames_exact + 1e-3) + 1, joints,
+                                             label + " (" + std::to_string(end - start) + " s)");
+      !s.ok()) {
+    return Error(s.message());
   }
   const int frames = static_cast<int>(std::floor(frames_exact + 1e-3)) + 1;
-  const int joints = skeleton_.joint_count();
-  if (static_cast<double>(frames) * joints > static_cast<double>(options_.max_samples)) {
-    return Error(label + " would be " + std::to_string(frames) + " frames of " +
-                 std::to_string(joints) + " joints, more than " +
-                 std::to_string(options_.max_samples) + " joint samples");
-  }
 
   Clip clip;
   clip.fps = fps;
@@ -1214,14 +1216,12 @@ Result<ImportedMotions> ParseGltf(std::string_view bytes, std::string_view file_
 }
 
 Result<ImportedMotions> ReadGltfFile(const std::string& path, const GltfImportOptions& options) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::IoError(path + ": cannot open");
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) return Status::IoError(path + ": cannot read");
+  auto bytes = ReadFileBytes(path);
+  if (!bytes.ok()) return bytes.status();
   const fs::path file(path);
   std::string base = file.parent_path().string();
   if (base.empty()) base = ".";
-  return ParseGltf(bytes, path, base, options);
+  return ParseGltf(*bytes, path, base, options);
 }
 
 }  // namespace motionkb

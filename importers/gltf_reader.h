@@ -16,6 +16,7 @@
 #include <string_view>
 
 #include "db/status.h"
+#include "db/work_limits.h"
 #include "importers/imported_motion.h"
 
 namespace motionkb {
@@ -26,10 +27,9 @@ struct GltfImportOptions {
   std::string skin;
   // Frames per second of the imported clips; 0 takes each animation's extras.fps, else 30.
   double fps = 0.0;
-  // Frames per clip: longer animations are rejected before anything is allocated.
-  int64_t max_frames = 10'000'000;
-  // Frames times joints per clip, likewise (20 million is 320 MB of rotations).
-  int64_t max_samples = 20'000'000;
+  // Frames, frames x joints, frame rate and joints per clip: over these an animation is
+  // rejected before anything is allocated.
+  WorkLimits limits;
 };
 
 // Reads a .gltf or .glb file (told apart by content, not by extension). External buffers are

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "importers/gltf_extras.h"
+#include "importers/json_text.h"
 
 namespace motionkb {
 namespace {
@@ -326,7 +327,7 @@ Status Writer::Serialize(std::string& out, std::string* external_buffer) {
     }
     document["buffers"][0]["uri"] = options_.buffer_uri;
     document["buffers"][0]["byteLength"] = moved.size();
-    out = document.dump(2);
+    out = JsonText(document, 2);
     external_buffer->assign(moved.begin(), moved.end());
   }
   return Status::Ok();

@@ -15,6 +15,8 @@
 #include "db/content_hash.h"
 #include "db/group_path.h"
 #include "importers/csv_table.h"
+#include "importers/file_bytes.h"
+#include "importers/json_text.h"
 
 namespace motionkb {
 namespace {
@@ -54,9 +56,7 @@ struct Path {
           if (!out.empty()) out += '.';
           out += p.key;
         } else {
-          out += "[" +
-                 json(std::string(p.key)).dump(-1, ' ', false, json::error_handler_t::replace) +
-                 "]";
+          out += "[" + JsonText(json(std::string(p.key))) + "]";
         }
       }
     }
@@ -560,6 +560,12 @@ Result<json> ParseDocument(std::string_view text, const std::string& label) {
     }
     return Status::InvalidArgument(label + ":" + std::to_string(line) + ":" +
                                    std::to_string(column) + ": JSON syntax error: " + reason);
+  } catch (const json::exception& e) {
+    // out_of_range 406, a number beyond double's range ("fps": 1e309): no position is given.
+    std::string reason = e.what();
+    const size_t bracket = reason.find("] ");
+    if (bracket != std::string::npos) reason = reason.substr(bracket + 2);
+    return Status::InvalidArgument(label + ": JSON number error: " + reason);
   }
 }
 
@@ -609,7 +615,7 @@ void AppendDegrees(std::string& out, float radians) {
 }
 
 void AppendString(std::string& out, std::string_view text) {
-  out += json(std::string(text)).dump(-1, ' ', false, json::error_handler_t::replace);
+  out += JsonText(json(std::string(text)));
 }
 
 void AppendVec3(std::string& out, const glm::vec3& v) {
@@ -756,7 +762,7 @@ void AppendHeader(ObjectWriter& fields, std::string& out, const Skeleton& skelet
 }  // namespace
 
 Result<JsonClip> ParseJsonClip(std::string_view text, const std::string& label,
-                               const SkeletonResolver& resolver) {
+                               const SkeletonResolver& resolver, const WorkLimits& limits) {
   auto parsed = ParseDocument(text, label);
   if (!parsed.ok()) return parsed.status();
   const json& root = *parsed;
@@ -802,6 +808,8 @@ Result<JsonClip> ParseJsonClip(std::string_view text, const std::string& label,
     }
   }
   MOTIONKB_RETURN_IF_ERROR(reader.GetPositive(root["fps"], top.Field("fps"), &fps));
+  if (Status s = limits.CheckFps(fps, ""); !s.ok())
+    return reader.Error(top.Field("fps"), s.message());
 
   JsonClip out;
   out.source_file = FileName(label);
@@ -829,6 +837,9 @@ Result<JsonClip> ParseJsonClip(std::string_view text, const std::string& label,
     return reader.Expected(skeleton_path, "a reference (string) or an inline skeleton (object)",
                            skeleton);
   }
+  const int64_t joints = out.skeleton.joint_count();
+  if (Status s = limits.CheckJoints(joints, ""); !s.ok())
+    return reader.Error(skeleton_path, s.message());
 
   if (has_frames) {
     Clip clip;
@@ -840,6 +851,12 @@ Result<JsonClip> ParseJsonClip(std::string_view text, const std::string& label,
     clip.skeleton_id = out.skeleton.id;
     clip.source_file = out.source_file;
     clip.content_hash = out.content_hash;
+    if (root["frames"].is_array()) {
+      if (Status s = limits.CheckFrames(static_cast<double>(root["frames"].size()), joints, "");
+          !s.ok()) {
+        return reader.Error(top.Field("frames"), s.message());
+      }
+    }
     MOTIONKB_RETURN_IF_ERROR(
         reader.ReadFrames(root["frames"], top.Field("frames"), out.skeleton, &clip));
     Status valid = clip.Validate(out.skeleton);
@@ -854,6 +871,15 @@ Result<JsonClip> ParseJsonClip(std::string_view text, const std::string& label,
     keys.fps = fps;
     keys.skeleton_id = out.skeleton.id;
     MOTIONKB_RETURN_IF_ERROR(reader.ReadKeys(root["keys"], top.Field("keys"), out.skeleton, &keys));
+    // Checked before anything is baked: duration x fps frames of every joint.
+    if (Status s = limits.CheckFrames(keys.duration * fps + 1.0, joints, ""); !s.ok()) {
+      return reader.Error(top.Field("keys").Field("duration"), s.message());
+    }
+    int64_t key_count = static_cast<int64_t>(keys.root_keys.size());
+    for (const auto& track : keys.rotation_keys) key_count += static_cast<int64_t>(track.size());
+    if (Status s = limits.CheckKeys(key_count, ""); !s.ok()) {
+      return reader.Error(top.Field("keys"), s.message());
+    }
     Status valid = keys.Validate(out.skeleton);  // what the fields alone cannot say (loop seams)
     if (!valid.ok()) return reader.Error(top.Field("keys"), valid.message());
     out.keys = std::move(keys);
@@ -861,10 +887,11 @@ Result<JsonClip> ParseJsonClip(std::string_view text, const std::string& label,
   return out;
 }
 
-Result<JsonClip> ReadJsonClipFile(const std::string& path, const SkeletonResolver& resolver) {
-  auto text = ReadTextFile(path);
+Result<JsonClip> ReadJsonClipFile(const std::string& path, const SkeletonResolver& resolver,
+                                  const WorkLimits& limits) {
+  auto text = ReadFileBytes(path);
   if (!text.ok()) return text.status();
-  return ParseJsonClip(*text, path, resolver);
+  return ParseJsonClip(*text, path, resolver, limits);
 }
 
 Result<Skeleton> ParseJsonSkeleton(std::string_view text, const std::string& label) {
@@ -878,7 +905,7 @@ Result<Skeleton> ParseJsonSkeleton(std::string_view text, const std::string& lab
 }
 
 Result<Skeleton> ReadJsonSkeletonFile(const std::string& path) {
-  auto text = ReadTextFile(path);
+  auto text = ReadFileBytes(path);
   if (!text.ok()) return text.status();
   return ParseJsonSkeleton(*text, path);
 }

@@ -17,6 +17,7 @@
 #include "db/keyframe_clip.h"
 #include "db/skeleton.h"
 #include "db/status.h"
+#include "db/work_limits.h"
 
 namespace motionkb {
 
@@ -38,10 +39,14 @@ struct JsonClip {
 
 // Parses a clip document. `label` names the document in messages (a path or file name);
 // `resolver` is called for a skeleton reference; a reference without a resolver is an error.
+// The frame rate, the frames the keys make (duration x fps), the keys and the joints are held
+// to `limits` before anything is baked.
 Result<JsonClip> ParseJsonClip(std::string_view text, const std::string& label,
-                               const SkeletonResolver& resolver = nullptr);
+                               const SkeletonResolver& resolver = nullptr,
+                               const WorkLimits& limits = {});
 Result<JsonClip> ReadJsonClipFile(const std::string& path,
-                                  const SkeletonResolver& resolver = nullptr);
+                                  const SkeletonResolver& resolver = nullptr,
+                                  const WorkLimits& limits = {});
 
 // A skeleton document ({"format": "motionkb-skeleton", "version": 1, ...}), limits included.
 Result<Skeleton> ParseJsonSkeleton(std::string_view text, const std::string& label);

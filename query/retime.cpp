@@ -14,8 +14,6 @@
 namespace motionkb {
 namespace {
 
-constexpr double kMaxFrames = 1e7;
-
 // Spherical interpolation between frames, for a joint the rotation spline cannot fit.
 glm::dquat SlerpFrames(const std::vector<glm::dquat>& frames, double fps, double t) {
   const double x = std::clamp(t * fps, 0.0, static_cast<double>(frames.size() - 1));
@@ -108,11 +106,8 @@ Result<Clip> RetimeClip(const Clip& clip, const Skeleton& skeleton, double new_d
     return Status::InvalidArgument("retime '" + clip.name + "': new duration " +
                                    std::to_string(new_duration) + " s is not positive");
   }
-  if (new_duration * clip.fps > kMaxFrames) {
-    return Status::InvalidArgument("retime '" + clip.name + "': new duration " +
-                                   std::to_string(new_duration) + " s at " +
-                                   std::to_string(clip.fps) + " fps is too many frames");
-  }
+  MOTIONKB_RETURN_IF_ERROR(options.limits.CheckFrames(
+      new_duration * clip.fps + 1.0, clip.joint_count, "retime '" + clip.name + "': duration"));
   const int source_frames = clip.frame_count();
   const int joints = clip.joint_count;
   const int frames = static_cast<int>(std::round(new_duration * clip.fps)) + 1;

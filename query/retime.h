@@ -7,6 +7,7 @@
 #include "db/clip.h"
 #include "db/skeleton.h"
 #include "db/status.h"
+#include "db/work_limits.h"
 
 namespace motionkb {
 
@@ -16,6 +17,7 @@ struct RetimeOptions {
   // the toe once the source's heel lifts) follows the source's, linearly interpolated between
   // source frames, by IK. Nothing happens without feet.
   bool plant_feet = true;
+  WorkLimits limits;  // the output's frames (new duration x fps)
 };
 
 // The clip spread over `new_duration` seconds at the same fps: round(new_duration * fps) + 1

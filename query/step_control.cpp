@@ -62,6 +62,9 @@ Result<StepResult> FitSteps(const PreparedCycle& cycle, const StepRequest& reque
   // Retime so that the N-th onset (phase N / 2) falls on a whole frame.
   const double fps = cycle.clip->fps;
   const double seconds = 0.5 * n * cycle.duration;
+  MOTIONKB_RETURN_IF_ERROR(request.limits.CheckFrames(
+      (seconds + std::max(0.0, request.hold_seconds)) * fps + 1.0, cycle.clip->joint_count,
+      "distance " + std::to_string(distance) + " m in " + std::to_string(n) + " steps"));
   const int frames = std::max(1, static_cast<int>(std::lround(seconds * fps)));
   options.time_scale = frames / (seconds * fps);
   options.duration = frames / fps;

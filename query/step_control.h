@@ -6,6 +6,7 @@
 // most half a frame) and its travel scaled (stride scaling, with the feet planted by IK) so
 // that the pelvis ends D from where it started, within 2 cm.
 
+#include "db/work_limits.h"
 #include "query/locomotion_blend.h"
 
 namespace motionkb {
@@ -16,6 +17,7 @@ struct StepRequest {
   double min_step = 0.0;       // m: shortest allowed step; 0: 0.8 x the cycle's
   double max_step = 0.0;       // m: longest allowed step; 0: 1.2 x the cycle's
   double hold_seconds = 0.25;  // the stop: the last pose (on the N-th onset) is held this long
+  WorkLimits limits;           // the output's frames (N steps at the cycle's cadence and fps)
 };
 
 struct StepResult {

@@ -331,6 +331,12 @@ Result<SynthesisResult> Synthesize(Library& library, const ClipIndex& index,
   if (!chosen.ok()) return chosen.status();
   auto loaded = LoadCycles(library, *chosen);
   if (!loaded.ok()) return loaded.status();
+  if (!loaded->sources.empty()) {
+    // Checked before anything is blended: the output is `duration` at the sources' rate.
+    const Clip& first = loaded->sources.front()->clip;
+    MOTIONKB_RETURN_IF_ERROR(request.limits.CheckFrames(request.duration * first.fps + 1.0,
+                                                        first.joint_count, "duration"));
+  }
   auto result = SynthesizeFromCycles(loaded->cycles, loaded->weights, request.speed,
                                      request.turn_rate, request.duration, request.correct);
   if (!result.ok()) return result.status();

@@ -12,6 +12,7 @@
 
 #include "db/clip_index.h"
 #include "db/library.h"
+#include "db/work_limits.h"
 #include "query/locomotion_blend.h"
 #include "query/motion_quality.h"
 #include "query/search.h"
@@ -27,6 +28,7 @@ struct SynthesisRequest {
   double duration = 0.0;           // s of output; 0: one cycle
   int max_sources = 3;             // 1..3 cycles are blended
   bool correct = true;             // measure and correct (otherwise the raw blend)
+  WorkLimits limits;               // the output's frames (duration x the sources' fps)
 };
 
 // Bounds of the correction step: the blended cycle's duration (or its stride, for a single

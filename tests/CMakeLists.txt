@@ -41,6 +41,7 @@ motionkb_test(db_tests
   group_path_test.cpp
   library_test.cpp
   skeleton_test.cpp
+  text_rules_test.cpp
 )
 
 # importers/: BVH in and out, file-name patterns.
@@ -134,6 +135,7 @@ motionkb_test(json_tests
   json_cli_test.cpp
   json_clip_test.cpp
   json_schema_test.cpp
+  work_limits_test.cpp
 )
 target_link_libraries(json_tests PRIVATE motionkb_api)
 

@@ -765,20 +765,22 @@ TEST(BvhReaderTest, AbsurdFramesCountFailsFastWithoutAllocating) {
   const int frames_line = 8;
   const int frame_time_line = 9;
 
-  // Above max_frames (10 000 000 by default): rejected by the limit.
+  // Above the frames limit (WorkLimits: 200 000 by default): rejected by the limit, naming
+  // the flag that raises it.
   g_largest_allocation = 0;
-  EXPECT_TRUE(
-      FailsAt(file("1000000000"), frames_line, {"Frames: 1000000000 is outside 1 to 10000000"}));
+  EXPECT_TRUE(FailsAt(file("1000000000"), frames_line,
+                      {"Frames: 1000000000 frames is above the limit of 200000 (--max-frames)"}));
   EXPECT_LT(g_largest_allocation.load(), size_t{1} << 20);
 
   // Within the limit, or with no limit: rejected because the bytes cannot hold that many lines.
   BvhImportOptions unlimited = Scale(1.0f);
-  unlimited.max_frames = std::numeric_limits<int64_t>::max();
+  unlimited.limits.max_frames = std::numeric_limits<int64_t>::max();
+  unlimited.limits.max_samples = std::numeric_limits<int64_t>::max();
   struct Case {
     std::string count;
     BvhImportOptions options;
   };
-  for (const Case& c : {Case{"5000000", Scale(1.0f)}, Case{"1000000000", unlimited}}) {
+  for (const Case& c : {Case{"150000", Scale(1.0f)}, Case{"1000000000", unlimited}}) {
     SCOPED_TRACE(c.count);
     g_largest_allocation = 0;
     EXPECT_TRUE(FailsAt(file(c.count), frame_time_line,

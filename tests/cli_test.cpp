@@ -226,3 +226,57 @@ TEST_F(CliTest, ReimportingTheSameFilesChangesNothing) {
 
 }  // namespace
 }  // namespace motionkb
+
+namespace motionkb {
+namespace {
+
+// The library's text rule (db/utf8.h) at the command line: a file name in Latin-1 imports
+// under its name read as Latin-1 and every --json reader after it prints valid JSON; a joint
+// name that is not UTF-8 fails naming the file, the line and the byte.
+TEST_F(CliTest, LatinOneFileNamesImportAndEveryJsonReaderStillWorks) {
+  const std::string latin1 = temp_.Write("in/caf\xE9.bvh", WalkBvh(12));
+  auto import = Motionkb({"import", latin1, "--group", "text", "--json"});
+  ASSERT_EQ(import.exit_code, 0) << import.err;
+  EXPECT_TRUE(nlohmann::json::accept(import.out)) << import.out;
+  for (const std::vector<std::string>& read : {std::vector<std::string>{"ls", "--json"},
+                                               {"ls", "--clips", "--json"},
+                                               {"show", "caf\xC3\xA9", "--json"},
+                                               {"query", "search", "--type", "text", "--json"},
+                                               {"check", "--json"}}) {
+    SCOPED_TRACE(read.front());
+    auto run = Motionkb(read);
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    nlohmann::json parsed;
+    ASSERT_NO_THROW(parsed = nlohmann::json::parse(run.out)) << run.out;
+  }
+  auto show = Motionkb({"show", "caf\xC3\xA9", "--json"});
+  EXPECT_EQ(nlohmann::json::parse(show.out)["name"], "caf\xC3\xA9");
+
+  std::string bad_joint = WalkBvh(3);
+  bad_joint.replace(bad_joint.find("JOINT Spine"), 11, "JOINT Sp\xFFne");
+  const std::string bad = temp_.Write("in/bad_joint.bvh", bad_joint);
+  auto refused = Motionkb({"import", bad});
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_NE(refused.err.find("bad_joint.bvh:6:"), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("not valid UTF-8 (byte 2 is 0xFF)"), std::string::npos) << refused.err;
+}
+
+TEST_F(CliTest, ClipNamesThatArePathsAreRefusedEverywhere) {
+  ASSERT_EQ(Motionkb({"import", good_a_}).exit_code, 0);
+  for (const std::string name : {"../../x", "/tmp/x", "a\\b", ".."}) {
+    auto mv = Motionkb({"mv", "studio_walk_slow_01", "g", "--rename", name});
+    EXPECT_EQ(mv.exit_code, 1) << name;
+    EXPECT_NE(mv.err.find("clip name"), std::string::npos) << mv.err;
+  }
+  // A group's default export file name (its last segment) stays in the working folder.
+  ASSERT_EQ(Motionkb({"mv", "studio_walk_slow_01", "a/b"}).exit_code, 0);
+  // (The env prefix runs the command in the scratch folder.)
+  auto run = Motionkb({"export", "--group", "a/b", "--format", "bvh"}, true,
+                      "cd " + ShellQuoted(temp_.path().string()) + " &&");
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.err.find("wrote b.bvh"), std::string::npos) << run.err;
+  EXPECT_TRUE(std::filesystem::exists(temp_.path() / "b.bvh"));
+}
+
+}  // namespace
+}  // namespace motionkb

@@ -1,11 +1,16 @@
 #include "tests/service_support.h"
 
+#include <arpa/inet.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstring>
 #include <fstream>
@@ -139,6 +144,35 @@ std::string MarkedBvh(int frames, double marker) {
     text << marker * 100 << " 90 " << f << " 0 0 0 " << marker << " 0 0 0 0 0\n";
   }
   return text.str();
+}
+
+RawExchange SendRaw(int port, const std::string& bytes) {
+  RawExchange out;
+  out.fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<uint16_t>(port));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  EXPECT_EQ(::connect(out.fd, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  EXPECT_EQ(::send(out.fd, bytes.data(), bytes.size(), MSG_NOSIGNAL),
+            static_cast<ssize_t>(bytes.size()));
+  return out;
+}
+
+void ReadUntilClosed(RawExchange& exchange, int guard_seconds) {
+  timeval timeout{guard_seconds, 0};
+  setsockopt(exchange.fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  char buffer[4096];
+  while (true) {
+    const ssize_t n = ::recv(exchange.fd, buffer, sizeof buffer, 0);
+    if (n > 0) {
+      exchange.reply.append(buffer, static_cast<size_t>(n));
+      continue;
+    }
+    exchange.closed = n == 0 || errno == ECONNRESET;
+    break;
+  }
+  ::close(exchange.fd);
 }
 
 }  // namespace motionkb::testing

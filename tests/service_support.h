@@ -45,4 +45,17 @@ class ServerProcess {
 // about Z.
 std::string MarkedBvh(int frames, double marker);
 
+// Bytes a client sends on a connection of its own, and what the server answers until it closes
+// the connection. `closed` is false when it stayed silent for `guard_seconds` instead (a
+// generous bound: the server's own timeouts are what the tests rely on).
+struct RawExchange {
+  int fd = -1;
+  std::string reply;
+  bool closed = false;
+};
+// Connects to 127.0.0.1:`port` and sends `bytes` (any bytes: no client library in between).
+RawExchange SendRaw(int port, const std::string& bytes);
+// Reads what the server answers until it closes, then closes the socket.
+void ReadUntilClosed(RawExchange& exchange, int guard_seconds = 30);
+
 }  // namespace motionkb::testing

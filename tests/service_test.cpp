@@ -27,6 +27,7 @@
 #include "db/clip_index.h"
 #include "db/frame_blob.h"
 #include "db/library.h"
+#include "db/utf8.h"
 #include "importers/bvh_reader.h"
 #include "query/transition.h"
 #include "tests/service_support.h"
@@ -38,6 +39,9 @@ namespace {
 
 using nlohmann::json;
 using testing::MarkedBvh;
+using testing::RawExchange;
+using testing::ReadUntilClosed;
+using testing::SendRaw;
 using testing::ServerProcess;
 using testing::TempDir;
 
@@ -897,44 +901,6 @@ TEST_F(ServiceTest, IdleConnectionsAreClosed) {
   ::close(fd);
   EXPECT_EQ(n, 0);
   EXPECT_LT(waited, 8.0);
-}
-
-// Bytes a client sends on a connection of its own, and what the server answers until it closes
-// the connection. `closed` is false when it stayed silent for `guard_seconds` instead (a
-// generous bound: the server's own timeouts are what the tests rely on).
-struct RawExchange {
-  int fd = -1;
-  std::string reply;
-  bool closed = false;
-};
-
-RawExchange SendRaw(int port, const std::string& bytes) {
-  RawExchange out;
-  out.fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<uint16_t>(port));
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  EXPECT_EQ(::connect(out.fd, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
-  EXPECT_EQ(::send(out.fd, bytes.data(), bytes.size(), MSG_NOSIGNAL),
-            static_cast<ssize_t>(bytes.size()));
-  return out;
-}
-
-void ReadUntilClosed(RawExchange& exchange, int guard_seconds = 30) {
-  timeval timeout{guard_seconds, 0};
-  setsockopt(exchange.fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
-  char buffer[4096];
-  while (true) {
-    const ssize_t n = ::recv(exchange.fd, buffer, sizeof buffer, 0);
-    if (n > 0) {
-      exchange.reply.append(buffer, static_cast<size_t>(n));
-      continue;
-    }
-    exchange.closed = n == 0 || errno == ECONNRESET;
-    break;
-  }
-  ::close(exchange.fd);
 }
 
 TEST_F(ServiceTest, StalledBodiesGetA408AndStalledHeadersAClosedConnection) {
@@ -2178,6 +2144,125 @@ TEST_F(ServiceTest, UnknownClipsInSampleAndBlendAreNotFoundsNamingTheField) {
                                 {"from", {{"clip", "#9999"}, {"frame", 5}}},
                                 {"to", {{"clip", "walk_b"}, {"frame", 0}}}}),
                      404, "from.clip");
+}
+
+}  // namespace
+}  // namespace motionkb
+
+namespace motionkb {
+namespace {
+
+// The status code of a raw exchange's first answer ("HTTP/1.1 400 ..." -> 400), 0 for none.
+int RawStatus(const RawExchange& exchange) {
+  if (exchange.reply.compare(0, 9, "HTTP/1.1 ") != 0) return 0;
+  return std::atoi(exchange.reply.c_str() + 9);
+}
+
+// One request on its own connection, bytes as given (no client library to encode them).
+RawExchange Exchange(int port, const std::string& request_line, const std::string& headers = "",
+                     const std::string& body = "") {
+  std::string bytes = request_line + "\r\nHost: x\r\nConnection: close\r\n" + headers;
+  if (!body.empty()) bytes += "Content-Length: " + std::to_string(body.size()) + "\r\n";
+  bytes += "\r\n" + body;
+  RawExchange exchange = SendRaw(port, bytes);
+  ReadUntilClosed(exchange);
+  return exchange;
+}
+
+TEST_F(ServiceTest, InvalidUtf8InEveryPartOfARequestIsAFourHundredAndTheServiceGoesOn) {
+  Start();
+  const std::string before = Fingerprint();
+  const std::string admin = "Authorization: Bearer " + tokens_.at("admin") + "\r\n";
+  const std::string json_type = "Content-Type: application/json\r\n";
+  struct Case {
+    std::string line, headers, body;
+    int status;
+  };
+  const std::vector<Case> cases = {
+      {"GET /%FF HTTP/1.1", "", "", 400},
+      {"GET /v1/health%FF HTTP/1.1", "", "", 400},
+      {"GET /v1/clips/%FF HTTP/1.1", admin, "", 400},
+      {"GET /\xFF HTTP/1.1", "", "", 400},
+      {"GET /v1/clips?group=%FF HTTP/1.1", admin, "", 400},
+      {"GET /v1/clips?q=caf%E9 HTTP/1.1", admin, "", 400},
+      {"GET /v1/clips?%FF=1 HTTP/1.1", admin, "", 400},
+      {"PUT /v1/groups/g%FF HTTP/1.1", admin, "", 400},
+      {"POST /v1/clips?name=bad%FF HTTP/1.1", admin + "Content-Type: application/x-bvh\r\n",
+       MarkedBvh(5, 1.0), 400},
+      {"POST /v1/clips?name=ok&tag=style%3D%FF HTTP/1.1",
+       admin + "Content-Type: application/x-bvh\r\n", MarkedBvh(5, 1.0), 400},
+      {"POST /v1/clips?name=ok&description=%FF HTTP/1.1",
+       admin + "Content-Type: application/x-bvh\r\n", MarkedBvh(5, 1.0), 400},
+      {"POST /v1/search HTTP/1.1", admin + json_type, "{\"text\": \"\xFF\"}", 400},
+      {"POST /v1/search HTTP/1.1", admin + json_type, "{\"text\": \"\\udcff\"}", 400},
+      {"POST /v1/search HTTP/1.1", admin + json_type, "{\"speed\": 1e309}", 400},
+      {"POST /v1/sample HTTP/1.1", admin + json_type, "{\"clip\": \"walk_a\", \"time\": -1e999}",
+       400},
+      {"GET /v1/health HTTP/1.1", "Authorization: Bearer \xFF\xFE\r\n", "", 401},
+      {"GET /v1/clips HTTP/1.1", "Authorization: Bearer \xFF\r\n", "", 401},
+      {"GET /v1/groups HTTP/1.1", admin + "X-Note: caf\xE9\r\nIf-None-Match: \"\xFF\"\r\n", "",
+       200},
+      {"POST /v1/search HTTP/1.1", admin + "Content-Type: application/\xFFjson\r\n", "{}", 415},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(QuoteForMessage(c.line + " " + c.headers));
+    RawExchange exchange = Exchange(server_.port(), c.line, c.headers, c.body);
+    EXPECT_EQ(RawStatus(exchange), c.status) << exchange.reply;
+    EXPECT_LT(RawStatus(exchange), 500) << exchange.reply;
+    const size_t body = exchange.reply.find("\r\n\r\n");
+    if (RawStatus(exchange) >= 400 && body != std::string::npos) {
+      // The problem itself is valid UTF-8 JSON.
+      EXPECT_TRUE(json::accept(exchange.reply.substr(body + 4))) << exchange.reply;
+    }
+  }
+  // Alive, and every read still answers for everyone.
+  for (const char* path : {"/v1/health", "/v1/clips", "/v1/skeletons", "/v1/groups"}) {
+    auto res = client_->Get(path, As("reader"));
+    ASSERT_TRUE(res) << path;
+    EXPECT_EQ(res->status, 200) << path;
+  }
+  auto search = client_->Post("/v1/search", As("reader"), "{}", "application/json");
+  ASSERT_TRUE(search);
+  EXPECT_EQ(search->status, 200);
+  EXPECT_EQ(Fingerprint(), before);
+  EXPECT_EQ(::kill(server_.pid(), 0), 0);
+}
+
+TEST_F(ServiceTest, ClipNamesThatArePathsAndHugeKeyframeRatesAreRefused) {
+  Start();
+  const std::string before = Fingerprint();
+  for (const std::string name : {"..%2F..%2Fx", "%2Fetc%2Fpasswd", "a%5Cb", "..", "%23"}) {
+    auto res = client_->Post("/v1/clips?name=" + name, As("author"), MarkedBvh(5, 1.0),
+                             "application/x-bvh");
+    ASSERT_TRUE(res);
+    EXPECT_EQ(res->status, 400) << name << ": " << res->body;
+    EXPECT_NE(res->body.find("clip name"), std::string::npos) << res->body;
+  }
+  // 454,545 fps: a few hundred bytes that once stored a million frames.
+  json keys = {
+      {"format", "motionkb-clip"},
+      {"version", 1},
+      {"name", "tiny"},
+      {"fps", 454545},
+      {"skeleton",
+       {{"name", "two"},
+        {"joints",
+         {{{"name", "Hips"}, {"parent", nullptr}, {"offset", {0, 0.9, 0}}},
+          {{"name", "Spine"}, {"parent", "Hips"}, {"offset", {0, 0.1, 0}}}}}}},
+      {"keys",
+       {{"duration", 2.2},
+        {"root",
+         {{{"t", 0}, {"position", {0, 0.9, 0}}}, {{"t", 2.2}, {"position", {1, 0.9, 0}}}}}}}};
+  auto res = client_->Post("/v1/clips", As("author"), keys.dump(), "application/json");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 400) << res->body;
+  EXPECT_NE(res->body.find("--max-fps"), std::string::npos) << res->body;
+  std::string overflow = keys.dump();
+  overflow.replace(overflow.find("\"fps\":454545"), 12, "\"fps\":1e309");
+  res = client_->Post("/v1/clips", As("author"), overflow, "application/json");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 400) << res->body;
+  EXPECT_EQ(Fingerprint(), before);
 }
 
 }  // namespace
