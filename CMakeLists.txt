@@ -9,6 +9,9 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(MOTIONKB_WERROR "Treat warnings as errors" OFF)
 option(MOTIONKB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MOTIONKB_BUILD_TESTS "Build the test suite" ON)
+# The libFuzzer targets in fuzz/ (clang only; the "fuzz" preset, ./run fuzz). Every library is
+# then built with the fuzzer's coverage instrumentation and ASan + UBSan.
+option(MOTIONKB_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
@@ -20,6 +23,18 @@ if(MOTIONKB_WERROR)
 endif()
 if(MOTIONKB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(MOTIONKB_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MOTIONKB_BUILD_FUZZERS needs clang++ (libFuzzer); use the fuzz preset")
+  endif()
+  # fuzzer-no-link: coverage for libFuzzer without its main(); the targets link -fsanitize=fuzzer
+  # (fuzz/CMakeLists.txt). UB aborts, so libFuzzer records it as a crash.
+  # -Wno-unknown-warning-option: the sources' GCC-only -Wno-... flags.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all -Wno-unknown-warning-option)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -40,4 +55,7 @@ add_subdirectory(api)
 if(MOTIONKB_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(MOTIONKB_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
