@@ -2,6 +2,7 @@
 add_library(motionkb_api
   bench_authoring.cpp
   bench_blend.cpp
+  bench_front.cpp
   bench_gltf.cpp
   bench_import.cpp
   bench_locomotion.cpp
@@ -18,6 +19,8 @@ add_library(motionkb_api
   library_import.cpp
   # The HTTP service (motionkb serve): framework, routes, roles, problem details.
   auth.cpp
+  http_framing.cpp
+  http_front.cpp
   problem.cpp
   routes.cpp
   serve_cli.cpp

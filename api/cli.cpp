@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "api/bench_authoring.h"
+#include "api/bench_front.h"
 #include "api/bench_gltf.h"
 #include "api/bench_import.h"
 #include "api/cli_analysis.h"
@@ -684,6 +685,17 @@ bench_bake->add_option("--keys", bench_bake_args.keys, "keys per track (default 
 bench_bake->add_option("--repeat", bench_bake_args.repeat, "runs per measurement (default 200)")
     ->check(CLI::Range(1, 100'000));
 bench_bake->callback([&] { run = [&] { return RunBakeBenchmark(bench_bake_args); }; });
+
+BenchSlowClientsArgs bench_slow_args;
+auto* bench_slow = bench->add_subcommand(
+    "slow-clients", "health and search latency with and without N dripping clients, as JSON");
+bench_slow->add_option("--clients", bench_slow_args.clients, "dripping connections (default 1000)")
+    ->check(CLI::Range(1, 100'000));
+bench_slow->add_option("--probes", bench_slow_args.probes, "probes of each kind (default 200)")
+    ->check(CLI::Range(1, 100'000));
+bench_slow->add_option("--threads", bench_slow_args.threads, "service workers (default: serve's)")
+    ->check(CLI::Range(0, 1024));
+bench_slow->callback([&] { run = [&] { return RunSlowClientsBenchmark(bench_slow_args); }; });
 
 const auto service_commands = AddServiceCommands(app, g.library, run);
 const auto analysis_commands = AddAnalysisCommands(app, *bench, g.library, g.json, run);

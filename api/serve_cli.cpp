@@ -14,7 +14,9 @@ struct ServiceCommands {
   ServiceOptions serve;
   double max_upload_mib = 64;
   double max_json_kib = 1024;
-  int64_t body_timeout = 60, io_timeout = 5, keep_alive = 5, shutdown_grace = 10;
+  int64_t header_timeout = 10, body_timeout = 60, io_timeout = 5, keep_alive = 5,
+          shutdown_grace = 10;
+  double max_header_kib = 8;
   std::string role = "reader", name, tokens_file;
   bool json = false;
   int64_t token_id = 0;
@@ -143,12 +145,28 @@ std::shared_ptr<ServiceCommands> AddServiceCommands(CLI::App& app, const std::st
   serve->add_option("--max-page", limits.max_page_size, "most clips in one page (default 1000)")
       ->check(CLI::Range(1, 100'000));
   serve
+      ->add_option("--header-timeout", a.header_timeout,
+                   "seconds a request's line and headers may take to arrive (default 10)")
+      ->check(CLI::Range(int64_t{1}, int64_t{3600}));
+  serve
+      ->add_option("--max-header-kib", a.max_header_kib,
+                   "largest header block of a request, in KiB (default 8; over it: 431)")
+      ->check(CLI::Range(1.0, 1024.0));
+  serve
+      ->add_option("--max-connections", limits.max_connections,
+                   "open connections in all (default 10000; over it: 503)")
+      ->check(CLI::Range(1, 1'000'000));
+  serve
+      ->add_option("--max-connections-per-client", limits.max_connections_per_client,
+                   "open connections from one IP address (default 64; over it: 503)")
+      ->check(CLI::Range(1, 1'000'000));
+  serve
       ->add_option("--body-timeout", a.body_timeout,
                    "seconds a request body may take to arrive (default 60)")
       ->check(CLI::Range(int64_t{1}, int64_t{86400}));
   serve
       ->add_option("--io-timeout", a.io_timeout,
-                   "seconds one socket read or write may stall (default 5)")
+                   "seconds a client may leave between bytes it sends or reads (default 5)")
       ->check(CLI::Range(int64_t{1}, int64_t{3600}));
   serve
       ->add_option("--keep-alive", a.keep_alive,
@@ -164,6 +182,8 @@ std::shared_ptr<ServiceCommands> AddServiceCommands(CLI::App& app, const std::st
       c.serve.library = library;
       c.serve.limits.max_upload_bytes = static_cast<size_t>(c.max_upload_mib * 1048576.0);
       c.serve.limits.max_json_bytes = static_cast<size_t>(c.max_json_kib * 1024.0);
+      c.serve.limits.header_timeout = std::chrono::seconds(c.header_timeout);
+      c.serve.limits.max_header_bytes = static_cast<size_t>(c.max_header_kib * 1024.0);
       c.serve.limits.body_timeout = std::chrono::seconds(c.body_timeout);
       c.serve.limits.io_timeout = std::chrono::seconds(c.io_timeout);
       c.serve.limits.keep_alive_timeout = std::chrono::seconds(c.keep_alive);

@@ -318,20 +318,17 @@ Status Service::Impl::Open() {
   if (threads <= 0) {
     threads = std::max(8, 4 * static_cast<int>(std::thread::hardware_concurrency()));
   }
-  http_.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
-  http_.set_tcp_nodelay(true);
+  // The front (api/http_front.h) owns the sockets and the worker threads and frames requests;
+  // httplib parses, routes and answers each whole request it is handed. The settings below
+  // only shape what httplib writes (the Keep-Alive header) and reads (the body limit).
   http_.set_payload_max_length(std::max(limits.max_upload_bytes, limits.max_json_bytes));
-  http_.set_read_timeout(limits.io_timeout.count(), 0);
-  http_.set_write_timeout(limits.io_timeout.count(), 0);
   http_.set_keep_alive_timeout(limits.keep_alive_timeout.count());
   http_.set_keep_alive_max_count(static_cast<size_t>(std::max(1, limits.keep_alive_max_requests)));
 
   // GET and HEAD are answered here, before httplib's regex routing; other methods go through
   // the catch-all handlers below so that bodies can be streamed with a limit.
   http_.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
-    if (t_request.active) --in_flight_;  // the last request on this thread never logged
     t_request = {Clock::now(), nullptr, Role::kNone, true};
-    ++in_flight_;
     if (req.method == "GET" || req.method == "HEAD") {
       Dispatch(req, res, nullptr);
       return httplib::Server::HandlerResponse::Handled;
@@ -385,16 +382,33 @@ Status Service::Impl::Open() {
   http_.set_logger(
       [this](const httplib::Request& req, const httplib::Response& res) { OnResponse(req, res); });
 
-  if (options_.port == 0) {
-    port_ = http_.bind_to_any_port(options_.bind);
-    if (port_ < 0) return Status::IoError("cannot bind " + options_.bind);
-  } else {
-    if (!http_.bind_to_port(options_.bind, options_.port)) {
-      return Status::IoError("cannot bind " + options_.bind + ":" + std::to_string(options_.port) +
-                             " (in use?)");
-    }
-    port_ = options_.port;
-  }
+  FrontOptions front;
+  front.bind = options_.bind;
+  front.port = options_.port;
+  front.threads = threads;
+  front.framing.max_header_bytes = limits.max_header_bytes;
+  front.framing.max_body_bytes = std::max(limits.max_upload_bytes, limits.max_json_bytes);
+  front.header_timeout = limits.header_timeout;
+  front.body_timeout = limits.body_timeout;
+  front.io_timeout = limits.io_timeout;
+  front.keep_alive_timeout = limits.keep_alive_timeout;
+  front.keep_alive_max_requests = std::max(1, limits.keep_alive_max_requests);
+  front.max_connections = limits.max_connections;
+  front.max_connections_per_client = limits.max_connections_per_client;
+  HttpFront::Hooks hooks;
+  hooks.body_limit = [this](std::string_view method, std::string_view target) {
+    return BodyLimit(method, target);
+  };
+  hooks.handle = [this](const FrontRequest& request) { return http_.Answer(request); };
+  hooks.refuse = [this](int status, const std::string& detail, const std::string& peer) {
+    return Refusal(status, detail, peer);
+  };
+  hooks.in_flight = [this](int delta) { in_flight_ += delta; };
+  auto bound = HttpFront::Bind(front, std::move(hooks));
+  if (!bound.ok()) return bound.status();
+  front_ = std::move(bound).value();
+  port_ = front_->port();
+  http_.MarkServing(front_->listen_fd());
   started_ = Clock::now();
   started_wall_ = std::chrono::system_clock::now();
   return Status::Ok();
@@ -667,8 +681,100 @@ void Service::Impl::OnResponse(const httplib::Request& req, const httplib::Respo
     line += std::to_string(res.body.size() + res.content_length_);
     log_.Write(line);
   }
-  if (known_start) --in_flight_;
   t_request = {};
+}
+
+uint64_t Service::Impl::BodyLimit(std::string_view method, std::string_view target) const {
+  // Bodies of routes that take none (and of unknown routes) are read away when small.
+  constexpr uint64_t kNoBodyLimit = 64u << 10;
+  const std::string_view matched = method == "HEAD" ? std::string_view("GET") : method;
+  const std::vector<std::string> segments =
+      SplitPath(PercentDecode(target.substr(0, target.find('?'))));
+  std::vector<std::string> params;
+  for (const Route& route : routes_) {
+    if (route.method != matched || !MatchRoute(route, segments, params)) continue;
+    switch (route.body) {
+      case Body::kNone:
+        return kNoBodyLimit;
+      case Body::kJson:
+      case Body::kJsonOptional:
+        return options_.limits.max_json_bytes;
+      case Body::kMotion:
+      case Body::kImport:
+        return options_.limits.max_upload_bytes;
+    }
+  }
+  return kNoBodyLimit;
+}
+
+std::string Service::Impl::Refusal(int status, const std::string& detail,
+                                   const std::string& peer) {
+  httplib::Response res;
+  WriteProblem(res, MakeProblem(status, detail), "");
+  std::string out = "HTTP/1.1 " + std::to_string(status) + " " +
+                    std::string(StatusTitle(status)) +
+                    "\r\nContent-Type: application/problem+json\r\nContent-Length: " +
+                    std::to_string(res.body.size()) + "\r\nConnection: close\r\n\r\n" +
+                    res.body;
+  {
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    ++counts_["unmatched"][status];
+    ++requests_total_;
+  }
+  if (log_.enabled()) {
+    log_.Write(IsoTime(std::chrono::system_clock::now()) + " - - " + std::to_string(status) +
+               " 0us role=none bytes=" + std::to_string(res.body.size()) +
+               " refused=" + LogSafe(peer));
+  }
+  return out;
+}
+
+namespace {
+
+// One buffered request to read, and the answer collected.
+class BufferedStream final : public httplib::Stream {
+ public:
+  explicit BufferedStream(const FrontRequest& request) : request_(request) {}
+  bool is_readable() const override { return true; }
+  bool is_writable() const override { return true; }
+  // 0 at the request's end: httplib takes it for a closed connection.
+  ssize_t read(char* ptr, size_t size) override {
+    const size_t n = std::min(size, request_.bytes.size() - read_);
+    std::memcpy(ptr, request_.bytes.data() + read_, n);
+    read_ += n;
+    return static_cast<ssize_t>(n);
+  }
+  ssize_t write(const char* ptr, size_t size) override {
+    out.append(ptr, size);
+    return static_cast<ssize_t>(size);
+  }
+  void get_remote_ip_and_port(std::string& ip, int& port) const override {
+    ip = request_.remote_ip;
+    port = request_.remote_port;
+  }
+  void get_local_ip_and_port(std::string& ip, int& port) const override {
+    ip = request_.local_ip;
+    port = request_.local_port;
+  }
+  // No socket. (httplib 0.11 answers 500 to a request on a socket numbered FD_SETSIZE or
+  // more, its select() limit, which the front's connections pass; it uses the number for
+  // nothing else.)
+  socket_t socket() const override { return INVALID_SOCKET; }
+
+  std::string out;
+
+ private:
+  const FrontRequest& request_;
+  size_t read_ = 0;
+};
+
+}  // namespace
+
+FrontAnswer FrontedHttp::Answer(const FrontRequest& request) {
+  BufferedStream stream(request);
+  bool closed = false;
+  const bool keep = process_request(stream, request.last, closed, nullptr);
+  return {std::move(stream.out), !keep || closed || request.last};
 }
 
 // ------------------------------------------------------------------ public face
@@ -685,15 +791,16 @@ Result<std::unique_ptr<Service>> Service::Create(const ServiceOptions& options) 
 int Service::port() const { return impl_->port_; }
 
 Status Service::Run() {
-  impl_->http_.listen_after_bind();
-  // listen_after_bind returns once stop() closed the socket and every worker finished.
+  Status served = impl_->front_->Run();
+  // Run returns once Stop() closed the socket and every request begun was answered.
+  if (!served.ok()) std::fprintf(stderr, "motionkb: %s\n", served.message().c_str());
   impl_->log_.Flush();
   impl_->readers_.Close();
   std::lock_guard<std::timed_mutex> lock(impl_->writer_mutex_);
   return impl_->writer_->Checkpoint();
 }
 
-void Service::Stop() { impl_->http_.stop(); }
+void Service::Stop() { impl_->front_->Stop(); }
 
 std::vector<RouteInfo> Service::Routes() {
   std::vector<RouteInfo> out;

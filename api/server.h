@@ -27,12 +27,16 @@ struct ServiceLimits {
   int default_page_size = 50;  // GET /v1/clips without ?limit=
   int max_page_size = 1000;
   int max_json_frames = 20'000;           // frames in one ?format=json response (f32 has no limit)
-  std::chrono::seconds body_timeout{60};  // the whole request body must arrive within this
-  std::chrono::seconds io_timeout{5};     // each socket read or write (slow clients)
+  std::chrono::seconds header_timeout{10};  // a request's line and headers must arrive within this
+  std::chrono::seconds body_timeout{60};    // the whole request body must arrive within this
+  std::chrono::seconds io_timeout{5};       // the longest gap between bytes read or written
+  size_t max_header_bytes = 8u << 10;       // a request's header fields (431 over it)
   std::chrono::seconds keep_alive_timeout{5};  // an idle connection is closed after this
   int keep_alive_max_requests = 10'000;        // requests on one connection before it closes
   std::chrono::seconds writer_wait{30};        // a write waits this long for the writer (503)
   std::chrono::seconds shutdown_grace{10};     // in-flight requests get this long on SIGTERM
+  int max_connections = 10'000;  // open connections in all (503 over it; RLIMIT_NOFILE caps it)
+  int max_connections_per_client = 64;  // open connections from one IP address (503 over it)
 };
 
 struct ServiceOptions {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "api/auth.h"
+#include "api/http_front.h"
 #include "api/problem.h"
 #include "api/server.h"
 #include "db/clip_index.h"
@@ -70,6 +71,19 @@ class AccessLog {
   bool owned_ = false;
   std::string buffer_;
   std::chrono::steady_clock::time_point last_flush_{};
+};
+
+// cpp-httplib's request handling (parsing, routing, the handlers, writing the answer) without its
+// sockets and threads: the front (api/http_front.h) hands it one whole buffered request at a
+// time on a worker thread, and it answers into a buffer.
+class FrontedHttp : public httplib::Server {
+ public:
+  // Answers `request`; the answer closes the connection when httplib says so (a failed
+  // content provider, "Connection: close" from the client) or when the request is the last.
+  FrontAnswer Answer(const FrontRequest& request);
+  // httplib's content providers stop early when svr_sock_ says the server is shutting down;
+  // with the front owning the socket, it must say "serving" until the last answer is made.
+  void MarkServing(int socket) { svr_sock_ = socket; }
 };
 
 class Service::Impl {
@@ -129,6 +143,10 @@ class Service::Impl {
   // else 400 (the connection closed, or a bad chunked encoding). Closes the connection.
   Problem BodyReadFailed(httplib::Response& res, std::chrono::steady_clock::duration idle) const;
   void OnResponse(const httplib::Request& req, const httplib::Response& res);
+  // The front's questions: the body limit of the route `target` names, and the whole answer for
+  // a request it refuses itself (counted and logged like the others).
+  uint64_t BodyLimit(std::string_view method, std::string_view target) const;
+  std::string Refusal(int status, const std::string& detail, const std::string& peer);
   // Waits for the writer connection; 503 after limits.writer_wait.
   Problem LockWriter(std::unique_lock<std::timed_mutex>& lock, httplib::Response& res);
   // A reader connection inside a read transaction: one snapshot of the library for the whole
@@ -177,7 +195,8 @@ class Service::Impl {
   Problem CommitAndReload(Library::Transaction& transaction);
 
   ServiceOptions options_;
-  httplib::Server http_;
+  FrontedHttp http_;
+  std::unique_ptr<HttpFront> front_;
   int port_ = 0;
   std::unique_ptr<Library> writer_;
   std::timed_mutex writer_mutex_;

@@ -56,6 +56,7 @@ target_link_libraries(importers_tests PRIVATE motionkb_importers)
 motionkb_test(api_tests
   auth_test.cpp
   cli_test.cpp
+  http_framing_test.cpp
   library_import_test.cpp
 )
 target_link_libraries(api_tests PRIVATE motionkb_api)
@@ -91,6 +92,7 @@ target_link_libraries(analysis_tests PRIVATE motionkb_api)
 # The HTTP service: the real `motionkb serve` on a free loopback port (routes, roles, ETags,
 # bad input, limits, concurrency, shutdown).
 motionkb_test(service_tests
+  service_front_test.cpp
   service_library_test.cpp
   service_support.cpp
   service_test.cpp

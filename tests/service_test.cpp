@@ -937,7 +937,7 @@ void ReadUntilClosed(RawExchange& exchange, int guard_seconds = 30) {
   ::close(exchange.fd);
 }
 
-TEST_F(ServiceTest, StalledBodiesGetA408AndStalledHeadersAClosedConnection) {
+TEST_F(ServiceTest, StalledBodiesAndStalledHeadersGetA408AndAClosedConnection) {
   // Idle keep-alive connections would be kept 60 s, longer than the 30 s each read below
   // waits: a connection that closes was closed for its stalled request.
   Start({"--io-timeout", "1", "--keep-alive", "60", "--threads", "8"});
@@ -955,8 +955,7 @@ TEST_F(ServiceTest, StalledBodiesGetA408AndStalledHeadersAClosedConnection) {
   struct Stall {
     std::string what;
     RawExchange exchange;
-    bool body;  // its headers arrived: a 408 before the close; else a 400 (httplib cannot tell
-                // stalled headers from malformed ones)
+    bool body;  // its headers arrived (else its headers stalled: a 408 all the same)
   };
   std::vector<Stall> stalls;
   stalls.push_back({"motion body",
@@ -985,12 +984,13 @@ TEST_F(ServiceTest, StalledBodiesGetA408AndStalledHeadersAClosedConnection) {
     ReadUntilClosed(stall.exchange);
     EXPECT_TRUE(stall.exchange.closed) << "the server kept a stalled connection for 30 s";
     const std::string& reply = stall.exchange.reply;
-    EXPECT_EQ(reply.rfind(stall.body ? "HTTP/1.1 408" : "HTTP/1.1 400", 0), 0u) << reply;
+    EXPECT_EQ(reply.rfind("HTTP/1.1 408", 0), 0u) << reply;
     EXPECT_NE(reply.find("application/problem+json"), std::string::npos) << reply;
     EXPECT_NE(reply.find("Connection: close"), std::string::npos) << reply;
-    if (stall.body) {
-      EXPECT_NE(reply.find("no bytes for 1 s"), std::string::npos) << reply;
-    }
+    EXPECT_NE(reply.find(stall.body ? "request body stopped arriving: no bytes for 1 s"
+                                    : "headers stopped arriving: no bytes for 1 s"),
+              std::string::npos)
+        << reply;
   }
   EXPECT_EQ(Fingerprint(), before);
   EXPECT_EQ(client_->Get("/v1/health")->status, 200);
@@ -1924,7 +1924,7 @@ TEST_F(ServiceTest, TrickledBodiesGetA408AfterTheBodyTimeout) {
   for (const Route& route :
        {Route{"/v1/clips?name=trickle", "author", "the request body did not arrive within 1 s"},
         Route{"/v1/import?filename=trickle.bvh", "admin",
-              "the import did not arrive within 1 s"}}) {
+              "the request body did not arrive within 1 s"}}) {
     SCOPED_TRACE(route.target);
     const std::string head =
         "POST " + route.target + " HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " +
