@@ -81,8 +81,11 @@ nlohmann::json Summary(std::vector<double> ms, int failures) {
     if (ms.empty()) return 0.0;
     return ms[std::min(ms.size() - 1, static_cast<size_t>(q * static_cast<double>(ms.size())))];
   };
-  return {{"median_ms", at(0.5)}, {"p99_ms", at(0.99)}, {"max_ms", ms.empty() ? 0.0 : ms.back()},
-          {"answered", ms.size()}, {"failed", failures}};
+  return {{"median_ms", at(0.5)},
+          {"p99_ms", at(0.99)},
+          {"max_ms", ms.empty() ? 0.0 : ms.back()},
+          {"answered", ms.size()},
+          {"failed", failures}};
 }
 
 // Probes on a fresh connection each, as a new client would come: health and search in turn.
@@ -117,12 +120,13 @@ int RunSlowClientsBenchmark(const BenchSlowClientsArgs& args) {
   limit.rlim_cur = limit.rlim_max;
   setrlimit(RLIMIT_NOFILE, &limit);
   if (limit.rlim_cur != RLIM_INFINITY &&
-      limit.rlim_cur < static_cast<rlim_t>(2 * args.clients + 200)) {
+      limit.rlim_cur < static_cast<rlim_t>(args.clients) * 2 + 200) {
     std::fprintf(stderr, "motionkb: the open-file limit %llu is too low for %d clients\n",
                  static_cast<unsigned long long>(limit.rlim_cur), args.clients);
     return 1;
   }
-  const fs::path dir = fs::temp_directory_path() / ("motionkb-bench-front-" + std::to_string(getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("motionkb-bench-front-" + std::to_string(getpid()));
   fs::create_directories(dir);
   const std::string library = (dir / "bench.mkb").string();
   if (Status s = MakeLibrary(library); !s.ok()) {

@@ -239,8 +239,8 @@ void RequestFramer::AdvanceChunks(std::string_view bytes) {
         const size_t crlf = rest.find("\r\n");
         if (crlf == std::string_view::npos) {
           if (rest.size() > limits_.max_chunk_line) {
-            Fail(400, "a chunk-size line is longer than " +
-                          std::to_string(limits_.max_chunk_line) + " bytes");
+            Fail(400, "a chunk-size line is longer than " + std::to_string(limits_.max_chunk_line) +
+                          " bytes");
           }
           return;  // (searched again from the line's start: it is short)
         }

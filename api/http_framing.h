@@ -18,8 +18,8 @@
 namespace motionkb {
 
 struct FramingLimits {
-  size_t max_request_line = 8192;  // the request line with its CRLF; longer: 414
-  size_t max_header_bytes = 8192;  // the header fields after the request line; more: 431
+  size_t max_request_line = 8192;       // the request line with its CRLF; longer: 414
+  size_t max_header_bytes = 8192;       // the header fields after the request line; more: 431
   uint64_t max_body_bytes = 64u << 20;  // the body (decoded from chunks); more: 413
   size_t max_chunk_line = 1024;         // a chunk-size line with its extensions; longer: 400
 };

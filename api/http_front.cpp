@@ -119,14 +119,14 @@ class HttpFront::Loop {
   void HandOver(Conn& c);
   void Flush(Conn& c);
   void AfterWrite(Conn& c);
-  void StartRequest(Conn& c);
-  void EndRequest(Conn& c);
-  void Watch(Conn& c, uint32_t events);
+  void StartRequest(Conn& c) const;
+  void EndRequest(Conn& c) const;
+  void Watch(Conn& c, uint32_t events) const;
   void Close(uint64_t id);
   void DrainCompletions();
   void Sweep(Clock::time_point now);
   void BeginShutdown();
-  void ResetFramer(Conn& c) {
+  void ResetFramer(Conn& c) const {
     c.framer = RequestFramer(options_.framing);
     c.limit_set = false;
     c.continue_sent = false;
@@ -184,8 +184,8 @@ Status HttpFront::Loop::Bind() {
   if (gai != 0) return Status::IoError("cannot bind " + options_.bind + ": " + gai_strerror(gai));
   std::string why = "no address";
   for (addrinfo* ai = found; ai != nullptr && listen_fd_ < 0; ai = ai->ai_next) {
-    const int fd = ::socket(ai->ai_family, ai->ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC,
-                            ai->ai_protocol);
+    const int fd =
+        ::socket(ai->ai_family, ai->ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC, ai->ai_protocol);
     if (fd < 0) continue;
     const int yes = 1;
     setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
@@ -208,7 +208,8 @@ Status HttpFront::Loop::Bind() {
   epoll_fd_ = epoll_create1(EPOLL_CLOEXEC);
   wake_fd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
   spare_fd_ = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
-  if (epoll_fd_ < 0 || wake_fd_ < 0) return Status::IoError("epoll: " + std::string(strerror(errno)));
+  if (epoll_fd_ < 0 || wake_fd_ < 0)
+    return Status::IoError("epoll: " + std::string(strerror(errno)));
   epoll_event event{};
   event.events = EPOLLIN;
   event.data.u64 = kListenId;
@@ -270,7 +271,8 @@ Status HttpFront::Loop::Run() {
     if (stop_ && !stopping_) BeginShutdown();
     if (stopping_ && conns_.empty() && busy_ == 0) break;
     const int n = epoll_wait(epoll_fd_, events.data(), static_cast<int>(events.size()), 100);
-    if (n < 0 && errno != EINTR) return Status::IoError("epoll_wait: " + std::string(strerror(errno)));
+    if (n < 0 && errno != EINTR)
+      return Status::IoError("epoll_wait: " + std::string(strerror(errno)));
     for (int i = 0; i < n; ++i) {
       const uint64_t id = events[i].data.u64;
       if (id == kListenId) {
@@ -359,7 +361,7 @@ void HttpFront::Loop::Accept() {
   }
 }
 
-void HttpFront::Loop::Watch(Conn& c, uint32_t events) {
+void HttpFront::Loop::Watch(Conn& c, uint32_t events) const {
   if (c.watched && c.events == events) return;
   epoll_event event{};
   event.events = events;
@@ -388,13 +390,13 @@ void HttpFront::Loop::Close(uint64_t id) {
   if (big) malloc_trim(0);
 }
 
-void HttpFront::Loop::StartRequest(Conn& c) {
+void HttpFront::Loop::StartRequest(Conn& c) const {
   c.request_start = Clock::now();
   if (!c.counted && hooks_.in_flight) hooks_.in_flight(+1);
   c.counted = true;
 }
 
-void HttpFront::Loop::EndRequest(Conn& c) {
+void HttpFront::Loop::EndRequest(Conn& c) const {
   if (c.counted && hooks_.in_flight) hooks_.in_flight(-1);
   c.counted = false;
 }
@@ -463,7 +465,8 @@ void HttpFront::Loop::Frame(Conn& c) {
   if (r->head_complete && !c.limit_set) {
     c.limit_set = true;
     c.head_done = Clock::now();
-    if (r->state == FramingResult::State::kIncomplete || r->state == FramingResult::State::kComplete) {
+    if (r->state == FramingResult::State::kIncomplete ||
+        r->state == FramingResult::State::kComplete) {
       // The route's own limit (a JSON route takes far less than an upload): re-framed from
       // the body's start with it.
       const uint64_t limit = hooks_.body_limit ? hooks_.body_limit(r->method, r->target)
@@ -643,8 +646,8 @@ void HttpFront::Loop::Sweep(Clock::time_point now) {
     switch (why) {
       case 1:
         Refuse(*it->second, 408,
-               "the request's headers did not arrive within " +
-                   Seconds(options_.header_timeout) + " (--header-timeout)");
+               "the request's headers did not arrive within " + Seconds(options_.header_timeout) +
+                   " (--header-timeout)");
         break;
       case 2:
         Refuse(*it->second, 408,

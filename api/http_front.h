@@ -34,8 +34,8 @@ struct FrontOptions {
   std::chrono::milliseconds io_timeout{5'000};
   std::chrono::milliseconds keep_alive_timeout{5'000};
   int keep_alive_max_requests = 10'000;
-  int max_connections = 10'000;          // capped to what RLIMIT_NOFILE allows
-  int max_connections_per_client = 64;   // per remote IP address
+  int max_connections = 10'000;         // capped to what RLIMIT_NOFILE allows
+  int max_connections_per_client = 64;  // per remote IP address
 };
 
 // One whole request, as the client sent it (less an "Expect: 100-continue" line, which the front

@@ -707,15 +707,12 @@ uint64_t Service::Impl::BodyLimit(std::string_view method, std::string_view targ
   return kNoBodyLimit;
 }
 
-std::string Service::Impl::Refusal(int status, const std::string& detail,
-                                   const std::string& peer) {
+std::string Service::Impl::Refusal(int status, const std::string& detail, const std::string& peer) {
   httplib::Response res;
   WriteProblem(res, MakeProblem(status, detail), "");
-  std::string out = "HTTP/1.1 " + std::to_string(status) + " " +
-                    std::string(StatusTitle(status)) +
+  std::string out = "HTTP/1.1 " + std::to_string(status) + " " + std::string(StatusTitle(status)) +
                     "\r\nContent-Type: application/problem+json\r\nContent-Length: " +
-                    std::to_string(res.body.size()) + "\r\nConnection: close\r\n\r\n" +
-                    res.body;
+                    std::to_string(res.body.size()) + "\r\nConnection: close\r\n\r\n" + res.body;
   {
     std::lock_guard<std::mutex> lock(stats_mutex_);
     ++counts_["unmatched"][status];

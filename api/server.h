@@ -26,7 +26,7 @@ struct ServiceLimits {
   int64_t max_frames_per_clip = 1'000'000;
   int default_page_size = 50;  // GET /v1/clips without ?limit=
   int max_page_size = 1000;
-  int max_json_frames = 20'000;           // frames in one ?format=json response (f32 has no limit)
+  int max_json_frames = 20'000;  // frames in one ?format=json response (f32 has no limit)
   std::chrono::seconds header_timeout{10};  // a request's line and headers must arrive within this
   std::chrono::seconds body_timeout{60};    // the whole request body must arrive within this
   std::chrono::seconds io_timeout{5};       // the longest gap between bytes read or written

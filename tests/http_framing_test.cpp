@@ -25,7 +25,9 @@ void ExpectError(const std::string& bytes, int status, const std::string& part =
   const FramingResult r = Frame(bytes, Small());
   EXPECT_EQ(r.state, State::kError);
   EXPECT_EQ(r.status, status) << r.error;
-  if (!part.empty()) EXPECT_NE(r.error.find(part), std::string::npos) << r.error;
+  if (!part.empty()) {
+    EXPECT_NE(r.error.find(part), std::string::npos) << r.error;
+  }
 }
 
 TEST(HttpFramingTest, AGetEndsAtItsBlankLineAndLeavesThePipelinedNextAlone) {
@@ -79,7 +81,8 @@ TEST(HttpFramingTest, ContentLengthMustBeOneNonNegativeInteger) {
     ExpectError(head + "Content-Length: " + bad + "\r\n\r\n", 400, "Content-Length");
   }
   ExpectError(head + "Content-Length: 5\r\nContent-Length: 6\r\n\r\n", 400, "two different");
-  const FramingResult same = Frame(head + "Content-Length: 2\r\ncontent-length: 2\r\n\r\nab", Small());
+  const FramingResult same =
+      Frame(head + "Content-Length: 2\r\ncontent-length: 2\r\n\r\nab", Small());
   EXPECT_EQ(same.state, State::kComplete) << same.error;
   // An error message quotes a value only when it is printable ASCII.
   const FramingResult binary = Frame(head + "Content-Length: \xff\r\n\r\n", Small());
@@ -108,7 +111,8 @@ TEST(HttpFramingTest, MalformedHeadsAre400s) {
   ExpectError("GET / HTTP/1.1\r\nHo st: x\r\n\r\n", 400);
   ExpectError("GET / HTTP/1.1\r\nA: b\r\n folded\r\n\r\n", 400, "folding");
   ExpectError("GET / HTTP/1.1\nHost: x\r\n\r\n", 400, "LF without CR");
-  ExpectError(std::string("GET / HTTP/1.1\r\nA: \0\r\n\r\n", 23), 400, "control");
+  const char kNul[] = "GET / HTTP/1.1\r\nA: \0\r\n\r\n";
+  ExpectError(std::string(kNul, sizeof kNul - 1), 400, "control");
   ExpectError("GET / HTTP/1.1\r\nExpect: 200-ok\r\n\r\n", 417);
   ExpectError("\r\n\r\n", 400);
 }

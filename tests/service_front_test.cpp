@@ -165,8 +165,8 @@ class ServiceFrontTest : public ::testing::Test {
     return json::parse(stats->body)["requests"]["in_flight"].get<int>();
   }
 
-  std::string PostHead(const std::string& target, const std::string& role,
-                       const std::string& type, const std::string& framing) {
+  std::string PostHead(const std::string& target, const std::string& role, const std::string& type,
+                       const std::string& framing) {
     return "POST " + target + " HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " + tokens_[role] +
            "\r\nContent-Type: " + type + "\r\n" + framing + "\r\n";
   }
@@ -188,8 +188,8 @@ TEST_F(ServiceFrontTest, AThousandDrippingClientsFromOneAddressLeaveOthersAnswer
   // Each slow client sends part of its head (half of them a whole head and part of a body,
   // with a valid token), then drips a byte at a time.
   std::vector<int> slow;
-  const std::string body_head = PostHead("/v1/clips?name=slow", "author", "application/x-bvh",
-                                         "Content-Length: 100000\r\n");
+  const std::string body_head =
+      PostHead("/v1/clips?name=slow", "author", "application/x-bvh", "Content-Length: 100000\r\n");
   for (int i = 0; i < kSlow; ++i) {
     const int fd = Connect(server_.port(), "127.0.0.2");
     ASSERT_GE(fd, 0) << "connection " << i << ": " << std::strerror(errno);
@@ -244,8 +244,8 @@ TEST_F(ServiceFrontTest, HeadersDrippingPastTheHeaderDeadlineGetA408AndAClose) {
   Start({"--header-timeout", "1", "--io-timeout", "30", "--keep-alive", "60"});
   const int fd = Connect(server_.port());
   ASSERT_GE(fd, 0);
-  const std::string head = "GET /v1/health HTTP/1.1\r\nHost: x\r\nX-Drip: " +
-                           std::string(400, 'd') + "\r\n\r\n";
+  const std::string head =
+      "GET /v1/health HTTP/1.1\r\nHost: x\r\nX-Drip: " + std::string(400, 'd') + "\r\n\r\n";
   size_t sent = 0;
   bool answered = false;
   while (sent < head.size() && !answered) {
@@ -334,8 +334,7 @@ TEST_F(ServiceFrontTest, FramingErrorsAreAnsweredAtOnce) {
   auto client = server_.Client();
   auto stats = client->Get("/v1/stats", As("reader"));
   ASSERT_TRUE(stats);
-  EXPECT_EQ(json::parse(stats->body)["requests"]["by_route"]["unmatched"]["431"], 2)
-      << stats->body;
+  EXPECT_EQ(json::parse(stats->body)["requests"]["by_route"]["unmatched"]["431"], 2) << stats->body;
 }
 
 // Sends a chunked body of up to `total` bytes in 1 MiB chunks, stopping once the server
@@ -366,11 +365,10 @@ TEST_F(ServiceFrontTest, AHugeChunkedBodyIsRefusedAtTheLimitAndItsMemoryGivenBac
     SCOPED_TRACE("an upload (64 MiB limit)");
     const int fd = Connect(server_.port());
     size_t sent = 0;
-    const Reply reply = SendChunked(
-        fd,
-        PostHead("/v1/clips?name=huge", "author", "application/x-bvh",
-                 "Transfer-Encoding: chunked\r\n"),
-        kTotal, sent);
+    const Reply reply = SendChunked(fd,
+                                    PostHead("/v1/clips?name=huge", "author", "application/x-bvh",
+                                             "Transfer-Encoding: chunked\r\n"),
+                                    kTotal, sent);
     EXPECT_EQ(reply.bytes.rfind("HTTP/1.1 413", 0), 0u) << reply.bytes.substr(0, 200);
     EXPECT_NE(Detail(reply.bytes).find("larger than 67108864 bytes"), std::string::npos);
     // The server stopped reading at the limit (what it had not read filled the socket buffers).
@@ -381,14 +379,17 @@ TEST_F(ServiceFrontTest, AHugeChunkedBodyIsRefusedAtTheLimitAndItsMemoryGivenBac
     const int fd = Connect(server_.port());
     size_t sent = 0;
     const Reply reply = SendChunked(
-        fd,
-        PostHead("/v1/search", "reader", "application/json", "Transfer-Encoding: chunked\r\n"),
+        fd, PostHead("/v1/search", "reader", "application/json", "Transfer-Encoding: chunked\r\n"),
         kTotal, sent);
     EXPECT_EQ(reply.bytes.rfind("HTTP/1.1 413", 0), 0u) << reply.bytes.substr(0, 200);
     EXPECT_NE(Detail(reply.bytes).find("larger than 1048576 bytes"), std::string::npos);
     EXPECT_LT(sent, size_t{40} << 20);
   }
   ExpectOthersAnswered();
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "the memory bounds need glibc's allocator (AddressSanitizer keeps freed memory "
+                  "in its quarantine)";
+#endif
   const int64_t rss_after = StatusKib(pid, "VmRSS");
   const int64_t peak = StatusKib(pid, "VmHWM");
   // The buffered 64 MiB went back to the system; the peak stayed well under the 200 MB sent.
@@ -410,14 +411,16 @@ TEST_F(ServiceFrontTest, PipelinedRequestsAreAnsweredInOrder) {
   Start({});
   const int fd = Connect(server_.port());
   const std::string search = R"({"limit": 1})";
-  ASSERT_TRUE(SendAll(
-      fd, "GET /v1/health HTTP/1.1\r\nHost: x\r\n\r\n"
-          "GET /v1/clips/nope HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " +
-              tokens_["reader"] + "\r\n\r\n" +
-              PostHead("/v1/search", "reader", "application/json",
-                       "Content-Length: " + std::to_string(search.size()) + "\r\n") +
-              search + "GET /v1/clips/walk HTTP/1.1\r\nHost: x\r\nConnection: close\r\n"
-              "Authorization: Bearer " + tokens_["reader"] + "\r\n\r\n"));
+  ASSERT_TRUE(SendAll(fd,
+                      "GET /v1/health HTTP/1.1\r\nHost: x\r\n\r\n"
+                      "GET /v1/clips/nope HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " +
+                          tokens_["reader"] + "\r\n\r\n" +
+                          PostHead("/v1/search", "reader", "application/json",
+                                   "Content-Length: " + std::to_string(search.size()) + "\r\n") +
+                          search +
+                          "GET /v1/clips/walk HTTP/1.1\r\nHost: x\r\nConnection: close\r\n"
+                          "Authorization: Bearer " +
+                          tokens_["reader"] + "\r\n\r\n"));
   const Reply reply = ReadUntilClosed(fd);
   EXPECT_TRUE(reply.closed);
   std::vector<std::string> statuses;
