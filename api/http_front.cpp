@@ -137,7 +137,8 @@ class HttpFront::Loop {
   int listen_fd_ = -1, epoll_fd_ = -1, wake_fd_ = -1, spare_fd_ = -1;
   int port_ = 0;
   std::atomic<bool> stop_{false};
-  bool stopping_ = false;  // loop thread's view of stop_
+  bool stopping_ = false;                                 // loop thread's view of stop_
+  Clock::time_point stop_deadline_{}, close_deadline_{};  // see FrontOptions::shutdown_wait
   uint64_t next_id_ = 2;
   std::unordered_map<uint64_t, std::unique_ptr<Conn>> conns_;
   std::unordered_map<std::string, int> per_client_;
@@ -297,6 +298,8 @@ Status HttpFront::Loop::Run() {
 
 void HttpFront::Loop::BeginShutdown() {
   stopping_ = true;
+  stop_deadline_ = Clock::now() + options_.shutdown_wait;
+  close_deadline_ = stop_deadline_ + options_.shutdown_wait / 2;
   if (listen_fd_ >= 0) {
     epoll_ctl(epoll_fd_, EPOLL_CTL_DEL, listen_fd_, nullptr);
     ::close(listen_fd_);
@@ -611,16 +614,23 @@ void HttpFront::Loop::AfterWrite(Conn& c) {
 }
 
 void HttpFront::Loop::Sweep(Clock::time_point now) {
-  std::vector<std::pair<uint64_t, int>> refuse;  // 408s
+  std::vector<std::pair<uint64_t, int>> refuse;  // 408s and, at shutdown, 503s
   std::vector<uint64_t> close;
+  const bool late = stopping_ && now > stop_deadline_;
   for (auto& [id, cp] : conns_) {
     Conn& c = *cp;
+    if (stopping_ && now > close_deadline_ && c.state != State::kWork) {
+      close.push_back(id);
+      continue;
+    }
     switch (c.state) {
       case State::kRead:
         if (c.out_sent < c.out.size() && now - c.last_write > options_.io_timeout) {
           close.push_back(id);
         } else if (c.in.empty()) {
           if (stopping_ || now - c.idle_since > options_.keep_alive_timeout) close.push_back(id);
+        } else if (late) {
+          refuse.emplace_back(id, 5);
         } else if (!c.framer.result().head_complete) {
           if (now - c.request_start > options_.header_timeout) refuse.emplace_back(id, 1);
           if (now - c.last_read > options_.io_timeout) refuse.emplace_back(id, 2);
@@ -659,10 +669,14 @@ void HttpFront::Loop::Sweep(Clock::time_point now) {
                "the request body did not arrive within " + Seconds(options_.body_timeout) +
                    " (--body-timeout)");
         break;
-      default:
+      case 4:
         Refuse(*it->second, 408,
                "the request body stopped arriving: no bytes for " + Seconds(options_.io_timeout) +
                    " (--io-timeout)");
+        break;
+      default:
+        Refuse(*it->second, 503,
+               "the service is shutting down; the request did not arrive in time");
         break;
     }
   }

@@ -36,6 +36,10 @@ struct FrontOptions {
   int keep_alive_max_requests = 10'000;
   int max_connections = 10'000;         // capped to what RLIMIT_NOFILE allows
   int max_connections_per_client = 64;  // per remote IP address
+  // After Stop(), requests still arriving get this long before a 503, and the connections
+  // left (answers being written, lingering closes) half as long again; then Run() returns as
+  // soon as the workers are done.
+  std::chrono::milliseconds shutdown_wait{5'000};
 };
 
 // One whole request, as the client sent it (less an "Expect: 100-continue" line, which the front
@@ -76,7 +80,8 @@ class HttpFront {
   int port() const;
   int listen_fd() const;
   // Serves until Stop(); then stops accepting, closes idle connections, finishes the requests
-  // that have begun arriving (within their deadlines) and every one on a worker, and returns.
+  // on workers and those that have begun arriving (within their deadlines and
+  // shutdown_wait), and returns.
   Status Run();
   // Thread-safe.
   void Stop();

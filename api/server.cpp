@@ -395,6 +395,9 @@ Status Service::Impl::Open() {
   front.keep_alive_max_requests = std::max(1, limits.keep_alive_max_requests);
   front.max_connections = limits.max_connections;
   front.max_connections_per_client = limits.max_connections_per_client;
+  // Within the grace RunServe gives before it exits without the requests still running.
+  front.shutdown_wait =
+      std::chrono::duration_cast<std::chrono::milliseconds>(limits.shutdown_grace) / 2;
   HttpFront::Hooks hooks;
   hooks.body_limit = [this](std::string_view method, std::string_view target) {
     return BodyLimit(method, target);

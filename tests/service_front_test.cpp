@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <poll.h>
+#include <signal.h>
 #include <sys/resource.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -454,6 +455,30 @@ TEST_F(ServiceFrontTest, ExpectContinueIsAnsweredBeforeTheBodyIsSent) {
   EXPECT_EQ(reply.bytes.rfind("HTTP/1.1 200", 0), 0u) << reply.bytes;
   // Only one interim answer: httplib never saw the Expect header.
   EXPECT_EQ(reply.bytes.find("100 Continue"), std::string::npos) << reply.bytes;
+}
+
+TEST_F(ServiceFrontTest, ShutdownAnswersRequestsStillArrivingWithA503AndExitsCleanly) {
+  // Stalled requests would be kept for minutes; SIGTERM gives them half the 4 s grace.
+  Start({"--shutdown-grace", "4", "--header-timeout", "300", "--body-timeout", "300",
+         "--io-timeout", "300"});
+  const int head = Connect(server_.port());
+  ASSERT_TRUE(SendAll(head, "GET /v1/health HTTP/1.1\r\nX-Half: "));
+  const int body = Connect(server_.port());
+  ASSERT_TRUE(SendAll(body, PostHead("/v1/clips?name=late", "author", "application/x-bvh",
+                                     "Content-Length: 5000\r\n") +
+                                "HIER"));
+  for (int i = 0; i < 500 && InFlight() < 3; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_EQ(::kill(server_.pid(), SIGTERM), 0);
+  for (int fd : {head, body}) {
+    const Reply reply = ReadUntilClosed(fd, 20);
+    EXPECT_TRUE(reply.closed);
+    EXPECT_EQ(reply.bytes.rfind("HTTP/1.1 503", 0), 0u) << reply.bytes;
+    EXPECT_NE(Detail(reply.bytes).find("shutting down"), std::string::npos) << reply.bytes;
+  }
+  EXPECT_EQ(server_.Stop(SIGTERM, 20), 0) << server_.Stderr();
+  EXPECT_EQ(server_.Stderr().find("exiting without them"), std::string::npos) << server_.Stderr();
 }
 
 }  // namespace
