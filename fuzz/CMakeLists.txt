@@ -8,10 +8,12 @@
 add_library(motionkb_fuzz_readers STATIC
   ${PROJECT_SOURCE_DIR}/importers/bvh_reader.cpp
   ${PROJECT_SOURCE_DIR}/importers/csv_table.cpp
+  ${PROJECT_SOURCE_DIR}/importers/file_bytes.cpp
   ${PROJECT_SOURCE_DIR}/importers/float_text.cpp
   ${PROJECT_SOURCE_DIR}/importers/gltf_extras.cpp
   ${PROJECT_SOURCE_DIR}/importers/gltf_reader.cpp
   ${PROJECT_SOURCE_DIR}/importers/json_clip.cpp
+  ${PROJECT_SOURCE_DIR}/importers/json_text.cpp
   ${PROJECT_SOURCE_DIR}/db/bspline.cpp
   ${PROJECT_SOURCE_DIR}/db/clip.cpp
   ${PROJECT_SOURCE_DIR}/db/clip_analysis.cpp
@@ -21,8 +23,11 @@ add_library(motionkb_fuzz_readers STATIC
   ${PROJECT_SOURCE_DIR}/db/group_path.cpp
   ${PROJECT_SOURCE_DIR}/db/joint_limits.cpp
   ${PROJECT_SOURCE_DIR}/db/keyframe_clip.cpp
+  ${PROJECT_SOURCE_DIR}/db/names.cpp
   ${PROJECT_SOURCE_DIR}/db/skeleton.cpp
   ${PROJECT_SOURCE_DIR}/db/status.cpp
+  ${PROJECT_SOURCE_DIR}/db/utf8.cpp
+  ${PROJECT_SOURCE_DIR}/db/work_limits.cpp
 )
 target_include_directories(motionkb_fuzz_readers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(motionkb_fuzz_readers PUBLIC glm::glm PRIVATE TinyGLTF::TinyGLTF
@@ -60,6 +65,8 @@ motionkb_fuzzer(gltf SOURCES gltf_fuzzer.cpp)
 motionkb_fuzzer(json_clip SOURCES json_clip_fuzzer.cpp)
 motionkb_fuzzer(json_skeleton SOURCES json_skeleton_fuzzer.cpp)
 motionkb_fuzzer(csv SOURCES csv_fuzzer.cpp)
+motionkb_fuzzer(http_request SOURCES http_request_fuzzer.cpp
+                ${PROJECT_SOURCE_DIR}/api/http_framing.cpp)
 
 # The seed writer (fuzz/README.md, "Seeds"): the full importers for their writers; on demand.
 add_executable(motionkb_make_seeds EXCLUDE_FROM_ALL make_seeds.cpp)

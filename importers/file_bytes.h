@@ -8,8 +8,8 @@
 
 namespace motionkb {
 
-// A regular file's bytes. Anything else (a device, a FIFO, a directory, /proc/self/mem) or a
-// file over `max_bytes` is refused naming the path; never throws.
+// A regular file's bytes. Anything else (a device, a FIFO, a directory) is an IoError and a
+// file over `max_bytes` an InvalidArgument, both naming the path; never throws.
 Result<std::string> ReadFileBytes(const std::string& path, size_t max_bytes = size_t{1} << 30);
 
 }  // namespace motionkb

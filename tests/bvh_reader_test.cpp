@@ -745,7 +745,7 @@ TEST(BvhReaderTest, FramesCountMustBeAPositiveWholeNumber) {
     SCOPED_TRACE(count);
     const std::string text = ReplaceOnce(kSmallBvh, "Frames: 2", "Frames: " + count);
     EXPECT_TRUE(
-        FailsAt(text, LineOf(text, "Frames:"), {"Frames: " + count + " is outside 1 to 10000000"}));
+        FailsAt(text, LineOf(text, "Frames:"), {"Frames: " + count + " is below 1"}));
   }
   const std::string word = ReplaceOnce(kSmallBvh, "Frames: 2", "Frames: two");
   EXPECT_TRUE(

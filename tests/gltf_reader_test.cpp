@@ -349,8 +349,8 @@ TEST(GltfReader, BadFilesFailNamingTheProblemAndStoreNothing) {
          b.json()["animations"][0]["samplers"][0]["input"] =
              b.AddFloats({0.0f, 0.5f, 1e6f}, "SCALAR", true);
        },
-       "animation 0 ('walk') lasts 1000000.000000 s: at 30.000000 fps that is more than 10000000 "
-       "frames"},
+       "animation 0 ('walk') (1000000.000000 s): 30000001 frames is above the limit of 200000 "
+       "(--max-frames)"},
       {"no animations", [](GltfBuilder& b) { b.json().erase("animations"); },
        "the file has no animations"},
   };
