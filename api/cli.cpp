@@ -221,8 +221,9 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
     PrintJson(out);
   } else {
     const double mbps = report.seconds > 0 ? report.bytes / report.seconds / 1e6 : 0.0;
-    std::printf("imported %zu files into %s: %d clips, %lld frames, %s in %.2f s (%.1f MB/s)",
-                report.files.size(), g.library.c_str(), report.clips,
+    std::printf("%s %zu files into %s: %d clips, %lld frames, %s in %.2f s (%.1f MB/s)",
+                report.commit_status.ok() ? "imported" : "read", report.files.size(),
+                g.library.c_str(), report.clips,
                 static_cast<long long>(report.frames), FormatBytes(report.bytes).c_str(),
                 report.seconds, mbps);
     if (report.unchanged > 0) std::printf(", %d unchanged", report.unchanged);
@@ -230,7 +231,9 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
     for (const FileReport& file : report.files) {
       if (!file.ok) std::printf("  failed: %s\n", file.error.c_str());
     }
-    if (report.stopped_early) std::printf("stopped at the first failure (--stop-on-error)\n");
+    if (report.stopped_early && report.commit_status.ok()) {
+      std::printf("stopped at the first failure (--stop-on-error)\n");
+    }
     if (!report.commit_status.ok()) {
       std::printf("nothing was stored: %s\n", report.commit_status.message().c_str());
     }

@@ -377,12 +377,24 @@ ImportReport ImportMotionFiles(Library& library, const std::vector<std::string>&
     }
     report.files.push_back(std::move(file));
     if (progress) progress(report.files.back(), i + 1, files.size(), report.bytes, bytes_total);
+    // Disk full, an I/O error: SQLite rolled the run's transaction back (or may have), so the
+    // files before this one are gone too, and the run cannot go on storing: it stops here.
+    if (Status broken = transaction->status(); !broken.ok()) {
+      report.stopped_early = i + 1 < files.size();
+      report.commit_status =
+          Status(broken.code(), "the run stopped at file " + std::to_string(i + 1) + " of " +
+                                    std::to_string(files.size()) + " (" + files[i] +
+                                    "): " + broken.message() +
+                                    "; SQLite rolled back the run's transaction");
+      (void)transaction->Commit();  // rolls back: the transaction is broken
+      break;
+    }
     if (!report.files.back().ok && options.stop_on_error) {
       report.stopped_early = i + 1 < files.size();
       break;
     }
   }
-  report.commit_status = transaction->Commit();
+  if (report.commit_status.ok()) report.commit_status = transaction->Commit();
   if (!report.commit_status.ok()) {
     report.clips = 0;
     report.frames = 0;

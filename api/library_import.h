@@ -81,8 +81,10 @@ struct ImportReport {
   int64_t frames = 0;
   int64_t bytes = 0;
   double seconds = 0.0;
-  bool stopped_early = false;  // stop_on_error ended the run
-  Status commit_status;        // a failed commit stores nothing at all
+  // stop_on_error ended the run, or an error after which SQLite rolled the run back (disk
+  // full, an I/O error: commit_status says which and where)
+  bool stopped_early = false;
+  Status commit_status;  // not OK: nothing of the run was stored (a failed commit, a rollback)
   bool ok() const { return failed == 0 && commit_status.ok(); }
 };
 

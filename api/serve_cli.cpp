@@ -14,7 +14,8 @@ struct ServiceCommands {
   ServiceOptions serve;
   double max_upload_mib = 64;
   double max_json_kib = 1024;
-  int64_t body_timeout = 60, io_timeout = 5, keep_alive = 5, shutdown_grace = 10;
+  int64_t body_timeout = 60, io_timeout = 5, keep_alive = 5, shutdown_grace = 10,
+          writer_wait = 30;
   std::string role = "reader", name, tokens_file;
   bool json = false;
   int64_t token_id = 0;
@@ -155,6 +156,11 @@ std::shared_ptr<ServiceCommands> AddServiceCommands(CLI::App& app, const std::st
                    "seconds an idle connection stays open (default 5)")
       ->check(CLI::Range(int64_t{1}, int64_t{3600}));
   serve
+      ->add_option("--writer-wait", a.writer_wait,
+                   "seconds a write waits for another write, of this service or another "
+                   "process, before a 503 (default 30)")
+      ->check(CLI::Range(int64_t{1}, int64_t{3600}));
+  serve
       ->add_option("--shutdown-grace", a.shutdown_grace,
                    "seconds in-flight requests get on SIGINT/SIGTERM (default 10)")
       ->check(CLI::Range(int64_t{1}, int64_t{3600}));
@@ -168,6 +174,7 @@ std::shared_ptr<ServiceCommands> AddServiceCommands(CLI::App& app, const std::st
       c.serve.limits.io_timeout = std::chrono::seconds(c.io_timeout);
       c.serve.limits.keep_alive_timeout = std::chrono::seconds(c.keep_alive);
       c.serve.limits.shutdown_grace = std::chrono::seconds(c.shutdown_grace);
+      c.serve.limits.writer_wait = std::chrono::seconds(c.writer_wait);
       return RunServe(c.serve);
     };
   });

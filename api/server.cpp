@@ -286,6 +286,9 @@ Service::Impl::Impl(ServiceOptions options)
 Status Service::Impl::Open() {
   OpenOptions open;
   open.create_if_missing = false;
+  // A write waits as long for another process's write lock (an import) as for this
+  // service's own writer: limits.writer_wait, then 503.
+  open.busy_timeout = options_.limits.writer_wait;
   std::error_code ec;
   if (!std::filesystem::exists(options_.library, ec)) {
     return Status::NotFound(options_.library +
@@ -449,6 +452,8 @@ void Service::Impl::Dispatch(const httplib::Request& req, httplib::Response& res
   }
   if (problem) {
     if (problem.status == 401) res.set_header("WWW-Authenticate", "Bearer realm=\"motionkb\"");
+    // Busy (another process holds the write lock) or an I/O error: worth retrying later.
+    if (problem.status == 503 && !res.has_header("Retry-After")) res.set_header("Retry-After", "5");
     WriteProblem(res, problem, req.path);
   }
   t_request.role = call.who.role;

@@ -7,6 +7,7 @@
 // Several Library objects (in one process or several) may open the same file: readers see
 // the last commit, one writer at a time.
 
+#include <chrono>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -29,6 +30,12 @@ namespace motionkb {
 struct OpenOptions {
   bool create_if_missing = true;  // create an empty library when the file does not exist
   bool read_only = false;         // refuse every write
+  // How long a write waits for another connection's write lock (another process's import,
+  // say) before failing with "database is locked" (SQLite's busy timeout).
+  std::chrono::milliseconds busy_timeout{5000};
+  // The SQLite VFS to open the file through, by its registered name; "" for SQLite's default.
+  // Tests register a VFS that fails chosen writes (tests/fault_vfs.h).
+  std::string vfs{};
 };
 
 struct SkeletonInfo {
@@ -125,21 +132,32 @@ class Library {
 
   // An open transaction; rolled back on destruction unless committed. Writes made without one
   // commit each on their own. Transactions do not nest; use Savepoint inside one.
+  //
+  // SQLite rolls a whole write transaction back by itself after some errors (disk full, an I/O
+  // error, out of memory). From the first such error on the transaction is broken: status()
+  // names the error, BeginSavepoint and Savepoint::Release fail with it, no later statement can
+  // commit on its own (the connection refuses every commit but Commit's), and Commit rolls
+  // back and returns it. So a write transaction stores all of its writes or none.
   class Transaction {
    public:
     Transaction(Transaction&& other) noexcept;
     Transaction& operator=(Transaction&&) = delete;
     ~Transaction();
+    // OK, or the error that broke this write transaction (nothing of it will be stored).
+    Status status() const;
+    // A broken transaction's error (with "nothing of it was stored"), or a failed COMMIT's.
     Status Commit();
 
    private:
     friend class Library;
-    explicit Transaction(Library* library) : library_(library) {}
+    Transaction(Library* library, bool write) : library_(library), write_(write) {}
     Library* library_;
+    bool write_;
   };
   Result<Transaction> BeginTransaction();
 
-  // A savepoint: Release() keeps its writes, destruction without Release() undoes them.
+  // A savepoint: Release() keeps its writes, destruction without Release() undoes them. Release
+  // fails when SQLite rolled back the transaction around it (see Transaction).
   class Savepoint {
    public:
     Savepoint(Savepoint&& other) noexcept;
@@ -279,6 +297,8 @@ class Library {
   // Analyses every clip of a library migrated from before the analysis tables.
   Status AnalyzeUnanalyzedClips();
   explicit Library(sqlite::Database db) : db_(std::move(db)) {}
+  // Inside a write Transaction: OK, or the error that broke it (Transaction::status).
+  Status BrokenTransaction() const;
   Status Migrate(bool read_only);
   Result<int64_t> GroupId(std::string_view normalized_path, bool create);
   Result<int64_t> FindSkeletonLike(const Skeleton& skeleton, const std::string& structure_key);
@@ -292,6 +312,7 @@ class Library {
   sqlite::Database db_;
   int schema_version_ = 0;
   int savepoint_counter_ = 0;
+  int64_t busy_timeout_ms_ = 0;  // OpenOptions::busy_timeout
   std::vector<uint8_t> blob_buffer_;  // reused by PutClip to encode frames
   int migrated_from_ = -1;            // the schema version Migrate found, when it migrated
   // shared_ptr rather than unique_ptr: AnalysisScratch is incomplete where ~Library is.

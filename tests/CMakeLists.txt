@@ -52,10 +52,13 @@ motionkb_test(importers_tests
 )
 target_link_libraries(importers_tests PRIVATE motionkb_importers)
 
-# api/: bearer tokens, folder import and the command line (runs the real binary).
+# api/: bearer tokens, folder import and the command line (runs the real binary); disk full
+# and I/O errors at every write of an import, a clip save and a token change (fault_vfs).
 motionkb_test(api_tests
   auth_test.cpp
   cli_test.cpp
+  fault_injection_test.cpp
+  fault_vfs.cpp
   library_import_test.cpp
 )
 target_link_libraries(api_tests PRIVATE motionkb_api)

@@ -921,6 +921,45 @@ TEST_F(LibraryTest, NewerSchemaVersionIsRefused) {
   EXPECT_EQ(raw.Int("SELECT version FROM schema_version"), Library::kSchemaVersion + 1);
 }
 
+// A second row could hide a newer version behind an older one; a negative or non-integer one
+// would be read as some version and migrated over. Each is refused naming what is stored.
+TEST_F(LibraryTest, MalformedSchemaVersionIsRefusedNamingTheValue) {
+  Close();
+  const std::string current = std::to_string(Library::kSchemaVersion);
+  struct Case {
+    std::string sql;       // what the file's schema_version is made to hold
+    std::string expected;  // in the error
+  };
+  const std::vector<Case> cases = {
+      {"INSERT INTO schema_version VALUES (" + std::to_string(Library::kSchemaVersion + 1) + ")",
+       "schema_version has 2 rows (" + current + ", " +
+           std::to_string(Library::kSchemaVersion + 1) + ")"},
+      {"UPDATE schema_version SET version = -1", "schema_version is -1, not a schema version"},
+      {"UPDATE schema_version SET version = '3'", "schema_version is '3', not a schema version"},
+      {"UPDATE schema_version SET version = 2.5", "schema_version is 2.5, not a schema version"},
+      {"DELETE FROM schema_version", "schema_version table is empty"},
+  };
+  const std::string pristine = path_ + ".pristine";
+  fs::copy_file(path_, pristine);
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.sql);
+    fs::copy_file(pristine, path_, fs::copy_options::overwrite_existing);
+    {
+      RawDb raw(path_);
+      raw.Exec(c.sql);
+    }
+    for (bool read_only : {false, true}) {
+      OpenOptions options;
+      options.read_only = read_only;
+      auto library = Library::Open(path_, options);
+      ASSERT_FALSE(library.ok());
+      EXPECT_EQ(library.status().code(), StatusCode::kCorruption);
+      EXPECT_TRUE(Contains(library.status().message(), c.expected))
+          << library.status().ToString();
+    }
+  }
+}
+
 TEST(LibraryOpenTest, MissingFileWithoutCreateIsNotFound) {
   testing::TempDir dir;
   const std::string path = dir.File("missing.mkb");

@@ -632,6 +632,29 @@ TEST_F(ServiceTest, PostedClipIsStoredAndVisibleToTheNextRequest) {
   EXPECT_EQ(Fingerprint(), before);
 }
 
+// Another process (here this test, through a connection of its own) holds the library's write
+// lock: a write waits --writer-wait seconds for it, then answers 503 with Retry-After, naming
+// the lock; once the lock is released the same write succeeds.
+TEST_F(ServiceTest, AWriteLockHeldByAnotherProcessGivesA503WithRetryAfter) {
+  Start({"--writer-wait", "1"});
+  {
+    auto other = Library::Open(library_, {.create_if_missing = false});
+    ASSERT_TRUE(other.ok()) << other.status().ToString();
+    auto held = (*other)->BeginTransaction();
+    ASSERT_TRUE(held.ok()) << held.status().ToString();
+    const std::string before = Fingerprint();
+    auto res = client_->Post("/v1/clips?name=blocked", As("author"), MarkedBvh(5, 1.0),
+                             "application/x-bvh");
+    ExpectProblem(res, 503, "held the write lock for longer than 1000 ms");
+    ASSERT_TRUE(res);
+    EXPECT_EQ(res->get_header_value("Retry-After"), "5");
+    EXPECT_EQ(Fingerprint(), before);
+  }  // the other connection rolls back and closes: the lock is free
+  auto res = client_->Post("/v1/clips?name=blocked", As("author"), MarkedBvh(5, 1.0),
+                           "application/x-bvh");
+  ASSERT_TRUE(res && res->status == 201) << (res ? res->body : "no response");
+}
+
 TEST_F(ServiceTest, RevisionsNeedTheCurrentETag) {
   Start();
   auto first = client_->Get("/v1/clips/walk_a", As("reader"));
