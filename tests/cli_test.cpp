@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
 
 #include <nlohmann/json.hpp>
 
@@ -222,6 +226,98 @@ TEST_F(CliTest, ReimportingTheSameFilesChangesNothing) {
   EXPECT_EQ(again.exit_code, 0) << again.err;
   EXPECT_NE(again.out.find("0 clips"), std::string::npos) << again.out;
   EXPECT_NE(again.out.find("1 unchanged"), std::string::npos) << again.out;
+}
+
+}  // namespace
+}  // namespace motionkb
+
+namespace motionkb {
+namespace {
+
+// A library in a folder the user cannot write: every read command works (SQLite cannot create
+// the -shm index there, so a library without a WAL is read as immutable) and every write says
+// what is wrong; likewise a read-only library file. Root may write anywhere, so as root the
+// commands run as user nobody (setpriv); without setpriv the test skips.
+TEST_F(CliTest, ReadOnlyFolderOrFileReadsAndRefusesWritesSayingWhy) {
+  std::string as_user;
+  if (::geteuid() == 0) {
+    if (std::system("command -v setpriv >/dev/null 2>&1") != 0) {
+      GTEST_SKIP() << "running as root and setpriv (util-linux) is missing: cannot drop to a "
+                      "user that permissions bind";
+    }
+    as_user = "setpriv --reuid=65534 --regid=65534 --clear-groups";
+  }
+  namespace fs = std::filesystem;
+  const fs::path folder = temp_.path() / "ro";
+  fs::create_directory(folder);
+  const std::string library = (folder / "lib.mkb").string();
+  ASSERT_EQ(Motionkb({"import", good_a_, "--group", "walks", "--library", library}, false)
+                .exit_code,
+            0);
+  ASSERT_FALSE(fs::exists(library + "-wal"));  // folded in when the import closed it
+  const fs::path out = temp_.path() / "out";
+  fs::create_directory(out);
+  fs::permissions(temp_.path(), fs::perms::owner_all | fs::perms::group_exec |
+                                    fs::perms::others_exec | fs::perms::others_read);
+  fs::permissions(out, fs::perms::all);
+  fs::permissions(temp_.path() / "in", fs::perms::all);
+  fs::permissions(temp_.path() / "in" / "studio_walk_fast_02.bvh",
+                  fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read);
+
+  auto run = [&](std::vector<std::string> args) {
+    args.insert(args.end(), {"--library", library});
+    return testing::RunMotionkb(args, temp_, as_user);
+  };
+  const std::vector<std::vector<std::string>> reads = {
+      {"ls", "--clips"},
+      {"show", "studio_walk_slow_01", "--json"},
+      {"check"},
+      {"query", "search", "--json"},
+      {"export", "studio_walk_slow_01", "-o", (out / "a.bvh").string()},
+  };
+  const std::vector<std::vector<std::string>> writes = {
+      {"tag", "studio_walk_slow_01", "k=v"},
+      {"import", good_b_},
+      {"rm", "studio_walk_slow_01"},
+  };
+  struct Setting {
+    const char* what;
+    fs::perms folder, file;
+    std::string problem;  // in each write's error
+  };
+  const fs::perms rx = fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
+                       fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec;
+  const fs::perms r = fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read;
+  const std::vector<Setting> settings = {
+      {"read-only folder", rx,
+       r | fs::perms::owner_write | fs::perms::group_write | fs::perms::others_write,
+       "cannot write: the folder " + folder.string() + " is not writable"},
+      {"read-only file in a writable folder", fs::perms::all, r,
+       "cannot write: the library file is read-only"},
+  };
+  for (const Setting& setting : settings) {
+    SCOPED_TRACE(setting.what);
+    fs::permissions(library, setting.file);
+    fs::permissions(folder, setting.folder);
+    for (const auto& args : reads) {
+      const Process p = run(args);
+      EXPECT_EQ(p.exit_code, 0) << args.front() << ": " << p.err;
+      EXPECT_EQ(p.err.find("readonly database"), std::string::npos) << p.err;
+    }
+    for (const auto& args : writes) {
+      const Process p = run(args);
+      EXPECT_EQ(p.exit_code, 1) << args.front() << ": " << p.out << p.err;
+      EXPECT_NE(p.err.find(setting.problem), std::string::npos) << args.front() << ": " << p.err;
+      EXPECT_EQ(p.err.find("not a motionkb library"), std::string::npos) << p.err;
+    }
+  }
+  fs::permissions(folder, fs::perms::all);
+  fs::permissions(library, fs::perms::owner_read | fs::perms::owner_write);
+  // Nothing was written: the clip is as imported, untagged, and still there.
+  const Process show = Motionkb({"show", "studio_walk_slow_01", "--json", "--library", library},
+                                false);
+  ASSERT_EQ(show.exit_code, 0) << show.err;
+  EXPECT_EQ(nlohmann::json::parse(show.out)["tags"].size(), 0u) << show.out;
 }
 
 }  // namespace

@@ -935,7 +935,8 @@ TEST_F(LibraryTest, MalformedSchemaVersionIsRefusedNamingTheValue) {
        "schema_version has 2 rows (" + current + ", " +
            std::to_string(Library::kSchemaVersion + 1) + ")"},
       {"UPDATE schema_version SET version = -1", "schema_version is -1, not a schema version"},
-      {"UPDATE schema_version SET version = '3'", "schema_version is '3', not a schema version"},
+      {"UPDATE schema_version SET version = 'three'",
+       "schema_version is 'three', not a schema version"},
       {"UPDATE schema_version SET version = 2.5", "schema_version is 2.5, not a schema version"},
       {"DELETE FROM schema_version", "schema_version table is empty"},
   };
