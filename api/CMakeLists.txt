@@ -6,6 +6,7 @@ add_library(motionkb_api
   bench_import.cpp
   bench_locomotion.cpp
   bench_search.cpp
+  bench_upload.cpp
   cli.cpp
   cli_analysis.cpp
   cli_blend.cpp

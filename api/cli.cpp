@@ -14,6 +14,7 @@
 #include "api/bench_authoring.h"
 #include "api/bench_gltf.h"
 #include "api/bench_import.h"
+#include "api/bench_upload.h"
 #include "api/cli_analysis.h"
 #include "api/cli_authoring.h"
 #include "api/cli_blend.h"
@@ -687,6 +688,17 @@ bench_bake->add_option("--keys", bench_bake_args.keys, "keys per track (default 
 bench_bake->add_option("--repeat", bench_bake_args.repeat, "runs per measurement (default 200)")
     ->check(CLI::Range(1, 100'000));
 bench_bake->callback([&] { run = [&] { return RunBakeBenchmark(bench_bake_args); }; });
+
+BenchUploadArgs bench_upload_args;
+auto* bench_upload = bench->add_subcommand(
+    "upload", "one clip upload's write and index reload as the library grows, medians as JSON");
+bench_upload->add_option("--clips", bench_upload_args.clips, "library sizes (default 40 2800)")
+    ->check(CLI::Range(1, 1'000'000));
+bench_upload->add_option("--repeat", bench_upload_args.repeat, "uploads per size (default 31)")
+    ->check(CLI::Range(1, 100'000));
+bench_upload->add_option("--frames", bench_upload_args.frames, "frames per upload (default 120)")
+    ->check(CLI::Range(2, 1'000'000));
+bench_upload->callback([&] { run = [&] { return RunUploadBenchmark(bench_upload_args); }; });
 
 const auto service_commands = AddServiceCommands(app, g.library, run);
 const auto analysis_commands = AddAnalysisCommands(app, *bench, g.library, g.json, run);

@@ -314,7 +314,11 @@ Status Service::Impl::Open() {
     });
   }
   MOTIONKB_RETURN_IF_ERROR(log_.Open(options_.access_log));
-  MOTIONKB_RETURN_IF_ERROR(ReloadIndex());
+  {  // loaded now, so that a library whose index cannot load fails here
+    auto index = ClipIndex::Load(*writer_);
+    if (!index.ok()) return index.status();
+    index_ = std::make_shared<const ClipIndex>(std::move(index).value());
+  }
 
   const ServiceLimits& limits = options_.limits;
   int threads = options_.threads;
@@ -595,15 +599,26 @@ Problem Service::Impl::BodyReadFailed(httplib::Response& res, Clock::duration id
 
 std::shared_ptr<const ClipIndex> Service::Impl::Index() {
   std::lock_guard<std::mutex> lock(index_mutex_);
+  if (index_stale_) {
+    // Loaded here, once for any number of writes before it, rather than after every write:
+    // a load reads every clip and gait cycle, which made each upload's latency grow with the
+    // library (bench upload). Callers wait for it, so a read after a write sees the write.
+    auto lease = readers_.Acquire();
+    auto index = lease.ok() ? ClipIndex::Load(**lease) : Result<ClipIndex>(lease.status());
+    if (index.ok()) {
+      index_ = std::make_shared<const ClipIndex>(std::move(index).value());
+      index_stale_ = false;
+    } else {  // the last index serves; the next call tries again
+      std::fprintf(stderr, "motionkb: the search index did not reload: %s\n",
+                   index.status().message().c_str());
+    }
+  }
   return index_;
 }
 
 Status Service::Impl::ReloadIndex() {
-  auto index = ClipIndex::Load(*writer_);
-  if (!index.ok()) return index.status();
-  auto fresh = std::make_shared<const ClipIndex>(std::move(index).value());
   std::lock_guard<std::mutex> lock(index_mutex_);
-  index_ = std::move(fresh);
+  index_stale_ = true;
   return Status::Ok();
 }
 

@@ -169,8 +169,9 @@ class Service::Impl {
   Problem Blend(Call& call);
   Problem Synth(Call& call, const nlohmann::json& body);  // POST /v1/blend operation synth
 
-  // The search index, replaced as a whole after every committed write (readers keep the one
-  // they took). Call ReloadIndex with the writer lock held.
+  // The search index, replaced as a whole after committed writes (readers keep the one they
+  // took): ReloadIndex, called after each, marks it stale, and the next Index() loads it
+  // (through a reader connection) before answering. Call ReloadIndex with the writer lock held.
   std::shared_ptr<const ClipIndex> Index();
   Status ReloadIndex();
   // Commits a write and reloads the index: its answer can then be sent.
@@ -190,6 +191,7 @@ class Service::Impl {
 
   std::mutex index_mutex_;
   std::shared_ptr<const ClipIndex> index_;
+  bool index_stale_ = false;  // a write committed since index_ was loaded
 
   std::mutex stats_mutex_;
   std::map<std::string, std::map<int, uint64_t>> counts_;  // route label -> status -> count

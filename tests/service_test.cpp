@@ -596,6 +596,17 @@ TEST_F(ServiceTest, SearchFiltersByTypeAndTagsAndNamesBadFields) {
                 ->status,
             201);
   EXPECT_EQ(json::parse(search(R"({"types": ["locomotion/walk"]})")->body)["matched"], 3);
+  // The index loads once for several writes before the next search (it is marked stale by
+  // each write): an upload and a delete in a row are both seen.
+  ASSERT_EQ(client_
+                ->Post("/v1/clips?name=walk_d&group=locomotion/walk", As("author"), MarkedBvh(6, 2),
+                       "application/x-bvh")
+                ->status,
+            201);
+  ASSERT_EQ(client_->Delete("/v1/clips/walk_c", As("admin"))->status, 204);
+  const json after = json::parse(search(R"({"types": ["locomotion/walk"]})")->body);
+  EXPECT_EQ(after["matched"], 3) << after;
+  for (const json& hit : after["hits"]) EXPECT_NE(hit["clip_name"], "walk_c") << after;
   ExpectProblem(search(R"({"speed": {"min": 2, "max": 1}})"), 400, "speed");
   ExpectProblem(search(R"({"speed": {"minimum": 2}})"), 400, "speed.minimum");
   ExpectProblem(search(R"({"gaits": ["fly"]})"), 400, "gaits[0]");
