@@ -224,9 +224,8 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
     const double mbps = report.seconds > 0 ? report.bytes / report.seconds / 1e6 : 0.0;
     std::printf("%s %zu files into %s: %d clips, %lld frames, %s in %.2f s (%.1f MB/s)",
                 report.commit_status.ok() ? "imported" : "read", report.files.size(),
-                g.library.c_str(), report.clips,
-                static_cast<long long>(report.frames), FormatBytes(report.bytes).c_str(),
-                report.seconds, mbps);
+                g.library.c_str(), report.clips, static_cast<long long>(report.frames),
+                FormatBytes(report.bytes).c_str(), report.seconds, mbps);
     if (report.unchanged > 0) std::printf(", %d unchanged", report.unchanged);
     std::printf(", %d failed\n", report.failed);
     for (const FileReport& file : report.files) {

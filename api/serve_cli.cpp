@@ -14,8 +14,7 @@ struct ServiceCommands {
   ServiceOptions serve;
   double max_upload_mib = 64;
   double max_json_kib = 1024;
-  int64_t body_timeout = 60, io_timeout = 5, keep_alive = 5, shutdown_grace = 10,
-          writer_wait = 30;
+  int64_t body_timeout = 60, io_timeout = 5, keep_alive = 5, shutdown_grace = 10, writer_wait = 30;
   std::string role = "reader", name, tokens_file;
   bool json = false;
   int64_t token_id = 0;

@@ -1,5 +1,7 @@
 #include "db/library.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -8,8 +10,6 @@
 #include <functional>
 #include <limits>
 #include <unordered_map>
-
-#include <unistd.h>
 
 #include "db/content_hash.h"
 #include "db/frame_blob.h"
@@ -190,9 +190,9 @@ Result<std::unique_ptr<Library>> Library::Open(const std::string& path,
   std::unique_ptr<Library> library(new Library(std::move(db).value()));
   sqlite::Database& conn = library->db_;
   library->busy_timeout_ms_ = std::max<int64_t>(0, options.busy_timeout.count());
-  MOTIONKB_RETURN_IF_ERROR(conn.Exec("PRAGMA busy_timeout = " +
-                                     std::to_string(library->busy_timeout_ms_) +
-                                     "; PRAGMA foreign_keys = ON;"));
+  MOTIONKB_RETURN_IF_ERROR(
+      conn.Exec("PRAGMA busy_timeout = " + std::to_string(library->busy_timeout_ms_) +
+                "; PRAGMA foreign_keys = ON;"));
   // Migrate first: it recognizes files that are not libraries before anything writes to them.
   MOTIONKB_RETURN_IF_ERROR(library->Migrate(options.read_only));
   if (!options.read_only) {
@@ -228,7 +228,8 @@ Status Library::Migrate(bool read_only) {
   if (has_version_table) {
     // Exactly one row holding a whole number from 0 up: anything else is refused by name
     // rather than read as some version (a second row, a negative, text, a real, NULL).
-    auto version = db_.Prepare("SELECT quote(version), typeof(version), version FROM schema_version");
+    auto version =
+        db_.Prepare("SELECT quote(version), typeof(version), version FROM schema_version");
     if (!version.ok()) return version.status();
     std::vector<std::string> values;
     int64_t found = 0;
@@ -320,9 +321,9 @@ Status Library::BrokenTransaction() const {
   if (!state.guarded) return Status::Ok();
   if (!state.broken.ok()) return state.broken;
   if (!db_.InTransaction()) {  // ended without a noted error (a stray ROLLBACK)
-    return Status::IoError(path() + ": the transaction was rolled back" +
-                           (state.rolled_back.ok() ? std::string()
-                                                   : " after: " + state.rolled_back.message()));
+    return Status::IoError(
+        path() + ": the transaction was rolled back" +
+        (state.rolled_back.ok() ? std::string() : " after: " + state.rolled_back.message()));
   }
   return Status::Ok();
 }
@@ -360,10 +361,11 @@ Result<Library::Transaction> Library::BeginTransaction() {
   // IMMEDIATE takes the write lock now, so a busy library fails here rather than mid-import.
   if (Status begun = db_.Exec("BEGIN IMMEDIATE"); !begun.ok()) {
     if ((sqlite3_extended_errcode(db_.handle()) & 0xff) != SQLITE_BUSY) return begun;
-    return Status::IoError(path() + ": another connection (another process's import or "
+    return Status::IoError(path() +
+                           ": another connection (another process's import or "
                            "service, say) held the write lock for longer than " +
-                           std::to_string(busy_timeout_ms_) + " ms; try again (" +
-                           begun.message() + ")");
+                           std::to_string(busy_timeout_ms_) + " ms; try again (" + begun.message() +
+                           ")");
   }
   db_.state().guarded = true;
   db_.state().broken = Status::Ok();

@@ -312,7 +312,7 @@ class Library {
   sqlite::Database db_;
   int schema_version_ = 0;
   int savepoint_counter_ = 0;
-  int64_t busy_timeout_ms_ = 0;  // OpenOptions::busy_timeout
+  int64_t busy_timeout_ms_ = 0;       // OpenOptions::busy_timeout
   std::vector<uint8_t> blob_buffer_;  // reused by PutClip to encode frames
   int migrated_from_ = -1;            // the schema version Migrate found, when it migrated
   // shared_ptr rather than unique_ptr: AnalysisScratch is incomplete where ~Library is.

@@ -154,8 +154,8 @@ Result<Database> Database::Open(const std::string& path, const OpenFlags& open) 
     name += "?immutable=1";
     flags = SQLITE_OPEN_NOMUTEX | SQLITE_OPEN_READONLY | SQLITE_OPEN_URI;
   }
-  const int rc = sqlite3_open_v2(name.c_str(), &db.db_, flags,
-                                 open.vfs.empty() ? nullptr : open.vfs.c_str());
+  const int rc =
+      sqlite3_open_v2(name.c_str(), &db.db_, flags, open.vfs.empty() ? nullptr : open.vfs.c_str());
   if (rc != SQLITE_OK) {
     std::string message = db.db_ ? sqlite3_errmsg(db.db_) : sqlite3_errstr(rc);
     if ((rc & 0xff) == SQLITE_CANTOPEN && !open.create) {

@@ -75,7 +75,7 @@ class Statement {
 struct OpenFlags {
   bool create = false;     // create the file when it does not exist
   bool read_only = false;  // open it read-only
-  std::string vfs;         // the SQLite VFS to use by name ("" for the default; tests inject faults)
+  std::string vfs;  // the SQLite VFS to use by name ("" for the default; tests inject faults)
   // Read-only, and nobody changes the file while it is open: no locks, no -shm (SQLite's
   // "immutable" URI parameter). For reading a library in a folder that cannot be written.
   bool immutable = false;

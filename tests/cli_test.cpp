@@ -6,7 +6,6 @@
 
 #include <cstdlib>
 #include <filesystem>
-
 #include <nlohmann/json.hpp>
 
 #include "tests/test_support.h"
@@ -251,9 +250,8 @@ TEST_F(CliTest, ReadOnlyFolderOrFileReadsAndRefusesWritesSayingWhy) {
   const fs::path folder = temp_.path() / "ro";
   fs::create_directory(folder);
   const std::string library = (folder / "lib.mkb").string();
-  ASSERT_EQ(Motionkb({"import", good_a_, "--group", "walks", "--library", library}, false)
-                .exit_code,
-            0);
+  ASSERT_EQ(
+      Motionkb({"import", good_a_, "--group", "walks", "--library", library}, false).exit_code, 0);
   ASSERT_FALSE(fs::exists(library + "-wal"));  // folded in when the import closed it
   const fs::path out = temp_.path() / "out";
   fs::create_directory(out);
@@ -314,8 +312,8 @@ TEST_F(CliTest, ReadOnlyFolderOrFileReadsAndRefusesWritesSayingWhy) {
   fs::permissions(folder, fs::perms::all);
   fs::permissions(library, fs::perms::owner_read | fs::perms::owner_write);
   // Nothing was written: the clip is as imported, untagged, and still there.
-  const Process show = Motionkb({"show", "studio_walk_slow_01", "--json", "--library", library},
-                                false);
+  const Process show =
+      Motionkb({"show", "studio_walk_slow_01", "--json", "--library", library}, false);
   ASSERT_EQ(show.exit_code, 0) << show.err;
   EXPECT_EQ(nlohmann::json::parse(show.out)["tags"].size(), 0u) << show.out;
 }

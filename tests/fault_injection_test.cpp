@@ -54,7 +54,7 @@ std::string WalkBvh(int frames, int step, bool extra_joint = false) {
 // What a library holds, compared bit for bit: per clip its group, revision, tags and frames
 // BLOB; the tokens.
 struct Contents {
-  std::map<std::string, std::string> clips;  // name -> everything stored about it, as bytes
+  std::map<std::string, std::string> clips;   // name -> everything stored about it, as bytes
   std::map<std::string, std::string> tokens;  // hash -> name and role
 };
 
@@ -71,8 +71,8 @@ Contents ReadBack(const std::string& path) {
     std::vector<uint8_t> blob;
     EXPECT_TRUE((*library)->ReadFrameBlob(clip.id, blob).ok()) << clip.name;
     auto revision = (*library)->CurrentRevision(clip.id);
-    std::string record = clip.group + '\n' + std::to_string(revision.ok() ? *revision : -1) +
-                         '\n' + clip.content_hash + '\n';
+    std::string record = clip.group + '\n' + std::to_string(revision.ok() ? *revision : -1) + '\n' +
+                         clip.content_hash + '\n';
     for (const auto& [key, value] : clip.tags) record += key + '=' + value + '\n';
     record.append(blob.begin(), blob.end());
     out.clips[clip.name] = std::move(record);
@@ -362,8 +362,7 @@ TEST_F(FaultInjectionTest, ImportStopsAtTheFileWhereTheDiskFilled) {
     ASSERT_NE(library, nullptr);
     FaultVfs::Count();
     const ImportReport clean = ImportMotionFiles(
-        *library, files, {},
-        [&](const FileReport&, size_t, size_t, int64_t, int64_t) {
+        *library, files, {}, [&](const FileReport&, size_t, size_t, int64_t, int64_t) {
           writes_after.push_back(FaultVfs::writes());
         });
     ASSERT_TRUE(clean.ok());
@@ -382,8 +381,7 @@ TEST_F(FaultInjectionTest, ImportStopsAtTheFileWhereTheDiskFilled) {
     ASSERT_FALSE(report.ok());
     ASSERT_FALSE(report.commit_status.ok());
     const std::string& message = report.commit_status.message();
-    EXPECT_NE(message.find("the run stopped at file 3 of 8 (" + files[2] + ")"),
-              std::string::npos)
+    EXPECT_NE(message.find("the run stopped at file 3 of 8 (" + files[2] + ")"), std::string::npos)
         << message;
     EXPECT_NE(message.find("database or disk is full"), std::string::npos) << message;
     EXPECT_NE(message.find("rolled back the run's transaction"), std::string::npos) << message;
@@ -398,8 +396,7 @@ TEST_F(FaultInjectionTest, ImportStopsAtTheFileWhereTheDiskFilled) {
 TEST_F(FaultInjectionTest, AnUnknownVfsNameIsRefused) {
   auto library = Library::Open(temp_.File("x.mkb"), {.vfs = "no-such-vfs"});
   ASSERT_FALSE(library.ok());
-  EXPECT_NE(library.status().message().find("no SQLite VFS named 'no-such-vfs'"),
-            std::string::npos)
+  EXPECT_NE(library.status().message().find("no SQLite VFS named 'no-such-vfs'"), std::string::npos)
       << library.status().message();
 }
 

@@ -27,8 +27,8 @@ sqlite3_vfs* g_real = nullptr;
 // Counts one write operation; SQLITE_OK to let it through, else the error to answer.
 int Inject(int io_error) {
   const int64_t n = ++g_state.writes;
-  const bool fail = g_state.fail_at > 0 &&
-                    (n == g_state.fail_at || (g_state.persistent && n > g_state.fail_at));
+  const bool fail =
+      g_state.fail_at > 0 && (n == g_state.fail_at || (g_state.persistent && n > g_state.fail_at));
   if (!fail) return SQLITE_OK;
   ++g_state.failures;
   return g_state.fault == FaultVfs::Fault::kDiskFull ? SQLITE_FULL : io_error;

@@ -955,8 +955,7 @@ TEST_F(LibraryTest, MalformedSchemaVersionIsRefusedNamingTheValue) {
       auto library = Library::Open(path_, options);
       ASSERT_FALSE(library.ok());
       EXPECT_EQ(library.status().code(), StatusCode::kCorruption);
-      EXPECT_TRUE(Contains(library.status().message(), c.expected))
-          << library.status().ToString();
+      EXPECT_TRUE(Contains(library.status().message(), c.expected)) << library.status().ToString();
     }
   }
 }

@@ -661,8 +661,8 @@ TEST_F(ServiceTest, AWriteLockHeldByAnotherProcessGivesA503WithRetryAfter) {
     EXPECT_EQ(res->get_header_value("Retry-After"), "5");
     EXPECT_EQ(Fingerprint(), before);
   }  // the other connection rolls back and closes: the lock is free
-  auto res = client_->Post("/v1/clips?name=blocked", As("author"), MarkedBvh(5, 1.0),
-                           "application/x-bvh");
+  auto res =
+      client_->Post("/v1/clips?name=blocked", As("author"), MarkedBvh(5, 1.0), "application/x-bvh");
   ASSERT_TRUE(res && res->status == 201) << (res ? res->body : "no response");
 }
 
