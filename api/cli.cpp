@@ -15,6 +15,7 @@
 #include "api/bench_front.h"
 #include "api/bench_gltf.h"
 #include "api/bench_import.h"
+#include "api/bench_upload.h"
 #include "api/cli_analysis.h"
 #include "api/cli_authoring.h"
 #include "api/cli_blend.h"
@@ -227,16 +228,18 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
     PrintJson(out);
   } else {
     const double mbps = report.seconds > 0 ? report.bytes / report.seconds / 1e6 : 0.0;
-    std::printf("imported %zu files into %s: %d clips, %lld frames, %s in %.2f s (%.1f MB/s)",
-                report.files.size(), g.library.c_str(), report.clips,
-                static_cast<long long>(report.frames), FormatBytes(report.bytes).c_str(),
-                report.seconds, mbps);
+    std::printf("%s %zu files into %s: %d clips, %lld frames, %s in %.2f s (%.1f MB/s)",
+                report.commit_status.ok() ? "imported" : "read", report.files.size(),
+                g.library.c_str(), report.clips, static_cast<long long>(report.frames),
+                FormatBytes(report.bytes).c_str(), report.seconds, mbps);
     if (report.unchanged > 0) std::printf(", %d unchanged", report.unchanged);
     std::printf(", %d failed\n", report.failed);
     for (const FileReport& file : report.files) {
       if (!file.ok) std::printf("  failed: %s\n", file.error.c_str());
     }
-    if (report.stopped_early) std::printf("stopped at the first failure (--stop-on-error)\n");
+    if (report.stopped_early && report.commit_status.ok()) {
+      std::printf("stopped at the first failure (--stop-on-error)\n");
+    }
     if (!report.commit_status.ok()) {
       std::printf("nothing was stored: %s\n", report.commit_status.message().c_str());
     }
@@ -731,6 +734,17 @@ bench_slow->add_option("--probes", bench_slow_args.probes, "probes of each kind 
 bench_slow->add_option("--threads", bench_slow_args.threads, "service workers (default: serve's)")
     ->check(CLI::Range(0, 1024));
 bench_slow->callback([&] { run = [&] { return RunSlowClientsBenchmark(bench_slow_args); }; });
+
+BenchUploadArgs bench_upload_args;
+auto* bench_upload = bench->add_subcommand(
+    "upload", "one clip upload's write and index reload as the library grows, medians as JSON");
+bench_upload->add_option("--clips", bench_upload_args.clips, "library sizes (default 40 2800)")
+    ->check(CLI::Range(1, 1'000'000));
+bench_upload->add_option("--repeat", bench_upload_args.repeat, "uploads per size (default 31)")
+    ->check(CLI::Range(1, 100'000));
+bench_upload->add_option("--frames", bench_upload_args.frames, "frames per upload (default 120)")
+    ->check(CLI::Range(2, 1'000'000));
+bench_upload->callback([&] { run = [&] { return RunUploadBenchmark(bench_upload_args); }; });
 
 const auto service_commands = AddServiceCommands(app, g.library, run);
 const auto analysis_commands = AddAnalysisCommands(app, *bench, g.library, g.json, run);

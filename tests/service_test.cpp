@@ -600,6 +600,17 @@ TEST_F(ServiceTest, SearchFiltersByTypeAndTagsAndNamesBadFields) {
                 ->status,
             201);
   EXPECT_EQ(json::parse(search(R"({"types": ["locomotion/walk"]})")->body)["matched"], 3);
+  // The index loads once for several writes before the next search (it is marked stale by
+  // each write): an upload and a delete in a row are both seen.
+  ASSERT_EQ(client_
+                ->Post("/v1/clips?name=walk_d&group=locomotion/walk", As("author"), MarkedBvh(6, 2),
+                       "application/x-bvh")
+                ->status,
+            201);
+  ASSERT_EQ(client_->Delete("/v1/clips/walk_c", As("admin"))->status, 204);
+  const json after = json::parse(search(R"({"types": ["locomotion/walk"]})")->body);
+  EXPECT_EQ(after["matched"], 3) << after;
+  for (const json& hit : after["hits"]) EXPECT_NE(hit["clip_name"], "walk_c") << after;
   ExpectProblem(search(R"({"speed": {"min": 2, "max": 1}})"), 400, "speed");
   ExpectProblem(search(R"({"speed": {"minimum": 2}})"), 400, "speed.minimum");
   ExpectProblem(search(R"({"gaits": ["fly"]})"), 400, "gaits[0]");
@@ -634,6 +645,29 @@ TEST_F(ServiceTest, PostedClipIsStoredAndVisibleToTheNextRequest) {
   ExpectProblem(client_->Post("/v1/clips?name=jog", As("author"), MarkedBvh(3, 1), "text/plain"),
                 409, "jog");
   EXPECT_EQ(Fingerprint(), before);
+}
+
+// Another process (here this test, through a connection of its own) holds the library's write
+// lock: a write waits --writer-wait seconds for it, then answers 503 with Retry-After, naming
+// the lock; once the lock is released the same write succeeds.
+TEST_F(ServiceTest, AWriteLockHeldByAnotherProcessGivesA503WithRetryAfter) {
+  Start({"--writer-wait", "1"});
+  {
+    auto other = Library::Open(library_, {.create_if_missing = false});
+    ASSERT_TRUE(other.ok()) << other.status().ToString();
+    auto held = (*other)->BeginTransaction();
+    ASSERT_TRUE(held.ok()) << held.status().ToString();
+    const std::string before = Fingerprint();
+    auto res = client_->Post("/v1/clips?name=blocked", As("author"), MarkedBvh(5, 1.0),
+                             "application/x-bvh");
+    ExpectProblem(res, 503, "held the write lock for longer than 1000 ms");
+    ASSERT_TRUE(res);
+    EXPECT_EQ(res->get_header_value("Retry-After"), "5");
+    EXPECT_EQ(Fingerprint(), before);
+  }  // the other connection rolls back and closes: the lock is free
+  auto res =
+      client_->Post("/v1/clips?name=blocked", As("author"), MarkedBvh(5, 1.0), "application/x-bvh");
+  ASSERT_TRUE(res && res->status == 201) << (res ? res->body : "no response");
 }
 
 TEST_F(ServiceTest, RevisionsNeedTheCurrentETag) {
