@@ -144,3 +144,11 @@ motionkb_test(samples_tests
 )
 target_link_libraries(samples_tests PRIVATE motionkb_importers)
 target_link_libraries(samples_tests PRIVATE motionkb_query)
+
+# Crash tests: the real `motionkb import` and `motionkb serve` killed with SIGKILL at random
+# points (MOTIONKB_CRASH_TRIALS, MOTIONKB_CRASH_SEED; `./run crash-test [TRIALS]` runs more).
+motionkb_test(crash_tests
+  crash_test.cpp
+  service_support.cpp
+)
+target_link_libraries(crash_tests PRIVATE motionkb_api)
