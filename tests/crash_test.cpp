@@ -8,7 +8,9 @@
 // trials spread over the whole run on a fast or a slow machine: an import is killed after its
 // K-th "ok" line on standard error plus a fraction of the gap to the next one (the gaps come
 // from an uninterrupted calibration run), or once its WAL has grown to B bytes; the service is
-// killed after its M-th answered upload plus a fraction of the mean gap between answers.
+// killed after its M-th answered upload plus a fraction of the mean gap between answers (2 to
+// 4 clients POST /v1/clips; in half the trials one of them POSTs /v1/import with three files,
+// one transaction per request, so those files are all stored or none).
 //
 // MOTIONKB_CRASH_TRIALS: trials per test (default 12 for import and 12 for serve, 10 and 10
 // under the sanitizers); MOTIONKB_CRASH_SEED: the base seed (default random; printed). Trial
@@ -125,7 +127,8 @@ std::string ClipFingerprint(Library& library, const ClipInfo& c) {
       << " | " << c.description << " | " << c.source_file << " | " << c.content_hash;
   for (const auto& [k, v] : c.tags) out << " | " << k << "=" << v;
   auto revision = library.CurrentRevision(c.id);
-  out << " | revision " << (revision.ok() ? std::to_string(*revision) : revision.status().ToString());
+  out << " | revision "
+      << (revision.ok() ? std::to_string(*revision) : revision.status().ToString());
   auto revisions = library.ListRevisions(c.id);
   out << " of " << (revisions.ok() ? revisions->size() : 0);
   auto analysis = library.GetClipAnalysis(c.id);
@@ -221,10 +224,10 @@ struct KillPoint {
 struct ImportRun {
   int exit_code = -1;  // -1 when killed
   bool killed = false;
-  int lines = 0;                         // "ok" lines seen before the kill or the exit
-  std::vector<double> line_seconds;      // when each appeared, from the start
-  double exit_seconds = 0.0;             // when the process ended, from the start
-  int64_t max_wal_bytes = 0;             // the largest WAL size seen
+  int lines = 0;                     // "ok" lines seen before the kill or the exit
+  std::vector<double> line_seconds;  // when each appeared, from the start
+  double exit_seconds = 0.0;         // when the process ended, from the start
+  int64_t max_wal_bytes = 0;         // the largest WAL size seen
   std::string stderr_text;
 };
 
@@ -321,8 +324,8 @@ struct ImportScenario {
   std::string before;             // the base library's fingerprint
   std::string after;              // after an uninterrupted run
   int files = 0;
-  std::vector<double> gaps;       // calibration: seconds from line k (0: the start) to k + 1
-  int64_t max_wal_bytes = 0;      // calibration: the WAL's largest size
+  std::vector<double> gaps;   // calibration: seconds from line k (0: the start) to k + 1
+  int64_t max_wal_bytes = 0;  // calibration: the WAL's largest size
 };
 
 class CrashTest : public ::testing::Test {
@@ -333,9 +336,10 @@ class CrashTest : public ::testing::Test {
 TEST_F(CrashTest, ImportKilledAtRandomPointsIsAllOrNothing) {
   const int trials = TrialCount();
   const uint64_t seed = BaseSeed();
-  std::printf("crash test seed %llu, %d import trials (MOTIONKB_CRASH_SEED, "
-              "MOTIONKB_CRASH_TRIALS)\n",
-              static_cast<unsigned long long>(seed), trials);
+  std::printf(
+      "crash test seed %llu, %d import trials (MOTIONKB_CRASH_SEED, "
+      "MOTIONKB_CRASH_TRIALS)\n",
+      static_cast<unsigned long long>(seed), trials);
   RecordProperty("seed", std::to_string(seed));
 
   // The base library's clips; the runs' files: eight walks of 12 s at 60 fps (721 frames each,
@@ -411,8 +415,7 @@ TEST_F(CrashTest, ImportKilledAtRandomPointsIsAllOrNothing) {
     KillPoint point;
     std::string how;
     if (rng() % 4 == 0 && s.max_wal_bytes > 0) {
-      point.wal_bytes =
-          1 + static_cast<int64_t>(rng() % static_cast<uint64_t>(s.max_wal_bytes));
+      point.wal_bytes = 1 + static_cast<int64_t>(rng() % static_cast<uint64_t>(s.max_wal_bytes));
       how = "WAL at " + std::to_string(point.wal_bytes) + " bytes";
     } else {
       point.after_lines = static_cast<int>(rng() % (s.gaps.size()));
@@ -431,9 +434,9 @@ TEST_F(CrashTest, ImportKilledAtRandomPointsIsAllOrNothing) {
     Phase phase = Phase::kCompleted;
     if (run.killed) {
       ++killed;
-      phase = run.lines == 0         ? Phase::kBeforeFirstFile
-              : run.lines < s.files  ? Phase::kMidRun
-                                     : Phase::kAfterLastFile;
+      phase = run.lines == 0        ? Phase::kBeforeFirstFile
+              : run.lines < s.files ? Phase::kMidRun
+                                    : Phase::kAfterLastFile;
     } else {
       EXPECT_EQ(run.exit_code, 0) << run.stderr_text;
     }
@@ -450,8 +453,10 @@ TEST_F(CrashTest, ImportKilledAtRandomPointsIsAllOrNothing) {
     } else {
       ADD_FAILURE() << "the library is neither the state before the run nor after it; "
                     << "killed " << PhaseName(phase) << " after " << run.lines
-                    << " files.\nbefore:\n" << s.before << "after:\n" << s.after
-                    << "found:\n" << now;
+                    << " files.\nbefore:\n"
+                    << s.before << "after:\n"
+                    << s.after << "found:\n"
+                    << now;
     }
     if (run.killed && run.lines < s.files) {
       EXPECT_EQ(now, s.before) << "a run killed before its last file committed something";
@@ -479,20 +484,27 @@ TEST_F(CrashTest, ImportKilledAtRandomPointsIsAllOrNothing) {
 // ------------------------------------------------------------------ serve
 
 // One upload: what was sent and what came back.
+// One upload: what was sent and what came back. A file of a POST /v1/import request has the
+// request's `batch` number (-1 for POST /v1/clips) and its status.
 struct Upload {
   std::string name;
   std::string group;
-  size_t body = 0;     // index into the bodies
-  int status = 0;      // 0: no answer (in flight when the server died)
-  int64_t id = 0;      // from a 201
+  size_t body = 0;  // index into the bodies
+  int status = 0;   // 0: no answer (in flight when the server died)
+  int64_t id = 0;   // from a 201
+  int batch = -1;
 };
+
+// The answer a stored upload needs: 201 for a clip, 200 for an import.
+bool Succeeded(const Upload& u) { return u.status == (u.batch < 0 ? 201 : 200); }
 
 TEST_F(CrashTest, ServeKilledDuringUploadsKeepsEvery201) {
   const int trials = TrialCount();
   const uint64_t seed = BaseSeed() ^ 0x5e17e;
-  std::printf("crash test seed %llu, %d serve trials (MOTIONKB_CRASH_SEED, "
-              "MOTIONKB_CRASH_TRIALS)\n",
-              static_cast<unsigned long long>(seed), trials);
+  std::printf(
+      "crash test seed %llu, %d serve trials (MOTIONKB_CRASH_SEED, "
+      "MOTIONKB_CRASH_TRIALS)\n",
+      static_cast<unsigned long long>(seed), trials);
   RecordProperty("seed", std::to_string(seed));
 
   const std::vector<std::string> kept = {testing::MarkedBvh(40, 1.0), GaitBvh(1.0, 4.0, 0.0),
@@ -508,19 +520,23 @@ TEST_F(CrashTest, ServeKilledDuringUploadsKeepsEvery201) {
     expected_hashes.push_back(ContentHash(bodies[i]));
   }
 
-  int answered_201 = 0, in_flight = 0, in_flight_committed = 0, other_answers = 0;
+  int answered_201 = 0, imported_200 = 0, in_flight = 0, in_flight_committed = 0;
+  int other_answers = 0;
   for (int trial = 0; trial < trials; ++trial) {
     const uint64_t trial_seed = seed + static_cast<uint64_t>(trial);
     std::mt19937_64 rng(trial_seed);
     const int threads = 2 + static_cast<int>(rng() % 3);
+    // In half the trials the first client imports three files per request instead.
+    const bool importer = rng() % 2 == 0;
     const int kill_after = static_cast<int>(rng() % 25);
     const double fraction = std::uniform_real_distribution<double>(0.0, 1.0)(rng);
     SCOPED_TRACE("serve trial " + std::to_string(trial) + " seed " + std::to_string(trial_seed) +
                  " (" + std::to_string(threads) + " clients, kill after answer " +
-                 std::to_string(kill_after) + " + " + std::to_string(fraction) + " of a gap)");
+                 std::to_string(kill_after) + " + " + std::to_string(fraction) + " of a gap" +
+                 (importer ? ", client 0 imports" : "") + ")");
 
     const std::string lib = temp_.File("serve-" + std::to_string(trial) + ".mkb");
-    std::string token;
+    std::string token, admin;
     {
       MakeBaseLibrary(lib, kept);
       if (HasFatalFailure()) return;
@@ -530,6 +546,10 @@ TEST_F(CrashTest, ServeKilledDuringUploadsKeepsEvery201) {
       ASSERT_TRUE(made.ok());
       token = *made;
       ASSERT_TRUE((*library)->AddToken("crash-author", "author", HashToken(token)).ok());
+      auto made_admin = NewToken();
+      ASSERT_TRUE(made_admin.ok());
+      admin = *made_admin;
+      ASSERT_TRUE((*library)->AddToken("crash-admin", "admin", HashToken(admin)).ok());
     }
     std::map<std::string, std::string> before;  // name -> fingerprint
     {
@@ -544,6 +564,7 @@ TEST_F(CrashTest, ServeKilledDuringUploadsKeepsEvery201) {
     std::string error;
     ASSERT_TRUE(server.Start(lib, {"--access-log", "off"}, &error)) << error;
     const httplib::Headers auth = {{"Authorization", "Bearer " + token}};
+    const httplib::Headers admin_auth = {{"Authorization", "Bearer " + admin}};
 
     std::mutex mutex;
     std::condition_variable answered_cv;
@@ -558,23 +579,49 @@ TEST_F(CrashTest, ServeKilledDuringUploadsKeepsEvery201) {
         auto client = server.Client();
         std::vector<Upload>& mine = uploads[static_cast<size_t>(t)];
         for (int i = 0; !stop; ++i) {
-          Upload u;
-          u.name = "up-" + std::to_string(t) + "-" + std::to_string(i);
-          u.group = "uploads/c" + std::to_string(t);
-          u.body = pick() % bodies.size();
-          {
-            std::lock_guard lock(mutex);
-            mine.push_back(u);
-          }
-          auto res = client->Post("/v1/clips?name=" + u.name + "&group=" + u.group, auth,
+          size_t first = 0;
+          // Records what is sent (before sending it), then sends it.
+          auto send = [&]() -> httplib::Result {
+            if (t != 0 || !importer) {
+              Upload u;
+              u.name = "up-" + std::to_string(t) + "-" + std::to_string(i);
+              u.group = "uploads/c" + std::to_string(t);
+              u.body = pick() % bodies.size();
+              {
+                std::lock_guard lock(mutex);
+                first = mine.size();
+                mine.push_back(u);
+              }
+              return client->Post("/v1/clips?name=" + u.name + "&group=" + u.group, auth,
                                   bodies[u.body], "application/x-bvh");
-          if (!res) break;  // the server is gone: this upload stays "in flight"
+            }
+            // Three files in one POST /v1/import: one transaction, so all or none.
+            httplib::MultipartFormDataItems items;
+            {
+              std::lock_guard lock(mutex);
+              first = mine.size();
+              for (int k = 0; k < 3; ++k) {
+                Upload u;
+                u.name = "imp-" + std::to_string(i) + "-" + std::to_string(k);
+                u.group = "imports";
+                u.body = pick() % bodies.size();
+                u.batch = i;
+                mine.push_back(u);
+                items.push_back({"file", bodies[u.body], u.name + ".bvh", "application/x-bvh"});
+              }
+            }
+            return client->Post("/v1/import?group=imports", admin_auth, items);
+          };
+          const httplib::Result res = send();
+          if (!res) break;  // the server is gone: these uploads stay "in flight"
           std::lock_guard lock(mutex);
-          Upload& done = mine.back();
-          done.status = res->status;
-          if (res->status == 201) {
-            auto body = json::parse(res->body, nullptr, false);
-            done.id = body.is_object() && body.contains("id") ? body["id"].get<int64_t>() : -1;
+          for (size_t k = first; k < mine.size(); ++k) {
+            Upload& done = mine[k];
+            done.status = res->status;
+            if (res->status == 201) {
+              auto body = json::parse(res->body, nullptr, false);
+              done.id = body.is_object() && body.contains("id") ? body["id"].get<int64_t>() : -1;
+            }
           }
           ++answered;
           answer_times.push_back(Clock::now());
@@ -632,14 +679,12 @@ TEST_F(CrashTest, ServeKilledDuringUploadsKeepsEvery201) {
           continue;
         }
         const Upload& u = *it->second;
-        if (u.status != 0 && u.status != 201) {
-          ADD_FAILURE() << "clip '" << c.name << "' was answered " << u.status
-                        << " but is stored";
+        if (u.status != 0 && !Succeeded(u)) {
+          ADD_FAILURE() << "clip '" << c.name << "' was answered " << u.status << " but is stored";
         }
         if (u.status == 201) {
           EXPECT_EQ(c.id, u.id) << c.name;
         }
-        if (u.status == 0) ++in_flight_committed;
         // Whole: the frames and the hash of what was sent, in its group, analysed.
         std::vector<uint8_t> blob;
         const Status read = (*library)->ReadFrameBlob(c.id, blob);
@@ -652,16 +697,30 @@ TEST_F(CrashTest, ServeKilledDuringUploadsKeepsEvery201) {
       for (const auto& [name, fingerprint] : before) {
         EXPECT_EQ(present.count(name), 1u) << "the clip '" << name << "' stored before is gone";
       }
+      // Every answered upload or import is stored; one never answered is stored or not, and
+      // an import's files all or none.
+      std::map<int, std::pair<int, int>> batches;  // batch -> files stored, files sent
       for (const auto& [name, u] : by_name) {
-        if (u->status == 201) {
-          ++answered_201;
-          EXPECT_EQ(present.count(name), 1u) << "upload '" << name << "' was answered 201 (id "
-                                             << u->id << ") and is lost";
+        const bool stored = present.count(name) == 1;
+        if (u->batch >= 0) {
+          batches[u->batch].first += stored ? 1 : 0;
+          batches[u->batch].second += 1;
+        }
+        if (Succeeded(*u)) {
+          ++(u->batch < 0 ? answered_201 : imported_200);
+          EXPECT_TRUE(stored) << "'" << name << "' was answered " << u->status << " (id " << u->id
+                              << ") and is lost";
         } else if (u->status == 0) {
           ++in_flight;
+          in_flight_committed += stored ? 1 : 0;
         } else {
           ++other_answers;
         }
+      }
+      for (const auto& [batch, files] : batches) {
+        EXPECT_TRUE(files.first == 0 || files.first == files.second)
+            << "import request " << batch << ": " << files.first << " of its " << files.second
+            << " files are stored";
       }
     }
 
@@ -671,16 +730,17 @@ TEST_F(CrashTest, ServeKilledDuringUploadsKeepsEvery201) {
     ASSERT_TRUE(again.Start(lib, {"--access-log", "off"}, &error)) << error;
     auto client = again.Client();
     for (const auto& [name, u] : by_name) {
-      if (u->status != 201) continue;
-      auto res = client->Get("/v1/clips/" + std::to_string(u->id), auth);
+      if (!Succeeded(*u)) continue;
+      auto res =
+          client->Get("/v1/clips/" + (u->status == 201 ? std::to_string(u->id) : name), auth);
       ASSERT_TRUE(res) << name;
       ASSERT_EQ(res->status, 200) << name << ": " << res->body;
       const json clip = json::parse(res->body);
       EXPECT_EQ(clip["name"], name);
       EXPECT_EQ(clip["content_hash"], expected_hashes[u->body]) << name;
     }
-    auto after = client->Post("/v1/clips?name=after-restart", auth, bodies.back(),
-                              "application/x-bvh");
+    auto after =
+        client->Post("/v1/clips?name=after-restart", auth, bodies.back(), "application/x-bvh");
     ASSERT_TRUE(after);
     EXPECT_EQ(after->status, 201) << after->body;
     client.reset();  // a kept-alive idle connection would hold the clean stop for its timeout
@@ -693,9 +753,11 @@ TEST_F(CrashTest, ServeKilledDuringUploadsKeepsEvery201) {
     fs::remove(lib + "-shm");
     if (HasFatalFailure()) return;
   }
-  std::printf("%d serve trials: %d uploads answered 201 (all kept), %d in flight at the kill "
-              "(%d of them committed), %d other answers\n",
-              trials, answered_201, in_flight, in_flight_committed, other_answers);
+  std::printf(
+      "%d serve trials: %d uploads answered 201 and %d files of imports answered 200 (all "
+      "kept), %d uploads or files in flight at the kill (%d of them committed), %d other "
+      "answers\n",
+      trials, answered_201, imported_200, in_flight, in_flight_committed, other_answers);
   EXPECT_GT(answered_201, 0) << "no upload was answered 201 in any trial";
 }
 

@@ -58,7 +58,9 @@ first=$(echo "$ids" | head -1)
 second=$(echo "$ids" | sed -n 2p)
 "$bin" export "#$first" --library "$lib" --format bvh -o "$dir/upload.bvh" >/dev/null
 "$bin" export "#${second:-$first}" --library "$lib" --format bvh -o "$dir/revise.bvh" >/dev/null
-log "soak: $url, $count clips (readers use $clips), $minutes min, wrk -c$connections, pid $server"
+log "soak: $url, $count clips, $minutes min, server pid $server"
+echo "# readers, every 10 s: MOTIONKB_TOKEN=<reader token> MOTIONKB_SOAK_CLIPS=$clips" \
+  "wrk -t2 -c$connections -d10s --timeout 5s -s tests/bench/soak_mix.lua $url"
 
 # One line per writer request: "KIND CODE" (CODE 000 when the connection failed).
 writer() {
