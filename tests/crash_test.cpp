@@ -246,6 +246,7 @@ ImportRun RunImport(const std::vector<std::string>& args, const std::string& lib
   std::vector<std::string> argv_text{testing::MotionkbBinary()};
   argv_text.insert(argv_text.end(), args.begin(), args.end());
   std::vector<char*> argv;
+  argv.reserve(argv_text.size() + 1);
   for (std::string& a : argv_text) argv.push_back(a.data());
   argv.push_back(nullptr);
   const auto started = Clock::now();
@@ -511,6 +512,7 @@ TEST_F(CrashTest, ServeKilledDuringUploadsKeepsEvery201) {
                                          GaitBvh(1.5, 5.0, 0.2)};
   // Upload bodies: walks of 1 to 8 s (61 to 481 frames) and a small marked clip.
   std::vector<std::string> bodies;
+  bodies.reserve(7);
   for (int i = 0; i < 6; ++i) bodies.push_back(GaitBvh(0.9 + 0.15 * i, 1.0 + 1.4 * i, 0.0));
   bodies.push_back(testing::MarkedBvh(12, 7.0));
   std::vector<std::vector<uint8_t>> expected_blobs;
@@ -573,6 +575,7 @@ TEST_F(CrashTest, ServeKilledDuringUploadsKeepsEvery201) {
     std::atomic<bool> stop{false};
     std::vector<std::vector<Upload>> uploads(static_cast<size_t>(threads));
     std::vector<std::thread> clients;
+    clients.reserve(static_cast<size_t>(threads));
     for (int t = 0; t < threads; ++t) {
       clients.emplace_back([&, t, thread_seed = rng()] {
         std::mt19937_64 pick(thread_seed);
