@@ -324,6 +324,9 @@ struct ImportScenario {
   std::vector<std::string> args;  // after `import --library LIB`
   std::string before;             // the base library's fingerprint
   std::string after;              // after an uninterrupted run
+  // After a second uninterrupted run: `after` again for new clips, but a --replace run
+  // stores its clips anew (new ids) even when their content is unchanged.
+  std::string after_twice;
   int files = 0;
   std::vector<double> gaps;   // calibration: seconds from line k (0: the start) to k + 1
   int64_t max_wal_bytes = 0;  // calibration: the WAL's largest size
@@ -389,6 +392,9 @@ TEST_F(CrashTest, ImportKilledAtRandomPointsIsAllOrNothing) {
     }
     s.gaps.push_back(run.exit_seconds - previous);
     s.max_wal_bytes = run.max_wal_bytes;
+    const ImportRun twice = RunImport(args, lib, {});
+    ASSERT_EQ(twice.exit_code, 0) << s.name << ": " << twice.stderr_text;
+    s.after_twice = LibraryFingerprint(lib);
     std::printf("calibration '%s': %d files in %.3f s, WAL up to %lld bytes\n", s.name.c_str(),
                 s.files, run.exit_seconds, static_cast<long long>(s.max_wal_bytes));
     // The run's clips hold exactly the frames of their files (so "equal to the uninterrupted
@@ -467,7 +473,8 @@ TEST_F(CrashTest, ImportKilledAtRandomPointsIsAllOrNothing) {
     if (trial % 4 == 0) {
       const testing::Process again = testing::RunMotionkb(args, temp_);
       EXPECT_EQ(again.exit_code, 0) << again.out << again.err;
-      EXPECT_EQ(LibraryFingerprint(lib), s.after) << "the run again after the crash";
+      EXPECT_EQ(LibraryFingerprint(lib), now == s.after ? s.after_twice : s.after)
+          << "the run again after the crash";
     }
     fs::remove(lib);
     fs::remove(lib + "-wal");
