@@ -744,8 +744,7 @@ TEST(BvhReaderTest, FramesCountMustBeAPositiveWholeNumber) {
   for (std::string count : {"0", "-3"}) {
     SCOPED_TRACE(count);
     const std::string text = ReplaceOnce(kSmallBvh, "Frames: 2", "Frames: " + count);
-    EXPECT_TRUE(
-        FailsAt(text, LineOf(text, "Frames:"), {"Frames: " + count + " is below 1"}));
+    EXPECT_TRUE(FailsAt(text, LineOf(text, "Frames:"), {"Frames: " + count + " is below 1"}));
   }
   const std::string word = ReplaceOnce(kSmallBvh, "Frames: 2", "Frames: two");
   EXPECT_TRUE(
