@@ -60,8 +60,11 @@ Status CheckUtf8(std::string_view text, std::string_view what) {
   return Status::InvalidArgument(std::move(message));
 }
 
-std::string Utf8FromLatin1Bytes(std::string_view text) {
-  if (!InvalidUtf8Offset(text)) return std::string(text);
+namespace {
+
+// `text` with each byte of an invalid sequence replaced by what `replace` appends for it.
+template <class Replace>
+std::string ReplaceInvalid(std::string_view text, Replace replace) {
   std::string out;
   out.reserve(text.size() + text.size() / 2);
   for (size_t i = 0; i < text.size();) {
@@ -69,33 +72,32 @@ std::string Utf8FromLatin1Bytes(std::string_view text) {
     if (length > 0) {
       out.append(text.substr(i, length));
       i += length;
-      continue;
+    } else {
+      replace(static_cast<uint8_t>(text[i]), out);
+      ++i;
     }
-    const auto b = static_cast<uint8_t>(text[i]);  // >= 0x80: ASCII is always well formed
-    out += static_cast<char>(0xC0 | (b >> 6));
-    out += static_cast<char>(0x80 | (b & 0x3F));
-    ++i;
   }
   return out;
 }
 
+}  // namespace
+
+std::string Utf8FromLatin1Bytes(std::string_view text) {
+  if (!InvalidUtf8Offset(text)) return std::string(text);
+  // An invalid byte is >= 0x80 (ASCII is always well formed): U+0080..U+00FF in two bytes.
+  return ReplaceInvalid(text, [](uint8_t b, std::string& out) {
+    out += static_cast<char>(0xC0 | (b >> 6));
+    out += static_cast<char>(0x80 | (b & 0x3F));
+  });
+}
+
 std::string QuoteForMessage(std::string_view text) {
   if (!InvalidUtf8Offset(text)) return std::string(text);
-  std::string out;
-  for (size_t i = 0; i < text.size();) {
-    const size_t length = SequenceLength(text, i);
-    if (length > 0) {
-      out.append(text.substr(i, length));
-      i += length;
-      continue;
-    }
-    const auto b = static_cast<uint8_t>(text[i]);
+  return ReplaceInvalid(text, [](uint8_t b, std::string& out) {
     out += "\\x";
     out += kHex[b >> 4];
     out += kHex[b & 0xF];
-    ++i;
-  }
-  return out;
+  });
 }
 
 }  // namespace motionkb
