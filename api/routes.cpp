@@ -2113,10 +2113,8 @@ Problem Service::Impl::Import(Call& call) {
   std::vector<std::string> files, names;
   std::ofstream current;
   size_t received = 0;
-  bool too_large = false, too_slow = false, bad_name = false;
+  bool too_large = false, bad_name = false;
   std::string bad_part;
-  const auto deadline = std::chrono::steady_clock::now() + options_.limits.body_timeout;
-  auto last_data = std::chrono::steady_clock::now();
   auto open_file = [&](const std::string& name) {
     const std::string folder = dir.path() + "/" + std::to_string(files.size());
     fs::create_directory(folder);
@@ -2129,11 +2127,6 @@ Problem Service::Impl::Import(Call& call) {
     received += length;
     if (received > limit) {
       too_large = true;
-      return false;
-    }
-    last_data = std::chrono::steady_clock::now();
-    if (last_data > deadline) {
-      too_slow = true;
       return false;
     }
     current.write(data, static_cast<std::streamsize>(length));
@@ -2174,19 +2167,11 @@ Problem Service::Impl::Import(Call& call) {
     call.res.set_header("Connection", "close");
     return MakeProblem(413, "the import is larger than " + std::to_string(limit) + " bytes");
   }
-  if (too_slow) {
-    call.res.set_header("Connection", "close");
-    return MakeProblem(408, "the import did not arrive within " +
-                                std::to_string(options_.limits.body_timeout.count()) + " s");
-  }
   if (bad_name) {
     call.res.set_header("Connection", "close");
     return BadRequest("multipart part '" + bad_part + "' has no usable filename", bad_part);
   }
-  if (!read) {
-    // A bad multipart body fails at once; a stalled one after --io-timeout (408).
-    return BodyReadFailed(call.res, std::chrono::steady_clock::now() - last_data);
-  }
+  if (!read) return BodyReadFailed(call.res);  // (the front answered a stalled body 408)
   if (files.empty()) return BadRequest("the import holds no files");
 
   std::unique_lock<std::timed_mutex> lock;

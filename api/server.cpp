@@ -584,20 +584,15 @@ Problem Service::Impl::ReadBody(Call& call, const Route& route) {
     return p;
   }
   call.body_read = true;
-  bool too_large = false, too_slow = false;
-  const auto deadline = t_request.start + options_.limits.body_timeout;
-  auto last_data = Clock::now();
+  // The front (api/http_front.h) has the whole body in memory by now, within --body-timeout:
+  // only the route's own size limit is left to check.
+  bool too_large = false;
   const bool read = (*call.reader)([&](const char* data, size_t length) {
     if (call.body.size() + length > limit) {
       too_large = true;
       return false;
     }
     call.body.append(data, length);
-    last_data = Clock::now();
-    if (last_data > deadline) {
-      too_slow = true;
-      return false;
-    }
     return true;
   });
   call.reader = nullptr;
@@ -606,27 +601,15 @@ Problem Service::Impl::ReadBody(Call& call, const Route& route) {
     return MakeProblem(413, "the request body is larger than " + std::to_string(limit) +
                                 " bytes, the most this route takes");
   }
-  if (too_slow) {
-    call.res.set_header("Connection", "close");
-    return MakeProblem(408, "the request body did not arrive within " +
-                                std::to_string(options_.limits.body_timeout.count()) + " s");
-  }
-  if (!read) return BodyReadFailed(call.res, Clock::now() - last_data);
+  if (!read) return BodyReadFailed(call.res);
   return {};
 }
 
-Problem Service::Impl::BodyReadFailed(httplib::Response& res, Clock::duration idle) const {
+Problem Service::Impl::BodyReadFailed(httplib::Response& res) const {
   res.set_header("Connection", "close");
-  // httplib's socket reads wait io_timeout for data before giving up (a little slack for
-  // the clock reads around them).
-  if (idle >= options_.limits.io_timeout - std::chrono::milliseconds(50)) {
-    return MakeProblem(408, "the request body stopped arriving: no bytes for " +
-                                std::to_string(options_.limits.io_timeout.count()) +
-                                " s (--io-timeout)");
-  }
-  return BadRequest(
-      "the request body could not be read (the connection closed, or a bad chunked or multipart "
-      "encoding)");
+  // (A stalled or trickled body never gets here: the front answers it 408 before the request
+  // reaches a worker.)
+  return BadRequest("the request body could not be read (a bad chunked or multipart encoding)");
 }
 
 std::shared_ptr<const ClipIndex> Service::Impl::Index() {

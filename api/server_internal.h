@@ -138,10 +138,9 @@ class Service::Impl {
   Problem Prepare(Call& call, const Route& route);
   Problem Authenticate(Call& call, Role needed) const;
   Problem ReadBody(Call& call, const Route& route);
-  // The answer when a body reader gave up `idle` after the body's last bytes (or its headers)
-  // arrived: 408 when that is the socket read timeout (limits.io_timeout: the client stalled),
-  // else 400 (the connection closed, or a bad chunked encoding). Closes the connection.
-  Problem BodyReadFailed(httplib::Response& res, std::chrono::steady_clock::duration idle) const;
+  // The answer when a body reader gave up on a body the front had framed (a bad multipart
+  // encoding): 400, and the connection is closed.
+  Problem BodyReadFailed(httplib::Response& res) const;
   void OnResponse(const httplib::Request& req, const httplib::Response& res);
   // The front's questions: the body limit of the route `target` names, and the whole answer for
   // a request it refuses itself (counted and logged like the others).

@@ -18,7 +18,6 @@ namespace motionkb {
 namespace {
 
 constexpr float kDegreesToRadians = 3.14159265358979323846f / 180.0f;
-constexpr int kMaxJoints = 10'000;
 
 bool IsSpace(char c) {
   return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v';
@@ -228,9 +227,6 @@ Result<ImportedMotion> BvhReader::Parse(std::string_view text, std::string_view 
       if (name.empty()) return in.Error("expected a joint name after " + std::string(token));
       if (!names.insert(name).second) {
         return in.Error("duplicate joint name " + Quote(name));
-      }
-      if (skeleton.joints.size() >= kMaxJoints) {
-        return in.Error("more than " + std::to_string(kMaxJoints) + " joints");
       }
       if (Status s = options.limits.CheckJoints(static_cast<int64_t>(skeleton.joints.size()) + 1,
                                                 "HIERARCHY");

@@ -262,6 +262,7 @@ TEST_F(CliTest, LatinOneFileNamesImportAndEveryJsonReaderStillWorks) {
   EXPECT_EQ(refused.exit_code, 1);
   EXPECT_NE(refused.err.find("bad_joint.bvh:6:"), std::string::npos) << refused.err;
   EXPECT_NE(refused.err.find("not valid UTF-8 (byte 2 is 0xFF)"), std::string::npos) << refused.err;
+  EXPECT_EQ(Motionkb({"show", "bad_joint"}).exit_code, 1);  // nothing of it was stored
 }
 
 TEST_F(CliTest, ClipNamesThatArePathsAreRefusedEverywhere) {
