@@ -159,3 +159,13 @@ motionkb_test(crash_tests
   service_support.cpp
 )
 target_link_libraries(crash_tests PRIVATE motionkb_api)
+
+# Data nobody tuned for: variants of takes (turned, moved, re-rigged with a static root, other
+# units and names, other performers) and the motion jobs judged on them from the frames.
+add_library(motionkb_test_variants STATIC clip_variants.cpp)
+target_link_libraries(motionkb_test_variants PUBLIC motionkb_test_support motionkb_importers)
+target_precompile_headers(motionkb_test_variants REUSE_FROM motionkb_test_support)
+motionkb_test(variants_tests
+  clip_variants_test.cpp
+)
+target_link_libraries(variants_tests PRIVATE motionkb_test_variants motionkb_api)
