@@ -8,6 +8,7 @@ add_library(motionkb_db
   euler.cpp
   feet.cpp
   forward_kinematics.cpp
+  motion_carrier.cpp
   frame_blob.cpp
   group_path.cpp
   joint_limits.cpp
