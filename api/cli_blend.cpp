@@ -119,10 +119,11 @@ void PrintQuality(const Skeleton& skeleton, const MotionQuality& q) {
   } else {
     std::printf(
         "  continuity: largest rotation step %.2f deg (%s, frame %d), %d sign flips, "
-        "largest root step %.3f m\n",
+        "largest root step %.3f m (%s)\n",
         c.max_step_rad * kDegPerRad,
         c.max_step_joint >= 0 ? skeleton.joints[c.max_step_joint].name.c_str() : "-",
-        c.max_step_frame, c.sign_flips, c.max_root_step_m);
+        c.max_step_frame, c.sign_flips, c.max_root_step_m,
+        skeleton.joints[c.root_step_joint].name.c_str());
   }
   if (c.limits.ok()) {
     std::printf("  joint limits: respected\n");

@@ -98,7 +98,8 @@ json MotionQualityJson(const Skeleton& skeleton, const MotionQuality& q) {
              c.max_step_joint >= 0 ? json(skeleton.joints[c.max_step_joint].name) : json(nullptr)},
             {"max_rotation_step_frame", c.max_step_frame},
             {"sign_flips", c.sign_flips},
-            {"max_root_step_m", c.max_root_step_m}}},
+            {"max_root_step_m", c.max_root_step_m},
+            {"max_root_step_joint", skeleton.joints[c.root_step_joint].name}}},
           {"joint_limits", std::move(limits)}};
 }
 

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "db/forward_kinematics.h"
+#include "db/motion_carrier.h"
 #include "query/foot_planting.h"
 #include "query/pose.h"
 
@@ -181,6 +182,14 @@ Result<PreparedCycle> PrepareCycle(const CycleSource& source) {
   }
   PreparedCycle p;
   p.clip = source.clip;
+  p.source_clip = source.clip;
+  // Root motion is taken from the carrier: a static joint 0 above it would otherwise be
+  // treated as the body's position, metres away from it.
+  p.carrier = FindMotionCarrier(*source.skeleton, clip, source.feet.pelvis);
+  if (p.carrier > 0) {
+    p.lifted = std::make_shared<const Clip>(LiftCarrier(*source.skeleton, clip, p.carrier));
+    p.clip = p.lifted.get();
+  }
   p.skeleton = source.skeleton;
   p.feet = source.feet;
   p.cycle = analysis.cycles[source.cycle];
@@ -202,7 +211,7 @@ Result<PreparedCycle> PrepareCycle(const CycleSource& source) {
   double heading[2];
   for (int k = 0; k < 2; ++k) {
     MOTIONKB_RETURN_IF_ERROR(
-        ComputeWorldPose(*source.skeleton, clip, k == 0 ? p.cycle.first : p.cycle.last, world));
+        ComputeWorldPose(*source.skeleton, *p.clip, k == 0 ? p.cycle.first : p.cycle.last, world));
     pelvis[k] = glm::dvec3(world[source.feet.pelvis].position);
     pelvis[k].y = 0.0;
     heading[k] =
@@ -369,6 +378,9 @@ Result<Clip> BlendCycles(std::span<const PreparedCycle> sources, std::span<const
   if (options.plant_feet) {
     const std::vector<PlantContact> contacts = BlendedContacts(phases, duty_l, duty_r);
     MOTIONKB_RETURN_IF_ERROR(PlantFeet(skeleton, main.feet, contacts, PlantOptions{}, &out));
+  }
+  if (main.carrier > 0) {
+    MOTIONKB_RETURN_IF_ERROR(LowerCarrier(skeleton, *main.source_clip, main.carrier, &out));
   }
   // No sign flips between consecutive frames.
   for (int m = 1; m < n; ++m) {

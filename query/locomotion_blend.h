@@ -11,6 +11,7 @@
 // a few small allocations per call) and may run on many threads over shared PreparedCycles.
 
 #include <glm/vec3.hpp>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -34,7 +35,12 @@ struct CycleSource {
 
 // A source cycle ready to blend.
 struct PreparedCycle {
+  // The clip blended: the source's, or when the source's motion is carried by a joint below a
+  // static joint 0 (db/motion_carrier.h), that clip lifted onto joint 0 (held by `lifted`).
   const Clip* clip = nullptr;
+  const Clip* source_clip = nullptr;  // the source's clip as given
+  int carrier = 0;                    // the source's motion carrier
+  std::shared_ptr<const Clip> lifted;
   const Skeleton* skeleton = nullptr;
   SkeletonFeet feet;
   GaitCycle cycle;
@@ -85,10 +91,11 @@ struct BlendInfo {
 };
 
 // Blends prepared cycles with `weights` (>= 0, positive sum; normalised) into a clip of the
-// heaviest source's skeleton, starting at the world origin facing +Z. All sources must share
-// that skeleton's joint structure (names and parents) and one gait class. kInvalidArgument
-// naming the source or option otherwise. The clip's name is empty, its skeleton_id the
-// heaviest source's.
+// heaviest source's skeleton, starting at the world origin facing +Z (the motion carrier's
+// floor position and facing; joints above the carrier keep the heaviest source's static values).
+// All sources must share that skeleton's joint structure (names and parents) and one gait class.
+// kInvalidArgument naming the source or option otherwise. The clip's name is empty, its skeleton_id
+// the heaviest source's.
 Result<Clip> BlendCycles(std::span<const PreparedCycle> sources, std::span<const float> weights,
                          const BlendOptions& options, BlendInfo* info = nullptr);
 

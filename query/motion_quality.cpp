@@ -5,6 +5,7 @@
 #include <string>
 
 #include "db/forward_kinematics.h"
+#include "db/motion_carrier.h"
 
 namespace motionkb {
 namespace {
@@ -92,10 +93,21 @@ ContinuityReport MeasureContinuity(const Skeleton& skeleton, const Clip& clip) {
     }
   }
   const int checked = report.finite ? frames : report.first_non_finite;
-  for (int f = 1; f < checked; ++f) {
-    report.max_root_step_m = std::max(
-        report.max_root_step_m,
-        static_cast<double>(glm::distance(clip.root_positions[f], clip.root_positions[f - 1])));
+  // A static joint 0 would report no step however the body jumps: measure the carrier.
+  if (report.finite && joints == skeleton.joint_count()) {
+    report.root_step_joint = FindMotionCarrier(skeleton, clip, DetectFeet(skeleton).pelvis);
+  }
+  glm::vec3 previous_root(0.0f);
+  for (int f = 0; f < checked; ++f) {
+    const glm::vec3 root = report.root_step_joint == 0
+                               ? clip.root_positions[f]
+                               : CarrierWorld(skeleton, clip, f, report.root_step_joint).position;
+    if (f > 0) {
+      report.max_root_step_m =
+          std::max(report.max_root_step_m, static_cast<double>(glm::distance(root, previous_root)));
+    }
+    previous_root = root;
+    if (f == 0) continue;
     for (int j = 0; j < joints; ++j) {
       const glm::quat& p = clip.rotations[static_cast<size_t>(f - 1) * joints + j];
       const glm::quat& q = clip.rotations[static_cast<size_t>(f) * joints + j];

@@ -47,7 +47,9 @@ struct ContinuityReport {
   int max_step_joint = -1;       // where it is (-1 with fewer than two frames)
   int max_step_frame = -1;       // the later frame of the pair
   int sign_flips = 0;            // consecutive pairs (joint, frame) with dot(q[f-1], q[f]) < 0
-  double max_root_step_m = 0.0;  // largest root position change between consecutive frames
+  double max_root_step_m = 0.0;  // largest world position change between consecutive frames
+                                 // of the motion carrier (db/motion_carrier.h)
+  int root_step_joint = 0;       // that joint: 0, or e.g. `Hips` below a static `joint_Root`
   LimitReport limits;            // db/joint_limits.h, against the skeleton's limits
 };
 

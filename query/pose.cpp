@@ -5,6 +5,8 @@
 #include <cstring>
 #include <string>
 
+#include "db/motion_carrier.h"
+
 namespace motionkb {
 namespace {
 
@@ -58,6 +60,41 @@ glm::quat FastSlerp(const glm::quat& a, const glm::quat& b_in, float alpha) {
   const float corrected = alpha + alpha * h * (alpha - 1.0f) * k;
   return Nlerp(a, b, corrected);
 }
+
+namespace {
+
+// The joint whose translation carries a loop's travel (db/motion_carrier.h, measured from the
+// first and last frames only, as a loop joins them): joint 0 when its position changes or the
+// clip animates no other translation, else the first joint whose translation changes while
+// every joint above it ends as it started (translation and rotation), e.g. `Hips` below
+// Bandai's static `joint_Root`. Joint 0 when nothing travels so.
+int LoopCarrier(const Clip& clip, const Skeleton& skeleton) {
+  const int last = clip.frame_count() - 1;
+  const int joints = clip.joint_count;
+  if (glm::length(clip.root_positions[last] - clip.root_positions[0]) > kStaticMetres ||
+      !clip.has_translations()) {
+    return 0;
+  }
+  const glm::vec3* t0 = clip.translations.data();
+  const glm::vec3* t1 = t0 + static_cast<size_t>(last) * joints;
+  const glm::quat* r0 = clip.rotations.data();
+  const glm::quat* r1 = r0 + static_cast<size_t>(last) * joints;
+  const auto same_rotation = [&](int j) {
+    return 1.0f - std::abs(glm::dot(r0[j], r1[j])) < 0.125f * kStaticRadians * kStaticRadians;
+  };
+  for (int j = 1; j < joints; ++j) {
+    if (glm::length(t1[j] - t0[j]) <= kStaticMetres) continue;
+    bool ancestors_kept = true;
+    for (int a = skeleton.joints[j].parent; a >= 0 && ancestors_kept;
+         a = skeleton.joints[a].parent) {
+      ancestors_kept = same_rotation(a) && (a == 0 || glm::length(t1[a] - t0[a]) <= kStaticMetres);
+    }
+    if (ancestors_kept) return j;
+  }
+  return 0;
+}
+
+}  // namespace
 
 Status SamplePose(const Clip& clip, const Skeleton& skeleton, double t, TimeWrap wrap,
                   PoseSpan out) {
@@ -114,8 +151,15 @@ Status SamplePose(const Clip& clip, const Skeleton& skeleton, double t, TimeWrap
   const size_t base0 = static_cast<size_t>(i0) * joints;
   const glm::quat* r0 = clip.rotations.data() + base0;
   glm::vec3 root_offset(0.0f);
+  int loop_joint = 0;  // the joint whose translation carries the loop's travel
+  glm::vec3 loop_offset(0.0f);
   if (cycles != 0.0) {
-    root_offset = static_cast<float>(cycles) * (clip.root_positions[last] - clip.root_positions[0]);
+    loop_joint = LoopCarrier(clip, skeleton);
+    const glm::vec3 travel =
+        loop_joint == 0 ? clip.root_positions[last] - clip.root_positions[0]
+                        : clip.translations[static_cast<size_t>(last) * joints + loop_joint] -
+                              clip.translations[loop_joint];
+    (loop_joint == 0 ? root_offset : loop_offset) = static_cast<float>(cycles) * travel;
   }
   const bool want_translations = !out.translations.empty();
 
@@ -131,6 +175,7 @@ Status SamplePose(const Clip& clip, const Skeleton& skeleton, double t, TimeWrap
         for (int j = 1; j < joints; ++j) out.translations[j] = skeleton.joints[j].offset;
       }
       out.translations[0] = root;
+      if (loop_joint > 0) out.translations[loop_joint] += loop_offset;
     }
     return Status::Ok();
   }
@@ -153,6 +198,7 @@ Status SamplePose(const Clip& clip, const Skeleton& skeleton, double t, TimeWrap
       for (int j = 1; j < joints; ++j) out.translations[j] = skeleton.joints[j].offset;
     }
     out.translations[0] = root;
+    if (loop_joint > 0) out.translations[loop_joint] += loop_offset;
   }
   return Status::Ok();
 }

@@ -10,6 +10,7 @@
 #include "db/clip_analysis.h"
 #include "db/feet.h"
 #include "db/forward_kinematics.h"
+#include "db/motion_carrier.h"
 #include "query/foot_planting.h"
 #include "query/phase.h"
 #include "query/pose.h"
@@ -255,16 +256,13 @@ double DecayOffset(double x0, double v0, double half_life, double t) {
   return std::exp(-y * t) * (x0 + (v0 + y * x0) * t);
 }
 
-Result<Clip> Transition(const Clip& a, int frame_a, const Clip& b, int frame_b,
-                        const Skeleton& skeleton, const TransitionOptions& options,
-                        TransitionInfo* info) {
-  MOTIONKB_RETURN_IF_ERROR(a.Validate(skeleton));
-  MOTIONKB_RETURN_IF_ERROR(b.Validate(skeleton));
-  if (a.skeleton_id != 0 && b.skeleton_id != 0 && a.skeleton_id != b.skeleton_id) {
-    return Status::InvalidArgument(
-        "clips '" + a.name + "' and '" + b.name + "' animate different skeletons (#" +
-        std::to_string(a.skeleton_id) + " and #" + std::to_string(b.skeleton_id) + ")");
-  }
+namespace {
+
+// The transition of clips whose root motion is on joint 0 (lifted: db/motion_carrier.h),
+// already validated against the skeleton.
+Result<Clip> TransitionOfLifted(const Clip& a, int frame_a, const Clip& b, int frame_b,
+                                const Skeleton& skeleton, const SkeletonFeet& feet,
+                                const TransitionOptions& options, TransitionInfo* info) {
   if (frame_a < 0 || frame_a >= a.frame_count()) {
     return Status::InvalidArgument(FrameRangeError("from", a, frame_a));
   }
@@ -283,7 +281,6 @@ Result<Clip> Transition(const Clip& a, int frame_a, const Clip& b, int frame_b,
   const int joints = skeleton.joint_count();
   const int n = std::max(1, static_cast<int>(std::lround(options.duration * fps)));
 
-  const SkeletonFeet feet = DetectFeet(skeleton);
   const int motion_root = feet.pelvis >= 0 ? feet.pelvis : 0;
   Source source_a(a, skeleton, motion_root);
   Source source_b(b, skeleton, motion_root);
@@ -494,6 +491,35 @@ Result<Clip> Transition(const Clip& a, int frame_a, const Clip& b, int frame_b,
     facts.planted_contacts = static_cast<int>(contacts->size());
   }
   if (info != nullptr) *info = facts;
+  return out;
+}
+
+}  // namespace
+
+Result<Clip> Transition(const Clip& a, int frame_a, const Clip& b, int frame_b,
+                        const Skeleton& skeleton, const TransitionOptions& options,
+                        TransitionInfo* info) {
+  MOTIONKB_RETURN_IF_ERROR(a.Validate(skeleton));
+  MOTIONKB_RETURN_IF_ERROR(b.Validate(skeleton));
+  if (a.skeleton_id != 0 && b.skeleton_id != 0 && a.skeleton_id != b.skeleton_id) {
+    return Status::InvalidArgument(
+        "clips '" + a.name + "' and '" + b.name + "' animate different skeletons (#" +
+        std::to_string(a.skeleton_id) + " and #" + std::to_string(b.skeleton_id) + ")");
+  }
+  const SkeletonFeet feet = DetectFeet(skeleton);
+  // Re-alignment and blending act on the joint that carries the motion; with a static joint 0
+  // above it they would drag joint 0 away from the body and blend the carrier's world
+  // transform as a local pose. The result keeps A's static joints.
+  const Clip* clips[] = {&a, &b};
+  const int carrier = CommonMotionCarrier(skeleton, clips, feet.pelvis);
+  if (carrier == 0)
+    return TransitionOfLifted(a, frame_a, b, frame_b, skeleton, feet, options, info);
+  const Clip lifted_a = LiftCarrier(skeleton, a, carrier);
+  const Clip lifted_b = LiftCarrier(skeleton, b, carrier);
+  auto out =
+      TransitionOfLifted(lifted_a, frame_a, lifted_b, frame_b, skeleton, feet, options, info);
+  if (!out.ok()) return out.status();
+  MOTIONKB_RETURN_IF_ERROR(LowerCarrier(skeleton, a, carrier, &*out));
   return out;
 }
 

@@ -56,6 +56,8 @@ struct TransitionInfo {
 // the motion root's +Z axis. B is resampled at A's frame rate. The feet are then planted during
 // the transition (TransitionOptions::plant_feet). Where A or B run out of frames
 // during the transition their last pose holds and the motion root keeps its last velocity.
+// Root motion is moved on the joint that carries it (db/motion_carrier.h): on a rig whose joint
+// 0 stays still above the moving hips, joint 0 keeps A's static values throughout.
 // kInvalidArgument when the clips' joint counts (or skeleton ids, when both are set) differ
 // from each other or the skeleton, a frame is out of range (the message names the clip and its
 // frame count), or an option is out of range (naming it). The result is named
