@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <glm/gtc/quaternion.hpp>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -411,6 +412,51 @@ TEST(MotionCarrierTest, BandaiStaticRootStaysAndTheBodyNeverJumps) {
     previous = p;
   }
   EXPECT_LE(largest, LargestFloorStep(skeleton, walk.clip, hips) + 0.02);
+}
+
+// Through the binary: `quality` names the carrier it measured and sees its steps (CLI JSON and
+// text; HTTP serves the same MotionQualityJson), `sample --loop` walks the body on.
+TEST(MotionCarrierTest, CommandLineQualityAndLoopUseTheCarrier) {
+  const SyntheticGait walk = MakeGait(WalkSpec());
+  const ClipVariant rigged = WithStaticRoot(walk.skeleton, walk.clip);
+  TempDir temp;
+  const std::string library = temp.File("lib.mkb");
+  const std::string file =
+      temp.Write("static_root_walk.bvh", BvhText(rigged.skeleton, rigged.clip, 0.01));
+  Process import = RunMotionkb({"import", file, "--library", library}, temp);
+  ASSERT_EQ(import.exit_code, 0) << import.err;
+  Process quality =
+      RunMotionkb({"quality", "static_root_walk", "--json", "--library", library}, temp);
+  ASSERT_EQ(quality.exit_code, 0) << quality.err;
+  const nlohmann::json q = nlohmann::json::parse(quality.out);
+  const nlohmann::json& c = q["clips"][0]["continuity"];
+  ASSERT_TRUE(c.contains("max_root_step_joint")) << quality.out;
+  EXPECT_EQ(c["max_root_step_joint"], "Hips");
+  EXPECT_GT(c["max_root_step_m"].get<double>(), 0.03);
+  Process text = RunMotionkb({"quality", "static_root_walk", "--library", library}, temp);
+  EXPECT_NE(text.out.find("m (Hips)"), std::string::npos) << text.out;
+
+  // Half a second into the second pass of the loop against half a second into the first: the
+  // hips are one pass's travel further on, not back at the start.
+  const auto hips_at = [&](double t) {
+    Process run = RunMotionkb({"sample", "static_root_walk", "--time", std::to_string(t), "--loop",
+                               "--json", "--library", library},
+                              temp);
+    EXPECT_EQ(run.exit_code, 0) << run.err;
+    const nlohmann::json pose = nlohmann::json::parse(run.out);
+    for (const auto& joint : pose["joints"]) {
+      if (joint["name"] == "Hips") {
+        return glm::vec3(joint["world_position"][0].get<float>(),
+                         joint["world_position"][1].get<float>(),
+                         joint["world_position"][2].get<float>());
+      }
+    }
+    ADD_FAILURE() << "no Hips in " << run.out;
+    return glm::vec3(0.0f);
+  };
+  const glm::vec3 travel = walk.clip.root_positions.back() - walk.clip.root_positions.front();
+  const glm::vec3 moved = hips_at(rigged.clip.duration_seconds() + 0.5) - hips_at(0.5);
+  EXPECT_LT(glm::length(moved - travel), 0.01f) << moved.x << " " << moved.z;
 }
 
 }  // namespace
