@@ -36,6 +36,7 @@ struct LocomotionCommands {
   int steps = 0;
   int cycle = -1;
   double min_step = 0.0, max_step = 0.0, hold = 0.25;
+  double time = 0.0, min_cadence = 0.0, max_cadence = 0.0;
   ClipOutput steps_output;
   // bench synth
   BenchSynthArgs bench;
@@ -190,6 +191,9 @@ int CmdFitSteps(const std::string& library_path, bool as_json, const LocomotionC
   settings.cycle = a.cycle;
   settings.min_step = a.min_step;
   settings.max_step = a.max_step;
+  settings.time = a.time;
+  settings.min_cadence = a.min_cadence;
+  settings.max_cadence = a.max_cadence;
   settings.hold_seconds = a.hold;
   auto outcome = FitStepsOfClip(**library, *index, *info, settings, [](std::string_view setting) {
     if (setting == "hold_seconds") return std::string("--hold");
@@ -211,15 +215,28 @@ int CmdFitSteps(const std::string& library_path, bool as_json, const LocomotionC
     std::cout << JsonText(facts, 2) << '\n';
     return 0;
   }
-  std::printf("%d steps of %.3f m (stride %.3f m; the cycle's step %.3f m, x%.3f) over %.3f m\n",
-              r.steps, r.step_length, 2.0 * r.step_length, r.cycle_step, r.travel_scale,
-              a.distance);
-  std::printf("step range %.3f..%.3f m from %s; retimed x%.4f\n", o.min_step, o.max_step,
-              o.range_source.c_str(), r.time_scale);
+  // What the result really does (its blended cycle, then the analysis of its frames), so
+  // that no stretching goes unreported.
   std::printf(
-      "end position error %.2f cm (travelled %.4f m); the analysis counts %d steps; "
-      "%d frames\n",
-      100.0 * r.end_error, r.travelled, o.steps_counted, r.clip.frame_count());
+      "%d steps of %.3f m over %.3f m in a straight line: stride %.3f m (x%.3f the cycle's "
+      "%.3f m), %.1f steps/min (the cycle's %.1f), arriving at %.3f s\n",
+      r.steps, r.step, a.distance, r.stride, r.travel_scale, 2.0 * r.cycle_step, r.cadence,
+      r.cycle_cadence, r.time);
+  std::printf("step range %.3f..%.3f m from %s", o.min_step, o.max_step, o.range_source.c_str());
+  if (a.time > 0.0) {
+    std::printf("; cadence range %.1f..%.1f steps/min from %s", o.min_cadence, o.max_cadence,
+                o.cadence_range_source.c_str());
+  }
+  std::printf("; retimed x%.4f\n", r.time_scale);
+  std::printf(
+      "straight: the cycle's own turn of %.2f deg/s removed; the pelvis keeps within %.3f m of "
+      "the line (%.2f%% of the distance)\n",
+      r.removed_turn / kDeg, r.lateral, 100.0 * r.lateral / a.distance);
+  std::printf(
+      "end position error %.2f cm (travelled %.4f m); the analysis of the result: %d steps, "
+      "stride %.3f m, %.1f steps/min, turn %.2f deg/s; %d frames\n",
+      100.0 * r.end_error, r.travelled, o.steps_counted, o.measured_stride, o.measured_cadence,
+      o.measured_turn_rate / kDeg, r.clip.frame_count());
   if (!a.steps_output.path.empty()) std::printf("wrote %s\n", a.steps_output.path.c_str());
   if (*saved != 0) std::printf("saved as clip #%lld\n", static_cast<long long>(*saved));
   return 0;
@@ -267,6 +284,16 @@ std::shared_ptr<LocomotionCommands> AddLocomotionCommands(CLI::App& app, CLI::Ap
   fit->add_option("--min-step", a.min_step, "m (default: the library's range for the gait)")
       ->check(CLI::PositiveNumber);
   fit->add_option("--max-step", a.max_step, "m (default: the library's range for the gait)")
+      ->check(CLI::PositiveNumber);
+  fit->add_option("--time", a.time,
+                  "seconds from the start to arrival (the last step), stride and cadence chosen "
+                  "together (default: the cycle's pace)")
+      ->check(CLI::PositiveNumber);
+  fit->add_option("--min-cadence", a.min_cadence,
+                  "steps/min, with --time (default: the library's range for the gait)")
+      ->check(CLI::PositiveNumber);
+  fit->add_option("--max-cadence", a.max_cadence,
+                  "steps/min, with --time (default: the library's range for the gait)")
       ->check(CLI::PositiveNumber);
   fit->add_option("--hold", a.hold, "seconds the final pose is held (default 0.25)")
       ->check(CLI::NonNegativeNumber);

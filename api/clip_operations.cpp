@@ -119,6 +119,22 @@ Result<FitStepsOutcome> FitStepsOfClip(Library& library, const ClipIndex& index,
   if (settings.min_step > 0.0 && settings.max_step > 0.0 && settings.min_step > settings.max_step) {
     return Bad(spell, "max_step", "is less than " + spell("min_step"), bad);
   }
+  if (!(settings.time >= 0.0) || !std::isfinite(settings.time)) {
+    return Bad(spell, "time", "must be a number of seconds >= 0 (0: the cycle's pace)", bad);
+  }
+  for (const auto& [name, value] : {std::pair{"min_cadence", settings.min_cadence},
+                                    std::pair{"max_cadence", settings.max_cadence}}) {
+    if (!(value >= 0.0) || !std::isfinite(value)) {
+      return Bad(spell, name, "must be a positive number of steps per minute", bad);
+    }
+    if (value > 0.0 && settings.time == 0.0) {
+      return Bad(spell, name, "applies with " + spell("time"), bad);
+    }
+  }
+  if (settings.min_cadence > 0.0 && settings.max_cadence > 0.0 &&
+      settings.min_cadence > settings.max_cadence) {
+    return Bad(spell, "max_cadence", "is less than " + spell("min_cadence"), bad);
+  }
   if (!(settings.hold_seconds >= 0.0) || !std::isfinite(settings.hold_seconds)) {
     return Bad(spell, "hold_seconds", "must be a number of seconds >= 0", bad);
   }
@@ -154,10 +170,16 @@ Result<FitStepsOutcome> FitStepsOfClip(Library& library, const ClipIndex& index,
   request.steps = settings.steps;
   request.min_step = settings.min_step;
   request.max_step = settings.max_step;
+  request.time = settings.time;
+  request.min_cadence = settings.min_cadence;
+  request.max_cadence = settings.max_cadence;
   request.hold_seconds = settings.hold_seconds;
   out.range_source = "the cycle's step +-20%";
-  if (request.min_step == 0.0 && request.max_step == 0.0) {
-    // The step range: the library's strides for this gait in the clip's group.
+  out.cadence_range_source = "the cycle's cadence +-20%";
+  const bool library_steps = request.min_step == 0.0 && request.max_step == 0.0;
+  const bool library_cadences = request.min_cadence == 0.0 && request.max_cadence == 0.0;
+  if (library_steps || library_cadences) {
+    // The ranges: the library's strides and cadences for this gait in the clip's group.
     SearchQuery query;
     if (!info.group.empty()) query.types = {info.group};
     query.gaits = {prepared->cycle.gait};
@@ -165,31 +187,51 @@ Result<FitStepsOutcome> FitStepsOfClip(Library& library, const ClipIndex& index,
     query.limit = 100000;
     auto found = Search(index, query);
     if (!found.ok()) return found.status();
-    double lo = INFINITY, hi = -INFINITY;
+    double lo = INFINITY, hi = -INFINITY, clo = INFINITY, chi = -INFINITY;
     for (const SearchHit& h : found->hits) {
       const double stride = h.facts[static_cast<int>(Fact::kStride)];
-      if (!std::isfinite(stride)) continue;
-      lo = std::min(lo, stride / 2.0);
-      hi = std::max(hi, stride / 2.0);
+      const double cadence = h.facts[static_cast<int>(Fact::kCadence)];
+      if (std::isfinite(stride)) {
+        lo = std::min(lo, stride / 2.0);
+        hi = std::max(hi, stride / 2.0);
+      }
+      if (std::isfinite(cadence)) {
+        clo = std::min(clo, cadence);
+        chi = std::max(chi, cadence);
+      }
     }
-    if (found->hits.size() >= 2 && lo < hi) {
+    const std::string source = "the " + std::string(GaitClassName(prepared->cycle.gait)) +
+                               " cycles of " +
+                               (info.group.empty() ? std::string("the library") : info.group);
+    if (library_steps && found->hits.size() >= 2 && lo < hi) {
       request.min_step = lo;
       request.max_step = hi;
-      out.range_source = "the " + std::string(GaitClassName(prepared->cycle.gait)) + " cycles of " +
-                         (info.group.empty() ? std::string("the library") : info.group);
+      out.range_source = source;
+    }
+    if (library_cadences && found->hits.size() >= 2 && clo < chi) {
+      request.min_cadence = clo;
+      request.max_cadence = chi;
+      out.cadence_range_source = source;
     }
   }
   auto result = FitSteps(*prepared, request);
   if (!result.ok()) {
-    if (bad != nullptr) *bad = "distance";
+    if (bad != nullptr) {
+      *bad = settings.steps > 0 ? "steps" : settings.time > 0.0 ? "time" : "distance";
+    }
     return result.status();
   }
   out.result = std::move(result).value();
-  out.min_step = request.min_step > 0.0 ? request.min_step : 0.8 * out.result.cycle_step;
-  out.max_step = request.max_step > 0.0 ? request.max_step : 1.2 * out.result.cycle_step;
+  out.min_step = out.result.min_step;
+  out.max_step = out.result.max_step;
+  out.min_cadence = out.result.min_cadence;
+  out.max_cadence = out.result.max_cadence;
   ClipAnalysis measured;
   MOTIONKB_RETURN_IF_ERROR(AnalyzeClip(out.skeleton, out.result.clip, *feet, {}, &measured));
   out.steps_counted = measured.step_count;
+  out.measured_stride = measured.facts.stride;
+  out.measured_cadence = measured.facts.cadence;
+  out.measured_turn_rate = measured.facts.turn_rate;
   out.result.clip.name = info.name + "-steps";
   out.result.clip.description =
       "fit-steps: " + info.name + " over " + std::to_string(settings.distance) + " m";
@@ -201,17 +243,30 @@ json FitStepsFactsJson(const FitStepsOutcome& o) {
   return {{"clip", o.info.name},
           {"cycle", o.cycle},
           {"distance", o.request.distance},
+          {"time", o.request.time > 0.0 ? json(o.request.time) : json(nullptr)},
           {"steps", r.steps},
           {"steps_counted", o.steps_counted},
           {"step_length", r.step_length},
-          {"stride", 2.0 * r.step_length},
+          {"step", r.step},
+          {"stride", r.stride},
+          {"cadence", r.cadence},
           {"cycle_step", r.cycle_step},
+          {"cycle_cadence", r.cycle_cadence},
           {"step_range", {o.min_step, o.max_step}},
           {"step_range_source", o.range_source},
+          {"cadence_range", {o.min_cadence, o.max_cadence}},
+          {"cadence_range_source", o.cadence_range_source},
           {"travel_scale", r.travel_scale},
           {"time_scale", r.time_scale},
+          {"removed_turn_rate_deg_per_s", r.removed_turn * kDegPerRad},
+          {"arrival_time", r.time},
           {"travelled", Number(r.travelled)},
           {"end_error_cm", Number(100.0 * r.end_error)},
+          {"lateral_m", Number(r.lateral)},
+          {"measured",
+           {{"stride", Number(o.measured_stride)},
+            {"cadence", Number(o.measured_cadence)},
+            {"turn_rate_deg_per_s", Number(o.measured_turn_rate * kDegPerRad)}}},
           {"frames", r.clip.frame_count()}};
 }
 

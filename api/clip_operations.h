@@ -54,6 +54,10 @@ struct FitStepsSettings {
   // m; both 0: the range of the library's strides for the cycle's gait in the clip's group
   // (else, as one 0 alone, step control's default of the cycle's step +-20%)
   double min_step = 0.0, max_step = 0.0;
+  double time = 0.0;  // s, >= 0: arrival this long after the start; 0: the cycle's pace
+  // steps/min, with `time`; both 0: the range of the library's cadences for the cycle's gait
+  // in the clip's group (else, as one 0 alone, the cycle's cadence +-20%)
+  double min_cadence = 0.0, max_cadence = 0.0;
   double hold_seconds = 0.25;  // s, >= 0
 };
 
@@ -63,23 +67,32 @@ struct FitStepsOutcome {
   Skeleton skeleton;  // its skeleton (the result's)
   int cycle = 0;      // the gait cycle used
   StepRequest request;
-  double min_step = 0.0, max_step = 0.0;  // the step range in effect
-  std::string range_source;               // where the range came from, for people
-  StepResult result;                      // result.clip is named "<clip>-steps"
-  int steps_counted = 0;                  // steps the analysis finds in the result
+  double min_step = 0.0, max_step = 0.0;        // the step range in effect
+  double min_cadence = 0.0, max_cadence = 0.0;  // the cadence range in effect
+  std::string range_source;                     // where the step range came from, for people
+  std::string cadence_range_source;             // where the cadence range came from
+  StepResult result;                            // result.clip is named "<clip>-steps"
+  // The analysis of the result (its frames): steps it counts, and its stride (m), cadence
+  // (steps/min) and turn rate (rad/s; NaN when not measured).
+  int steps_counted = 0;
+  double measured_stride = 0.0, measured_cadence = 0.0, measured_turn_rate = 0.0;
 };
 
 // The stored clip `info` fit to a distance in whole steps (query/step_control.h), the step
 // range from `index` as FitStepsSettings says. kFailedPrecondition when the clip has no gait
 // cycle; kInvalidArgument naming the setting (as `spell` does; `bad` gets its name: distance,
-// steps, cycle, min_step, max_step or hold_seconds) when one is out of range, or naming the
-// range when the distance does not fit it in whole steps (`bad`: distance).
+// steps, cycle, min_step, max_step, time, min_cadence, max_cadence or hold_seconds) when one is
+// out of range, or naming the ranges when the distance (and time) does not fit them in whole
+// steps (`bad`: steps when they were given, else distance).
 Result<FitStepsOutcome> FitStepsOfClip(Library& library, const ClipIndex& index,
                                        const ClipInfo& info, const FitStepsSettings& settings,
                                        const SettingSpelling& spell, std::string* bad = nullptr);
 
-// clip, cycle, distance, steps, steps_counted, step_length, stride, cycle_step, step_range,
-// step_range_source, travel_scale, time_scale, travelled, end_error_cm, frames.
+// clip, cycle, distance, time (asked; null when not), steps, steps_counted, step_length,
+// step, stride, cadence (the result's), cycle_step, cycle_cadence, step_range,
+// step_range_source, cadence_range, cadence_range_source, travel_scale, time_scale,
+// removed_turn_rate_deg_per_s, arrival_time, travelled, end_error_cm, lateral_m,
+// measured {stride, cadence, turn_rate_deg_per_s} (the analysis of the frames), frames.
 nlohmann::json FitStepsFactsJson(const FitStepsOutcome& outcome);
 
 }  // namespace motionkb

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <tuple>
 
 #include "api/cli_authoring.h"
 #include "api/clip_operations.h"
@@ -1159,9 +1160,10 @@ Problem FindCycle(const ClipIndex& index, const json& body, int64_t& clip_id, in
 // POST /v1/blend operation fit_steps: a clip's gait over a distance in whole steps
 // (query/step_control.h), as `motionkb fit-steps` makes it.
 Problem BlendFitSteps(Service::Impl& impl, Service::Impl::Call& call, const json& body) {
-  if (Problem p = CheckObject(body, "",
-                              {"operation", "clip", "search", "cycle", "distance", "steps",
-                               "min_step", "max_step", "hold_seconds", "format", "save_as"})) {
+  if (Problem p = CheckObject(
+          body, "",
+          {"operation", "clip", "search", "cycle", "distance", "steps", "min_step", "max_step",
+           "time", "min_cadence", "max_cadence", "hold_seconds", "format", "save_as"})) {
     return p;
   }
   std::optional<SaveAs> save;
@@ -1194,6 +1196,13 @@ Problem BlendFitSteps(Service::Impl& impl, Service::Impl::Call& call, const json
         std::pair{"hold_seconds", &settings.hold_seconds}}) {
     if (!body.contains(key)) continue;
     if (Problem p = ReadNumber(body[key], key, -100.0, 100.0, *out)) return p;
+  }
+  // Times and cadences: an hour, and steps per minute up to a sprint's several times.
+  for (const auto& [key, out, most] : {std::tuple{"time", &settings.time, 3600.0},
+                                       std::tuple{"min_cadence", &settings.min_cadence, 1000.0},
+                                       std::tuple{"max_cadence", &settings.max_cadence, 1000.0}}) {
+    if (!body.contains(key)) continue;
+    if (Problem p = ReadNumber(body[key], key, -most, most, *out)) return p;
   }
   if (body.contains("cycle") && settings.cycle < 0) {
     return BadRequest("field 'cycle': must be a gait cycle's number >= 0", "cycle");

@@ -101,6 +101,46 @@ TEST_F(LocomotionCliTest, ErrorsNameTheRangeAndTheMissingOutput) {
   EXPECT_EQ(impossible.exit_code, 1);
   EXPECT_NE(impossible.err.find("cannot be covered in whole steps"), std::string::npos)
       << impossible.err;
+  // Two steps over 3 m would be 1.5 m steps: refused, naming the range, not stretched.
+  Process stretched =
+      Motionkb({"fit-steps", "walk-1", "--distance", "3", "--steps", "2", "--min-step", "0.5",
+                "--max-step", "0.9", "-o", temp_.File("s.bvh")});
+  EXPECT_EQ(stretched.exit_code, 1);
+  EXPECT_NE(stretched.err.find("3.00 m in 2 steps is 1.500 m a step, outside the step range "
+                               "0.500..0.900 m (4..6 steps fit)"),
+            std::string::npos)
+      << stretched.err;
+  EXPECT_FALSE(std::filesystem::exists(temp_.File("s.bvh")));
+  Process cadence = Motionkb(
+      {"fit-steps", "walk-1", "--distance", "3", "--min-cadence", "90", "-o", temp_.File("c.bvh")});
+  EXPECT_EQ(cadence.exit_code, 1);
+  EXPECT_NE(cadence.err.find("--min-cadence applies with --time"), std::string::npos)
+      << cadence.err;
+}
+
+// A distance and a time: the printout tells what the result really does.
+TEST_F(LocomotionCliTest, FitStepsWithATimeReportsTheRealStrideAndCadence) {
+  Process run = Motionkb(
+      {"fit-steps", "walk-1", "--distance", "6", "--time", "5", "-o", temp_.File("t.bvh")});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find("in a straight line"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("arriving at 5.000 s"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("cadence range"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("the analysis of the result: "), std::string::npos) << run.out;
+  Process json_run = Motionkb({"fit-steps", "walk-1", "--distance", "6", "--time", "5", "-o",
+                               temp_.File("t.json"), "--json"});
+  ASSERT_EQ(json_run.exit_code, 0) << json_run.err;
+  const auto j = nlohmann::json::parse(json_run.out);
+  const int steps = j["steps"].get<int>();
+  EXPECT_NEAR(j["arrival_time"].get<double>(), 5.0, 1e-9);
+  EXPECT_NEAR(j["cadence"].get<double>(), 60.0 * steps / 5.0, 0.5);
+  EXPECT_GE(j["cadence"].get<double>(), j["cadence_range"][0].get<double>());
+  EXPECT_LE(j["cadence"].get<double>(), j["cadence_range"][1].get<double>());
+  EXPECT_GE(j["step"].get<double>(), j["step_range"][0].get<double>() * 0.99);
+  EXPECT_LE(j["step"].get<double>(), j["step_range"][1].get<double>() * 1.01);
+  EXPECT_EQ(j["steps_counted"].get<int>(), steps);
+  EXPECT_NEAR(j["measured"]["stride"].get<double>(), j["stride"].get<double>(),
+              0.03 * j["stride"].get<double>());
 }
 
 TEST_F(LocomotionCliTest, BenchSynthPrintsSweepErrorsAndTimings) {

@@ -1688,6 +1688,20 @@ TEST_F(ServiceTest, BlendFitStepsEndsAtTheDistanceAndNamesBadFields) {
   EXPECT_EQ(res->get_header_value("Motionkb-Steps"), "6");
   EXPECT_LT(std::stod(res->get_header_value("Motionkb-End-Error-Cm")), 2.0);
 
+  // A target time: arrival within half a frame, along a straight line, the result's own
+  // stride and cadence reported.
+  json timed = request;
+  timed["time"] = 4.0;
+  res = PostBlend(timed);
+  ASSERT_TRUE(res && res->status == 200) << (res ? res->body : "");
+  const json t = json::parse(res->body);
+  EXPECT_NEAR(t["arrival_time"].get<double>(), 4.0, 0.5 / t["fps"].get<double>());
+  EXPECT_EQ(t["time"], 4.0);
+  EXPECT_NEAR(t["stride"].get<double>(), 2.0 * t["step"].get<double>(), 1e-12);
+  EXPECT_NEAR(t["cadence"].get<double>(), 60.0 * t["steps"].get<int>() / 4.0, 1.0);
+  EXPECT_NEAR(t["measured"]["cadence"].get<double>(), t["cadence"].get<double>(), 3.0);
+  EXPECT_LE(t["lateral_m"].get<double>(), 0.042);
+
   // A search for the cycle instead of a clip: the walks nearest 1.4 m/s are 6, 7 and 8.
   json search = {{"operation", "fit_steps"},
                  {"search", {{"types", {"locomotion/walk"}}, {"gait", "walk"}, {"speed", 1.4}}},
@@ -1729,6 +1743,18 @@ TEST_F(ServiceTest, BlendFitStepsEndsAtTheDistanceAndNamesBadFields) {
   bad = request;
   bad["hold_seconds"] = -1.0;
   ExpectFieldProblem(PostBlend(bad), 400, "hold_seconds");
+  bad = request;
+  bad["steps"] = 1;  // a 4.2 m step
+  ExpectFieldProblem(PostBlend(bad), 400, "steps", "outside the step range");
+  bad = request;
+  bad["time"] = -1.0;
+  ExpectFieldProblem(PostBlend(bad), 400, "time");
+  bad = request;
+  bad["time"] = 0.5;  // 8.4 m/s
+  ExpectFieldProblem(PostBlend(bad), 400, "time", "cannot be covered");
+  bad = request;
+  bad["min_cadence"] = 90.0;  // without a time
+  ExpectFieldProblem(PostBlend(bad), 400, "min_cadence", "applies with");
   bad = request;
   bad["clip"] = "no-such-walk";
   ExpectFieldProblem(PostBlend(bad), 404, "clip", "no-such-walk");

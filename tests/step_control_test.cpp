@@ -69,6 +69,7 @@ TEST(FitSteps, GivenStepCountScalesTheStride) {
   StepRequest request;
   request.distance = 4.0;
   request.steps = 7;
+  request.min_step = 0.5;  // 0.571 m lies below the default range (the cycle's 0.715 m -20%)
   auto r = FitSteps(s->cycle, request);
   ASSERT_TRUE(r.ok()) << r.status().message();
   EXPECT_EQ(r->steps, 7);
