@@ -16,6 +16,9 @@ std::string Fixed(double value, int digits) {
   return text;
 }
 
+// "1 step", "7 steps".
+std::string Steps(int n) { return std::to_string(n) + (n == 1 ? " step" : " steps"); }
+
 std::string Range(double lo, double hi, int digits, const char* unit) {
   return Fixed(lo, digits) + ".." + Fixed(hi, digits) + " " + unit;
 }
@@ -109,14 +112,13 @@ Result<StepResult> FitSteps(const PreparedCycle& cycle, const StepRequest& reque
   if (n > 0) {
     const double step = distance / n;
     if (step < lo - 1e-9 || step > hi + 1e-9) {
-      return Status::InvalidArgument(Fixed(distance, 2) + " m in " + std::to_string(n) +
-                                     " steps is " + Fixed(step, 3) +
-                                     " m a step, outside the step range " + Range(lo, hi, 3, "m") +
-                                     " (" + Fitting(fewest, most) + ")");
+      return Status::InvalidArgument(Fixed(distance, 2) + " m in " + Steps(n) + " is " +
+                                     Fixed(step, 3) + " m a step, outside the step range " +
+                                     Range(lo, hi, 3, "m") + " (" + Fitting(fewest, most) + ")");
     }
     const double cadence = time > 0.0 ? 60.0 * n / time : out.cycle_cadence;
     if (time > 0.0 && (cadence < clo - 1e-9 || cadence > chi + 1e-9)) {
-      return Status::InvalidArgument(std::to_string(n) + " steps in " + Fixed(time, 2) + " s is " +
+      return Status::InvalidArgument(Steps(n) + " in " + Fixed(time, 2) + " s is " +
                                      Fixed(cadence, 1) + " steps/min, outside the cadence range " +
                                      Range(clo, chi, 1, "steps/min") + " (" + asked + ": " +
                                      Fitting(first, last) + ")");
@@ -160,7 +162,7 @@ Result<StepResult> FitSteps(const PreparedCycle& cycle, const StepRequest& reque
   const double seconds = time > 0.0 ? time : natural;
   MOTIONKB_RETURN_IF_ERROR(request.limits.CheckFrames(
       (seconds + std::max(0.0, request.hold_seconds)) * fps + 1.0, cycle.clip->joint_count,
-      "distance " + Fixed(distance, 2) + " m in " + std::to_string(n) + " steps"));
+      "distance " + Fixed(distance, 2) + " m in " + Steps(n)));
   const int frames = std::max(1, static_cast<int>(std::lround(seconds * fps)));
   options.time_scale = frames / (natural * fps);
   options.duration = frames / fps;
@@ -190,8 +192,8 @@ Result<StepResult> FitSteps(const PreparedCycle& cycle, const StepRequest& reque
   // The pelvis's offsets at the two ends can make the correction stretch the step past D / N;
   // a result outside the range is refused rather than reported as in it.
   if (out.step < lo * 0.99 || out.step > hi * 1.01) {
-    return Status::InvalidArgument("reaching " + Fixed(distance, 2) + " m in " + std::to_string(n) +
-                                   " steps needs a step of " + Fixed(out.step, 3) +
+    return Status::InvalidArgument("reaching " + Fixed(distance, 2) + " m in " + Steps(n) +
+                                   " needs a step of " + Fixed(out.step, 3) +
                                    " m, outside the step range " + Range(lo, hi, 3, "m"));
   }
   return out;

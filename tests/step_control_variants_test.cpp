@@ -238,7 +238,7 @@ TEST(StepControlVariants, TargetTimeWithinAFrameWithStrideAndCadenceTogether) {
   StepRequest counted;
   counted.distance = 10.0;
   counted.time = 10.0;
-  counted.steps = 12;  // 72 steps/min from a 110 steps/min cycle (range 88..132)
+  counted.steps = 12;  // 72 steps/min from a 109 steps/min cycle (range 87..131)
   auto slow = FitSteps(t->cycle, counted);
   ASSERT_FALSE(slow.ok());
   EXPECT_NE(slow.status().message().find("outside the cadence range"), std::string::npos)
