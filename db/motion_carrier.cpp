@@ -129,7 +129,8 @@ Clip LiftCarrier(const Skeleton& skeleton, const Clip& clip, int carrier) {
   return out;
 }
 
-Status LowerCarrier(const Skeleton& skeleton, const Clip& reference, int carrier, Clip* lifted) {
+Status LowerCarrier(const Skeleton& skeleton, const Clip& reference, int carrier, Clip* lifted,
+                    const JointTransform& placement) {
   if (carrier <= 0) return Status::Ok();
   if (carrier >= skeleton.joint_count() || lifted->joint_count != skeleton.joint_count() ||
       reference.joint_count != skeleton.joint_count() || reference.frame_count() == 0) {
@@ -140,16 +141,21 @@ Status LowerCarrier(const Skeleton& skeleton, const Clip& reference, int carrier
   EnsureTranslations(skeleton, lifted);
   const std::vector<int> path = PathTo(skeleton, carrier);
   const std::vector<int> above(path.begin(), path.end() - 1);
-  // The static joints' world transform, from the reference.
-  const JointTransform parent = PathTransform(skeleton, reference, 0, above);
+  // The static joints' world transform: the reference's, moved by the placement.
+  const glm::vec3 root_position =
+      placement.rotation * reference.root_positions[0] + placement.position;
+  const glm::quat root_rotation = glm::normalize(placement.rotation * reference.rotations[0]);
+  JointTransform parent = PathTransform(skeleton, reference, 0, above);
+  parent.rotation = glm::normalize(placement.rotation * parent.rotation);
+  parent.position = placement.rotation * parent.position + placement.position;
   const glm::quat inverse = glm::conjugate(parent.rotation);
   const int joints = lifted->joint_count;
   for (int f = 0; f < lifted->frame_count(); ++f) {
     const JointTransform world = PathTransform(skeleton, *lifted, f, path);
     const size_t base = static_cast<size_t>(f) * joints;
-    lifted->root_positions[f] = reference.root_positions[0];
+    lifted->root_positions[f] = root_position;
     for (int j : above) {
-      lifted->rotations[base + j] = reference.rotations[j];
+      lifted->rotations[base + j] = j == 0 ? root_rotation : reference.rotations[j];
       if (j > 0) lifted->translations[base + j] = reference.LocalTranslation(skeleton, 0, j);
     }
     glm::quat local = glm::normalize(inverse * world.rotation);

@@ -51,9 +51,12 @@ JointTransform CarrierWorld(const Skeleton& skeleton, const Clip& clip, int fram
 Clip LiftCarrier(const Skeleton& skeleton, const Clip& clip, int carrier);
 
 // Undoes LiftCarrier on `lifted`, in place: the joints above the carrier take `reference`'s
-// values at frame 0 (the static joints of the source the job wrote for), the carrier the
-// local transform that keeps its world transform; quaternion signs stay continuous. No change
-// when carrier == 0. kInvalidArgument when a clip does not fit the skeleton.
-Status LowerCarrier(const Skeleton& skeleton, const Clip& reference, int carrier, Clip* lifted);
+// values at frame 0 (the static joints of the source the job wrote for), with joint 0 moved by
+// `placement` (the rigid move the job gave the source's motion, so a static root keeps its
+// place relative to the body: identity when the job kept the source's place), and the carrier
+// the local transform that keeps its world transform; quaternion signs stay continuous. No
+// change when carrier == 0. kInvalidArgument when a clip does not fit the skeleton.
+Status LowerCarrier(const Skeleton& skeleton, const Clip& reference, int carrier, Clip* lifted,
+                    const JointTransform& placement = {});
 
 }  // namespace motionkb

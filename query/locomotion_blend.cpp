@@ -380,7 +380,17 @@ Result<Clip> BlendCycles(std::span<const PreparedCycle> sources, std::span<const
     MOTIONKB_RETURN_IF_ERROR(PlantFeet(skeleton, main.feet, contacts, PlantOptions{}, &out));
   }
   if (main.carrier > 0) {
-    MOTIONKB_RETURN_IF_ERROR(LowerCarrier(skeleton, *main.source_clip, main.carrier, &out));
+    // A static root sits where the output starts, at the origin facing +Z, whatever place and
+    // way the source was recorded in: its turn about the vertical and its floor position are
+    // taken off, its height and any tilt (a Z-up rig's) kept.
+    const Clip& reference = *main.source_clip;
+    const glm::quat root = reference.rotations[0];
+    const glm::quat twist = glm::normalize(glm::quat(root.w, 0.0f, root.y, 0.0f));
+    JointTransform placement;
+    placement.rotation = glm::conjugate(twist);
+    const glm::vec3 turned = placement.rotation * reference.root_positions[0];
+    placement.position = glm::vec3(-turned.x, 0.0f, -turned.z);
+    MOTIONKB_RETURN_IF_ERROR(LowerCarrier(skeleton, reference, main.carrier, &out, placement));
   }
   // No sign flips between consecutive frames.
   for (int m = 1; m < n; ++m) {

@@ -92,7 +92,8 @@ struct BlendInfo {
 
 // Blends prepared cycles with `weights` (>= 0, positive sum; normalised) into a clip of the
 // heaviest source's skeleton, starting at the world origin facing +Z (the motion carrier's
-// floor position and facing; joints above the carrier keep the heaviest source's static values).
+// floor position and facing; joints above the carrier keep the heaviest source's static values,
+// joint 0 without its turn about the vertical and its floor position: at the origin too).
 // All sources must share that skeleton's joint structure (names and parents) and one gait class.
 // kInvalidArgument naming the source or option otherwise. The clip's name is empty, its skeleton_id
 // the heaviest source's.
