@@ -581,15 +581,7 @@ void AppendFloat(std::string& out, float value) {
     out += std::signbit(value) ? "-0.0" : "0";  // "-0" would read as the integer 0
     return;
   }
-  char buffer[40];
-  auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
-  double back = 0.0;
-  std::from_chars(buffer, end, back);
-  if (static_cast<float>(back) != value) {
-    // Rounding twice (decimal -> double -> float) missed: the double itself is exact.
-    end = std::to_chars(buffer, buffer + sizeof buffer, static_cast<double>(value)).ptr;
-  }
-  out.append(buffer, end);
+  AppendFloatText(out, value);
 }
 
 void AppendDouble(std::string& out, double value) {

@@ -49,6 +49,7 @@ motionkb_test(importers_tests
   bvh_reader_test.cpp
   bvh_writer_test.cpp
   float_text_test.cpp
+  json_text_test.cpp
   name_pattern_test.cpp
 )
 target_link_libraries(importers_tests PRIVATE motionkb_importers)
