@@ -316,6 +316,15 @@ Status Service::Impl::Open() {
   }
   MOTIONKB_RETURN_IF_ERROR(log_.Open(options_.access_log));
   {  // loaded now, so that a library whose index cannot load fails here
+    OpenOptions watch;
+    watch.create_if_missing = false;
+    watch.read_only = true;
+    auto watcher = Library::Open(options_.library, watch);
+    if (!watcher.ok()) return watcher.status();
+    watcher_ = std::move(watcher).value();
+    auto version = watcher_->DataVersion();
+    if (!version.ok()) return version.status();
+    index_data_version_ = *version;
     auto index = ClipIndex::Load(*writer_);
     if (!index.ok()) return index.status();
     index_ = std::make_shared<const ClipIndex>(std::move(index).value());
@@ -614,6 +623,16 @@ Problem Service::Impl::BodyReadFailed(httplib::Response& res) const {
 
 std::shared_ptr<const ClipIndex> Service::Impl::Index() {
   std::lock_guard<std::mutex> lock(index_mutex_);
+  // Any commit since the index was loaded, by this service or any other connection: the
+  // watcher's data_version moves for all of them (it never writes itself). Read before the
+  // load, whose snapshot is then at least as new; a commit in between only costs another load.
+  Result<int64_t> version = watcher_->DataVersion();
+  if (!version.ok()) {
+    std::fprintf(stderr, "motionkb: cannot tell whether the library changed: %s\n",
+                 version.status().message().c_str());
+  } else if (*version != index_data_version_) {
+    index_stale_ = true;
+  }
   if (index_stale_) {
     // Loaded here, once for any number of writes before it, rather than after every write:
     // a load reads every clip and gait cycle, which made each upload's latency grow with the
@@ -623,6 +642,8 @@ std::shared_ptr<const ClipIndex> Service::Impl::Index() {
     if (index.ok()) {
       index_ = std::make_shared<const ClipIndex>(std::move(index).value());
       index_stale_ = false;
+      if (version.ok()) index_data_version_ = *version;
+      // (Without a version, the next call asks again and loads again when it moved.)
     } else {  // the last index serves; the next call tries again
       std::fprintf(stderr, "motionkb: the search index did not reload: %s\n",
                    index.status().message().c_str());

@@ -189,6 +189,9 @@ class Service::Impl {
   // The search index, replaced as a whole after committed writes (readers keep the one they
   // took): ReloadIndex, called after each, marks it stale, and the next Index() loads it
   // (through a reader connection) before answering. Call ReloadIndex with the writer lock held.
+  // Writes by other connections (a CLI import or rm, another service on the same file) are
+  // seen too: every Index() asks the watcher connection for SQLite's data_version and loads
+  // the index again when it changed, so the request that follows a commit anywhere sees it.
   std::shared_ptr<const ClipIndex> Index();
   Status ReloadIndex();
   // Commits a write and reloads the index: its answer can then be sent.
@@ -210,6 +213,10 @@ class Service::Impl {
   std::mutex index_mutex_;
   std::shared_ptr<const ClipIndex> index_;
   bool index_stale_ = false;  // a write committed since index_ was loaded
+  // A read-only connection of its own, used only (under index_mutex_) for data_version:
+  // values of different connections do not compare, so one connection must ask every time.
+  std::unique_ptr<Library> watcher_;
+  int64_t index_data_version_ = 0;  // watcher_'s data_version read before index_ was loaded
 
   std::mutex stats_mutex_;
   std::map<std::string, std::map<int, uint64_t>> counts_;  // route label -> status -> count

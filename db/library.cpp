@@ -1281,6 +1281,14 @@ Result<LibraryCounts> Library::Counts() {
 
 Status Library::Checkpoint() { return db_.Exec("PRAGMA wal_checkpoint(TRUNCATE)"); }
 
+Result<int64_t> Library::DataVersion() {
+  auto row = db_.Prepare("PRAGMA data_version");
+  if (!row.ok()) return row.status();
+  Status status;
+  if (!row->Step(&status)) return status.ok() ? Status::Internal("no data_version") : status;
+  return row->ColumnInt(0);
+}
+
 // ---------------------------------------------------------------- check
 
 namespace {

@@ -260,6 +260,12 @@ class Library {
   Result<LibraryCounts> Counts();
   // Copies the WAL into the main file and truncates it (PRAGMA wal_checkpoint(TRUNCATE)).
   Status Checkpoint();
+  // SQLite's PRAGMA data_version on this connection: it changes whenever another connection
+  // (of this process or another) has committed since the last call, and never for this
+  // connection's own commits. The value means nothing by itself and nothing across
+  // connections: compare two calls on the same Library. Call it outside a transaction (inside
+  // one it tells what the transaction's snapshot saw).
+  Result<int64_t> DataVersion();
 
   // --- analysis (db/clip_analysis.h, docs/analysis.md; defined in db/library_analysis.cpp)
   // PutClip and ReviseClip analyse the clip and store the analysis in the same savepoint.

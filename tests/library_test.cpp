@@ -335,6 +335,33 @@ TEST_F(LibraryTest, AnotherConnectionSeesOnlyCommittedWrites) {
   EXPECT_EQ(Names(*seen), (std::vector<std::string>{"first", "second"}));
 }
 
+// What the service watches to see other processes' writes (api/server.cpp, Index()).
+TEST_F(LibraryTest, DataVersionMovesForOtherConnectionsCommitsOnly) {
+  const int64_t sid = PutSkeleton();
+  OpenOptions read_only;
+  read_only.read_only = true;
+  auto watcher = Library::Open(path_, read_only);
+  ASSERT_OK(watcher);
+  auto before = (*watcher)->DataVersion();
+  ASSERT_OK(before);
+  EXPECT_EQ(*(*watcher)->DataVersion(), *before) << "nothing was committed";
+
+  auto own = library_->DataVersion();
+  ASSERT_OK(own);
+  Put(MakeClip("first", "", sid));
+  EXPECT_EQ(*library_->DataVersion(), *own) << "a connection's own commit does not count";
+  const int64_t after_put = *(*watcher)->DataVersion();
+  EXPECT_NE(after_put, *before);
+
+  // Uncommitted writes do not move it; the commit does.
+  auto txn = library_->BeginTransaction();
+  ASSERT_OK(txn);
+  Put(MakeClip("second", "", sid));
+  EXPECT_EQ(*(*watcher)->DataVersion(), after_put) << "an open transaction leaked";
+  ASSERT_OK(txn->Commit());
+  EXPECT_NE(*(*watcher)->DataVersion(), after_put);
+}
+
 // ---------------------------------------------------------------- skeletons
 
 TEST_F(LibraryTest, SkeletonsWithinToleranceShareARecord) {
