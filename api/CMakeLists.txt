@@ -16,6 +16,7 @@ add_library(motionkb_api
   clip_operations.cpp
   clip_output.cpp
   format.cpp
+  json_views.cpp
   library_export.cpp
   library_import.cpp
   # The HTTP service (motionkb serve): framework, routes, roles, problem details.

@@ -21,6 +21,7 @@
 #include "api/cli_blend.h"
 #include "api/cli_locomotion.h"
 #include "api/format.h"
+#include "api/json_views.h"
 #include "api/library_export.h"
 #include "api/library_import.h"
 #include "api/serve_cli.h"
@@ -66,12 +67,6 @@ Result<std::pair<std::string, std::string>> ParseTag(const std::string& text) {
 }
 
 void PrintJson(const json& value) { std::cout << JsonText(value, 2) << '\n'; }
-
-json TagsJson(const std::map<std::string, std::string>& tags) {
-  json out = json::object();
-  for (const auto& [key, value] : tags) out[key] = value;
-  return out;
-}
 
 std::string TagsText(const std::map<std::string, std::string>& tags) {
   std::string out;
@@ -197,34 +192,8 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
   const ImportReport report = ImportMotionFiles(**library, files, options, progress);
 
   if (g.json) {
-    json out = {{"library", g.library},
-                {"files", report.files.size()},
-                {"clips", report.clips},
-                {"unchanged", report.unchanged},
-                {"failed", report.failed},
-                {"frames", report.frames},
-                {"bytes", report.bytes},
-                {"seconds", report.seconds},
-                {"stopped_early", report.stopped_early},
-                {"committed", report.commit_status.ok()}};
-    json per_file = json::array();
-    for (const FileReport& file : report.files) {
-      json entry = {{"path", file.path}, {"ok", file.ok}, {"bytes", file.bytes}};
-      if (file.ok) {
-        entry["clip"] = file.clip_name;
-        entry["clips"] = file.clips;
-        entry["group"] = file.group;
-        entry["frames"] = file.frames;
-        entry["unchanged"] = file.unchanged;
-      } else {
-        entry["error"] = file.error;
-      }
-      if (!file.notes.empty()) entry["notes"] = file.notes;
-      AddLimitFields(file, entry);
-      per_file.push_back(std::move(entry));
-    }
-    out["results"] = std::move(per_file);
-    if (!report.commit_status.ok()) out["error"] = report.commit_status.message();
+    json out = ImportReportJson(report, options.limits);
+    out["library"] = g.library;
     PrintJson(out);
   } else {
     const double mbps = report.seconds > 0 ? report.bytes / report.seconds / 1e6 : 0.0;
@@ -248,18 +217,6 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
 }
 
 // ------------------------------------------------------------------ ls
-
-json GroupJson(const GroupNode& node) {
-  json children = json::array();
-  for (const GroupNode& child : node.children) children.push_back(GroupJson(child));
-  return {{"path", node.path},
-          {"name", node.name},
-          {"clips", node.clips},
-          {"own_clips", node.own_clips},
-          {"frames", node.frames},
-          {"seconds", node.seconds},
-          {"children", std::move(children)}};
-}
 
 void PrintGroup(const GroupNode& node, int depth, const std::vector<ClipInfo>* clips) {
   const std::string label = std::string(static_cast<size_t>(depth) * 2, ' ') +
@@ -296,13 +253,7 @@ int CmdLs(const Globals& g, const std::string& group, bool with_clips) {
     json out = GroupJson(*tree);
     json clip_list = json::array();
     for (const ClipInfo& clip : clips) {
-      clip_list.push_back({{"id", clip.id},
-                           {"name", clip.name},
-                           {"group", clip.group},
-                           {"frames", clip.frame_count},
-                           {"fps", clip.fps},
-                           {"seconds", clip.duration_seconds()},
-                           {"tags", TagsJson(clip.tags)}});
+      clip_list.push_back(ClipSummaryJson(clip));
     }
     out["clip_list"] = std::move(clip_list);
     out["skeletons"] = skeletons->size();

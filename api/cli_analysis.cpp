@@ -10,6 +10,7 @@
 
 #include "api/bench_search.h"
 #include "api/format.h"
+#include "api/json_views.h"
 #include "db/clip_index.h"
 #include "importers/json_text.h"
 
@@ -172,21 +173,20 @@ int CmdSearch(const std::string& library_path, bool as_json, const SearchFlags& 
   auto result = Search(**library, *index, *query);
   if (!result.ok()) return Fail(result.status());
   const auto searched = std::chrono::steady_clock::now();
+  // A type no group has is a mistake (a typo, a group named otherwise): say which groups come
+  // nearest, and fail when no type of the query exists, since nothing can then match.
+  for (const UnknownType& unknown : result->unknown_types) {
+    std::fprintf(stderr, "motionkb: %s\n", UnknownTypeMessage(unknown).c_str());
+  }
+  const int exit_code =
+      !query->types.empty() && result->unknown_types.size() == query->types.size() ? 1 : 0;
   if (as_json) {
-    json hits = json::array();
-    for (size_t i = 0; i < result->hits.size(); ++i) {
-      hits.push_back(SearchHitJson(result->hits[i], static_cast<int>(i + 1)));
-    }
-    std::cout << JsonText(
-                     json{{"matched", result->matched},
-                          {"entries", index->entry_count()},
-                          {"index_seconds", std::chrono::duration<double>(loaded - start).count()},
-                          {"search_seconds",
-                           std::chrono::duration<double>(searched - loaded).count()},
-                          {"hits", std::move(hits)}},
-                     2)
-              << '\n';
-    return 0;
+    json out = SearchResultJson(*result);
+    out["entries"] = index->entry_count();
+    out["index_seconds"] = std::chrono::duration<double>(loaded - start).count();
+    out["search_seconds"] = std::chrono::duration<double>(searched - loaded).count();
+    std::cout << JsonText(out, 2) << '\n';
+    return exit_code;
   }
   std::printf("%3s %7s %-7s %-36s %-9s %-10s %5s %6s %7s %7s %6s %6s %6s\n", "#", "SCORE", "KIND",
               "CLIP", "FRAMES", "GAIT", "SPEED", "STRIDE", "CADENCE", "TURN/S", "HEAD", "DIR",
@@ -206,7 +206,7 @@ int CmdSearch(const std::string& library_path, bool as_json, const SearchFlags& 
       "%zu of %zu entries matched; speed m/s, stride m, cadence steps/min, turn deg/s, "
       "heading and direction deg, duration s\n",
       result->matched, index->entry_count());
-  return 0;
+  return exit_code;
 }
 
 // ------------------------------------------------------------------ analyze
@@ -456,28 +456,6 @@ Result<SearchQuery> QueryFromFlags(const SearchFlags& flags) {
   query.limit = flags.limit;
   MOTIONKB_RETURN_IF_ERROR(ValidateQuery(query));
   return query;
-}
-
-json SearchHitJson(const SearchHit& h, int rank) {
-  const auto& f = h.facts;
-  json hit = {{"rank", rank},
-              {"score", h.score},
-              {"kind", KindName(h.kind)},
-              {"clip", h.clip_name},
-              {"clip_id", h.clip_id},
-              {"group", h.group},
-              {"first_frame", h.first_frame},
-              {"last_frame", h.last_frame},
-              {"gait_class", GaitClassName(h.gait)},
-              {"speed", Number(f[0])},
-              {"stride", Number(f[1])},
-              {"cadence", Number(f[2])},
-              {"turn_rate_deg_per_s", Degrees(f[3])},
-              {"travel_heading_deg", Degrees(f[4])},
-              {"travel_direction_deg", Degrees(f[5])},
-              {"duration", Number(f[6])}};
-  if (h.kind == EntryKind::kSegment) hit["segment"] = h.segment;
-  return hit;
 }
 
 void PrintClipAnalysis(Library& library, const ClipInfo& info, const Skeleton& skeleton) {

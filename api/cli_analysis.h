@@ -50,7 +50,4 @@ struct SearchFlags {
 // The query the flags ask for; kInvalidArgument naming the flag and the value otherwise.
 Result<SearchQuery> QueryFromFlags(const SearchFlags& flags);
 
-// One search hit as JSON (angles in degrees, fields named *_deg).
-nlohmann::json SearchHitJson(const SearchHit& hit, int rank);
-
 }  // namespace motionkb

@@ -315,23 +315,4 @@ void AddWorkLimitOptions(CLI::App& command, WorkLimits& limits) {
       ->check(CLI::Range(int64_t{1}, int64_t{100'000'000}));
 }
 
-std::string LimitSummary(const FileReport& file, LimitPolicy policy) {
-  if (file.limit_violations == 0) return "";
-  const std::string count = std::to_string(file.limit_violations) + " joint angle" +
-                            (file.limit_violations == 1 ? "" : "s");
-  std::string line =
-      file.path + ": " + count +
-      (policy == LimitPolicy::kClamp ? " clamped into their joint limits"
-                                     : " outside their joint limits (stored as they are)");
-  if (!file.first_violation.empty()) line += "; first: " + file.first_violation;
-  return line;
-}
-
-void AddLimitFields(const FileReport& file, nlohmann::json& entry) {
-  if (file.limit_violations == 0) return;
-  entry["limit_violations"] = file.limit_violations;
-  entry["first_violation"] = file.first_violation;
-  entry["clamped"] = file.clamped;
-}
-
 }  // namespace motionkb

@@ -1,7 +1,8 @@
 #pragma once
 // The authoring edges of the `motionkb` command line: `limits` (show and set a skeleton's joint
-// limits, in degrees) and the `--limits report|clamp|reject` option of `import` with its
-// per-file summaries. docs/json-clip.md describes skeleton documents (`limits --from`).
+// limits, in degrees) and the `--limits report|clamp|reject` option of `import` (its per-file
+// summaries are in api/json_views.h, shared with the service). docs/json-clip.md describes
+// skeleton documents (`limits --from`).
 
 #include <functional>
 #include <memory>
@@ -30,14 +31,6 @@ void AddImportLimitsOption(CLI::App& import, std::string& policy);
 // --max-fps, --max-frames, --max-joints, --max-samples, --max-keys (db/work_limits.h), the
 // same on `import` and `serve`.
 void AddWorkLimitOptions(CLI::App& command, WorkLimits& limits);
-
-// The line `import` prints for a file whose clips left their joint limits, "" for one that did
-// not: "walk.bvh: 12 joint angles outside their limits (stored as they are); first: clip
-// 'walk': joint 'LeftLeg' frame 3: x angle 171.3 deg outside -5..150 deg".
-std::string LimitSummary(const FileReport& file, LimitPolicy policy);
-
-// Adds "limit_violations", "first_violation" and "clamped" to a file's JSON entry (when any).
-void AddLimitFields(const FileReport& file, nlohmann::json& entry);
 
 // A --set value "JOINT:AXIS=MIN..MAX" (degrees): the joint, the axis (0 = x, 1 = y, 2 = z) and
 // the range in radians; kInvalidArgument naming the malformed flag.

@@ -11,6 +11,7 @@
 #include "api/bench_locomotion.h"
 #include "api/clip_operations.h"
 #include "api/clip_output.h"
+#include "api/json_views.h"
 #include "db/clip_index.h"
 #include "db/library.h"
 #include "importers/json_text.h"
@@ -52,8 +53,6 @@ int Fail(const std::string& message) {
   return 1;
 }
 int Fail(const Status& status) { return Fail(status.message()); }
-
-json Number(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
 
 Result<std::unique_ptr<Library>> OpenExisting(const std::string& path, bool read_only) {
   OpenOptions options;
@@ -108,49 +107,9 @@ int CmdSynth(const std::string& library_path, bool as_json, const LocomotionComm
   const double speed_error = (r.measured_speed - request.speed) / request.speed;
   const double turn_error = (r.measured_turn_rate - request.turn_rate) / kDeg;
   if (as_json) {
-    json sources = json::array();
-    for (const WeightedSegment& s : r.sources) {
-      sources.push_back({{"clip", s.clip_name},
-                         {"clip_id", s.clip_id},
-                         {"segment", s.segment},
-                         {"first_frame", s.first_frame},
-                         {"last_frame", s.last_frame},
-                         {"speed", s.speed},
-                         {"turn_rate_deg_per_s", s.turn_rate / kDeg},
-                         {"weight", s.weight}});
-    }
-    json out = {{"gait_class", GaitClassName(r.sources.front().gait)},
-                {"target", {{"speed", request.speed}, {"turn_rate_deg_per_s", a.turn_rate_deg}}},
-                {"coverage",
-                 {{"cycles", r.coverage.cycles},
-                  {"speed_min", r.coverage.speed_min},
-                  {"speed_max", r.coverage.speed_max},
-                  {"turn_rate_min_deg_per_s", r.coverage.turn_min / kDeg},
-                  {"turn_rate_max_deg_per_s", r.coverage.turn_max / kDeg}}},
-                {"sources", sources},
-                {"measured",
-                 {{"speed", Number(r.measured_speed)},
-                  {"turn_rate_deg_per_s", Number(r.measured_turn_rate / kDeg)},
-                  {"speed_error_pct", Number(100.0 * speed_error)},
-                  {"turn_rate_error_deg_per_s", Number(turn_error)}}},
-                {"correction",
-                 {{"rounds", r.corrections},
-                  {"time_scale", r.time_scale},
-                  {"travel_scale", r.travel_scale},
-                  {"extra_turn_deg_per_cycle", r.extra_turn / kDeg}}},
-                {"cycle",
-                 {{"duration", r.info.cycle_duration},
-                  {"stride", r.info.stride},
-                  {"cadence", 120.0 / r.info.cycle_duration}}},
-                {"frames", r.clip.frame_count()},
-                {"fps", r.clip.fps},
-                {"foot_skate_cm",
-                 {{"mean", r.skate.mean_cm},
-                  {"max", r.skate.max_cm},
-                  {"contacts", r.skate.contacts},
-                  {"worst_source_mean", r.worst_source_skate_cm}}},
-                {"output", a.synth_output.path},
-                {"saved_clip_id", *saved}};
+    json out = SynthesisJson(request, r);
+    out["output"] = a.synth_output.path;
+    if (*saved != 0) out["clip_id"] = *saved;  // as the service answers a save
     std::cout << JsonText(out, 2) << '\n';
     return 0;
   }

@@ -13,9 +13,9 @@
 #include <fstream>
 #include <limits>
 
-#include "api/cli_authoring.h"
 #include "api/clip_operations.h"
 #include "api/clip_output.h"
+#include "api/json_views.h"
 #include "api/library_export.h"
 #include "api/library_import.h"
 #include "api/server_internal.h"
@@ -133,36 +133,6 @@ Problem TagParams(const Query& req,
     }
   }
   return {};
-}
-
-json TagsJson(const std::map<std::string, std::string>& tags) {
-  json out = json::object();
-  for (const auto& [key, value] : tags) out[key] = value;
-  return out;
-}
-
-json GroupJson(const GroupNode& node) {
-  json children = json::array();
-  for (const GroupNode& child : node.children) children.push_back(GroupJson(child));
-  return {{"path", node.path},
-          {"name", node.name},
-          {"description", node.description},
-          {"clips", node.clips},
-          {"own_clips", node.own_clips},
-          {"frames", node.frames},
-          {"seconds", node.seconds},
-          {"children", std::move(children)}};
-}
-
-json ClipSummaryJson(const ClipInfo& info) {
-  return {{"id", info.id},
-          {"name", info.name},
-          {"group", info.group},
-          {"skeleton_id", info.skeleton_id},
-          {"frame_count", info.frame_count},
-          {"fps", info.fps},
-          {"duration_seconds", info.duration_seconds()},
-          {"tags", TagsJson(info.tags)}};
 }
 
 json ClipJson(const ClipInfo& info, int64_t revision) {
@@ -679,22 +649,21 @@ Problem ReadTags(const json& body, const char* key, std::vector<TagFilter>& out)
                      });
 }
 
-// The facts a search names: its request field, the field of a hit's facts, which fact, and
-// whether it is an angle (degrees outside, radians inside).
+// The facts a search names: its request field, which fact, and whether it is an angle
+// (degrees outside, radians inside). A hit's facts are FactsJson's (api/json_views.h).
 struct FactField {
   const char* query;
-  const char* hit;
   Fact fact;
   bool angle;
 };
 constexpr FactField kFactFields[] = {
-    {"speed", "speed", Fact::kSpeed, false},
-    {"stride", "stride", Fact::kStride, false},
-    {"cadence", "cadence", Fact::kCadence, false},
-    {"turn_rate_deg", "turn_rate_deg", Fact::kTurnRate, true},
-    {"heading_deg", "travel_heading_deg", Fact::kTravelHeading, true},
-    {"travel_direction_deg", "travel_direction_deg", Fact::kTravelDirection, true},
-    {"duration", "duration", Fact::kDuration, false},
+    {"speed", Fact::kSpeed, false},
+    {"stride", Fact::kStride, false},
+    {"cadence", Fact::kCadence, false},
+    {"turn_rate_deg", Fact::kTurnRate, true},
+    {"heading_deg", Fact::kTravelHeading, true},
+    {"travel_direction_deg", Fact::kTravelDirection, true},
+    {"duration", Fact::kDuration, false},
 };
 
 // body[key] as a boolean into `out` (unchanged when absent).
@@ -2054,25 +2023,11 @@ Problem Service::Impl::SearchClips(Call& call) {
     result = Search(*snapshot, *index, query);
   }
   if (!result.ok()) return FromStatus(result.status());
-  json hits = json::array();
-  for (const SearchHit& hit : result->hits) {
-    json facts = json::object();
-    for (const FactField& f : kFactFields) {
-      facts[f.hit] = FactValue(hit.facts[static_cast<int>(f.fact)], f.angle);
-    }
-    hits.push_back({{"kind", hit.kind == EntryKind::kClip ? "clip" : "segment"},
-                    {"clip_id", hit.clip_id},
-                    {"clip_name", hit.clip_name},
-                    {"group", hit.group},
-                    {"segment", hit.segment},
-                    {"first_frame", hit.first_frame},
-                    {"last_frame", hit.last_frame},
-                    {"gait", GaitClassName(hit.gait)},
-                    {"facts", std::move(facts)},
-                    {"score", hit.score},
-                    {"links", {{"clip", "/v1/clips/" + std::to_string(hit.clip_id)}}}});
+  json out = SearchResultJson(*result);  // as `motionkb query search --json` prints it
+  for (json& hit : out["hits"]) {
+    hit["links"] = {{"clip", "/v1/clips/" + std::to_string(hit["clip_id"].get<int64_t>())}};
   }
-  SendJson(call.res, {{"matched", result->matched}, {"hits", std::move(hits)}});
+  SendJson(call.res, out);
   return {};
 }
 
@@ -2191,42 +2146,14 @@ Problem Service::Impl::Import(Call& call) {
     }
     return text;
   };
-  json results = json::array();
+  json body = ImportReportJson(report, options.limits, client_text);
   std::string first_error;
-  for (size_t i = 0; i < report.files.size(); ++i) {
-    const FileReport& file = report.files[i];
-    json entry = {{"file", names[i]}, {"ok", file.ok}, {"bytes", file.bytes}};
-    if (file.ok) {
-      entry["clips"] = file.clips;
-      entry["group"] = file.group;
-      entry["frames"] = file.frames;
-      entry["unchanged"] = file.unchanged;
-      json notes = json::array();
-      for (const std::string& note : file.notes) notes.push_back(client_text(note));
-      // What --limits did, as the CLI prints it (also as limit_violations, first_violation
-      // and clamped).
-      if (std::string limits = LimitSummary(file, options.limits); !limits.empty()) {
-        notes.push_back(client_text(std::move(limits)));
-      }
-      entry["notes"] = std::move(notes);
-      AddLimitFields(file, entry);
-    } else {
-      entry["error"] = client_text(file.error);
-      if (first_error.empty()) first_error = client_text(file.error);
+  for (const FileReport& file : report.files) {
+    if (!file.ok) {
+      first_error = client_text(file.error);
+      break;
     }
-    results.push_back(std::move(entry));
   }
-  json body = {{"files", report.files.size()},
-               {"clips", report.clips},
-               {"unchanged", report.unchanged},
-               {"failed", report.failed},
-               {"frames", report.frames},
-               {"bytes", report.bytes},
-               {"seconds", report.seconds},
-               {"stopped_early", report.stopped_early},
-               {"committed", report.commit_status.ok()},
-               {"limits", LimitPolicyName(options.limits)},
-               {"results", std::move(results)}};
   if (!report.commit_status.ok()) {
     Problem p = FromStatus(report.commit_status);
     p.detail = "nothing was stored: " + report.commit_status.message();
@@ -2291,7 +2218,7 @@ Problem Service::Impl::SamplePoses(Call& call) {
     poses.push_back(std::move(entry));
   }
   SendJson(call.res, {{"clip_id", loaded.info.id},
-                      {"clip_name", loaded.info.name},
+                      {"clip", loaded.info.name},
                       {"duration_seconds", loaded.info.duration_seconds()},
                       {"joints", JointNamesJson(loaded.skeleton)},
                       {"poses", std::move(poses)}});
@@ -2411,7 +2338,7 @@ Problem Service::Impl::Blend(Call& call) {
   json used = json::array();
   for (size_t i = 0; i < n; ++i) {
     used.push_back({{"clip_id", clips[clip_of[i]].info.id},
-                    {"clip_name", clips[clip_of[i]].info.name},
+                    {"clip", clips[clip_of[i]].info.name},
                     {"time", times[i]},
                     {"weight", weights[i] / total}});
   }
@@ -2498,34 +2425,7 @@ Problem Service::Impl::Synth(Call& call, const json& body) {
   r.clip.tags["synthesized"] = "speed";
   r.clip.description = "synthesized: " + DescribeRequest(request, r.sources.front().gait);
   const auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  json sources = json::array();
-  for (const WeightedSegment& s : r.sources) {
-    sources.push_back({{"clip", s.clip_name},
-                       {"clip_id", s.clip_id},
-                       {"segment", s.segment},
-                       {"first_frame", s.first_frame},
-                       {"last_frame", s.last_frame},
-                       {"speed", s.speed},
-                       {"turn_rate_deg", Degrees(s.turn_rate)},
-                       {"weight", s.weight}});
-  }
-  json facts = {
-      {"gait_class", GaitClassName(r.sources.front().gait)},
-      {"target", {{"speed", request.speed}, {"turn_rate_deg", Degrees(request.turn_rate)}}},
-      {"measured",
-       {{"speed", finite(r.measured_speed)},
-        {"turn_rate_deg", finite(Degrees(r.measured_turn_rate))}}},
-      {"correction",
-       {{"rounds", r.corrections},
-        {"time_scale", r.time_scale},
-        {"travel_scale", r.travel_scale},
-        {"extra_turn_deg_per_cycle", Degrees(r.extra_turn)}}},
-      {"cycle", {{"duration", r.info.cycle_duration}, {"stride", r.info.stride}}},
-      {"foot_skate_cm",
-       {{"mean", r.skate.mean_cm},
-        {"max", r.skate.max_cm},
-        {"worst_source_mean", r.worst_source_skate_cm}}},
-      {"sources", std::move(sources)}};
+  json facts = SynthesisJson(request, r);  // as `motionkb synth --json` prints it
   MadeClip made{.operation = "synth",
                 .skeleton = &r.skeleton,
                 .clip = std::move(r.clip),

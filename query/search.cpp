@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <set>
+#include <string>
+#include <vector>
 
 #include "db/group_path.h"
 
@@ -65,6 +68,70 @@ bool GroupHasType(std::string_view path, std::string_view type) {
   return false;
 }
 
+namespace {
+
+// Levenshtein distance over bytes.
+size_t EditDistance(std::string_view a, std::string_view b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+std::vector<std::string_view> Segments(std::string_view path) {
+  std::vector<std::string_view> out;
+  while (!path.empty()) {
+    const size_t slash = std::min(path.find('/'), path.size());
+    out.push_back(path.substr(0, slash));
+    path.remove_prefix(std::min(slash + 1, path.size()));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> NearestGroups(const ClipIndex& index, std::string_view type,
+                                       size_t count) {
+  std::set<std::string> paths;  // the groups of clips and their ancestors
+  for (int g = 0; g < index.group_count(); ++g) {
+    std::string_view path = index.group_path(g);
+    while (!path.empty() && paths.insert(std::string(path)).second) {
+      const size_t slash = path.rfind('/');
+      path = slash == std::string_view::npos ? std::string_view() : path.substr(0, slash);
+    }
+  }
+  const size_t type_segments = std::max<size_t>(1, Segments(type).size());
+  std::vector<std::pair<size_t, std::string>> ranked;
+  for (const std::string& path : paths) {
+    const std::vector<std::string_view> segments = Segments(path);
+    const size_t run = std::min(type_segments, segments.size());
+    size_t best = std::string::npos;
+    for (size_t first = 0; first + run <= segments.size(); ++first) {
+      // The run as it is written in the path: segments first .. first + run - 1.
+      const char* begin = segments[first].data();
+      const char* end = segments[first + run - 1].data() + segments[first + run - 1].size();
+      best = std::min(best, EditDistance(type, std::string_view(begin, end - begin)));
+    }
+    ranked.emplace_back(best, path);
+  }
+  std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) {
+    if (a.first != b.first) return a.first < b.first;
+    if (a.second.size() != b.second.size()) return a.second.size() < b.second.size();
+    return a.second < b.second;
+  });
+  std::vector<std::string> out;
+  for (size_t i = 0; i < ranked.size() && i < count; ++i) out.push_back(ranked[i].second);
+  return out;
+}
+
 Status ValidateQuery(const SearchQuery& q) {
   for (const std::string& type : q.types) {
     auto normalized = NormalizeGroupPath(type);
@@ -122,10 +189,15 @@ Result<SearchResult> Search(const ClipIndex& index, const SearchQuery& q,
   if (!q.types.empty()) {
     std::vector<std::string> types;
     for (const std::string& type : q.types) types.push_back(*NormalizeGroupPath(type));
-    for (int g = 0; g < groups; ++g) {
-      for (const std::string& type : types) {
-        if (GroupHasType(index.group_path(g), type)) group_ok[g] = 1;
+    for (const std::string& type : types) {
+      bool known = false;
+      for (int g = 0; g < groups; ++g) {
+        if (GroupHasType(index.group_path(g), type)) {
+          group_ok[g] = 1;
+          known = true;
+        }
       }
+      if (!known) result.unknown_types.push_back({type, NearestGroups(index, type)});
     }
   }
 

@@ -66,9 +66,17 @@ struct SearchHit {
   double score = 0.0;                     // 0 is a perfect match; lower is better
 };
 
+// A type of the query that no group of the index has (so it can match nothing), with the
+// groups nearest to it by spelling, for the hint "no group is of type 'wlak'; nearest: ...".
+struct UnknownType {
+  std::string type;                  // as normalized
+  std::vector<std::string> nearest;  // NearestGroups: closest first, at most 3
+};
+
 struct SearchResult {
-  std::vector<SearchHit> hits;  // best first
-  size_t matched = 0;           // entries that passed every filter
+  std::vector<SearchHit> hits;             // best first
+  size_t matched = 0;                      // entries that passed every filter
+  std::vector<UnknownType> unknown_types;  // in the order of the query's types
 };
 
 // kInvalidArgument naming the field when the query is malformed: a type that is not a group
@@ -86,5 +94,12 @@ Result<SearchResult> Search(Library& library, const ClipIndex& index, const Sear
 
 // True when a clip in group `path` is of motion type `type` (both normalized), as above.
 bool GroupHasType(std::string_view path, std::string_view type);
+
+// The index's groups (and their ancestors) nearest to `type` by spelling, closest first, at
+// most `count`: the edit distance between the type and the best run of as many consecutive
+// segments of the group's path, so "walk-bak" finds "bandai/walk-back"; ties go to the shorter
+// path, then by name. Empty only when the index has no group but the top level.
+std::vector<std::string> NearestGroups(const ClipIndex& index, std::string_view type,
+                                       size_t count = 3);
 
 }  // namespace motionkb

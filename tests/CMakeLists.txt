@@ -101,6 +101,7 @@ motionkb_test(service_tests
   service_library_test.cpp
   service_support.cpp
   service_test.cpp
+  service_views_test.cpp
 )
 target_link_libraries(service_tests PRIVATE motionkb_api)
 

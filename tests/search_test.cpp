@@ -192,6 +192,38 @@ TEST(GroupTypeTest, ATypeIsWholeConsecutiveSegments) {
   EXPECT_FALSE(GroupHasType("walk/locomotion", "locomotion/walk"));
 }
 
+// The hint for a type no group has (query/search.h NearestGroups).
+TEST(GroupTypeTest, NearestGroupsAreTheClosestSpellingsOfTheType) {
+  std::vector<ClipIndex::ClipRecord> clips;
+  int64_t id = 0;
+  for (const char* group :
+       {"bandai/walk", "bandai/walk-back", "bandai/run", "bandai/dash", "samples/idle"}) {
+    ClipIndex::ClipRecord clip;
+    clip.id = ++id;
+    clip.name = std::string("clip-") + std::to_string(id);
+    clip.group = group;
+    clips.push_back(std::move(clip));
+  }
+  const ClipIndex index = ClipIndex::Build(std::move(clips), {});
+  using Groups = std::vector<std::string>;
+  EXPECT_EQ(NearestGroups(index, "walk-bak"),
+            (Groups{"bandai/walk-back", "bandai/walk", "bandai"}));
+  EXPECT_EQ(NearestGroups(index, "rnu", 1), Groups{"bandai/run"});
+  // Several segments compare with as many consecutive segments; ancestors are groups too.
+  EXPECT_EQ(NearestGroups(index, "bandia/run", 2), (Groups{"bandai/run", "bandai"}));
+  EXPECT_EQ(NearestGroups(index, "bandi", 1), Groups{"bandai"});
+  EXPECT_TRUE(NearestGroups(ClipIndex::Build({}, {}), "walk").empty());
+  // A search for such a type names it; a type that exists is not named.
+  SearchQuery query;
+  query.types = {"walk", "wlak"};
+  auto result = Search(index, query);
+  ASSERT_TRUE(result.ok());
+  ASSERT_EQ(result->unknown_types.size(), 1u);
+  EXPECT_EQ(result->unknown_types[0].type, "wlak");
+  EXPECT_EQ(result->unknown_types[0].nearest.front(), "bandai/walk");
+  EXPECT_EQ(result->matched, 1u) << "walk still matches bandai/walk";
+}
+
 TEST_F(SearchTest, TypeMatchesTheGroupAndItsDescendants) {
   SearchQuery q = All();
   q.types = {"walk"};
@@ -677,7 +709,7 @@ TEST_F(SearchWriteTest, CommandLineSearchShowAnalyzeAndFeet) {
     EXPECT_EQ((*info)->FindClip(hit["clip"].get<std::string>())->tags.at("style"), "tired");
   }
   EXPECT_EQ(out["hits"][0]["clip"], "walk-straight-tired");
-  EXPECT_TRUE(out["hits"][0].contains("turn_rate_deg_per_s"));
+  EXPECT_TRUE(out["hits"][0]["facts"].contains("turn_rate_deg"));
 
   // A negative number is a value, not a flag.
   Process right = Motionkb(dir_, {"query", "search", "--library", path_, "--turn-rate-deg", "-30",

@@ -589,7 +589,7 @@ TEST_F(ServiceTest, SearchFiltersByTypeAndTagsAndNamesBadFields) {
   ASSERT_TRUE(res && res->status == 200) << (res ? res->body : "");
   json body = json::parse(res->body);
   ASSERT_EQ(body["hits"].size(), 1u) << body;
-  EXPECT_EQ(body["hits"][0]["clip_name"], "walk_b");
+  EXPECT_EQ(body["hits"][0]["clip"], "walk_b");
   EXPECT_EQ(body["hits"][0]["links"]["clip"], "/v1/clips/" + body["hits"][0]["clip_id"].dump());
   auto all = json::parse(search(R"({"types": ["locomotion/walk"]})")->body);
   EXPECT_EQ(all["matched"], 2);
@@ -610,7 +610,7 @@ TEST_F(ServiceTest, SearchFiltersByTypeAndTagsAndNamesBadFields) {
   ASSERT_EQ(client_->Delete("/v1/clips/walk_c", As("admin"))->status, 204);
   const json after = json::parse(search(R"({"types": ["locomotion/walk"]})")->body);
   EXPECT_EQ(after["matched"], 3) << after;
-  for (const json& hit : after["hits"]) EXPECT_NE(hit["clip_name"], "walk_c") << after;
+  for (const json& hit : after["hits"]) EXPECT_NE(hit["clip"], "walk_c") << after;
   ExpectProblem(search(R"({"speed": {"min": 2, "max": 1}})"), 400, "speed");
   ExpectProblem(search(R"({"speed": {"minimum": 2}})"), 400, "speed.minimum");
   ExpectProblem(search(R"({"gaits": ["fly"]})"), 400, "gaits[0]");
@@ -1171,7 +1171,7 @@ TEST_F(ServiceTest, SampleReturnsPosesBetweenFramesAndWrapsLoops) {
   auto res = client_->Post("/v1/sample", As("reader"), request.dump(), "application/json");
   ASSERT_TRUE(res && res->status == 200) << (res ? res->body : "");
   const json out = json::parse(res->body);
-  EXPECT_EQ(out["clip_name"], "walk_a");
+  EXPECT_EQ(out["clip"], "walk_a");
   EXPECT_EQ(out["joints"], json({"Hips", "Spine", "LeftLeg"}));
   ASSERT_EQ(out["poses"].size(), 4u);
   const json& at5 = out["poses"][0];
