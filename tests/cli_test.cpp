@@ -114,7 +114,7 @@ TEST_F(CliTest, FolderImportReportsEachFileAndKeepsTheGoodOnes) {
   EXPECT_EQ(clip["group"], "studio/walk");
   EXPECT_EQ(clip["tags"]["pace"], "fast");
   EXPECT_EQ(clip["skeleton"]["joint_count"], 3);
-  EXPECT_EQ(clip["skeleton"]["unit_scale"], 0.01f);
+  EXPECT_EQ(clip["skeleton"]["unit_scale"].get<float>(), 0.01f);  // JSON carries the float
   EXPECT_EQ(clip["source_file"], "studio_walk_fast_02.bvh");
 }
 

@@ -125,7 +125,7 @@ TEST_F(GltfCliTest, ExportsEveryFormatAndImportsGltfBackIntoAnotherLibrary) {
   EXPECT_EQ(clip["group"], "studio");
   EXPECT_EQ(clip["tags"]["actor"], "kim");
   EXPECT_EQ(clip["source_file"], "studio_walk.bvh");
-  EXPECT_EQ(clip["skeleton"]["unit_scale"], 0.009999999776482582);  // centimetres, as imported
+  EXPECT_EQ(clip["skeleton"]["unit_scale"].get<float>(), 0.01f);  // centimetres, as imported
   Process table =
       Motionkb({"import", csv, "--skeleton", "studio_walk", "--group", "tables"}, second);
   ASSERT_EQ(table.exit_code, 0) << table.err;
