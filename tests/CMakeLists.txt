@@ -49,6 +49,7 @@ motionkb_test(importers_tests
   bvh_reader_test.cpp
   bvh_writer_test.cpp
   float_text_test.cpp
+  json_text_test.cpp
   name_pattern_test.cpp
 )
 target_link_libraries(importers_tests PRIVATE motionkb_importers)
@@ -100,6 +101,7 @@ motionkb_test(service_tests
   service_library_test.cpp
   service_support.cpp
   service_test.cpp
+  service_views_test.cpp
 )
 target_link_libraries(service_tests PRIVATE motionkb_api)
 
