@@ -13,6 +13,7 @@ add_library(motionkb_api
   cli_blend.cpp
   cli_authoring.cpp
   cli_locomotion.cpp
+  cli_skeleton.cpp
   clip_operations.cpp
   clip_output.cpp
   format.cpp

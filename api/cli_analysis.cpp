@@ -295,34 +295,6 @@ std::string FeetText(const Skeleton& skeleton, const SkeletonFeet& feet) {
          JointName(skeleton, feet.left.hip) + "/" + JointName(skeleton, feet.right.hip) + ")";
 }
 
-// A skeleton named by #id, id, its name (when unique) or the name of a clip that uses it.
-Result<int64_t> FindSkeleton(Library& library, const std::string& target) {
-  std::string_view digits = target;
-  if (!digits.empty() && digits.front() == '#') digits.remove_prefix(1);
-  int64_t id = 0;
-  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), id);
-  auto skeletons = library.ListSkeletons();
-  if (!skeletons.ok()) return skeletons.status();
-  if (ec == std::errc() && end == digits.data() + digits.size()) {
-    for (const SkeletonInfo& s : *skeletons) {
-      if (s.id == id) return id;
-    }
-    return Status::NotFound("skeleton #" + std::to_string(id) + " does not exist");
-  }
-  std::vector<int64_t> named;
-  for (const SkeletonInfo& s : *skeletons) {
-    if (s.name == target) named.push_back(s.id);
-  }
-  if (named.size() == 1) return named.front();
-  if (named.size() > 1) {
-    return Status::InvalidArgument("several skeletons are named '" + target +
-                                   "'; name one by #id (motionkb show CLIP gives it)");
-  }
-  auto clip = library.FindClip(target);
-  if (clip.ok()) return clip->skeleton_id;
-  return Status::NotFound("no skeleton or clip is named '" + target + "'");
-}
-
 int CmdFeet(const std::string& library_path, bool as_json, const std::string& target,
             const FeetOverride& names, bool clear) {
   const bool setting = !names.left_foot.empty() || !names.right_foot.empty() ||
@@ -393,6 +365,33 @@ std::string Timeline(const ClipAnalysis& a, Side side, int width) {
 }
 
 }  // namespace
+
+Result<int64_t> FindSkeleton(Library& library, const std::string& target) {
+  std::string_view digits = target;
+  if (!digits.empty() && digits.front() == '#') digits.remove_prefix(1);
+  int64_t id = 0;
+  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), id);
+  auto skeletons = library.ListSkeletons();
+  if (!skeletons.ok()) return skeletons.status();
+  if (ec == std::errc() && end == digits.data() + digits.size()) {
+    for (const SkeletonInfo& s : *skeletons) {
+      if (s.id == id) return id;
+    }
+    return Status::NotFound("skeleton #" + std::to_string(id) + " does not exist");
+  }
+  std::vector<int64_t> named;
+  for (const SkeletonInfo& s : *skeletons) {
+    if (s.name == target) named.push_back(s.id);
+  }
+  if (named.size() == 1) return named.front();
+  if (named.size() > 1) {
+    return Status::InvalidArgument("several skeletons are named '" + target +
+                                   "'; name one by #id (motionkb show CLIP gives it)");
+  }
+  auto clip = library.FindClip(target);
+  if (clip.ok()) return clip->skeleton_id;
+  return Status::NotFound("no skeleton or clip is named '" + target + "'");
+}
 
 Result<SearchQuery> QueryFromFlags(const SearchFlags& flags) {
   SearchQuery query;

@@ -27,6 +27,10 @@ std::shared_ptr<AnalysisCommands> AddAnalysisCommands(CLI::App& app, CLI::App& b
                                                       const std::string& library, bool& json,
                                                       std::function<int()>& run);
 
+// A skeleton named by #id, id, its name (when one record has it) or the name of a clip that
+// uses it; kNotFound or kInvalidArgument (several records of that name) naming the target.
+Result<int64_t> FindSkeleton(Library& library, const std::string& target);
+
 // `show`'s gait and orientation lines for a clip (text), and the same as a JSON object.
 void PrintClipAnalysis(Library& library, const ClipInfo& info, const Skeleton& skeleton);
 nlohmann::json ClipAnalysisJson(Library& library, const ClipInfo& info, const Skeleton& skeleton);

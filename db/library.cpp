@@ -551,6 +551,30 @@ Result<std::vector<SkeletonInfo>> Library::ListSkeletons() {
   return out;
 }
 
+Status Library::RenameSkeleton(int64_t id, std::string_view new_name) {
+  MOTIONKB_RETURN_IF_ERROR(CheckSkeletonName(new_name));
+  auto find = db_.Prepare("SELECT id FROM skeletons WHERE id = ?");
+  if (!find.ok()) return find.status();
+  find->Bind(1, id);
+  Status status;
+  if (!find->Step(&status)) {
+    if (!status.ok()) return status;
+    return Status::NotFound("skeleton #" + std::to_string(id) + " does not exist");
+  }
+  auto taken = db_.Prepare("SELECT id FROM skeletons WHERE name = ? AND id <> ? LIMIT 1");
+  if (!taken.ok()) return taken.status();
+  taken->Bind(1, new_name).Bind(2, id);
+  if (taken->Step(&status)) {
+    return Status::AlreadyExists("skeleton #" + std::to_string(taken->ColumnInt(0)) +
+                                 " is already named '" + std::string(new_name) + "'");
+  }
+  if (!status.ok()) return status;
+  auto update = db_.Prepare("UPDATE skeletons SET name = ? WHERE id = ?");
+  if (!update.ok()) return update.status();
+  update->Bind(1, new_name).Bind(2, id);
+  return update->Run();
+}
+
 // ---------------------------------------------------------------- groups
 
 Result<int64_t> Library::GroupId(std::string_view normalized_path, bool create) {

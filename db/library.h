@@ -181,6 +181,10 @@ class Library {
   Result<int64_t> PutSkeleton(const Skeleton& skeleton);
   Result<Skeleton> GetSkeleton(int64_t id);
   Result<std::vector<SkeletonInfo>> ListSkeletons();
+  // Renames skeleton `id` (CheckSkeletonName). Names are unique among renamed skeletons: a name
+  // another record has is refused (kAlreadyExists), so a renamed skeleton can be referred to
+  // by name (import may still store two records of one name: they are told apart by id).
+  Status RenameSkeleton(int64_t id, std::string_view new_name);
 
   // --- clips
   // Stores the clip (its skeleton must be stored: clip.skeleton_id), creating its group and

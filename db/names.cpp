@@ -45,6 +45,15 @@ Status CheckClipName(std::string_view name) {
   return Status::Ok();
 }
 
+Status CheckSkeletonName(std::string_view name) {
+  MOTIONKB_RETURN_IF_ERROR(CheckNameText(name, "skeleton name"));
+  if (name.front() == '#') {
+    return Status::InvalidArgument("skeleton name '" + std::string(name) +
+                                   "' starts with '#', which names skeletons by id");
+  }
+  return Status::Ok();
+}
+
 Status CheckGroupSegment(std::string_view segment, std::string_view path) {
   if (segment.empty()) {
     return Status::InvalidArgument("group path '" + QuoteForMessage(path) +

@@ -21,6 +21,9 @@ inline constexpr size_t kMaxTagBytes = 1000;
 inline constexpr size_t kMaxDescriptionBytes = 64 * 1024;
 
 Status CheckClipName(std::string_view name);
+// A skeleton name follows the clip name's rule (it is shown and referred to the same way, and
+// "#12" names skeleton 12).
+Status CheckSkeletonName(std::string_view name);
 // One segment of a group path ("walk" in "locomotion/walk").
 Status CheckGroupSegment(std::string_view segment, std::string_view path);
 // A tag key has no '=', white space or control characters; a value no control characters.

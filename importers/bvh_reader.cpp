@@ -183,7 +183,9 @@ Result<ImportedMotion> BvhReader::ReadFile(const std::string& path,
   motion->clip.name = fs_path.stem().string();
   motion->clip.source_file = fs_path.filename().string();
   motion->clip.content_hash = ContentHash(file_bytes_);
-  motion->skeleton.name = motion->clip.source_file;
+  // A BVH file names no rig: the skeleton is called after its root joint ("Hips"), not after
+  // whichever file happened to be imported first (`motionkb skeleton rename` renames it).
+  motion->skeleton.name = motion->skeleton.joints.front().name;
   return motion;
 }
 

@@ -1129,8 +1129,9 @@ Result<ImportedMotions> Reader::Run() {
   MOTIONKB_RETURN_IF_ERROR(BuildRest(skin));
   BuildEndSites();
 
-  const std::string stem = fs::path(label_).stem().string();
-  skeleton_.name = stem;
+  // The rig's name: motionkb's extras, else the skin's name, else the root joint's (never the
+  // file's: the record is shared by every file of the rig).
+  skeleton_.name = skeleton_.joints.front().name;
   skeleton_.unit_scale = 1.0f;
   if (skin >= 0) {
     gltf_extras::SkeletonFacts facts = gltf_extras::ReadSkeletonExtras(model_.skins[skin].extras);

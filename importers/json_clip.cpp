@@ -832,7 +832,8 @@ Result<JsonClip> ParseJsonClip(std::string_view text, const std::string& label,
     out.skeleton = std::move(resolved).value();
   } else if (skeleton.is_object()) {
     MOTIONKB_RETURN_IF_ERROR(reader.ReadSkeleton(skeleton, skeleton_path, false, &out.skeleton));
-    if (out.skeleton.name.empty()) out.skeleton.name = out.source_file;
+    // An unnamed inline skeleton is called after its root joint, as BVH rigs are.
+    if (out.skeleton.name.empty()) out.skeleton.name = out.skeleton.joints.front().name;
   } else {
     return reader.Expected(skeleton_path, "a reference (string) or an inline skeleton (object)",
                            skeleton);
