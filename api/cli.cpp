@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "api/bench_authoring.h"
 #include "api/bench_front.h"
@@ -20,6 +22,7 @@
 #include "api/cli_authoring.h"
 #include "api/cli_blend.h"
 #include "api/cli_locomotion.h"
+#include "api/cli_skeleton.h"
 #include "api/format.h"
 #include "api/library_export.h"
 #include "api/library_import.h"
@@ -119,7 +122,38 @@ struct ImportArgs {
   std::string limits = "report";  // --limits: the joint-limit policy
   WorkLimits work;                // --max-fps, --max-frames, ...
   std::string skeleton_dir;       // --skeleton-dir
+  std::string name;               // --name: the one file's clip
+  std::string prefix;             // --prefix: before every clip name
+  bool group_from_path = false;   // --group-from-path: sub-folders become groups
 };
+
+// The files an import skipped, with the reason.
+json SkippedFilesJson(const ImportReport& report) {
+  json out = json::array();
+  for (const SkippedFile& file : report.skipped) {
+    out.push_back({{"path", file.path}, {"reason", file.reason}});
+  }
+  return out;
+}
+
+// Skipped files by reason: the count and the first few paths of each (--json lists them all).
+void PrintSkipped(const ImportReport& report) {
+  constexpr int kShown = 3;
+  std::vector<std::pair<std::string, std::vector<std::string>>> by_reason;
+  for (const SkippedFile& file : report.skipped) {
+    auto it = std::find_if(by_reason.begin(), by_reason.end(),
+                           [&](const auto& entry) { return entry.first == file.reason; });
+    if (it == by_reason.end()) it = by_reason.insert(by_reason.end(), {file.reason, {}});
+    it->second.push_back(file.path);
+  }
+  for (const auto& [reason, paths] : by_reason) {
+    std::printf("  skipped %zu: %s:", paths.size(), reason.c_str());
+    for (size_t i = 0; i < paths.size() && i < kShown; ++i) std::printf(" %s", paths[i].c_str());
+    if (paths.size() > kShown)
+      std::printf(" and %zu more (--json lists them)", paths.size() - kShown);
+    std::printf("\n");
+  }
+}
 
 int CmdImport(const Globals& g, const ImportArgs& args) {
   ImportOptions options;
@@ -146,19 +180,29 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
   options.csv_skeleton = args.skeleton;
   options.work = args.work;
   options.skeleton_dir = args.skeleton_dir;
+  options.name = args.name;
+  options.prefix = args.prefix;
+  options.group_from_path = args.group_from_path;
   options.limits = args.limits == "clamp"    ? LimitPolicy::kClamp
                    : args.limits == "reject" ? LimitPolicy::kReject
                                              : LimitPolicy::kReport;
 
+  const MotionFileList files = FindMotionFiles(args.paths);
+  if (files.files.empty()) {
+    return Fail("no motion files (.bvh, .gltf, .glb) found in " + args.paths.front() +
+                (files.skipped.empty()
+                     ? std::string()
+                     : " (" + std::to_string(files.skipped.size()) + " other files skipped)"));
+  }
+  // A name for a folder, a prefix that starts no valid name: a wrong command line.
+  if (Status valid = ValidateImport(options, files.files); !valid.ok()) {
+    std::fprintf(stderr, "motionkb: %s\n", valid.message().c_str());
+    return kExitUsage;
+  }
   const bool existed = std::filesystem::exists(g.library);
   auto library = OpenLibrary(g, true);
   if (!library.ok()) return Fail(library.status());
   if (!existed && !g.json) std::fprintf(stderr, "created library %s\n", g.library.c_str());
-
-  const std::vector<std::string> files = CollectMotionFiles(args.paths);
-  if (files.empty()) {
-    return Fail("no motion files (.bvh, .gltf, .glb) found in " + args.paths.front());
-  }
   const bool terminal = isatty(STDERR_FILENO) != 0;
   const auto started = std::chrono::steady_clock::now();
   ImportProgress progress = [&](const FileReport& file, size_t done, size_t total,
@@ -174,7 +218,7 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
                    std::filesystem::path(file.path).filename().c_str());
       if (!file.ok) std::fprintf(stderr, "\r\033[KFAILED %s\n", file.error.c_str());
       if (done == total) std::fprintf(stderr, "\r\033[K");
-    } else if (file.ok && file.clips.empty()) {
+    } else if (file.ok && !file.skipped.empty()) {
       std::fprintf(stderr, "skipped %s\n", file.path.c_str());
     } else if (file.ok) {
       std::fprintf(stderr, "%s %s -> %s%s%s (%d frames)\n", file.unchanged ? "unchanged" : "ok",
@@ -188,6 +232,7 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
       std::fprintf(stderr, "FAILED %s\n", file.error.c_str());
     }
     for (const std::string& note : file.notes) {
+      if (note == file.skipped) continue;  // the summary gives the reason
       std::fprintf(stderr, "  note: %s: %s\n", file.path.c_str(), note.c_str());
     }
     if (const std::string limits = LimitSummary(file, options.limits); !limits.empty()) {
@@ -202,11 +247,13 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
                 {"clips", report.clips},
                 {"unchanged", report.unchanged},
                 {"failed", report.failed},
+                {"skipped", report.skipped.size()},
                 {"frames", report.frames},
                 {"bytes", report.bytes},
                 {"seconds", report.seconds},
                 {"stopped_early", report.stopped_early},
                 {"committed", report.commit_status.ok()}};
+    out["skipped_files"] = SkippedFilesJson(report);
     json per_file = json::array();
     for (const FileReport& file : report.files) {
       json entry = {{"path", file.path}, {"ok", file.ok}, {"bytes", file.bytes}};
@@ -227,16 +274,20 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
     if (!report.commit_status.ok()) out["error"] = report.commit_status.message();
     PrintJson(out);
   } else {
-    const double mbps = report.seconds > 0 ? report.bytes / report.seconds / 1e6 : 0.0;
-    std::printf("%s %zu files into %s: %d clips, %lld frames, %s in %.2f s (%.1f MB/s)",
+    // The rate only over files read whole: refused files would make it nonsense.
+    const std::optional<double> mbps = report.megabytes_per_second();
+    char rate[32] = "";
+    if (mbps) std::snprintf(rate, sizeof rate, " (%.1f MB/s)", *mbps);
+    std::printf("%s %zu files into %s: %d clips, %lld frames, %s in %.2f s%s",
                 report.commit_status.ok() ? "imported" : "read", report.files.size(),
                 g.library.c_str(), report.clips, static_cast<long long>(report.frames),
-                FormatBytes(report.bytes).c_str(), report.seconds, mbps);
+                FormatBytes(report.bytes).c_str(), report.seconds, rate);
     if (report.unchanged > 0) std::printf(", %d unchanged", report.unchanged);
-    std::printf(", %d failed\n", report.failed);
+    std::printf(", %d failed, %zu skipped\n", report.failed, report.skipped.size());
     for (const FileReport& file : report.files) {
       if (!file.ok) std::printf("  failed: %s\n", file.error.c_str());
     }
+    PrintSkipped(report);
     if (report.stopped_early && report.commit_status.ok()) {
       std::printf("stopped at the first failure (--stop-on-error)\n");
     }
@@ -592,6 +643,12 @@ int RunCli(int argc, char** argv) {
                      "group (below --group), {name} the clip name, {_} ignored, any other "
                      "{key} the tag key=value");
   import->add_option("--tag", import_args.tags, "tag every clip key=value (repeatable)");
+  import->add_option("--name", import_args.name,
+                     "the clip name of the one file imported (default: the file's stem)");
+  import->add_option("--prefix", import_args.prefix,
+                     "put this before every clip name (cmu_: walk.bvh becomes cmu_walk)");
+  import->add_flag("--group-from-path", import_args.group_from_path,
+                   "folders: a file's sub-folder (a/b) becomes its group, below --group");
   import
       ->add_option("--scale", import_args.scale,
                    "metres per file unit (default: detect from the rest pose)")
@@ -751,6 +808,7 @@ const auto analysis_commands = AddAnalysisCommands(app, *bench, g.library, g.jso
 const auto authoring_commands = AddAuthoringCommands(app, g.library, g.json, run);
 const auto locomotion_commands = AddLocomotionCommands(app, *bench, g.library, g.json, run);
 const auto blend_commands = AddBlendCommands(app, *bench, g.library, g.json, run);
+const auto skeleton_commands = AddSkeletonCommands(app, g.library, g.json, run);
 
 try {
   app.parse(argc, argv);

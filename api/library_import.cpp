@@ -8,6 +8,7 @@
 
 #include "db/group_path.h"
 #include "db/keyframe_clip.h"
+#include "db/names.h"
 #include "db/utf8.h"
 #include "importers/file_bytes.h"
 #include "importers/json_clip.h"
@@ -232,9 +233,55 @@ Status ApplyLimits(const ImportOptions& options, const Skeleton& stored,
   return Status::Ok();
 }
 
+// "a/b" and "c" joined as "a/b/c"; empty parts left out.
+std::string JoinGroups(const std::string& a, const std::string& b) {
+  if (a.empty()) return b;
+  if (b.empty()) return a;
+  return a + "/" + b;
+}
+
+// Names the file's clips by the rule of ImportOptions::name: `name`, else a {name} capture, else
+// the file's stem for a one-clip file; a several-clip file keeps its clips' names; then the
+// prefix. A name the file stored and the rule replaced is said in a note.
+Status NameClips(const ImportOptions& options, const std::string& stem,
+                 const std::optional<NameMatch>& match, std::vector<Clip>& clips,
+                 std::vector<std::string>& notes) {
+  if (!options.name.empty() && clips.size() != 1) {
+    return Status::InvalidArgument("the file holds " + std::to_string(clips.size()) +
+                                   " clips and a name ('" + options.name +
+                                   "') names one; use a prefix to tell them apart");
+  }
+  if (clips.size() == 1) {
+    Clip& clip = clips.front();
+    std::string name = stem;
+    if (!options.name.empty()) {
+      name = options.name;
+    } else if (match && match->name) {
+      name = *match->name;
+    } else if (!clip.name.empty() && clip.name != stem) {
+      // A JSON document's or glTF animation's own name: the file's name wins, as for BVH, so
+      // that copies of one clip under several file names import as several clips.
+      notes.push_back("the file names its clip '" + clip.name + "'; it is named '" + stem +
+                      "' after the file (a name given to the import chooses another)");
+    }
+    clip.name = std::move(name);
+  }
+  if (!options.prefix.empty()) {
+    for (Clip& clip : clips) {
+      std::string prefixed = options.prefix + clip.name;
+      if (Status valid = CheckClipName(prefixed); !valid.ok()) {
+        return Status::InvalidArgument("the prefix '" + options.prefix + "' makes the clip name '" +
+                                       clip.name + "' invalid: " + valid.message());
+      }
+      clip.name = std::move(prefixed);
+    }
+  }
+  return Status::Ok();
+}
+
 // Reads, names and stores one file inside the caller's transaction.
 void ImportOne(Library& library, BvhReader& reader, const ImportOptions& options,
-               FileReport& report) {
+               const MotionFile& found, FileReport& report) {
   std::error_code ec;
   report.bytes = static_cast<int64_t>(fs::file_size(report.path, ec));
   if (ec) {
@@ -245,9 +292,10 @@ void ImportOne(Library& library, BvhReader& reader, const ImportOptions& options
   if (KindOf(report.path) == FileKind::kJson && report.path.ends_with(".skeleton.json")) {
     // Named with the clips that refer to it (import data/*.json): not a clip, nothing to store.
     report.ok = true;
-    report.notes.emplace_back(
-        "a skeleton document, not a clip: skipped (clip documents that name "
-        "it use it; motionkb limits --from applies its limits)");
+    report.skipped =
+        "a skeleton document, not a clip (clip documents that name it use it; motionkb "
+        "limits --from applies its limits)";
+    report.notes.push_back(report.skipped);
     return;
   }
   auto file = ReadMotionFile(library, reader, options, report.path);
@@ -275,16 +323,17 @@ void ImportOne(Library& library, BvhReader& reader, const ImportOptions& options
     }
   }
   std::string group = options.group;
-  if (match && !match->group.empty()) {
-    group = group.empty() ? match->group : group + "/" + match->group;
+  if (options.group_from_path) group = JoinGroups(group, Utf8FromLatin1Bytes(found.folder));
+  if (match) group = JoinGroups(group, match->group);
+  if (Status named = NameClips(options, stem, match, motions->clips, report.notes); !named.ok()) {
+    report.error = report.path + ": " + named.message();
+    return;
   }
   std::vector<bool> unchanged(motions->clips.size(), false);
   for (size_t c = 0; c < motions->clips.size(); ++c) {
     Clip& clip = motions->clips[c];
     for (const auto& [key, value] : options.tags) clip.tags[key] = value;
     if (match) {
-      // {name} names the clip of a one-clip file; several clips keep their own names.
-      if (match->name && motions->clips.size() == 1) clip.name = *match->name;
       for (auto& [key, value] : match->tags) clip.tags[key] = value;
     }
     auto normalized = NormalizeGroupPath(group.empty() ? clip.group : group);
@@ -369,40 +418,118 @@ void ImportOne(Library& library, BvhReader& reader, const ImportOptions& options
 
 }  // namespace
 
-std::vector<std::string> CollectMotionFiles(const std::vector<std::string>& paths) {
-  std::vector<std::string> files;
+namespace {
+
+// Why a folder search passes over a file of this kind.
+std::string SkipReason(FileKind kind) {
+  switch (kind) {
+    case FileKind::kCsv:
+    case FileKind::kJson:
+      return "a CSV or JSON file found in a folder: imported only when named (motion folders "
+             "hold other JSON and CSV)";
+    case FileKind::kUnknown:
+      return "not a motion file (.bvh, .gltf, .glb)";
+    case FileKind::kBvh:
+    case FileKind::kGltf:
+      break;
+  }
+  return "";
+}
+
+}  // namespace
+
+MotionFileList FindMotionFiles(const std::vector<std::string>& paths) {
+  MotionFileList out;
   for (const std::string& path : paths) {
     std::error_code ec;
-    if (fs::is_directory(path, ec)) {
-      std::vector<std::string> found;
-      for (auto it = fs::recursive_directory_iterator(path, ec);
-           !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
-        const FileKind kind = KindOf(it->path());
-        if (it->is_regular_file(ec) && (kind == FileKind::kBvh || kind == FileKind::kGltf)) {
-          found.push_back(it->path().string());
-        }
+    if (!fs::is_directory(path, ec)) {
+      out.files.push_back({.path = path, .in_folder = false, .folder = ""});
+      continue;
+    }
+    MotionFileList found;
+    for (auto it = fs::recursive_directory_iterator(path, ec);
+         !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+      std::error_code type_ec;
+      if (!it->is_regular_file(type_ec)) continue;  // folders, devices, dangling links
+      const FileKind kind = KindOf(it->path());
+      if (kind == FileKind::kBvh || kind == FileKind::kGltf) {
+        const fs::path folder = it->path().parent_path().lexically_relative(path);
+        found.files.push_back({.path = it->path().string(),
+                               .in_folder = true,
+                               .folder = folder == "." ? "" : folder.generic_string()});
+      } else {
+        found.skipped.push_back({it->path().string(), SkipReason(kind)});
       }
-      if (ec) {
-        files.push_back(path);  // reported as a failure when imported
-        continue;
-      }
-      std::sort(found.begin(), found.end());
-      files.insert(files.end(), found.begin(), found.end());
-    } else {
-      files.push_back(path);
+    }
+    if (ec) {
+      out.files.push_back(
+          {.path = path, .in_folder = false, .folder = ""});  // reported as a failure when imported
+      continue;
+    }
+    std::sort(found.files.begin(), found.files.end(),
+              [](const MotionFile& a, const MotionFile& b) { return a.path < b.path; });
+    std::sort(found.skipped.begin(), found.skipped.end(),
+              [](const SkippedFile& a, const SkippedFile& b) { return a.path < b.path; });
+    out.files.insert(out.files.end(), found.files.begin(), found.files.end());
+    out.skipped.insert(out.skipped.end(), found.skipped.begin(), found.skipped.end());
+  }
+  return out;
+}
+
+std::vector<std::string> CollectMotionFiles(const std::vector<std::string>& paths) {
+  std::vector<std::string> files;
+  for (MotionFile& file : FindMotionFiles(paths).files) files.push_back(std::move(file.path));
+  return files;
+}
+
+Status ValidateImport(const ImportOptions& options, const std::vector<MotionFile>& files) {
+  if (!options.name.empty()) {
+    if (Status valid = CheckClipName(options.name); !valid.ok()) {
+      return Status::InvalidArgument("the name given: " + valid.message());
+    }
+    if (files.size() != 1) {
+      return Status::InvalidArgument(
+          "a name ('" + options.name + "') names the clip of one file, and this import has " +
+          std::to_string(files.size()) + " files; use a prefix to tell them apart");
+    }
+    if (files.front().in_folder) {
+      return Status::InvalidArgument("a name ('" + options.name +
+                                     "') names the clip of one file, and " + files.front().path +
+                                     " was found in a folder; use a prefix for folders");
     }
   }
-  return files;
+  if (!options.prefix.empty()) {
+    // The prefix is the start of every name: it must be a valid start of one ("#" names ids).
+    if (Status valid = CheckClipName(options.prefix + "x"); !valid.ok()) {
+      return Status::InvalidArgument("the prefix '" + options.prefix +
+                                     "' cannot start a clip name: " + valid.message());
+    }
+  }
+  return Status::Ok();
 }
 
 ImportReport ImportMotionFiles(Library& library, const std::vector<std::string>& files,
                                const ImportOptions& options, const ImportProgress& progress) {
+  MotionFileList list;
+  for (const std::string& file : files)
+    list.files.push_back({.path = file, .in_folder = false, .folder = ""});
+  return ImportMotionFiles(library, list, options, progress);
+}
+
+ImportReport ImportMotionFiles(Library& library, const MotionFileList& list,
+                               const ImportOptions& options, const ImportProgress& progress) {
   const auto start = std::chrono::steady_clock::now();
+  const std::vector<MotionFile>& files = list.files;
   ImportReport report;
+  report.skipped = list.skipped;
+  if (Status valid = ValidateImport(options, files); !valid.ok()) {
+    report.commit_status = valid;
+    return report;
+  }
   int64_t bytes_total = 0;
-  for (const std::string& file : files) {
+  for (const MotionFile& file : files) {
     std::error_code ec;
-    const auto size = fs::file_size(file, ec);
+    const auto size = fs::file_size(file.path, ec);
     if (!ec) bytes_total += static_cast<int64_t>(size);
   }
   auto transaction = library.BeginTransaction();
@@ -413,10 +540,13 @@ ImportReport ImportMotionFiles(Library& library, const std::vector<std::string>&
   BvhReader reader;  // one reader: its buffers are reused across files
   for (size_t i = 0; i < files.size(); ++i) {
     FileReport file;
-    file.path = files[i];
-    ImportOne(library, reader, options, file);
+    file.path = files[i].path;
+    ImportOne(library, reader, options, files[i], file);
     report.bytes += file.bytes;
-    if (file.ok) {
+    if (file.ok) report.bytes_read += file.bytes;
+    if (file.ok && !file.skipped.empty()) {
+      report.skipped.push_back({file.path, file.skipped});
+    } else if (file.ok) {
       if (file.unchanged) {
         ++report.unchanged;
       } else {
@@ -434,7 +564,7 @@ ImportReport ImportMotionFiles(Library& library, const std::vector<std::string>&
       report.stopped_early = i + 1 < files.size();
       report.commit_status =
           Status(broken.code(), "the run stopped at file " + std::to_string(i + 1) + " of " +
-                                    std::to_string(files.size()) + " (" + files[i] +
+                                    std::to_string(files.size()) + " (" + files[i].path +
                                     "): " + broken.message() +
                                     "; SQLite rolled back the run's transaction");
       (void)transaction->Commit();  // rolls back: the transaction is broken

@@ -47,7 +47,41 @@ struct ImportOptions {
   // Besides the clip document's own folder, the one folder a skeleton reference may name a
   // file in ("" none): `import --skeleton-dir`.
   std::string skeleton_dir;
+  // Clip names (docs/library-format.md, "Naming on import"): a file that holds one clip names
+  // it after the file's stem (a {name} capture of name_pattern, or `name`, win), whatever name
+  // the file stores; a file with several clips (glTF animations) keeps their stored names.
+  // `name` is the clip name of an import of one file that holds one clip (`import --name`).
+  std::string name;
+  // Put before every clip name the rule gives (`import --prefix cmu_`: walk.bvh is cmu_walk).
+  std::string prefix;
+  // Keep a folder import's sub-folders: a file found in DIR/a/b/ goes to the group a/b below
+  // `group`, and a {group} capture below that (`import --group-from-path`).
+  bool group_from_path = false;
 };
+
+// One file to import, and where it was found.
+struct MotionFile {
+  std::string path;
+  bool in_folder = false;  // found by searching a folder named to the import
+  std::string folder;      // its folder relative to that one ("" at its top; generic '/')
+};
+
+// A file an import did not read, and why ("not a motion file", ...).
+struct SkippedFile {
+  std::string path;
+  std::string reason;
+};
+
+// The files a folder search found and those it passed over.
+struct MotionFileList {
+  std::vector<MotionFile> files;
+  std::vector<SkippedFile> skipped;
+};
+
+// What the options ask of these files that no file can satisfy: a name for several files or
+// a folder (use a prefix), a name or prefix that cannot make a valid clip name. Checked by
+// ImportMotionFiles before anything is read; front ends call it to refuse the request early.
+Status ValidateImport(const ImportOptions& options, const std::vector<MotionFile>& files);
 
 struct FileReport {
   std::string path;
@@ -66,6 +100,9 @@ struct FileReport {
   int64_t limit_violations = 0;
   std::string first_violation;
   bool clamped = false;  // LimitPolicy::kClamp rewrote them
+  // Why the file was read but holds nothing to store (a skeleton document); "" otherwise.
+  // Such a file is ok and counted in ImportReport::skipped.
+  std::string skipped;
 };
 
 // The joint-limit policy applied to one clip as import applies it, for every path that saves
@@ -84,14 +121,24 @@ struct ImportReport {
   int clips = 0;  // clips written (a glTF file may write several)
   int unchanged = 0;
   int failed = 0;
+  // Files not stored and not failed: those a folder search passed over (not motion files,
+  // JSON and CSV files that were not named) and files that hold no clip (skeleton documents).
+  std::vector<SkippedFile> skipped;
   int64_t frames = 0;
-  int64_t bytes = 0;
+  int64_t bytes = 0;       // of every file named or found, failed ones included
+  int64_t bytes_read = 0;  // of the files read whole: imported, unchanged or skipped on reading
   double seconds = 0.0;
   // stop_on_error ended the run, or an error after which SQLite rolled the run back (disk
   // full, an I/O error: commit_status says which and where)
   bool stopped_early = false;
   Status commit_status;  // not OK: nothing of the run was stored (a failed commit, a rollback)
   bool ok() const { return failed == 0 && commit_status.ok(); }
+  // The rate of reading, over the files read whole; nullopt when there were none (a run of
+  // refused files reads a few bytes of each: its rate would say nothing).
+  std::optional<double> megabytes_per_second() const {
+    if (bytes_read <= 0 || seconds <= 0.0) return std::nullopt;
+    return static_cast<double>(bytes_read) / seconds / 1e6;
+  }
 };
 
 // Called after each file: its report, files done and total, bytes done and total.
@@ -103,6 +150,9 @@ using ImportProgress = std::function<void(const FileReport& file, size_t done, s
 // hold other JSON), sorted by path. Paths that do not
 // exist are listed so that the import reports them as failures.
 std::vector<std::string> CollectMotionFiles(const std::vector<std::string>& paths);
+// The same files with the folder each was found in, and the files of the folders passed over
+// with the reason.
+MotionFileList FindMotionFiles(const std::vector<std::string>& paths);
 
 // The skeleton a JSON clip's reference names (docs/json-clip.md): "#12" (or "12") is stored
 // record 12; otherwise a skeleton document of that name beside `clip_path`, else the one
@@ -115,6 +165,12 @@ Result<Skeleton> ResolveSkeletonReference(Library& library, const std::string& c
 
 // Imports `files` (a *.skeleton.json among them is skipped with a note: not a clip).
 ImportReport ImportMotionFiles(Library& library, const std::vector<std::string>& files,
+                               const ImportOptions& options,
+                               const ImportProgress& progress = nullptr);
+// The files of a folder search: their folders are groups under group_from_path, and the files
+// it passed over are counted in the report's `skipped`. A run that ValidateImport refuses
+// reads nothing: commit_status says why.
+ImportReport ImportMotionFiles(Library& library, const MotionFileList& files,
                                const ImportOptions& options,
                                const ImportProgress& progress = nullptr);
 

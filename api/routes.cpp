@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -26,6 +27,7 @@
 #include "db/group_path.h"
 #include "db/joint_limits.h"
 #include "db/keyframe_clip.h"
+#include "db/names.h"
 #include "importers/bvh_reader.h"
 #include "importers/gltf_reader.h"
 #include "importers/json_clip.h"
@@ -273,6 +275,17 @@ std::optional<int64_t> DecodeCursor(std::string_view cursor) {
 }
 
 // A file name as a client gave it, reduced to its last path segment; "" when unusable.
+// The folder part of a client's file name ("walk/back" of "walk/back/01.bvh", '\\' read as '/'),
+// for ?group_from_path; the group rules check its segments ("..", "." are refused there).
+std::string ClientFolder(std::string_view name) {
+  const size_t slash = name.find_last_of("/\\");
+  if (slash == std::string_view::npos) return "";
+  std::string folder(name.substr(0, slash));
+  std::replace(folder.begin(), folder.end(), '\\', '/');
+  while (!folder.empty() && folder.front() == '/') folder.erase(0, 1);
+  return folder;
+}
+
 std::string SafeFileName(std::string_view name) {
   const size_t slash = name.find_last_of("/\\");
   std::string base(slash == std::string_view::npos ? name : name.substr(slash + 1));
@@ -1273,6 +1286,7 @@ std::vector<Service::Impl::Route> Service::Impl::MakeRoutes() {
       {"DELETE", "/v1/groups/{path}", Role::kAdmin, Body::kNone, none, &I::DeleteGroup, {}, {}},
       {"GET", "/v1/skeletons", Role::kReader, Body::kNone, none, &I::ListSkeletons, {}, {}},
       {"GET", "/v1/skeletons/{id}", Role::kReader, Body::kNone, none, &I::GetSkeleton, {}, {}},
+      {"PATCH", "/v1/skeletons/{id}", Role::kAdmin, Body::kJson, none, &I::PatchSkeleton, {}, {}},
       {"PUT", "/v1/skeletons/{id}/limits", Role::kAdmin, Body::kJson, none, &I::PutLimits, {}, {}},
       {"GET",
        "/v1/clips",
@@ -1331,7 +1345,8 @@ std::vector<Service::Impl::Route> Service::Impl::MakeRoutes() {
        "/v1/import",
        Role::kAdmin,
        Body::kImport,
-       {"group", "pattern", "tag", "scale", "up", "replace", "stop_on_error", "filename", "limits"},
+       {"group", "pattern", "tag", "scale", "up", "replace", "stop_on_error", "filename", "limits",
+        "name", "prefix", "group_from_path"},
        &I::Import,
        {},
        {}},
@@ -1501,6 +1516,37 @@ Problem Service::Impl::GetSkeleton(Call& call) {
     if (info.id == *id) clip_count = info.clip_count;
   }
   SendJson(call.res, SkeletonJson(*skeleton, clip_count));
+  return {};
+}
+
+// {"name": "..."}: renames the skeleton (Library::RenameSkeleton: the name rule, and no other
+// skeleton of that name, else 409).
+Problem Service::Impl::PatchSkeleton(Call& call) {
+  auto id = ParseId(call.params[0]);
+  if (!id) return MakeProblem(404, "skeleton '" + call.params[0] + "' does not exist");
+  Problem problem;
+  auto body = ParseJsonBody(call.body, problem);
+  if (!body) return problem;
+  if (Problem p = CheckObject(*body, "", {"name"})) return p;
+  if (!body->contains("name")) return BadRequest("field 'name' is required", "name");
+  std::string name;
+  if (Problem p = ReadString((*body)["name"], "name", kMaxNameBytes * 4, name)) return p;
+  std::unique_lock<std::timed_mutex> lock;
+  if (Problem p = LockWriter(lock, call.res)) return p;
+  if (Status s = writer_->RenameSkeleton(*id, name); !s.ok()) {
+    Problem p = FromStatus(s);
+    if (s.code() == StatusCode::kInvalidArgument) p.extra["field"] = "name";
+    return p;
+  }
+  auto after = writer_->GetSkeleton(*id);
+  if (!after.ok()) return FromStatus(after.status());
+  auto list = writer_->ListSkeletons();
+  if (!list.ok()) return FromStatus(list.status());
+  int64_t clip_count = 0;
+  for (const SkeletonInfo& info : *list) {
+    if (info.id == *id) clip_count = info.clip_count;
+  }
+  SendJson(call.res, SkeletonJson(*after, clip_count));
   return {};
 }
 
@@ -2093,6 +2139,17 @@ Problem Service::Impl::Import(Call& call) {
   if (Problem p = BoolParam(call.query, "replace", options.replace)) return p;
   if (Problem p = BoolParam(call.query, "stop_on_error", options.stop_on_error)) return p;
   if (Problem p = LimitsParam(call.query, options.limits)) return p;
+  if (Problem p = BoolParam(call.query, "group_from_path", options.group_from_path)) return p;
+  options.name = Param(call.query, "name").value_or("");
+  options.prefix = Param(call.query, "prefix").value_or("");
+  // A prefix that starts no valid name is refused before the body is read.
+  if (!options.prefix.empty()) {
+    ImportOptions prefix_only;
+    prefix_only.prefix = options.prefix;
+    if (Status valid = ValidateImport(prefix_only, {}); !valid.ok()) {
+      return BadRequest("query parameter 'prefix': " + valid.message(), "prefix");
+    }
+  }
   options.work = options_.limits.work;
 
   const size_t limit = options_.limits.max_upload_bytes;
@@ -2110,16 +2167,17 @@ Problem Service::Impl::Import(Call& call) {
   UploadDir dir;
   if (dir.path().empty()) return FromStatus(Status::IoError("cannot create an upload folder"));
   // Uploaded files, each in a folder of its own so that equal names do not collide.
-  std::vector<std::string> files, names;
+  std::vector<std::string> files, names, folders;
   std::ofstream current;
   size_t received = 0;
   bool too_large = false, bad_name = false;
   std::string bad_part;
-  auto open_file = [&](const std::string& name) {
+  auto open_file = [&](const std::string& name, const std::string& client_folder) {
     const std::string folder = dir.path() + "/" + std::to_string(files.size());
     fs::create_directory(folder);
     files.push_back(folder + "/" + name);
     names.push_back(name);
+    folders.push_back(client_folder);
     current.close();
     current.open(files.back(), std::ios::binary);
   };
@@ -2144,7 +2202,7 @@ Problem Service::Impl::Import(Call& call) {
             bad_part = part.name;
             return false;
           }
-          open_file(name);
+          open_file(name, ClientFolder(part.filename));
           return true;
         },
         append);
@@ -2158,7 +2216,7 @@ Problem Service::Impl::Import(Call& call) {
     if (media == "application/json") {
       return MakeProblem(415, "POST /v1/import takes motion files, not JSON");
     }
-    open_file(name);
+    open_file(name, ClientFolder(Param(call.query, "filename").value_or("")));
     call.body_read = true;
     read = (*call.reader)(append);
   }
@@ -2173,10 +2231,17 @@ Problem Service::Impl::Import(Call& call) {
   }
   if (!read) return BodyReadFailed(call.res);  // (the front answered a stalled body 408)
   if (files.empty()) return BadRequest("the import holds no files");
+  MotionFileList list;
+  for (size_t i = 0; i < files.size(); ++i) {
+    list.files.push_back({.path = files[i], .in_folder = false, .folder = folders[i]});
+  }
+  if (Status valid = ValidateImport(options, list.files); !valid.ok()) {
+    return BadRequest("query parameter 'name': " + valid.message(), "name");
+  }
 
   std::unique_lock<std::timed_mutex> lock;
   if (Problem p = LockWriter(lock, call.res)) return p;
-  const ImportReport report = ImportMotionFiles(*writer_, files, options);
+  const ImportReport report = ImportMotionFiles(*writer_, list, options);
   if (report.clips > 0) {
     if (Status s = ReloadIndex(); !s.ok()) return FromStatus(s);
   }
@@ -2220,6 +2285,7 @@ Problem Service::Impl::Import(Call& call) {
                {"clips", report.clips},
                {"unchanged", report.unchanged},
                {"failed", report.failed},
+               {"skipped", report.skipped.size()},
                {"frames", report.frames},
                {"bytes", report.bytes},
                {"seconds", report.seconds},
@@ -2227,6 +2293,13 @@ Problem Service::Impl::Import(Call& call) {
                {"committed", report.commit_status.ok()},
                {"limits", LimitPolicyName(options.limits)},
                {"results", std::move(results)}};
+  json skipped = json::array();
+  for (const SkippedFile& file : report.skipped) {
+    const auto at = std::find(files.begin(), files.end(), file.path);
+    skipped.push_back({{"file", at == files.end() ? file.path : names[at - files.begin()]},
+                       {"reason", file.reason}});
+  }
+  body["skipped_files"] = std::move(skipped);
   if (!report.commit_status.ok()) {
     Problem p = FromStatus(report.commit_status);
     p.detail = "nothing was stored: " + report.commit_status.message();

@@ -172,6 +172,7 @@ class Service::Impl {
   Problem ListSkeletons(Call& call);
   Problem GetSkeleton(Call& call);
   Problem PutLimits(Call& call);
+  Problem PatchSkeleton(Call& call);
   Problem ListClips(Call& call);
   Problem GetClip(Call& call);
   Problem PostClip(Call& call);

@@ -61,6 +61,7 @@ motionkb_test(api_tests
   fault_injection_test.cpp
   fault_vfs.cpp
   http_framing_test.cpp
+  import_naming_test.cpp
   library_import_test.cpp
 )
 target_link_libraries(api_tests PRIVATE motionkb_api)
@@ -98,6 +99,7 @@ target_link_libraries(analysis_tests PRIVATE motionkb_api)
 motionkb_test(service_tests
   service_front_test.cpp
   service_library_test.cpp
+  service_naming_test.cpp
   service_support.cpp
   service_test.cpp
 )
