@@ -114,7 +114,8 @@ TEST_F(GltfCliTest, ExportsEveryFormatAndImportsGltfBackIntoAnotherLibrary) {
 
   // Import the GLB and the CSV (naming the clip whose skeleton the table animates) elsewhere.
   const std::string second = temp_.File("second.mkb");
-  Process imported = Motionkb({"import", glb, "--json"}, second);
+  // A one-clip file is named after the file (walk.glb would be 'walk'): --name keeps the name.
+  Process imported = Motionkb({"import", glb, "--name", "studio_walk", "--json"}, second);
   ASSERT_EQ(imported.exit_code, 0) << imported.err;
   const nlohmann::json report = nlohmann::json::parse(imported.out);
   EXPECT_EQ(report["clips"], 1);

@@ -183,7 +183,8 @@ TEST_F(JsonCliTest, KeyframeDocumentsAreStoredAsKeysAndExportedAsKeys) {
   EXPECT_EQ(back["tags"]["take"], "2");
   // Its frames, imported elsewhere, are the same bits.
   const std::string other = temp_.File("other.mkb");
-  ASSERT_EQ(Motionkb({"import", out}, other).exit_code, 0);
+  // (wave_out.json would name it 'wave_out': a one-clip file is named after the file.)
+  ASSERT_EQ(Motionkb({"import", out, "--name", "wave"}, other).exit_code, 0);
   const Clip again = Stored("wave", other);
   testing::ExpectSameBits(again.rotations, clip.rotations, "baked rotations");
   testing::ExpectSameBits(again.root_positions, clip.root_positions, "baked root positions");
@@ -222,10 +223,9 @@ TEST_F(JsonCliTest, SkeletonReferencesResolveByIdFileAndName) {
   doc["name"] = "by_id";
   doc["skeleton"] = "#1";
   ASSERT_EQ(Motionkb({"import", temp_.Write("by_id.json", doc.dump())}).exit_code, 0);
-  // A stored skeleton's name (the BVH's file name).
+  // A stored skeleton's name (a BVH rig is named after its root joint).
   doc["name"] = "by_name";
-  doc["skeleton"] = "walk.bvh";
-  fs::remove(bvh);  // so that the name cannot be taken for a file beside the clip
+  doc["skeleton"] = "Hips";
   const Process by_name = Motionkb({"import", temp_.Write("by_name.json", doc.dump())});
   ASSERT_EQ(by_name.exit_code, 0) << by_name.err;
   // A skeleton document beside the clip, into a library that has no skeleton yet.
@@ -653,7 +653,7 @@ TEST_F(JsonCliTest, LimitsClampKeepsAKeyframeClipsKeysClampedAndItsFramesReBake)
   EXPECT_EQ(written["keys"]["clamp_to_limits"], true);
   EXPECT_FALSE(json::parse(testing::ReadFile(file))["keys"].contains("clamp_to_limits"));
   const std::string third = temp_.File("third.mkb");
-  const Process again = Motionkb({"import", out}, third);
+  const Process again = Motionkb({"import", out, "--name", "kick"}, third);
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_EQ(again.err.find("outside their joint limits"), std::string::npos) << again.err;
   const Clip copy = Stored("kick", third);
