@@ -206,6 +206,7 @@ json ImportReportJson(const ImportReport& report, LimitPolicy policy, const Show
               {"clips", report.clips},
               {"unchanged", report.unchanged},
               {"failed", report.failed},
+              {"skipped", report.skipped.size()},
               {"frames", report.frames},
               {"bytes", report.bytes},
               {"seconds", report.seconds},
@@ -213,6 +214,11 @@ json ImportReportJson(const ImportReport& report, LimitPolicy policy, const Show
               {"committed", report.commit_status.ok()},
               {"limits", LimitPolicyName(policy)},
               {"results", std::move(results)}};
+  json skipped = json::array();
+  for (const SkippedFile& file : report.skipped) {
+    skipped.push_back({{"file", show(file.path)}, {"reason", file.reason}});
+  }
+  out["skipped_files"] = std::move(skipped);
   if (!report.commit_status.ok()) out["error"] = show(report.commit_status.message());
   return out;
 }
