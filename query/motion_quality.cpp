@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <glm/gtc/quaternion.hpp>
+#include <numbers>
 #include <string>
+#include <utility>
 
 #include "db/forward_kinematics.h"
 
@@ -147,6 +151,179 @@ Result<MotionQuality> MeasureMotionQuality(const Skeleton& skeleton, const Clip&
   quality.has_feet = true;
   quality.skate = std::move(skate).value();
   return quality;
+}
+
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kDeg = kPi / 180.0;
+
+double WrapAngle(double a) {
+  while (a > kPi) a -= 2.0 * kPi;
+  while (a <= -kPi) a += 2.0 * kPi;
+  return a;
+}
+
+// Shortest-arc angle between two unit quaternions, robust near 0.
+double StepAngle(const glm::quat& p, const glm::quat& q) {
+  const glm::dquat r = glm::conjugate(glm::dquat(p)) * glm::dquat(q);
+  return 2.0 * std::atan2(std::sqrt(r.x * r.x + r.y * r.y + r.z * r.z), std::abs(r.w));
+}
+
+std::string Degrees(double rad) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f", rad / kDeg);
+  return text;
+}
+
+}  // namespace
+
+Result<FacingTravelReport> MeasureFacingTravel(const Skeleton& skeleton, const Clip& clip,
+                                               const SkeletonFeet& feet, int first, int last) {
+  if (!feet.found()) {
+    return Status::InvalidArgument("skeleton '" + skeleton.name + "' has no feet: " + feet.note);
+  }
+  MOTIONKB_RETURN_IF_ERROR(clip.Validate(skeleton));
+  TrackBuffers buffers;
+  MOTIONKB_RETURN_IF_ERROR(ExtractTracks(skeleton, clip, feet, &buffers));
+  const GaitTracks& t = buffers.tracks;
+  const int n = clip.frame_count();
+  if (last < 0) last = n - 1;
+  first = std::max(first, 0);
+  last = std::min(last, n - 1);
+  FacingTravelReport report;
+  std::vector<double> facing(n);
+  for (int f = 0; f < n; ++f) {
+    const glm::vec3 across = t.left_hip[f] - t.right_hip[f];
+    facing[f] = std::atan2(-static_cast<double>(across.z), static_cast<double>(across.x));
+  }
+  const int half = std::max(1, static_cast<int>(std::lround(0.5 * kTravelWindowSeconds * clip.fps)));
+  const double min_speed = AnalysisOptions{}.min_travel_speed * t.leg_length;
+  std::vector<std::pair<double, int>> off;  // |facing - travel|, frame
+  for (int f = first; f <= last; ++f) {
+    if (f > first) {
+      const double step = std::abs(WrapAngle(facing[f] - facing[f - 1]));
+      if (step > report.max_facing_step_rad) {
+        report.max_facing_step_rad = step;
+        report.max_facing_step_frame = f;
+      }
+    }
+    const int a = std::max(0, f - half), b = std::min(n - 1, f + half);
+    if (b <= a) continue;
+    const double dx = static_cast<double>(t.pelvis[b].x) - t.pelvis[a].x;
+    const double dz = static_cast<double>(t.pelvis[b].z) - t.pelvis[a].z;
+    if (std::hypot(dx, dz) < min_speed * (b - a) / clip.fps) continue;
+    off.emplace_back(std::abs(WrapAngle(std::atan2(dx, dz) - facing[f])), f);
+  }
+  report.frames = static_cast<int>(off.size());
+  if (!off.empty()) {
+    std::sort(off.begin(), off.end());
+    report.median_rad = off[off.size() / 2].first;
+    const size_t rank = static_cast<size_t>(std::ceil(0.95 * off.size()));
+    report.p95_rad = off[std::clamp<size_t>(rank, 1, off.size()) - 1].first;
+    report.max_rad = off.back().first;
+    report.max_frame = off.back().second;
+  }
+  return report;
+}
+
+std::vector<double> MaxJointSteps(const Clip& clip, int first, int last) {
+  const int joints = clip.joint_count;
+  std::vector<double> steps(std::max(joints, 0), 0.0);
+  if (last < 0) last = clip.frame_count() - 1;
+  first = std::max(first, 0);
+  last = std::min(last, clip.frame_count() - 1);
+  for (int f = first + 1; f <= last; ++f) {
+    for (int j = 0; j < joints; ++j) {
+      steps[j] = std::max(steps[j], StepAngle(clip.rotations[static_cast<size_t>(f - 1) * joints + j],
+                                              clip.rotations[static_cast<size_t>(f) * joints + j]));
+    }
+  }
+  return steps;
+}
+
+Result<BodyMotion> MeasureBodyMotion(const Skeleton& skeleton, const Clip& clip,
+                                     const SkeletonFeet& feet, int first, int last) {
+  BodyMotion out;
+  out.fps = clip.fps;
+  auto facing = MeasureFacingTravel(skeleton, clip, feet, first, last);
+  if (!facing.ok()) return facing.status();
+  out.facing = *facing;
+  out.joint_steps = MaxJointSteps(clip, first, last);
+  return out;
+}
+
+Result<AgainstSources> CompareToSources(const Skeleton& skeleton, const BodyMotion& result,
+                                        std::span<const BodyMotion> sources,
+                                        std::span<const double> weights) {
+  if (sources.empty() || weights.size() != sources.size()) {
+    return Status::InvalidArgument("a comparison needs sources and one weight for each");
+  }
+  if (!(result.fps > 0.0)) return Status::InvalidArgument("the result has no frame rate");
+  const size_t joints = result.joint_steps.size();
+  AgainstSources out;
+  out.result = result;
+  out.sources_joint_steps.assign(joints, 0.0);
+  double weight_sum = 0.0;
+  for (size_t i = 0; i < sources.size(); ++i) {
+    const BodyMotion& s = sources[i];
+    if (s.joint_steps.size() != joints || !(s.fps > 0.0)) {
+      return Status::InvalidArgument("source " + std::to_string(i) +
+                                     " has another joint count or no frame rate");
+    }
+    // A step per frame at the source's rate, as a step per frame at the result's.
+    const double rate = s.fps / result.fps;
+    const double w = std::max(0.0, weights[i]);
+    weight_sum += w;
+    out.sources_facing_median_rad += w * s.facing.median_rad;
+    out.sources_facing_max_rad = std::max(out.sources_facing_max_rad, s.facing.max_rad);
+    out.sources_facing_step_rad =
+        std::max(out.sources_facing_step_rad, s.facing.max_facing_step_rad * rate);
+    for (size_t j = 0; j < joints; ++j) {
+      out.sources_joint_steps[j] = std::max(out.sources_joint_steps[j], s.joint_steps[j] * rate);
+    }
+  }
+  if (!(weight_sum > 0.0)) return Status::InvalidArgument("the source weights sum to 0");
+  out.sources_facing_median_rad /= weight_sum;
+  for (size_t j = 0; j < joints; ++j) {
+    const double excess = result.joint_steps[j] - out.sources_joint_steps[j];
+    if (out.worst_joint < 0 || excess > out.worst_joint_excess_rad) {
+      out.worst_joint = static_cast<int>(j);
+      out.worst_joint_excess_rad = excess;
+    }
+  }
+  const FacingTravelReport& f = result.facing;
+  if (f.frames > 0 && f.median_rad > out.sources_facing_median_rad + kFacingMarginRad) {
+    out.warnings.push_back("the body faces " + Degrees(f.median_rad) +
+                           " deg off its path (median), its sources " +
+                           Degrees(out.sources_facing_median_rad));
+  }
+  if (f.frames > 0 && f.p95_rad > out.sources_facing_max_rad + kFacingMarginRad) {
+    out.warnings.push_back("the body faces up to " + Degrees(f.max_rad) +
+                           " deg off its path (frame " + std::to_string(f.max_frame) + "; p95 " +
+                           Degrees(f.p95_rad) + "), its sources at most " +
+                           Degrees(out.sources_facing_max_rad));
+  }
+  if (f.max_facing_step_rad > out.sources_facing_step_rad + kStepMarginRad) {
+    out.warnings.push_back("the body's facing turns " + Degrees(f.max_facing_step_rad) +
+                           " deg in one frame (frame " + std::to_string(f.max_facing_step_frame) +
+                           "), its sources at most " + Degrees(out.sources_facing_step_rad));
+  }
+  int over = 0;
+  for (size_t j = 0; j < joints; ++j) {
+    if (result.joint_steps[j] > out.sources_joint_steps[j] + kStepMarginRad) ++over;
+  }
+  if (over > 0) {
+    const int j = out.worst_joint;
+    const std::string name = j < skeleton.joint_count() ? skeleton.joints[j].name
+                                                        : "#" + std::to_string(j);
+    out.warnings.push_back(
+        std::to_string(over) + " joint" + (over == 1 ? "" : "s") +
+        " rotate more in one frame than their sources; the worst, " + name + ", " +
+        Degrees(result.joint_steps[j]) + " deg against " + Degrees(out.sources_joint_steps[j]));
+  }
+  return out;
 }
 
 }  // namespace motionkb

@@ -4,6 +4,9 @@
 
 #include <glm/gtc/quaternion.hpp>
 
+#include <vector>
+
+#include "db/forward_kinematics.h"
 #include "importers/bvh_writer.h"
 
 namespace motionkb::testing {
@@ -18,6 +21,38 @@ ClipVariant RotatedAboutVertical(const Skeleton& skeleton, const Clip& clip, dou
     out.clip.root_positions[f] = turn * clip.root_positions[f] + translation;
     glm::quat& root = out.clip.rotations[static_cast<size_t>(f) * joints];
     root = glm::normalize(turn * root);
+  }
+  return out;
+}
+
+ClipVariant RotatedAtCarrier(const Skeleton& skeleton, const Clip& clip, double radians,
+                             glm::vec3 translation, int carrier) {
+  if (carrier == 0) return RotatedAboutVertical(skeleton, clip, radians, translation);
+  ClipVariant out{skeleton, clip};
+  const int joints = clip.joint_count;
+  const int frames = clip.frame_count();
+  if (!clip.has_translations()) {
+    out.clip.translations.resize(static_cast<size_t>(frames) * joints);
+    for (int f = 0; f < frames; ++f) {
+      for (int j = 0; j < joints; ++j) {
+        out.clip.translations[static_cast<size_t>(f) * joints + j] =
+            clip.LocalTranslation(skeleton, f, j);
+      }
+    }
+  }
+  const glm::quat turn = glm::angleAxis(static_cast<float>(radians), glm::vec3(0, 1, 0));
+  const int parent = skeleton.joints[carrier].parent;
+  std::vector<JointTransform> world(joints);
+  for (int f = 0; f < frames; ++f) {
+    EXPECT_TRUE(ComputeWorldPose(skeleton, clip, f, world).ok());
+    const JointTransform& above = world[parent];
+    const JointTransform& mine = world[carrier];
+    // New world transform of the carrier: turned and moved; expressed under the same parent.
+    const glm::quat inverse = glm::inverse(above.rotation);
+    const size_t k = static_cast<size_t>(f) * joints + carrier;
+    out.clip.rotations[k] = glm::normalize(inverse * turn * mine.rotation);
+    out.clip.translations[k] =
+        inverse * (turn * mine.position + translation - above.position);
   }
   return out;
 }

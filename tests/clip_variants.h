@@ -25,6 +25,15 @@ struct ClipVariant {
 ClipVariant RotatedAboutVertical(const Skeleton& skeleton, const Clip& clip, double radians,
                                  glm::vec3 translation = glm::vec3(0.0f));
 
+// The same world motion as RotatedAboutVertical, but written as a capture system records a take
+// crossing the room another way: the turn lands on `carrier` (the joint that carries the
+// motion, e.g. Bandai's `Hips` below the static `joint_Root`: joint 1), its local rotation and
+// translation re-expressed under its unchanged ancestors, which must not rotate during the clip
+// for the result to be exact (a static root); carrier 0 is RotatedAboutVertical. The clip gets
+// per-joint translations when it has none.
+ClipVariant RotatedAtCarrier(const Skeleton& skeleton, const Clip& clip, double radians,
+                             glm::vec3 translation = glm::vec3(0.0f), int carrier = 1);
+
 // A new joint 0 named `root_name` that never moves, at the world origin, above the old root,
 // whose motion becomes a per-frame local translation (Bandai's `joint_Root` above `Hips`).
 ClipVariant WithStaticRoot(const Skeleton& skeleton, const Clip& clip,
