@@ -57,6 +57,43 @@ glm::quat Aligned(const glm::quat& q, const glm::quat& reference) {
   return glm::dot(q, reference) < 0.0f ? -q : q;
 }
 
+// Brings a pose of p's clip (joint 0's world position *root, local rotations and
+// translations) into the character frame at `origin` (on the floor) facing `heading`. The
+// pelvis's world transform relative to the frame goes onto the pelvis; the joints above it
+// (p.pelvis_chain) get identity rotations and their rest offsets, and joint 0 moves so that
+// the pelvis stays where it was. So the pelvis and everything below it keep their motion in the
+// frame exactly, and two takes of one skeleton carry it on the same joints whether the heading
+// was recorded on joint 0 or on the pelvis below a static root, and whatever the world
+// direction: blending joint by joint never meets two rotations half a turn apart. Joints hanging
+// off the chain above the pelvis (none in the rigs we know: a static root's only child is the
+// pelvis) keep their local values and so move with joint 0.
+void ToCharacterFrame(const PreparedCycle& p, double heading, const glm::dvec3& origin,
+                      glm::vec3* root, std::span<glm::quat> rotations,
+                      std::span<glm::vec3> translations) {
+  const std::vector<int>& chain = p.pelvis_chain;
+  glm::dquat q(1.0, 0.0, 0.0, 0.0);
+  glm::dvec3 at(*root);
+  for (size_t k = 0; k < chain.size(); ++k) {
+    const int j = chain[k];
+    if (k > 0) at += q * glm::dvec3(translations[j]);
+    q = q * glm::dquat(rotations[j]);
+  }
+  const glm::dquat inverse = Yaw(-heading);
+  const glm::dvec3 pelvis = inverse * glm::dvec3(at.x - origin.x, at.y, at.z - origin.z);
+  glm::dvec3 above(0.0);  // the rest offsets from joint 0 down to the pelvis
+  const glm::quat identity(1.0f, 0.0f, 0.0f, 0.0f);
+  for (size_t k = 0; k < chain.size(); ++k) {
+    const int j = chain[k];
+    rotations[j] = identity;
+    if (k > 0) {
+      translations[j] = p.skeleton->joints[j].offset;
+      above += glm::dvec3(translations[j]);
+    }
+  }
+  rotations[chain.back()] = glm::normalize(glm::quat(inverse * q));
+  *root = glm::vec3(pelvis - above);
+}
+
 // Scratch for one source's sampled relative pose.
 struct SourcePose {
   glm::vec3 root{0.0f};
@@ -74,10 +111,7 @@ Status SampleRelative(const PreparedCycle& p, double u, SourcePose* out) {
   const double heading = p.frame_heading + p.twist_turn * s;
   const glm::dvec2 d = TwistDisplacement(p.twist_x, p.twist_z, p.twist_turn, s);
   const glm::dvec3 origin = p.frame_position + Yaw(p.frame_heading) * glm::dvec3(d.x, 0.0, d.y);
-  const glm::dquat inverse = Yaw(-heading);
-  const glm::dvec3 root(out->root);
-  out->root = glm::vec3(inverse * glm::dvec3(root.x - origin.x, root.y, root.z - origin.z));
-  out->rotations[0] = glm::normalize(glm::quat(inverse) * out->rotations[0]);
+  ToCharacterFrame(p, heading, origin, &out->root, out->rotations, out->translations);
   const float sf = static_cast<float>(s);
   const glm::quat identity(1.0f, 0.0f, 0.0f, 0.0f);
   const size_t joints = out->rotations.size();
@@ -97,14 +131,13 @@ void RelativeAtFrame(const PreparedCycle& p, int frame, double heading, const gl
                      std::vector<glm::vec3>& translations) {
   const Clip& clip = *p.clip;
   const int joints = clip.joint_count;
-  const glm::dquat inverse = Yaw(-heading);
-  const glm::dvec3 r(clip.root_positions[frame]);
-  *root = glm::vec3(inverse * glm::dvec3(r.x - origin.x, r.y, r.z - origin.z));
+  *root = clip.root_positions[frame];
   for (int j = 0; j < joints; ++j) {
     rotations[j] = clip.rotations[static_cast<size_t>(frame) * joints + j];
-    translations[j] = j == 0 ? *root : clip.LocalTranslation(*p.skeleton, frame, j);
+    translations[j] = clip.LocalTranslation(*p.skeleton, frame, j);
   }
-  rotations[0] = glm::normalize(glm::quat(inverse) * rotations[0]);
+  ToCharacterFrame(p, heading, origin, root, rotations, translations);
+  translations[0] = *root;
 }
 
 // The fraction of a cycle the foot stays down after its onset at cycle phase `onset_u`.
@@ -197,6 +230,9 @@ Result<PreparedCycle> PrepareCycle(const CycleSource& source) {
   p.duration = (p.cycle.last - p.cycle.first) / clip.fps;
 
   const int joints = clip.joint_count;
+  for (int j = source.feet.pelvis; j >= 0; j = source.skeleton->joints[j].parent) {
+    p.pelvis_chain.insert(p.pelvis_chain.begin(), j);
+  }
   std::vector<JointTransform> world(joints);
   glm::dvec3 pelvis[2];
   double heading[2];
@@ -275,7 +311,7 @@ Result<Clip> BlendCycles(std::span<const PreparedCycle> sources, std::span<const
                                      "' animates a skeleton with other joints than clip '" +
                                      main.clip->name + "'; blended sources share one skeleton");
     }
-    if (s.loop_rotations.size() != static_cast<size_t>(joints)) {
+    if (s.loop_rotations.size() != static_cast<size_t>(joints) || s.pelvis_chain.empty()) {
       return Status::InvalidArgument("clip '" + s.clip->name +
                                      "' is not prepared (PrepareCycle) for its skeleton");
     }

@@ -2,9 +2,11 @@
 // Phase-aligned blending of gait cycles (docs/locomotion.md): each source cycle is time-warped
 // so that its foot-contact onsets fall at the same phase, its pose is taken relative to its
 // character frame (a constant-curvature path through the pelvis at the cycle's two onsets,
-// facing as the hips face there), poses are blended with query/pose.h, the character frames'
-// velocities (forward, sideways, turn; per cycle, in the frame's own coordinates) are blended
-// and integrated, and finally the feet are planted during the blended contacts
+// facing as the hips face there; the pelvis's transform in that frame is put on the pelvis and
+// the joints above it are made neutral, so the world direction a take was recorded in, and the
+// joint that carried it, do not reach the blend), poses are blended with query/pose.h, the
+// character frames' velocities (forward, sideways, turn; per cycle, in the frame's own coordinates)
+// are blended and integrated, and finally the feet are planted during the blended contacts
 // (query/foot_planting.h: ankle, then toe once the heel lifts, by two-bone IK).
 //
 // PrepareCycle does the per-source work once; BlendCycles is then cheap (no library access,
@@ -44,6 +46,12 @@ struct PreparedCycle {
   // The character frame at cycle.first: pelvis floor position and facing heading (rad).
   glm::dvec3 frame_position{0.0};
   double frame_heading = 0.0;
+  // Joint 0 down to the pelvis (feet.pelvis), root first: {0} when joint 0 is the pelvis,
+  // {0, 1} for Bandai's static joint_Root above Hips. Relative poses carry the pelvis's whole
+  // transform in the character frame on the pelvis and give the joints above it identity
+  // rotations and their rest offsets, whichever joint carried the heading in the take, so
+  // that sources recorded in any world direction blend joint by joint (see SampleRelative).
+  std::vector<int> pelvis_chain;
   // Per cycle, in the character frame's own coordinates: the twist (x left, z forward, metres
   // per cycle; turn rad per cycle) whose integral takes the frame at cycle.first to the frame
   // at cycle.last.

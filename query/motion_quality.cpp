@@ -153,7 +153,6 @@ Result<MotionQuality> MeasureMotionQuality(const Skeleton& skeleton, const Clip&
   return quality;
 }
 
-
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -198,7 +197,8 @@ Result<FacingTravelReport> MeasureFacingTravel(const Skeleton& skeleton, const C
     const glm::vec3 across = t.left_hip[f] - t.right_hip[f];
     facing[f] = std::atan2(-static_cast<double>(across.z), static_cast<double>(across.x));
   }
-  const int half = std::max(1, static_cast<int>(std::lround(0.5 * kTravelWindowSeconds * clip.fps)));
+  const int half =
+      std::max(1, static_cast<int>(std::lround(0.5 * kTravelWindowSeconds * clip.fps)));
   const double min_speed = AnalysisOptions{}.min_travel_speed * t.leg_length;
   std::vector<std::pair<double, int>> off;  // |facing - travel|, frame
   for (int f = first; f <= last; ++f) {
@@ -236,8 +236,9 @@ std::vector<double> MaxJointSteps(const Clip& clip, int first, int last) {
   last = std::min(last, clip.frame_count() - 1);
   for (int f = first + 1; f <= last; ++f) {
     for (int j = 0; j < joints; ++j) {
-      steps[j] = std::max(steps[j], StepAngle(clip.rotations[static_cast<size_t>(f - 1) * joints + j],
-                                              clip.rotations[static_cast<size_t>(f) * joints + j]));
+      steps[j] =
+          std::max(steps[j], StepAngle(clip.rotations[static_cast<size_t>(f - 1) * joints + j],
+                                       clip.rotations[static_cast<size_t>(f) * joints + j]));
     }
   }
   return steps;
@@ -316,12 +317,12 @@ Result<AgainstSources> CompareToSources(const Skeleton& skeleton, const BodyMoti
   }
   if (over > 0) {
     const int j = out.worst_joint;
-    const std::string name = j < skeleton.joint_count() ? skeleton.joints[j].name
-                                                        : "#" + std::to_string(j);
-    out.warnings.push_back(
-        std::to_string(over) + " joint" + (over == 1 ? "" : "s") +
-        " rotate more in one frame than their sources; the worst, " + name + ", " +
-        Degrees(result.joint_steps[j]) + " deg against " + Degrees(out.sources_joint_steps[j]));
+    const std::string name =
+        j < skeleton.joint_count() ? skeleton.joints[j].name : "#" + std::to_string(j);
+    out.warnings.push_back(std::to_string(over) + " joint" + (over == 1 ? "" : "s") +
+                           " rotate more in one frame than their sources; the worst, " + name +
+                           ", " + Degrees(result.joint_steps[j]) + " deg against " +
+                           Degrees(out.sources_joint_steps[j]));
   }
   return out;
 }

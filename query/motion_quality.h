@@ -76,11 +76,11 @@ Result<MotionQuality> MeasureMotionQuality(const Skeleton& skeleton, const Clip&
 inline constexpr double kTravelWindowSeconds = 1.0;
 
 struct FacingTravelReport {
-  int frames = 0;            // frames with a travel direction
-  double median_rad = 0.0;   // median over those frames of |facing - travel|, 0..pi
-  double p95_rad = 0.0;      // nearest-rank 95th percentile
-  double max_rad = 0.0;      // largest
-  int max_frame = -1;        // where, -1 when no frame counts
+  int frames = 0;                    // frames with a travel direction
+  double median_rad = 0.0;           // median over those frames of |facing - travel|, 0..pi
+  double p95_rad = 0.0;              // nearest-rank 95th percentile
+  double max_rad = 0.0;              // largest
+  int max_frame = -1;                // where, -1 when no frame counts
   double max_facing_step_rad = 0.0;  // largest change of facing between consecutive frames
   int max_facing_step_frame = -1;    // the later frame of the pair
 };
@@ -118,7 +118,7 @@ inline constexpr double kStepMarginRad = std::numbers::pi / 36.0;    // 5 degree
 struct AgainstSources {
   BodyMotion result;
   double sources_facing_median_rad = 0.0;
-  double sources_facing_max_rad = 0.0;   // the largest over the sources
+  double sources_facing_max_rad = 0.0;  // the largest over the sources
   double sources_facing_step_rad = 0.0;
   std::vector<double> sources_joint_steps;  // [joint]
   int worst_joint = -1;  // the joint whose step exceeds its sources' the most (or is closest)

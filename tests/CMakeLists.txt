@@ -168,5 +168,6 @@ target_precompile_headers(motionkb_test_variants REUSE_FROM motionkb_test_suppor
 motionkb_test(variants_tests
   clip_variants_test.cpp
   facing_measures_test.cpp
+  synthesis_variants_test.cpp
 )
 target_link_libraries(variants_tests PRIVATE motionkb_test_variants motionkb_api)

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <glm/gtc/quaternion.hpp>
-
 #include <vector>
 
 #include "db/forward_kinematics.h"
@@ -51,8 +50,7 @@ ClipVariant RotatedAtCarrier(const Skeleton& skeleton, const Clip& clip, double 
     const glm::quat inverse = glm::inverse(above.rotation);
     const size_t k = static_cast<size_t>(f) * joints + carrier;
     out.clip.rotations[k] = glm::normalize(inverse * turn * mine.rotation);
-    out.clip.translations[k] =
-        inverse * (turn * mine.position + translation - above.position);
+    out.clip.translations[k] = inverse * (turn * mine.position + translation - above.position);
   }
   return out;
 }

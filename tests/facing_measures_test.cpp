@@ -84,8 +84,8 @@ TEST(FacingTravelTest, ASnapOfTheHipsIsSeenAndWarnedAbout) {
   const SyntheticGait bad = Snapped(walk, 20, 3, 33);  // 3 frames of every 33 (a cycle)
   const FacingTravelReport r = Facing(bad);
   EXPECT_GT(r.max_rad, 150.0 * kDeg);
-  EXPECT_GT(r.p95_rad, 150.0 * kDeg);             // about 9% of the frames
-  EXPECT_LT(r.median_rad, 10.0 * kDeg);           // the median alone would not see it
+  EXPECT_GT(r.p95_rad, 150.0 * kDeg);    // about 9% of the frames
+  EXPECT_LT(r.median_rad, 10.0 * kDeg);  // the median alone would not see it
   EXPECT_GT(r.max_facing_step_rad, 150.0 * kDeg);
   EXPECT_GE(r.max_facing_step_frame, 20);
 
@@ -161,9 +161,9 @@ TEST(FacingTravelTest, BadComparisonsAreRefused) {
   EXPECT_FALSE(CompareToSources(walk.skeleton, *m, one, std::vector<double>{0.0}).ok());
   BodyMotion other = *m;
   other.joint_steps.pop_back();
-  EXPECT_FALSE(CompareToSources(walk.skeleton, *m, std::vector<BodyMotion>{other},
-                                std::vector<double>{1.0})
-                   .ok());
+  EXPECT_FALSE(
+      CompareToSources(walk.skeleton, *m, std::vector<BodyMotion>{other}, std::vector<double>{1.0})
+          .ok());
 }
 
 }  // namespace
