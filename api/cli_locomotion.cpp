@@ -149,6 +149,7 @@ int CmdSynth(const std::string& library_path, bool as_json, const LocomotionComm
                   {"max", r.skate.max_cm},
                   {"contacts", r.skate.contacts},
                   {"worst_source_mean", r.worst_source_skate_cm}}},
+                {"viewer", ViewerJson(r.skeleton, r.viewer)},
                 {"output", a.synth_output.path},
                 {"saved_clip_id", *saved}};
     std::cout << JsonText(out, 2) << '\n';
@@ -170,6 +171,20 @@ int CmdSynth(const std::string& library_path, bool as_json, const LocomotionComm
   std::printf("foot skate %.2f cm per contact (max %.2f; worst source %.2f); %d frames at %g fps\n",
               r.skate.mean_cm, r.skate.max_cm, r.worst_source_skate_cm, r.clip.frame_count(),
               r.clip.fps);
+  const AgainstSources& v = r.viewer;
+  std::printf(
+      "facing vs travel %.1f deg median (sources %.1f), p95 %.1f (sources' largest %.1f); "
+      "largest facing step %.1f deg/frame (sources %.1f)\n",
+      v.result.facing.median_rad / kDeg, v.sources_facing_median_rad / kDeg,
+      v.result.facing.p95_rad / kDeg, v.sources_facing_max_rad / kDeg,
+      v.result.facing.max_facing_step_rad / kDeg, v.sources_facing_step_rad / kDeg);
+  if (v.worst_joint >= 0 && v.worst_joint < r.skeleton.joint_count()) {
+    std::printf("largest joint step against the sources: %s %.1f deg/frame (sources %.1f)\n",
+                r.skeleton.joints[v.worst_joint].name.c_str(),
+                v.result.joint_steps[v.worst_joint] / kDeg,
+                v.sources_joint_steps[v.worst_joint] / kDeg);
+  }
+  for (const std::string& warning : v.warnings) std::printf("warning: %s\n", warning.c_str());
   if (!a.synth_output.path.empty()) std::printf("wrote %s\n", a.synth_output.path.c_str());
   if (*saved != 0) std::printf("saved as clip #%lld\n", static_cast<long long>(*saved));
   return 0;

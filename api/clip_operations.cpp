@@ -215,4 +215,29 @@ json FitStepsFactsJson(const FitStepsOutcome& o) {
           {"frames", r.clip.frame_count()}};
 }
 
+json ViewerJson(const Skeleton& skeleton, const AgainstSources& v) {
+  const FacingTravelReport& f = v.result.facing;
+  const int j = v.worst_joint;
+  const bool named = j >= 0 && j < skeleton.joint_count();
+  return {{"facing_vs_travel_deg",
+           {{"median", f.median_rad * kDegPerRad},
+            {"p95", f.p95_rad * kDegPerRad},
+            {"max", f.max_rad * kDegPerRad},
+            {"max_frame", f.max_frame},
+            {"frames", f.frames},
+            {"sources_median", v.sources_facing_median_rad * kDegPerRad},
+            {"sources_max", v.sources_facing_max_rad * kDegPerRad}}},
+          {"facing_step_deg",
+           {{"max", f.max_facing_step_rad * kDegPerRad},
+            {"frame", f.max_facing_step_frame},
+            {"sources_max", v.sources_facing_step_rad * kDegPerRad}}},
+          {"joint_step_deg",
+           {{"joint", named ? json(skeleton.joints[j].name) : json(nullptr)},
+            {"max", named ? json(v.result.joint_steps[j] * kDegPerRad) : json(nullptr)},
+            {"sources_max", named ? json(v.sources_joint_steps[j] * kDegPerRad) : json(nullptr)},
+            {"joints_over", v.joints_over}}},
+          {"worse_than_sources", v.worse()},
+          {"warnings", v.warnings}};
+}
+
 }  // namespace motionkb

@@ -82,4 +82,11 @@ Result<FitStepsOutcome> FitStepsOfClip(Library& library, const ClipIndex& index,
 // step_range_source, travel_scale, time_scale, travelled, end_error_cm, frames.
 nlohmann::json FitStepsFactsJson(const FitStepsOutcome& outcome);
 
+// What a viewer sees of a job's result against its sources (query/motion_quality.h
+// AgainstSources), angles in degrees: facing_vs_travel_deg (median, p95, max, max_frame,
+// frames, sources_median, sources_max), facing_step_deg (max, frame, sources_max),
+// joint_step_deg (joint: the one furthest over its sources, max, sources_max, joints_over),
+// worse_than_sources and warnings. The synth answer of the command line and the service.
+nlohmann::json ViewerJson(const Skeleton& skeleton, const AgainstSources& viewer);
+
 }  // namespace motionkb

@@ -2525,6 +2525,7 @@ Problem Service::Impl::Synth(Call& call, const json& body) {
        {{"mean", r.skate.mean_cm},
         {"max", r.skate.max_cm},
         {"worst_source_mean", r.worst_source_skate_cm}}},
+      {"viewer", ViewerJson(r.skeleton, r.viewer)},
       {"sources", std::move(sources)}};
   MadeClip made{.operation = "synth",
                 .skeleton = &r.skeleton,

@@ -311,10 +311,10 @@ Result<AgainstSources> CompareToSources(const Skeleton& skeleton, const BodyMoti
                            " deg in one frame (frame " + std::to_string(f.max_facing_step_frame) +
                            "), its sources at most " + Degrees(out.sources_facing_step_rad));
   }
-  int over = 0;
   for (size_t j = 0; j < joints; ++j) {
-    if (result.joint_steps[j] > out.sources_joint_steps[j] + kStepMarginRad) ++over;
+    if (result.joint_steps[j] > out.sources_joint_steps[j] + kStepMarginRad) ++out.joints_over;
   }
+  const int over = out.joints_over;
   if (over > 0) {
     const int j = out.worst_joint;
     const std::string name =

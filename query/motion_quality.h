@@ -123,6 +123,7 @@ struct AgainstSources {
   std::vector<double> sources_joint_steps;  // [joint]
   int worst_joint = -1;  // the joint whose step exceeds its sources' the most (or is closest)
   double worst_joint_excess_rad = 0.0;  // its step minus the sources', may be negative
+  int joints_over = 0;  // joints stepping more than their sources' largest + kStepMarginRad
   // For people, one line each: the body facing further from its path than the sources by
   // more than kFacingMarginRad (its median against theirs, or its p95 against their largest:
   // a snap of a few frames per cycle leaves the median alone), its facing or any joint

@@ -73,6 +73,24 @@ std::vector<double> SimplexWeights(const std::vector<Point>& p, double tx, doubl
   return best;
 }
 
+// The result's viewer measures against those of the source cycles' own frames.
+Result<AgainstSources> JudgeAgainstCycles(std::span<const PreparedCycle> cycles,
+                                          std::span<const float> weights, const Skeleton& skeleton,
+                                          const SkeletonFeet& feet, const Clip& clip) {
+  auto result = MeasureBodyMotion(skeleton, clip, feet);
+  if (!result.ok()) return result.status();
+  std::vector<BodyMotion> sources;
+  std::vector<double> w;
+  for (size_t i = 0; i < cycles.size(); ++i) {
+    const PreparedCycle& c = cycles[i];
+    auto m = MeasureBodyMotion(*c.skeleton, *c.clip, c.feet, c.cycle.first, c.cycle.last);
+    if (!m.ok()) return m.status();
+    sources.push_back(std::move(m).value());
+    w.push_back(i < weights.size() ? weights[i] : 0.0);
+  }
+  return CompareToSources(skeleton, *result, sources, w);
+}
+
 }  // namespace
 
 std::string DescribeRequest(const SynthesisRequest& request, GaitClass gait) {
@@ -279,6 +297,9 @@ Result<SynthesisResult> SynthesizeFromCycles(std::span<const PreparedCycle> cycl
   auto skate = MeasureFootSkate(skeleton, result.clip, feet, analysis);
   if (!skate.ok()) return skate.status();
   result.skate = *skate;
+  auto viewer = JudgeAgainstCycles(cycles, weights, skeleton, feet, result.clip);
+  if (!viewer.ok()) return viewer.status();
+  result.viewer = std::move(viewer).value();
   return result;
 }
 

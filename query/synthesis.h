@@ -78,10 +78,14 @@ struct SynthesisResult {
   int corrections = 0;                                            // measure-and-correct rounds run
   SkateReport skate;                   // of the result (query/motion_quality.h)
   double worst_source_skate_cm = 0.0;  // mean per contact, the worst source
+  // What a viewer sees, against the source cycles (query/motion_quality.h CompareToSources):
+  // the body's facing against its travel, the largest per-frame step of every joint, and
+  // warnings when the result is worse than its sources. A result is returned either way.
+  AgainstSources viewer;
 };
 
-// Blends prepared cycles with weights and corrects toward (speed, turn_rate) as above.
-// `feet` are the result skeleton's.
+// Blends prepared cycles with weights and corrects toward (speed, turn_rate) as above, and
+// measures the result against the cycles (skate, viewer).
 Result<SynthesisResult> SynthesizeFromCycles(std::span<const PreparedCycle> cycles,
                                              std::span<const float> weights, double speed,
                                              double turn_rate, double duration, bool correct);

@@ -60,6 +60,15 @@ TEST_F(LocomotionCliTest, SynthWritesAClipAndReportsSourcesAndMeasuredSpeed) {
   EXPECT_NEAR(weights, 1.0, 1e-9);
   EXPECT_NEAR(j["measured"]["speed"].get<double>(), 1.1, 0.05 * 1.1);
   EXPECT_EQ(j["frames"].get<int>(), 91);
+  // What a viewer sees, against the sources: as good as they are (facing forward, no snap).
+  const auto& viewer = j["viewer"];
+  EXPECT_FALSE(viewer["worse_than_sources"].get<bool>()) << viewer;
+  EXPECT_TRUE(viewer["warnings"].empty()) << viewer;
+  EXPECT_LT(viewer["facing_vs_travel_deg"]["median"].get<double>(), 10.0) << viewer;
+  EXPECT_GT(viewer["facing_vs_travel_deg"]["frames"].get<int>(), 60) << viewer;
+  EXPECT_LT(viewer["joint_step_deg"]["max"].get<double>(),
+            viewer["joint_step_deg"]["sources_max"].get<double>() + 5.0)
+      << viewer;
   EXPECT_TRUE(std::filesystem::exists(out));
   EXPECT_EQ(testing::ReadFile(out).rfind("HIERARCHY", 0), 0u);
   // Saved into the library, then fit to a distance from there; JSON output this time.
@@ -71,6 +80,10 @@ TEST_F(LocomotionCliTest, SynthWritesAClipAndReportsSourcesAndMeasuredSpeed) {
   ASSERT_NE(measured, std::string::npos) << saved.out;
   EXPECT_NEAR(std::stod(saved.out.substr(measured + 9)), 1.5, 0.05 * 1.5) << saved.out;
   EXPECT_NE(saved.out.find("saved as clip #"), std::string::npos) << saved.out;
+  EXPECT_NE(saved.out.find("facing vs travel "), std::string::npos) << saved.out;
+  EXPECT_NE(saved.out.find("largest joint step against the sources: "), std::string::npos)
+      << saved.out;
+  EXPECT_EQ(saved.out.find("warning:"), std::string::npos) << saved.out;
   Process fit = Motionkb({"fit-steps", "walk-1.5", "--distance", "4.2", "--min-step", "0.5",
                           "--max-step", "0.9", "-o", temp_.File("fit.glb"), "--json"});
   ASSERT_EQ(fit.exit_code, 0) << fit.err;

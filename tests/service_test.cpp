@@ -1288,6 +1288,11 @@ TEST_F(ServiceTest, BlendSynthMeetsTheTargetSpeedAndNamesBadFields) {
     EXPECT_EQ(s["clip"].get<std::string>().rfind("synthetic-walk-", 0), 0u) << s;
   }
   EXPECT_NEAR(weights, 1.0, 1e-9);
+  // The viewer measures, spelled as the command line's: as good as the sources.
+  ASSERT_TRUE(out.contains("viewer")) << out;
+  EXPECT_FALSE(out["viewer"]["worse_than_sources"].get<bool>()) << out["viewer"];
+  EXPECT_TRUE(out["viewer"]["warnings"].empty()) << out["viewer"];
+  EXPECT_LT(out["viewer"]["facing_vs_travel_deg"]["median"].get<double>(), 10.0);
   const json& clip = out["clip"];
   EXPECT_EQ(clip["format"], "motionkb-clip");
   EXPECT_EQ(clip["frames"]["root_positions"].size(), out["frames"].get<size_t>());

@@ -222,6 +222,8 @@ class VariantSynthesisTest : public ::testing::Test {
     Judged j;
     if (!r.ok()) return j;
     EXPECT_TRUE(r->clip.Validate(r->skeleton).ok());
+    // The synthesis's own summary judges as this test does, and finds nothing worse.
+    EXPECT_FALSE(r->viewer.worse()) << type << " at " << speed << ": " << r->viewer.warnings[0];
     const SkeletonFeet feet = DetectFeet(r->skeleton);
     auto out = MeasureBodyMotion(r->skeleton, r->clip, feet);
     EXPECT_TRUE(out.ok());
