@@ -206,6 +206,7 @@ class VariantSynthesisTest : public ::testing::Test {
     std::string worst_joint;
     double floor_step = 0.0, sources_floor_step = 0.0;  // m per frame (at the result's rate)
     std::string facing_samples;
+    std::vector<std::string> summary_warnings;  // the synthesis's own (SynthesisResult::viewer)
   };
 
   // Synthesizes and judges the output against its sources, from the frames.
@@ -222,8 +223,7 @@ class VariantSynthesisTest : public ::testing::Test {
     Judged j;
     if (!r.ok()) return j;
     EXPECT_TRUE(r->clip.Validate(r->skeleton).ok());
-    // The synthesis's own summary judges as this test does, and finds nothing worse.
-    EXPECT_FALSE(r->viewer.worse()) << type << " at " << speed << ": " << r->viewer.warnings[0];
+
     const SkeletonFeet feet = DetectFeet(r->skeleton);
     auto out = MeasureBodyMotion(r->skeleton, r->clip, feet);
     EXPECT_TRUE(out.ok());
@@ -254,6 +254,7 @@ class VariantSynthesisTest : public ::testing::Test {
           std::max(j.sources_floor_step,
                    MaxFloorStep(TrackOf(*skeleton, *clip), s.first_frame, s.last_frame) * rate);
     }
+    j.summary_warnings = r->viewer.warnings;
     j.worst_step_excess = -1e9;
     for (size_t k = 0; k < source_steps.size(); ++k) {
       const double excess = out->joint_steps[k] - source_steps[k];
@@ -274,11 +275,21 @@ class VariantSynthesisTest : public ::testing::Test {
     return j;
   }
 
-  static void ExpectLikeItsSources(const Judged& j, const std::string& what) {
+  // `step_margin_deg` is the 5 except where a known gap is named at the call.
+  static void ExpectLikeItsSources(const Judged& j, const std::string& what,
+                                   double step_margin_deg = 5.0) {
     EXPECT_NEAR(j.facing_median, j.sources_facing_median, 10.0 * kDeg) << what;
     EXPECT_LE(j.facing_p95, j.sources_facing_max + 10.0 * kDeg) << what;
-    EXPECT_LE(j.worst_step_excess, 5.0 * kDeg) << what << ": joint " << j.worst_joint;
+    EXPECT_LE(j.worst_step_excess, step_margin_deg * kDeg) << what << ": joint " << j.worst_joint;
     EXPECT_LE(j.floor_step, j.sources_floor_step + 0.02) << what;
+    // The synthesis's own summary judges as this test does: it warns exactly when a joint is
+    // more than 5 degrees over (the facing being within bounds, checked above).
+    const bool over = j.worst_step_excess > 5.0 * kDeg;
+    EXPECT_EQ(!j.summary_warnings.empty(), over)
+        << what << ": " << (j.summary_warnings.empty() ? "no warning" : j.summary_warnings[0]);
+    if (over && !j.summary_warnings.empty()) {
+      EXPECT_NE(j.summary_warnings.back().find(j.worst_joint), std::string::npos) << what;
+    }
   }
 
   static testing::TempDir* temp_;
@@ -325,6 +336,24 @@ TEST_F(VariantSynthesisTest, BandaiTurnedByAnyAngleAtEitherJoint) {
     ExpectLikeItsSources(Run("turned/walk", speed), "turned walk " + std::to_string(speed));
   }
   ExpectLikeItsSources(Run("turned/run", 2.8), "turned run");
+}
+
+TEST_F(VariantSynthesisTest, BandaiBackwardAndSidewaysWalks) {
+  MOTIONKB_REQUIRE_VARIANTS_OF_BANDAI();
+  // Known gap, not of the character frame: the backward walks' left knee (LowerLeg_L) steps
+  // 8.3 deg per frame over its sources', the same whether the sources were turned or not and
+  // 0 without foot planting: planting backward contacts (toe first) is not solved yet. The
+  // summary warns about it (checked in ExpectLikeItsSources); the bound here is 10 deg.
+  const Judged as_recorded = Run("bandai/walk-back", 0.8);
+  ExpectLikeItsSources(as_recorded, "walk-back as recorded", 10.0);
+  for (const char* group : {"turned/walk-back", "flipped/walk-back"}) {
+    const Judged j = Run(group, 0.8);
+    ExpectLikeItsSources(j, group, 10.0);
+    // Turning the sources changes nothing a viewer sees.
+    EXPECT_NEAR(j.facing_median, as_recorded.facing_median, 1.0 * kDeg) << group;
+    EXPECT_NEAR(j.worst_step_excess, as_recorded.worst_step_excess, 1.0 * kDeg) << group;
+  }
+  ExpectLikeItsSources(Run("turned/walk-left", 0.7), "turned walk-left");
 }
 
 }  // namespace
