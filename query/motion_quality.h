@@ -67,8 +67,8 @@ struct MotionQuality {
 // reported (continuity.finite false, note set), not an error.
 Result<MotionQuality> MeasureMotionQuality(const Skeleton& skeleton, const Clip& clip);
 
-// What a viewer judges of a moving body, measured from world positions (docs/blending.md,
-// "Facing and rotation steps"). Facing is the hips' heading (forward = (left hip - right hip)
+// What a viewer judges of a moving body, measured from world positions (docs/locomotion.md,
+// "What a viewer sees"). Facing is the hips' heading (forward = (left hip - right hip)
 // x up, as the analysis has it); travel is the pelvis's floor-plane direction over a window
 // of kTravelWindowSeconds centred on the frame (clamped to the clip), so that the side-to-side
 // sway of a step does not count. Frames whose pelvis moves slower than the analysis's
