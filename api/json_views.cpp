@@ -120,6 +120,31 @@ json SynthSourceJson(const WeightedSegment& source) {
           {"weight", source.weight}};
 }
 
+json ViewerJson(const Skeleton& skeleton, const AgainstSources& v) {
+  const FacingTravelReport& f = v.result.facing;
+  const int j = v.worst_joint;
+  const bool named = j >= 0 && j < skeleton.joint_count();
+  return {{"facing_vs_travel_deg",
+           {{"median", f.median_rad * kDegPerRad},
+            {"p95", f.p95_rad * kDegPerRad},
+            {"max", f.max_rad * kDegPerRad},
+            {"max_frame", f.max_frame},
+            {"frames", f.frames},
+            {"sources_median", v.sources_facing_median_rad * kDegPerRad},
+            {"sources_max", v.sources_facing_max_rad * kDegPerRad}}},
+          {"facing_step_deg",
+           {{"max", f.max_facing_step_rad * kDegPerRad},
+            {"frame", f.max_facing_step_frame},
+            {"sources_max", v.sources_facing_step_rad * kDegPerRad}}},
+          {"joint_step_deg",
+           {{"joint", named ? json(skeleton.joints[j].name) : json(nullptr)},
+            {"max", named ? json(v.result.joint_steps[j] * kDegPerRad) : json(nullptr)},
+            {"sources_max", named ? json(v.sources_joint_steps[j] * kDegPerRad) : json(nullptr)},
+            {"joints_over", v.joints_over}}},
+          {"worse_than_sources", v.worse()},
+          {"warnings", v.warnings}};
+}
+
 json SynthesisJson(const SynthesisRequest& request, const SynthesisResult& r) {
   json sources = json::array();
   for (const WeightedSegment& s : r.sources) sources.push_back(SynthSourceJson(s));
@@ -155,7 +180,8 @@ json SynthesisJson(const SynthesisRequest& request, const SynthesisResult& r) {
            {{"mean", Number(r.skate.mean_cm)},
             {"max", Number(r.skate.max_cm)},
             {"contacts", r.skate.contacts},
-            {"worst_source_mean", Number(r.worst_source_skate_cm)}}}};
+            {"worst_source_mean", Number(r.worst_source_skate_cm)}}},
+          {"viewer", ViewerJson(r.skeleton, r.viewer)}};
 }
 
 std::string LimitSummary(const FileReport& file, LimitPolicy policy) {

@@ -173,5 +173,7 @@ motionkb_test(variants_tests
   clip_variants_test.cpp
   motion_carrier_test.cpp
   step_control_variants_test.cpp
+  facing_measures_test.cpp
+  synthesis_variants_test.cpp
 )
 target_link_libraries(variants_tests PRIVATE motionkb_test_variants motionkb_api)
