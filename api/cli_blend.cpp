@@ -224,13 +224,9 @@ int CmdTransition(const std::string& library_path, bool as_json, const BlendComm
   if (!la.ok()) return Fail(la.status());
   auto lb = LoadClip(**library, name_b);
   if (!lb.ok()) return Fail(lb.status());
-  if (la->info.skeleton_id != lb->info.skeleton_id) {
-    return Fail("clips '" + name_a + "' and '" + name_b + "' animate different skeletons (#" +
-                std::to_string(la->info.skeleton_id) + " and #" +
-                std::to_string(lb->info.skeleton_id) + "); a transition needs one skeleton");
-  }
   TransitionInfo info;
-  auto clip = Transition(la->clip, frame_a, lb->clip, frame_b, la->skeleton, *options, &info);
+  auto clip = TransitionAcross(la->clip, frame_a, la->skeleton, lb->clip, frame_b, lb->skeleton,
+                               *options, &info);
   if (!clip.ok()) return Fail(clip.status());
   auto quality = MeasureMotionQuality(la->skeleton, *clip);
   if (!quality.ok()) return Fail(quality.status());

@@ -26,6 +26,7 @@
 #include "db/group_path.h"
 #include "db/joint_limits.h"
 #include "db/keyframe_clip.h"
+#include "db/retarget.h"
 #include "importers/bvh_reader.h"
 #include "importers/gltf_reader.h"
 #include "importers/json_clip.h"
@@ -1068,15 +1069,17 @@ Problem BlendTransition(Service::Impl& impl, Service::Impl::Call& call, const js
     if (Problem p = ReadClipAtFrame(*snapshot, body, "from", a, frame_a)) return p;
     if (Problem p = ReadClipAtFrame(*snapshot, body, "to", b, frame_b)) return p;
   }
-  if (a.info.skeleton_id != b.info.skeleton_id) {
+  if (!a.skeleton.SameJoints(b.skeleton)) {
     return BadRequest("field 'to.clip': clips '" + a.info.name + "' and '" + b.info.name +
-                          "' animate different skeletons (#" + std::to_string(a.info.skeleton_id) +
-                          " and #" + std::to_string(b.info.skeleton_id) +
-                          "); a transition needs one skeleton",
+                          "' animate skeletons of other joints (#" +
+                          std::to_string(a.info.skeleton_id) + " and #" +
+                          std::to_string(b.info.skeleton_id) +
+                          ": joint names or parents differ); a transition needs the same joints",
                       "to.clip");
   }
   TransitionInfo info;
-  auto clip = Transition(a.clip, frame_a, b.clip, frame_b, a.skeleton, *options, &info);
+  auto clip = TransitionAcross(a.clip, frame_a, a.skeleton, b.clip, frame_b, b.skeleton, *options,
+                               &info);
   if (!clip.ok()) return FromStatus(clip.status());
   auto quality = MeasureMotionQuality(a.skeleton, *clip);
   if (!quality.ok()) return FromStatus(quality.status());
@@ -2373,11 +2376,20 @@ Problem Service::Impl::Blend(Call& call) {
         if (Problem p = LoadClip(*snapshot, source["clip"], FieldPath(at, "clip"), loaded)) {
           return p;
         }
-        if (!clips.empty() && !clips.front().skeleton.SameStructure(loaded.skeleton, 1e-4f)) {
+        if (!clips.empty() && !clips.front().skeleton.SameJoints(loaded.skeleton)) {
           return BadRequest("field '" + FieldPath(at, "clip") + "': clip '" + loaded.info.name +
-                                "' has another skeleton than '" + clips.front().info.name +
-                                "' (blended poses need one skeleton)",
+                                "' has a skeleton of other joints than '" +
+                                clips.front().info.name +
+                                "' (joint names or parents differ; blended poses need the same "
+                                "joints)",
                             FieldPath(at, "clip"));
+        }
+        // Another performer of the same rig: the first clip's skeleton (offsets) wins.
+        if (!clips.empty() && loaded.info.skeleton_id != clips.front().info.skeleton_id) {
+          auto carried = CarryClipOnto(loaded.clip, loaded.skeleton, clips.front().skeleton);
+          if (!carried.ok()) return FromStatus(carried.status());
+          loaded.clip = std::move(carried).value();
+          loaded.skeleton = clips.front().skeleton;
         }
         found = by_name.emplace(key, clips.size()).first;
         clips.push_back(std::move(loaded));

@@ -17,6 +17,7 @@ add_library(motionkb_db
   library_analysis.cpp
   library_schema.cpp
   names.cpp
+  retarget.cpp
   skeleton.cpp
   sqlite.cpp
   status.cpp

@@ -72,16 +72,20 @@ Status Skeleton::Validate() const {
   return Status::Ok();
 }
 
-bool Skeleton::SameStructure(const Skeleton& other, float tolerance) const {
-  if (joints.size() != other.joints.size() || end_sites.size() != other.end_sites.size()) {
-    return false;
-  }
+bool Skeleton::SameJoints(const Skeleton& other) const {
+  if (joints.size() != other.joints.size()) return false;
   for (size_t i = 0; i < joints.size(); ++i) {
-    const Joint& a = joints[i];
-    const Joint& b = other.joints[i];
-    if (a.name != b.name || a.parent != b.parent || !Near(a.offset, b.offset, tolerance)) {
+    if (joints[i].name != other.joints[i].name || joints[i].parent != other.joints[i].parent) {
       return false;
     }
+  }
+  return true;
+}
+
+bool Skeleton::SameStructure(const Skeleton& other, float tolerance) const {
+  if (!SameJoints(other) || end_sites.size() != other.end_sites.size()) return false;
+  for (size_t i = 0; i < joints.size(); ++i) {
+    if (!Near(joints[i].offset, other.joints[i].offset, tolerance)) return false;
   }
   for (size_t i = 0; i < end_sites.size(); ++i) {
     if (end_sites[i].parent != other.end_sites[i].parent ||

@@ -50,6 +50,11 @@ struct Skeleton {
   // Same joint names and parents, offsets and end sites within `tolerance` metres: such
   // skeletons share one library record.
   bool SameStructure(const Skeleton& other, float tolerance) const;
+  // Same joint names and parents, in the same order: the rule for every job that combines
+  // clips of two skeleton records (transition, blend, synthesis). Offsets may differ (two
+  // performers of one rig); such a clip is carried onto the other record with
+  // CarryClipOnto (db/retarget.h) before its frames are mixed.
+  bool SameJoints(const Skeleton& other) const;
 };
 
 }  // namespace motionkb

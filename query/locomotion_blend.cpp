@@ -121,16 +121,6 @@ double Duty(const PreparedCycle& p, const ClipAnalysis& analysis, Side side, dou
   return fallback;
 }
 
-bool SameStructure(const Skeleton& a, const Skeleton& b) {
-  if (a.joint_count() != b.joint_count()) return false;
-  for (int j = 0; j < a.joint_count(); ++j) {
-    if (a.joints[j].parent != b.joints[j].parent || a.joints[j].name != b.joints[j].name) {
-      return false;
-    }
-  }
-  return true;
-}
-
 // The blended contacts as frames: for each foot, the frames whose phase lies in an onset's
 // [on, on + duty] (left onsets at integer phases, right at halves).
 std::vector<PlantContact> BlendedContacts(const std::vector<double>& phases, double duty_left,
@@ -270,7 +260,7 @@ Result<Clip> BlendCycles(std::span<const PreparedCycle> sources, std::span<const
     if (s.clip == nullptr || s.skeleton == nullptr) {
       return Status::InvalidArgument("a source cycle is not prepared (PrepareCycle)");
     }
-    if (!SameStructure(*s.skeleton, skeleton)) {
+    if (!s.skeleton->SameJoints(skeleton)) {
       return Status::InvalidArgument("clip '" + s.clip->name +
                                      "' animates a skeleton with other joints than clip '" +
                                      main.clip->name + "'; blended sources share one skeleton");

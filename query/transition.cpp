@@ -10,6 +10,7 @@
 #include "db/clip_analysis.h"
 #include "db/feet.h"
 #include "db/forward_kinematics.h"
+#include "db/retarget.h"
 #include "query/foot_planting.h"
 #include "query/phase.h"
 #include "query/pose.h"
@@ -263,7 +264,8 @@ Result<Clip> Transition(const Clip& a, int frame_a, const Clip& b, int frame_b,
   if (a.skeleton_id != 0 && b.skeleton_id != 0 && a.skeleton_id != b.skeleton_id) {
     return Status::InvalidArgument(
         "clips '" + a.name + "' and '" + b.name + "' animate different skeletons (#" +
-        std::to_string(a.skeleton_id) + " and #" + std::to_string(b.skeleton_id) + ")");
+        std::to_string(a.skeleton_id) + " and #" + std::to_string(b.skeleton_id) +
+        "); carry one onto the other's skeleton first (TransitionAcross)");
   }
   if (frame_a < 0 || frame_a >= a.frame_count()) {
     return Status::InvalidArgument(FrameRangeError("from", a, frame_a));
@@ -495,6 +497,32 @@ Result<Clip> Transition(const Clip& a, int frame_a, const Clip& b, int frame_b,
   }
   if (info != nullptr) *info = facts;
   return out;
+}
+
+Result<Clip> TransitionAcross(const Clip& a, int frame_a, const Skeleton& skeleton_a, const Clip& b,
+                              int frame_b, const Skeleton& skeleton_b,
+                              const TransitionOptions& options, TransitionInfo* info) {
+  if (!skeleton_a.SameJoints(skeleton_b)) {
+    return Status::InvalidArgument(
+        "clips '" + a.name + "' and '" + b.name + "' animate skeletons of other joints (#" +
+        std::to_string(skeleton_a.id) + " '" + skeleton_a.name + "' and #" +
+        std::to_string(skeleton_b.id) + " '" + skeleton_b.name +
+        "': joint names or parents differ); a transition needs the "
+        "same joints");
+  }
+  if (a.skeleton_id == b.skeleton_id || a.skeleton_id == 0 || b.skeleton_id == 0) {
+    return Transition(a, frame_a, b, frame_b, skeleton_a, options, info);
+  }
+  if (skeleton_a.SameStructure(skeleton_b, 0.0f)) {  // two records of one body (e.g. units)
+    Clip same = b;
+    same.skeleton_id = a.skeleton_id;
+    return Transition(a, frame_a, same, frame_b, skeleton_a, options, info);
+  }
+  auto carried = CarryClipOnto(b, skeleton_b, skeleton_a);
+  if (!carried.ok())
+    return Status(carried.status().code(), "clip '" + b.name + "': " + carried.status().message());
+  carried->skeleton_id = a.skeleton_id;
+  return Transition(a, frame_a, *carried, frame_b, skeleton_a, options, info);
 }
 
 }  // namespace motionkb

@@ -57,12 +57,21 @@ struct TransitionInfo {
 // the transition (TransitionOptions::plant_feet). Where A or B run out of frames
 // during the transition their last pose holds and the motion root keeps its last velocity.
 // kInvalidArgument when the clips' joint counts (or skeleton ids, when both are set) differ
-// from each other or the skeleton, a frame is out of range (the message names the clip and its
-// frame count), or an option is out of range (naming it). The result is named
-// "A->B", its skeleton_id is A's.
+// from each other or the skeleton (clips of two records: TransitionAcross), a frame is out of range
+// (the message names the clip and its frame count), or an option is out of range (naming it). The
+// result is named "A->B", its skeleton_id is A's.
 Result<Clip> Transition(const Clip& a, int frame_a, const Clip& b, int frame_b,
                         const Skeleton& skeleton, const TransitionOptions& options,
                         TransitionInfo* info = nullptr);
+
+// A transition between clips of two skeleton records of the same joints (Skeleton::SameJoints:
+// two performers of one rig, or one record). The result is on `skeleton_a` (A's offsets win):
+// B is carried onto it first (CarryClipOnto, db/retarget.h: its root path scaled to A's leg
+// length, its joint translations moved to A's rest offsets), then Transition. kInvalidArgument
+// naming both clips and skeletons when the joints differ, or Transition's errors.
+Result<Clip> TransitionAcross(const Clip& a, int frame_a, const Skeleton& skeleton_a, const Clip& b,
+                              int frame_b, const Skeleton& skeleton_b,
+                              const TransitionOptions& options, TransitionInfo* info = nullptr);
 
 // The offset decay used by inertialization: the remaining fraction of an offset x0 with
 // offset velocity v0 after t seconds, x(t) = exp(-y t) (x0 + (v0 + y x0) t), y = 1.678347 / h,

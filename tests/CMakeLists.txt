@@ -167,5 +167,6 @@ target_link_libraries(motionkb_test_variants PUBLIC motionkb_test_support motion
 target_precompile_headers(motionkb_test_variants REUSE_FROM motionkb_test_support)
 motionkb_test(variants_tests
   clip_variants_test.cpp
+  compat_test.cpp
 )
 target_link_libraries(variants_tests PRIVATE motionkb_test_variants motionkb_api)
