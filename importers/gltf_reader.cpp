@@ -306,11 +306,16 @@ uint32_t IndexValue(const unsigned char* p, int component_type) {
 
 class Reader {
  public:
+  // `skin_index` >= 0 reads that skin whatever options.skin says, and only the animations
+  // that animate it: those of other skins are left without a note, and a skin no animation
+  // animates gives no clips rather than an error (ParseGltfCharacters reads every skin so).
   Reader(const Model& model, std::string_view label, std::string_view bytes,
-         const GltfImportOptions& options)
-      : model_(model), label_(label), bytes_(bytes), options_(options) {}
+         const GltfImportOptions& options, int skin_index = -1)
+      : model_(model), label_(label), bytes_(bytes), options_(options), skin_index_(skin_index) {}
 
   Result<ImportedMotions> Run();
+  // The animations Run made clips of, by index.
+  const std::vector<int>& animations_read() const { return animations_read_; }
 
  private:
   Status Error(const std::string& message) const {
@@ -337,6 +342,8 @@ class Reader {
   std::string label_;
   std::string_view bytes_;
   const GltfImportOptions& options_;
+  const int skin_index_;
+  std::vector<int> animations_read_;
 
   std::vector<int> parent_;                // [node]: parent node or -1
   std::vector<int> joint_nodes_;           // [joint]: node
@@ -540,7 +547,9 @@ Status Reader::ChooseSeeds(std::vector<int>& seeds, int& skin) {
   }
   skin = -1;
   if (!model_.skins.empty()) {
-    if (options_.skin.empty()) {
+    if (skin_index_ >= 0) {
+      skin = skin_index_;
+    } else if (options_.skin.empty()) {
       skin = 0;
       if (model_.skins.size() > 1) {
         std::string names;
@@ -1021,6 +1030,7 @@ Status Reader::ReadAnimation(int index, ImportedMotions& out) {
     }
     tracks.push_back(std::move(track));
   }
+  if (tracks.empty() && skin_index_ >= 0) return Status::Ok();  // another skin's
   if (!scaled.empty()) {
     out.notes.push_back(label + ": scale tracks on " + std::to_string(scaled.size()) +
                         " joint(s) ignored (first: '" + scaled.front() + "')");
@@ -1113,6 +1123,7 @@ Status Reader::ReadAnimation(int index, ImportedMotions& out) {
     clip.content_hash = *facts.content_hash;
   }
   out.clips.push_back(std::move(clip));
+  animations_read_.push_back(index);
   return Status::Ok();
 }
 
@@ -1152,6 +1163,10 @@ Result<ImportedMotions> Reader::Run() {
   for (size_t a = 0; a < model_.animations.size(); ++a) {
     MOTIONKB_RETURN_IF_ERROR(ReadAnimation(static_cast<int>(a), out));
   }
+  if (out.clips.empty() && skin_index_ >= 0) {
+    out.skeleton = std::move(skeleton_);
+    return out;
+  }
   if (out.clips.empty()) {
     return Error(model_.animations.empty() ? "the file has no animations"
                                            : "no animation of the file animates the skeleton");
@@ -1175,11 +1190,9 @@ Result<ImportedMotions> Reader::Run() {
   return out;
 }
 
-}  // namespace
-
-Result<ImportedMotions> ParseGltf(std::string_view bytes, std::string_view file_label,
-                                  const std::string& base_dir, const GltfImportOptions& options) {
-  const std::string label(file_label);
+// The parsed model of glTF bytes; errors name `label`.
+Status LoadModel(std::string_view bytes, const std::string& label, const std::string& base_dir,
+                 Model& model) {
   if (bytes.size() > std::numeric_limits<uint32_t>::max()) {
     return Status::InvalidArgument(label + ": glTF files of 4 GiB or more are not supported");
   }
@@ -1192,7 +1205,6 @@ Result<ImportedMotions> ParseGltf(std::string_view bytes, std::string_view file_
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(SkipImage, nullptr);
   loader.SetFsCallbacks({FileExistsInBase, KeepPath, ReadFileInBase, RefuseWrite, &context});
-  Model model;
   std::string error, warning;
   bool loaded = false;
   try {
@@ -1211,8 +1223,95 @@ Result<ImportedMotions> ParseGltf(std::string_view bytes, std::string_view file_
     return Status::InvalidArgument(
         label + ": not a readable glTF file: " + FirstLine(error.empty() ? warning : error));
   }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Result<ImportedMotions> ParseGltf(std::string_view bytes, std::string_view file_label,
+                                  const std::string& base_dir, const GltfImportOptions& options) {
+  const std::string label(file_label);
+  Model model;
+  MOTIONKB_RETURN_IF_ERROR(LoadModel(bytes, label, base_dir, model));
   Reader reader(model, label, bytes, options);
   return reader.Run();
+}
+
+Result<std::vector<ImportedMotions>> ParseGltfCharacters(std::string_view bytes,
+                                                         std::string_view file_label,
+                                                         const std::string& base_dir,
+                                                         const GltfImportOptions& options) {
+  const std::string label(file_label);
+  Model model;
+  MOTIONKB_RETURN_IF_ERROR(LoadModel(bytes, label, base_dir, model));
+  std::vector<ImportedMotions> out;
+  if (model.skins.size() < 2 || !options.skin.empty()) {
+    Reader reader(model, label, bytes, options);
+    auto one = reader.Run();
+    if (!one.ok()) return one.status();
+    out.push_back(std::move(one).value());
+    return out;
+  }
+  std::string names;
+  for (size_t s = 0; s < model.skins.size(); ++s) {
+    names += (s ? ", '" : "'") + model.skins[s].name + "'";
+  }
+  std::vector<std::string> notes = {"the file has " + std::to_string(model.skins.size()) +
+                                    " skins (" + names + "); imported each as its own skeleton"};
+  std::vector<bool> read(model.animations.size(), false);
+  for (size_t s = 0; s < model.skins.size(); ++s) {
+    Reader reader(model, label, bytes, options, static_cast<int>(s));
+    auto character = reader.Run();
+    if (!character.ok()) return character.status();
+    for (int a : reader.animations_read()) read[a] = true;
+    notes.insert(notes.end(), character->notes.begin(), character->notes.end());
+    character->notes.clear();
+    if (character->clips.empty()) {
+      notes.push_back("skin " + std::to_string(s) + " ('" + model.skins[s].name +
+                      "') has no animation; not imported");
+      continue;
+    }
+    out.push_back(std::move(character).value());
+  }
+  for (size_t a = 0; a < read.size(); ++a) {
+    if (read[a]) continue;
+    const std::string& name = model.animations[a].name;
+    notes.push_back("animation " + std::to_string(a) + (name.empty() ? "" : " ('" + name + "')") +
+                    " animates no joint of any skin; skipped");
+  }
+  if (out.empty()) {
+    return Status::InvalidArgument(label + ": " +
+                                   (model.animations.empty()
+                                        ? "the file has no animations"
+                                        : "no animation of the file animates any of its skins"));
+  }
+  // Clip names unique within the file, across its characters too.
+  std::unordered_set<std::string> taken;
+  for (ImportedMotions& character : out) {
+    for (Clip& clip : character.clips) {
+      if (taken.insert(clip.name).second) continue;
+      std::string renamed;
+      for (int k = 2; renamed.empty() || taken.count(renamed); ++k) {
+        renamed = clip.name + "_" + std::to_string(k);
+      }
+      notes.push_back("two animations are named '" + clip.name + "'; the second became '" +
+                      renamed + "'");
+      clip.name = renamed;
+      taken.insert(renamed);
+    }
+  }
+  out.front().notes = std::move(notes);
+  return out;
+}
+
+Result<std::vector<ImportedMotions>> ReadGltfCharacters(const std::string& path,
+                                                        const GltfImportOptions& options) {
+  auto bytes = ReadFileBytes(path);
+  if (!bytes.ok()) return bytes.status();
+  const fs::path file(path);
+  std::string base = file.parent_path().string();
+  if (base.empty()) base = ".";
+  return ParseGltfCharacters(*bytes, path, base, options);
 }
 
 Result<ImportedMotions> ReadGltfFile(const std::string& path, const GltfImportOptions& options) {

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "db/status.h"
 #include "db/work_limits.h"
@@ -44,5 +45,18 @@ Result<ImportedMotions> ReadGltfFile(const std::string& path,
 Result<ImportedMotions> ParseGltf(std::string_view bytes, std::string_view file_label,
                                   const std::string& base_dir,
                                   const GltfImportOptions& options = {});
+
+// Every character of the file: for a file of several skins (and no GltfImportOptions::skin),
+// one ImportedMotions per skin that some animation animates, in skin order, each with the
+// clips of the animations that animate it (what `motionkb export` writes for clips of several
+// skeletons comes back whole); clip names are unique across them. The file's notes (which
+// skins were read, animations of no skin, skins without animations) are on the first.
+// Otherwise (one skin, no skin, or a skin named) ParseGltf's one character.
+Result<std::vector<ImportedMotions>> ParseGltfCharacters(std::string_view bytes,
+                                                         std::string_view file_label,
+                                                         const std::string& base_dir,
+                                                         const GltfImportOptions& options = {});
+Result<std::vector<ImportedMotions>> ReadGltfCharacters(const std::string& path,
+                                                        const GltfImportOptions& options = {});
 
 }  // namespace motionkb
