@@ -1071,15 +1071,15 @@ Problem BlendTransition(Service::Impl& impl, Service::Impl::Call& call, const js
   }
   if (!a.skeleton.SameJoints(b.skeleton)) {
     return BadRequest("field 'to.clip': clips '" + a.info.name + "' and '" + b.info.name +
-                          "' animate skeletons of other joints (#" +
-                          std::to_string(a.info.skeleton_id) + " and #" +
-                          std::to_string(b.info.skeleton_id) +
-                          ": joint names or parents differ); a transition needs the same joints",
+                          "' animate different skeletons (#" + std::to_string(a.info.skeleton_id) +
+                          " and #" + std::to_string(b.info.skeleton_id) +
+                          ") whose joint names or parents differ; a transition needs the same "
+                          "joints",
                       "to.clip");
   }
   TransitionInfo info;
-  auto clip = TransitionAcross(a.clip, frame_a, a.skeleton, b.clip, frame_b, b.skeleton, *options,
-                               &info);
+  auto clip =
+      TransitionAcross(a.clip, frame_a, a.skeleton, b.clip, frame_b, b.skeleton, *options, &info);
   if (!clip.ok()) return FromStatus(clip.status());
   auto quality = MeasureMotionQuality(a.skeleton, *clip);
   if (!quality.ok()) return FromStatus(quality.status());

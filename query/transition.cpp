@@ -504,11 +504,10 @@ Result<Clip> TransitionAcross(const Clip& a, int frame_a, const Skeleton& skelet
                               const TransitionOptions& options, TransitionInfo* info) {
   if (!skeleton_a.SameJoints(skeleton_b)) {
     return Status::InvalidArgument(
-        "clips '" + a.name + "' and '" + b.name + "' animate skeletons of other joints (#" +
+        "clips '" + a.name + "' and '" + b.name + "' animate different skeletons (#" +
         std::to_string(skeleton_a.id) + " '" + skeleton_a.name + "' and #" +
         std::to_string(skeleton_b.id) + " '" + skeleton_b.name +
-        "': joint names or parents differ); a transition needs the "
-        "same joints");
+        "') whose joint names or parents differ; a transition needs the same joints");
   }
   if (a.skeleton_id == b.skeleton_id || a.skeleton_id == 0 || b.skeleton_id == 0) {
     return Transition(a, frame_a, b, frame_b, skeleton_a, options, info);
