@@ -82,11 +82,12 @@ std::string TagsText(const std::map<std::string, std::string>& tags) {
   return out.empty() ? "(none)" : out;
 }
 
-std::string UnitName(float scale) {
+// `show`'s words for a unit; the others by importers/bvh_reader.h UnitName ("CMU unit").
+std::string UnitWords(float scale) {
   if (scale == 1.0f) return "metres";
   if (scale == 0.01f) return "centimetres";
   if (scale == 0.001f) return "millimetres";
-  return std::to_string(scale) + " m per unit";
+  return UnitName(scale);
 }
 
 // ------------------------------------------------------------------ init
@@ -177,13 +178,14 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
     } else if (file.ok && file.clips.empty()) {
       std::fprintf(stderr, "skipped %s\n", file.path.c_str());
     } else if (file.ok) {
-      std::fprintf(stderr, "%s %s -> %s%s%s (%d frames)\n", file.unchanged ? "unchanged" : "ok",
+      std::fprintf(stderr, "%s %s -> %s%s%s (%d frames)%s\n", file.unchanged ? "unchanged" : "ok",
                    file.path.c_str(), file.group.empty() ? "" : (file.group + "/").c_str(),
                    file.clip_name.c_str(),
                    file.clips.size() > 1
                        ? (" and " + std::to_string(file.clips.size() - 1) + " more clips").c_str()
                        : "",
-                   file.frames);
+                   file.frames,
+                   file.unit_detected ? (", unit " + file.unit + " (detected)").c_str() : "");
     } else {
       std::fprintf(stderr, "FAILED %s\n", file.error.c_str());
     }
@@ -216,6 +218,9 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
         entry["group"] = file.group;
         entry["frames"] = file.frames;
         entry["unchanged"] = file.unchanged;
+        entry["unit"] = file.unit;
+        entry["unit_scale"] = file.unit_scale;
+        entry["unit_detected"] = file.unit_detected;
       } else {
         entry["error"] = file.error;
       }
@@ -363,7 +368,7 @@ int CmdShow(const Globals& g, const std::string& name) {
               FormatDuration(info->duration_seconds()).c_str());
   std::printf("skeleton      #%lld %s: %d joints, %zu end sites, imported from %s\n",
               static_cast<long long>(skeleton->id), skeleton->name.c_str(), skeleton->joint_count(),
-              skeleton->end_sites.size(), UnitName(skeleton->unit_scale).c_str());
+              skeleton->end_sites.size(), UnitWords(skeleton->unit_scale).c_str());
   std::string joint_names;
   for (const Joint& joint : skeleton->joints) {
     if (!joint_names.empty()) joint_names += ' ';

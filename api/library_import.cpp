@@ -68,9 +68,15 @@ Result<Skeleton> CsvSkeleton(Library& library, const std::string& path, const st
 
 // What a file holds: its skeleton and clips, and for clips baked from authored keys (JSON
 // keyframe documents) those keys, to be stored with them.
+// A glTF file of several characters holds several skeletons: motions.skeleton and `others`;
+// skeleton_of says whose each clip is.
 struct FileMotions {
   ImportedMotions motions;
   std::vector<std::optional<KeyframeClip>> keys;  // parallel to motions.clips
+  bool unit_detected = false;                     // a BVH file's unit came from GuessUnit
+  std::vector<Skeleton> others;
+  // Parallel to motions.clips: 0 for motions.skeleton, k + 1 for others[k]; empty: all 0.
+  std::vector<int> skeleton_of;
 };
 
 FileMotions OneClip(Skeleton skeleton, Clip clip) {
@@ -183,15 +189,27 @@ Result<FileMotions> ReadMotionFile(Library& library, BvhReader& reader,
       bvh.limits = options.work;
       auto motion = reader.ReadFile(path, bvh);
       if (!motion.ok()) return motion.status();
-      return OneClip(std::move(motion->skeleton), std::move(motion->clip));
+      FileMotions out = OneClip(std::move(motion->skeleton), std::move(motion->clip));
+      out.motions.notes = std::move(motion->notes);
+      out.unit_detected = motion->scale_detected;
+      return out;
     }
     case FileKind::kGltf: {
       GltfImportOptions gltf = options.gltf;
       gltf.limits = options.work;
-      auto motions = ReadGltfFile(path, gltf);
-      if (!motions.ok()) return motions.status();
+      auto characters = ReadGltfCharacters(path, gltf);
+      if (!characters.ok()) return characters.status();
       FileMotions out;
-      out.motions = std::move(motions).value();
+      out.motions = std::move(characters->front());
+      out.skeleton_of.assign(out.motions.clips.size(), 0);
+      for (size_t k = 1; k < characters->size(); ++k) {
+        ImportedMotions& more = (*characters)[k];
+        out.others.push_back(std::move(more.skeleton));
+        for (Clip& clip : more.clips) {
+          out.motions.clips.push_back(std::move(clip));
+          out.skeleton_of.push_back(static_cast<int>(k));
+        }
+      }
       out.keys.resize(out.motions.clips.size());
       return out;
     }
@@ -216,15 +234,16 @@ Result<FileMotions> ReadMotionFile(Library& library, BvhReader& reader,
                                  ".gltf, .glb, .csv or .json)");
 }
 
-// Applies options.limits to every clip to be written (not the `unchanged` ones) against the
-// stored skeleton's limits, filling the report's limit fields; an error (kReject) names the
-// clip, joint, frame and angle.
-Status ApplyLimits(const ImportOptions& options, const Skeleton& stored,
+// Applies options.limits to every clip to be written (not the `unchanged` ones) against its
+// stored skeleton's limits (`stored`: motions.skeleton's record, then those of `others`), filling
+// the report's limit fields; an error (kReject) names the clip, joint, frame and angle.
+Status ApplyLimits(const ImportOptions& options, const std::vector<Skeleton>& stored,
                    const std::vector<bool>& unchanged, FileMotions& file, FileReport& report) {
   for (size_t c = 0; c < file.motions.clips.size(); ++c) {
     if (unchanged[c]) continue;
     Clip& clip = file.motions.clips[c];
-    Status applied = ApplyLimitsToClip(options.limits, stored, clip, file.keys[c], report);
+    const Skeleton& skeleton = stored[file.skeleton_of.empty() ? 0 : file.skeleton_of[c]];
+    Status applied = ApplyLimitsToClip(options.limits, skeleton, clip, file.keys[c], report);
     if (!applied.ok()) {
       return Status(applied.code(), "clip '" + clip.name + "': " + applied.message());
     }
@@ -257,9 +276,13 @@ void ImportOne(Library& library, BvhReader& reader, const ImportOptions& options
   }
   ImportedMotions* motions = &file->motions;
   report.notes = motions->notes;
+  report.unit_scale = motions->skeleton.unit_scale;
+  report.unit = UnitName(report.unit_scale);
+  report.unit_detected = file->unit_detected;
   // Names that came from the file system need not be UTF-8 (db/utf8.h): read as Latin-1 where
   // they are not, as the library's text rule says.
   motions->skeleton.name = Utf8FromLatin1Bytes(motions->skeleton.name);
+  for (Skeleton& other : file->others) other.name = Utf8FromLatin1Bytes(other.name);
   for (Clip& clip : motions->clips) {
     clip.name = Utf8FromLatin1Bytes(clip.name);
     clip.source_file = Utf8FromLatin1Bytes(clip.source_file);
@@ -326,18 +349,23 @@ void ImportOne(Library& library, BvhReader& reader, const ImportOptions& options
     report.error = report.path + ": " + savepoint.status().message();
     return;
   }
-  auto skeleton_id = library.PutSkeleton(motions->skeleton);
-  if (!skeleton_id.ok()) {
-    report.error = report.path + ": " + skeleton_id.status().message();
-    return;
+  // Each skeleton's record; the stored record's limits rule (a skeleton stored before may have
+  // had limits set).
+  std::vector<Skeleton> stored;
+  for (size_t k = 0; k <= file->others.size(); ++k) {
+    auto skeleton_id = library.PutSkeleton(k == 0 ? motions->skeleton : file->others[k - 1]);
+    if (!skeleton_id.ok()) {
+      report.error = report.path + ": " + skeleton_id.status().message();
+      return;
+    }
+    auto record = library.GetSkeleton(*skeleton_id);
+    if (!record.ok()) {
+      report.error = report.path + ": " + record.status().message();
+      return;
+    }
+    stored.push_back(std::move(record).value());
   }
-  // The stored record's limits rule (a skeleton stored before may have had limits set).
-  auto stored = library.GetSkeleton(*skeleton_id);
-  if (!stored.ok()) {
-    report.error = report.path + ": " + stored.status().message();
-    return;
-  }
-  Status limited = ApplyLimits(options, *stored, unchanged, *file, report);
+  Status limited = ApplyLimits(options, stored, unchanged, *file, report);
   if (!limited.ok()) {
     report.error = report.path + ": " + limited.message();
     return;
@@ -345,10 +373,11 @@ void ImportOne(Library& library, BvhReader& reader, const ImportOptions& options
   for (size_t c = 0; c < motions->clips.size(); ++c) {
     if (unchanged[c]) continue;
     Clip& clip = motions->clips[c];
-    clip.skeleton_id = *skeleton_id;
+    const int64_t skeleton_id = stored[file->skeleton_of.empty() ? 0 : file->skeleton_of[c]].id;
+    clip.skeleton_id = skeleton_id;
     Result<int64_t> clip_id = int64_t{0};
     if (file->keys[c]) {
-      file->keys[c]->skeleton_id = *skeleton_id;
+      file->keys[c]->skeleton_id = skeleton_id;
       clip_id = library.PutKeyframeClip(*file->keys[c], {.replace = options.replace});
     } else {
       clip_id = library.PutClip(clip, {.replace = options.replace});

@@ -59,8 +59,16 @@ struct FileReport {
   std::string group;               // the first clip's
   int frames = 0;                  // over all its clips
   std::vector<std::string> notes;  // what the reader chose or ignored (glTF skins, tracks)
-  int written = 0;                 // clips stored; the others were unchanged
-  std::string error;               // the first error line when !ok
+  // The source's length unit (the skeleton's unit_scale, metres per unit) and its name ("cm",
+  // "CMU unit": importers/bvh_reader.h UnitName); unit_detected when a BVH file's unit was
+  // chosen from its rest pose (GuessUnit) rather than given (--scale). glTF files are metres
+  // (or what their extras say), JSON documents what their unit_scale says. With several
+  // skeletons (a glTF file of several characters), the first's.
+  std::string unit;
+  float unit_scale = 1.0f;
+  bool unit_detected = false;
+  int written = 0;    // clips stored; the others were unchanged
+  std::string error;  // the first error line when !ok
   // Joint angles outside the skeleton's limits, over the file's clips (before any clamping):
   // their count, and the first described ("clip 'walk': joint 'LeftLeg' frame 12: ...").
   int64_t limit_violations = 0;

@@ -2204,6 +2204,9 @@ Problem Service::Impl::Import(Call& call) {
       entry["group"] = file.group;
       entry["frames"] = file.frames;
       entry["unchanged"] = file.unchanged;
+      entry["unit"] = file.unit;
+      entry["unit_scale"] = file.unit_scale;
+      entry["unit_detected"] = file.unit_detected;
       json notes = json::array();
       for (const std::string& note : file.notes) notes.push_back(client_text(note));
       // What --limits did, as the CLI prints it (also as limit_violations, first_violation

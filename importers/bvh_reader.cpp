@@ -7,9 +7,13 @@
 #include <cstring>
 #include <filesystem>
 #include <glm/gtc/quaternion.hpp>
+#include <limits>
 #include <unordered_set>
+#include <utility>
 
 #include "db/content_hash.h"
+#include "db/feet.h"
+#include "db/retarget.h"
 #include "db/utf8.h"
 #include "importers/file_bytes.h"
 #include "importers/float_text.h"
@@ -144,7 +148,7 @@ void ConvertZUpToYUp(ImportedMotion& motion) {
 
 }  // namespace
 
-float DetectUnitScale(const Skeleton& skeleton) {
+float SizeRuleUnitScale(const Skeleton& skeleton) {
   // down[j]: the longest path from joint j down to a leaf below it; best: the longest
   // leaf-to-leaf path found so far, through a joint with at least two branches.
   const int n = skeleton.joint_count();
@@ -169,6 +173,84 @@ float DetectUnitScale(const Skeleton& skeleton) {
   if (best < 1000.0f) return 0.01f;
   return 0.001f;
 }
+
+namespace {
+
+struct UnitCandidate {
+  float metres_per_unit;
+  double penalty;  // added to the score: the rarer units must fit clearly better
+};
+constexpr UnitCandidate kUnitCandidates[] = {
+    {1.0f, 0.0},
+    {0.01f, 0.0},
+    {0.001f, 0.0},
+    {0.0254f, 0.2},
+    {static_cast<float>(0.0254 / 0.45), 0.2},
+    {0.3048f, 0.2},
+};
+constexpr double kMinHeight = 1.0, kMaxHeight = 2.3, kTypicalHeight = 1.7;  // m
+constexpr double kMinLeg = 0.4, kMaxLeg = 1.3, kTypicalLeg = 0.9;           // m
+
+std::string Metres(double metres) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g m", metres);
+  return text;
+}
+
+}  // namespace
+
+std::string UnitName(float metres_per_unit) {
+  for (const auto& [scale, name] :
+       {std::pair{1.0f, "m"}, std::pair{0.01f, "cm"}, std::pair{0.001f, "mm"},
+        std::pair{0.0254f, "inch"}, std::pair{static_cast<float>(0.0254 / 0.45), "CMU unit"},
+        std::pair{0.3048f, "foot"}}) {
+    if (metres_per_unit == scale) return name;
+  }
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g m", metres_per_unit);
+  return text;
+}
+
+UnitGuess GuessUnit(const Skeleton& skeleton) {
+  UnitGuess guess;
+  guess.height = RestHeight(skeleton);
+  const SkeletonFeet feet = DetectFeet(skeleton);
+  guess.leg = RestLegLength(skeleton, feet);
+  double best = std::numeric_limits<double>::infinity();
+  for (const UnitCandidate& c : kUnitCandidates) {
+    const double height = guess.height * c.metres_per_unit;
+    const double leg = guess.leg * c.metres_per_unit;
+    if (height < kMinHeight || height > kMaxHeight) continue;
+    if (feet.found() && (leg < kMinLeg || leg > kMaxLeg)) continue;
+    double score = std::abs(std::log(height / kTypicalHeight)) + c.penalty;
+    if (feet.found()) score += std::abs(std::log(leg / kTypicalLeg));
+    if (score < best) {
+      best = score;
+      guess.metres_per_unit = c.metres_per_unit;
+      guess.plausible = true;
+    }
+  }
+  if (!guess.plausible) {
+    guess.metres_per_unit = SizeRuleUnitScale(skeleton);
+    char measured[160];
+    std::snprintf(measured, sizeof measured, "the rest pose is %.4g units tall", guess.height);
+    std::string note = measured;
+    if (feet.found()) {
+      std::snprintf(measured, sizeof measured, " with legs of %.4g units", guess.leg);
+      note += measured;
+    }
+    note += ", a plausible human in none of m, cm, mm, inch, CMU unit, foot (1.0-2.3 m tall";
+    note += feet.found() ? ", legs 0.4-1.3 m)" : ")";
+    note += "; read as " + UnitName(guess.metres_per_unit) + " (" +
+            Metres(guess.height * guess.metres_per_unit) +
+            " tall); give --scale METRES_PER_UNIT if that is wrong";
+    guess.note = std::move(note);
+  }
+  guess.unit = UnitName(guess.metres_per_unit);
+  return guess;
+}
+
+float DetectUnitScale(const Skeleton& skeleton) { return GuessUnit(skeleton).metres_per_unit; }
 
 Result<ImportedMotion> BvhReader::ReadFile(const std::string& path,
                                            const BvhImportOptions& options) {
@@ -365,12 +447,15 @@ Result<ImportedMotion> BvhReader::Parse(std::string_view text, std::string_view 
   if (!valid.ok()) return Status::InvalidArgument(std::string(label) + ": " + valid.message());
   float scale = options.scale;
   if (scale == 0.0f) {
-    scale = DetectUnitScale(skeleton);
+    UnitGuess guess = GuessUnit(skeleton);
+    scale = guess.metres_per_unit;
     motion.scale_detected = true;
+    if (!guess.plausible) motion.notes.push_back(std::move(guess.note));
   } else if (!(scale > 0.0f) || !std::isfinite(scale)) {
     return Status::InvalidArgument("scale must be a positive number of metres per unit");
   }
   skeleton.unit_scale = scale;
+  motion.unit = UnitName(scale);
   for (Joint& joint : skeleton.joints) joint.offset *= scale;
   for (EndSite& site : skeleton.end_sites) site.offset *= scale;
 

@@ -26,10 +26,32 @@ struct BvhImportOptions {
   WorkLimits limits;
 };
 
-// Metres per unit guessed from a rest pose's size: the longest path between two leaves
-// (end sites or childless joints) is ~1.5-2 body heights for a human. Under 10 units it is
-// taken as metres, under 1000 as centimetres, else millimetres. `skeleton` is unscaled.
+// The unit a BVH file's lengths are in, chosen from the units motion-capture files use: the
+// one that makes the rest pose a plausible human (docs/bvh.md, "Units").
+struct UnitGuess {
+  float metres_per_unit = 1.0f;
+  std::string unit;        // UnitName(metres_per_unit): "cm", "CMU unit", ...
+  bool plausible = false;  // some unit made a plausible human; false: a fallback, see note
+  double height = 0.0;     // the rest pose's height (db/retarget.h RestHeight), source units
+  double leg = 0.0;        // its leg length (RestLegLength), source units; 0 without feet
+  std::string note;        // when !plausible: what was measured and chosen, and --scale
+};
+
+// The candidates are m, cm, mm, inch, the CMU database's unit (1/0.45 inch) and foot. A unit
+// is plausible when the rest pose is then 1.0-2.3 m tall (largest extent: height or T-pose
+// span) and, when feet are found by name (db/feet.h), its legs are 0.4-1.3 m long; among
+// plausible units the one nearest a 1.7 m body with 0.9 m legs wins, m, cm and mm preferred
+// over the rarer units by a margin. When none is plausible (a prop, a 3-joint chain, a giant)
+// the size rule decides and the note says so (SizeRuleUnitScale): the longest path between two
+// leaves (end sites or childless joints) under 10 units is metres, under 1000 centimetres, else
+// millimetres. `skeleton` is unscaled.
+UnitGuess GuessUnit(const Skeleton& skeleton);
+// GuessUnit(skeleton).metres_per_unit.
 float DetectUnitScale(const Skeleton& skeleton);
+// The size rule alone (GuessUnit's fallback, and all there was before it): 1, 0.01 or 0.001.
+float SizeRuleUnitScale(const Skeleton& skeleton);
+// "m", "cm", "mm", "inch", "CMU unit", "foot", else the number of metres per unit ("0.05 m").
+std::string UnitName(float metres_per_unit);
 
 // Parses BVH text. Reuses its buffers across calls, so one reader per thread parses many
 // files without re-allocating. Not thread-safe.

@@ -16,6 +16,9 @@ struct ImportedMotion {
   Skeleton skeleton;
   Clip clip;
   bool scale_detected = false;  // true when unit_scale came from the rest pose, not a flag
+  // The unit chosen for it (the skeleton's unit_scale), by name ("cm", "CMU unit").
+  std::string unit;
+  std::vector<std::string> notes;  // what the reader chose, one sentence each (a unit warning)
 };
 
 // A skeleton and every clip a file holds of it (a glTF file: one clip per animation).

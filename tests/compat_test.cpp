@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <glm/gtc/quaternion.hpp>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -14,6 +16,7 @@
 #include "db/forward_kinematics.h"
 #include "db/retarget.h"
 #include "importers/bvh_reader.h"
+#include "importers/gltf_reader.h"
 #include "query/motion_quality.h"
 #include "query/transition.h"
 #include "tests/clip_variants.h"
@@ -216,7 +219,7 @@ TEST(CompatTransitionTest, SkeletonsOfOtherJointsAreRefusedNamingBoth) {
   auto out = TransitionAcross(ca, 30, sa, cb, 30, sb, {});
   ASSERT_FALSE(out.ok());
   EXPECT_EQ(out.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(out.status().message().find("other joints"), std::string::npos)
+  EXPECT_NE(out.status().message().find("whose joint names or parents differ"), std::string::npos)
       << out.status().message();
   EXPECT_NE(out.status().message().find("#2"), std::string::npos) << out.status().message();
   auto carried = CarryClipOnto(cb, sb, sa);
@@ -239,6 +242,249 @@ TEST(CompatTransitionTest, CarryingScalesTheRootPathToTheTargetsLegs) {
                            glm::vec3(start.x, a.clip.root_positions[0].y, start.z);
     ASSERT_LT(glm::length(carried->root_positions[f] - want), 1e-4f) << "frame " << f;
   }
+}
+
+// ---------------------------------------------------------------- units (item 5)
+
+// Horizontal distance the pelvis covers per second, first to last frame (in the world: under a
+// static root the pelvis carries the motion).
+double PelvisSpeed(const Skeleton& skeleton, const Clip& clip) {
+  const int pelvis = DetectFeet(skeleton).pelvis;
+  EXPECT_GE(pelvis, 0);
+  std::vector<JointTransform> first(skeleton.joint_count()), last(skeleton.joint_count());
+  EXPECT_TRUE(ComputeWorldPose(skeleton, clip, 0, first).ok());
+  EXPECT_TRUE(ComputeWorldPose(skeleton, clip, clip.frame_count() - 1, last).ok());
+  const glm::vec3 d = last[pelvis].position - first[pelvis].position;
+  return std::hypot(d.x, d.z) / clip.duration_seconds();
+}
+
+struct UnitCase {
+  double metres_per_unit;
+  const char* name;
+};
+constexpr UnitCase kUnits[] = {{kCmuUnit, "CMU unit"}, {kInch, "inch"}, {kFoot, "foot"},
+                               {0.001, "mm"},          {0.01, "cm"},    {1.0, "m"}};
+
+// The take written as BVH in every unit reads back in that unit: the unit named, the leg
+// length and the speed within 1% of the original's (the old size rule read the CMU unit and
+// inches as centimetres and feet as metres: printed as "before").
+void ExpectUnitsDetected(const Take& take, const std::string& label) {
+  const SkeletonFeet feet = DetectFeet(take.skeleton);
+  ASSERT_TRUE(feet.found()) << label;
+  const double leg = RestLegLength(take.skeleton, feet);
+  const double speed = PelvisSpeed(take.skeleton, take.clip);
+  ASSERT_GT(speed, 0.3) << label;
+  for (const UnitCase& unit : kUnits) {
+    const std::string what = label + " in " + unit.name;
+    BvhReader reader;
+    auto read = reader.Parse(BvhText(take.skeleton, take.clip, unit.metres_per_unit), "unit.bvh");
+    ASSERT_TRUE(read.ok()) << what << ": " << read.status().ToString();
+    EXPECT_TRUE(read->scale_detected) << what;
+    EXPECT_EQ(read->unit, unit.name) << what;
+    EXPECT_FLOAT_EQ(read->skeleton.unit_scale, static_cast<float>(unit.metres_per_unit)) << what;
+    EXPECT_TRUE(read->notes.empty()) << what << ": " << read->notes.front();
+    const double read_leg = RestLegLength(read->skeleton, DetectFeet(read->skeleton));
+    EXPECT_NEAR(read_leg / leg, 1.0, 0.01) << what;
+    const double read_speed = PelvisSpeed(read->skeleton, read->clip);
+    EXPECT_NEAR(read_speed / speed, 1.0, 0.01) << what;
+    // Before: the size rule alone.
+    Skeleton unscaled = read->skeleton;
+    for (Joint& joint : unscaled.joints) joint.offset /= read->skeleton.unit_scale;
+    for (EndSite& site : unscaled.end_sites) site.offset /= read->skeleton.unit_scale;
+    const float before = SizeRuleUnitScale(unscaled);
+    std::printf(
+        "%s: read as %s, leg %.3f m (truth %.3f), speed %.3f m/s (truth %.3f)%s\n", what.c_str(),
+        read->unit.c_str(), read_leg, leg, read_speed, speed,
+        before == read->skeleton.unit_scale
+            ? ""
+            : (" - the size rule alone (before) says " + UnitName(before) + ": leg " +
+               std::to_string(read_leg * before / read->skeleton.unit_scale) + " m, speed " +
+               std::to_string(read_speed * before / read->skeleton.unit_scale) + " m/s")
+                  .c_str());
+  }
+}
+
+TEST(CompatUnitsTest, SyntheticGaitInEveryUnitReadsBackInThatUnit) {
+  GaitSpec walk;
+  walk.seconds = 2.0;
+  ExpectUnitsDetected(Gait(walk), "synthetic walk");
+  GaitSpec tall = walk;
+  tall.scale = 1.15;  // a 2 m performer
+  ExpectUnitsDetected(Gait(tall), "synthetic tall walk");
+}
+
+TEST(CompatUnitsTest, BandaiTakeInEveryUnitReadsBackInThatUnit) {
+  MOTIONKB_REQUIRE_BANDAI(dir);
+  BvhReader reader;
+  auto motion = reader.ReadFile((dir / "dataset-1_walk_normal_001.bvh").string());
+  ASSERT_TRUE(motion.ok()) << motion.status().ToString();
+  EXPECT_EQ(motion->unit, "cm");
+  ExpectUnitsDetected({motion->skeleton, motion->clip}, "bandai walk");
+}
+
+TEST(CompatUnitsTest, NoPlausibleHumanWarnsAndScaleOverrides) {
+  // A 3-joint chain of 10 units: no unit makes it a human.
+  const std::string chain =
+      "HIERARCHY\nROOT A\n{\n  OFFSET 0 0 0\n"
+      "  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+      "  JOINT B\n  {\n    OFFSET 0 5 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n"
+      "    JOINT C\n    {\n      OFFSET 0 5 0\n      CHANNELS 3 Zrotation Xrotation Yrotation\n"
+      "      End Site\n      {\n        OFFSET 0 1 0\n      }\n    }\n  }\n}\n"
+      "MOTION\nFrames: 2\nFrame Time: 0.0333333\n0 0 0 0 0 0 0 0 0 0 0 0\n"
+      "1 0 0 0 0 0 0 0 0 0 0 0\n";
+  BvhReader reader;
+  auto read = reader.Parse(chain, "chain.bvh");
+  ASSERT_TRUE(read.ok()) << read.status().ToString();
+  ASSERT_EQ(read->notes.size(), 1u);
+  EXPECT_NE(read->notes[0].find("a plausible human in none of"), std::string::npos)
+      << read->notes[0];
+  EXPECT_NE(read->notes[0].find("--scale"), std::string::npos) << read->notes[0];
+  EXPECT_EQ(read->unit, "cm");  // the size rule's answer for 11 units leaf to leaf
+
+  // A 40 m giant in centimetres: 4000 units; millimetres would make it 4 m, still no human.
+  GaitSpec giant;
+  giant.seconds = 1.0;
+  const Take person = Gait(giant);
+  const double height = RestHeight(person.skeleton);
+  const ClipVariant big = Scaled(person.skeleton, person.clip, 40.0 / height);
+  auto giant_read = reader.Parse(BvhText(big.skeleton, big.clip, 0.01), "giant.bvh");
+  ASSERT_TRUE(giant_read.ok()) << giant_read.status().ToString();
+  ASSERT_EQ(giant_read->notes.size(), 1u);
+  EXPECT_NE(giant_read->notes[0].find("a plausible human in none of"), std::string::npos);
+  std::printf("giant: %s\n", giant_read->notes[0].c_str());
+
+  // --scale: what it says, no detection and no warning.
+  BvhImportOptions options;
+  options.scale = 0.01f;
+  auto given = reader.Parse(BvhText(person.skeleton, person.clip, kCmuUnit), "cmu.bvh", options);
+  ASSERT_TRUE(given.ok());
+  EXPECT_FALSE(given->scale_detected);
+  EXPECT_EQ(given->unit, "cm");
+  EXPECT_FLOAT_EQ(given->skeleton.unit_scale, 0.01f);
+  EXPECT_TRUE(given->notes.empty());
+}
+
+// The command line prints the unit it chose and stores it; --scale overrides.
+TEST(CompatUnitsTest, ImportPrintsAndStoresTheUnit) {
+  TempDir temp;
+  GaitSpec walk;
+  walk.seconds = 2.0;
+  const Take take = Gait(walk);
+  const std::string cmu = temp.Write("cmu_walk.bvh", BvhText(take.skeleton, take.clip, kCmuUnit));
+  const std::string library = temp.File("lib.mkb");
+  Process run = RunMotionkb({"import", cmu, "--library", library}, temp);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.err.find("(" + std::to_string(take.clip.frame_count()) +
+                         " frames), unit CMU unit (detected)"),
+            std::string::npos)
+      << run.err;
+  Process json = RunMotionkb({"import", cmu, "--library", temp.File("lib2.mkb"), "--json"}, temp);
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  const auto report = nlohmann::json::parse(json.out);
+  EXPECT_EQ(report["results"][0]["unit"], "CMU unit");
+  EXPECT_EQ(report["results"][0]["unit_detected"], true);
+  EXPECT_NEAR(report["results"][0]["unit_scale"].get<double>(), kCmuUnit, 1e-7);
+  Process show = RunMotionkb({"show", "cmu_walk", "--library", library, "--json"}, temp);
+  ASSERT_EQ(show.exit_code, 0) << show.err;
+  EXPECT_NEAR(nlohmann::json::parse(show.out)["skeleton"]["unit_scale"].get<double>(), kCmuUnit,
+              1e-7);
+
+  Process given = RunMotionkb(
+      {"import", cmu, "--library", temp.File("lib3.mkb"), "--scale", "0.01", "--json"}, temp);
+  ASSERT_EQ(given.exit_code, 0) << given.err;
+  const auto forced = nlohmann::json::parse(given.out);
+  EXPECT_EQ(forced["results"][0]["unit"], "cm");
+  EXPECT_EQ(forced["results"][0]["unit_detected"], false);
+}
+
+// ------------------------------------------------- glTF files of several skeletons (item 6)
+
+// Three skeletons (a performer, another 8% taller, the first under a static root), clips of
+// each in one group; `export --group` writes one GLB; a fresh library reads every clip back,
+// each with its frames and its skeleton's joints.
+TEST(CompatGltfTest, AGroupExportOfThreeSkeletonsReimportsEveryClip) {
+  TempDir temp;
+  const std::string library = temp.File("lib.mkb");
+  std::vector<std::string> files;
+  std::map<std::string, int> frames;
+  std::map<std::string, Clip> originals;
+  for (int k = 0; k < 3; ++k) {
+    GaitSpec spec;
+    spec.seconds = 1.0 + 0.2 * k;
+    spec.speed = 1.1 + 0.2 * k;
+    const Take take = Gait(spec);
+    const ClipVariant tall = Scaled(take.skeleton, take.clip, 1.08);
+    const ClipVariant rooted = WithStaticRoot(take.skeleton, take.clip);
+    for (const auto& [name, variant] : {std::pair{"walk", ClipVariant{take.skeleton, take.clip}},
+                                        std::pair{"tall", tall}, std::pair{"rooted", rooted}}) {
+      const std::string clip = std::string(name) + "_" + std::to_string(k);
+      files.push_back(temp.Write(clip + ".bvh", BvhText(variant.skeleton, variant.clip, 0.01)));
+      frames[clip] = variant.clip.frame_count();
+      originals[clip] = variant.clip;
+    }
+  }
+  std::vector<std::string> import = {"import", "--group", "g", "--library", library};
+  import.insert(import.end(), files.begin(), files.end());
+  Process run = RunMotionkb(import, temp);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::string glb = temp.File("all.glb");
+  Process exported = RunMotionkb({"export", "--group", "g", "-o", glb, "--library", library}, temp);
+  ASSERT_EQ(exported.exit_code, 0) << exported.err;
+
+  // The reader alone: three characters; the one-skin reader (what import used) had only 3 clips.
+  auto one = ParseGltf(ReadFile(glb), "all.glb", "");
+  ASSERT_TRUE(one.ok());
+  auto characters = ParseGltfCharacters(ReadFile(glb), "all.glb", "");
+  ASSERT_TRUE(characters.ok()) << characters.status().ToString();
+  ASSERT_EQ(characters->size(), 3u);
+  size_t clips = 0;
+  for (const ImportedMotions& c : *characters) clips += c.clips.size();
+  std::printf(
+      "one GLB of 9 clips on 3 skeletons: the first skin alone reads %zu clips, every "
+      "skin %zu\n",
+      one->clips.size(), clips);
+  EXPECT_EQ(clips, 9u);
+  EXPECT_EQ(one->clips.size(), 3u);
+  for (const ImportedMotions& c : *characters) {
+    for (const Clip& clip : c.clips) {
+      ASSERT_TRUE(originals.count(clip.name)) << clip.name;
+      const Clip& original = originals.at(clip.name);
+      ASSERT_EQ(clip.frame_count(), original.frame_count()) << clip.name;
+      ASSERT_EQ(clip.joint_count, original.joint_count) << clip.name;
+      for (int f = 0; f < clip.frame_count(); ++f) {
+        ASSERT_LT(glm::length(clip.root_positions[f] - original.root_positions[f]), 1e-3f)
+            << clip.name << " frame " << f;
+      }
+    }
+  }
+  const std::string& note = characters->front().notes.front();
+  EXPECT_EQ(note.find("the file has 3 skins ('"), 0u) << note;
+  EXPECT_NE(note.find("'); imported each as its own skeleton"), std::string::npos) << note;
+
+  const std::string fresh = temp.File("fresh.mkb");
+  Process back = RunMotionkb({"import", glb, "--library", fresh, "--json"}, temp);
+  ASSERT_EQ(back.exit_code, 0) << back.err;
+  const auto report = nlohmann::json::parse(back.out);
+  EXPECT_EQ(report["clips"], 9);
+  EXPECT_EQ(report["failed"], 0);
+  for (const auto& note : report["results"][0]["notes"]) {
+    EXPECT_EQ(note.get<std::string>().find("skipped"), std::string::npos) << note;
+  }
+  Process listed = RunMotionkb({"ls", "--clips", "--json", "--library", fresh}, temp);
+  ASSERT_EQ(listed.exit_code, 0) << listed.err;
+  for (const auto& [clip, count] : frames) {
+    Process show = RunMotionkb({"show", clip, "--json", "--library", fresh}, temp);
+    ASSERT_EQ(show.exit_code, 0) << clip << ": " << show.err;
+    const auto shown = nlohmann::json::parse(show.out);
+    EXPECT_EQ(shown["frames"], count) << clip;
+  }
+  // Three skeletons again, the same joints as those stored first.
+  Process original = RunMotionkb({"show", "rooted_1", "--json", "--library", library}, temp);
+  Process reread = RunMotionkb({"show", "rooted_1", "--json", "--library", fresh}, temp);
+  ASSERT_EQ(original.exit_code, 0);
+  ASSERT_EQ(reread.exit_code, 0);
+  EXPECT_EQ(nlohmann::json::parse(original.out)["skeleton"]["joint_count"],
+            nlohmann::json::parse(reread.out)["skeleton"]["joint_count"]);
 }
 
 }  // namespace
