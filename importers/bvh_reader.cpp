@@ -178,15 +178,18 @@ namespace {
 
 struct UnitCandidate {
   float metres_per_unit;
-  double penalty;  // added to the score: the rarer units must fit clearly better
+  // The rarer units: added to the score (they must fit clearly better), and taken only on the
+  // evidence of a human (feet found and legs of human length), never for a figure without feet.
+  bool rare;
 };
+constexpr double kRarePenalty = 0.2;
 constexpr UnitCandidate kUnitCandidates[] = {
-    {1.0f, 0.0},
-    {0.01f, 0.0},
-    {0.001f, 0.0},
-    {0.0254f, 0.2},
-    {static_cast<float>(0.0254 / 0.45), 0.2},
-    {0.3048f, 0.2},
+    {1.0f, false},
+    {0.01f, false},
+    {0.001f, false},
+    {0.0254f, true},
+    {static_cast<float>(0.0254 / 0.45), true},
+    {0.3048f, true},
 };
 constexpr double kMinHeight = 1.0, kMaxHeight = 2.3, kTypicalHeight = 1.7;  // m
 constexpr double kMinLeg = 0.4, kMaxLeg = 1.3, kTypicalLeg = 0.9;           // m
@@ -222,7 +225,8 @@ UnitGuess GuessUnit(const Skeleton& skeleton) {
     const double leg = guess.leg * c.metres_per_unit;
     if (height < kMinHeight || height > kMaxHeight) continue;
     if (feet.found() && (leg < kMinLeg || leg > kMaxLeg)) continue;
-    double score = std::abs(std::log(height / kTypicalHeight)) + c.penalty;
+    if (c.rare && !feet.found()) continue;
+    double score = std::abs(std::log(height / kTypicalHeight)) + (c.rare ? kRarePenalty : 0.0);
     if (feet.found()) score += std::abs(std::log(leg / kTypicalLeg));
     if (score < best) {
       best = score;
@@ -239,8 +243,11 @@ UnitGuess GuessUnit(const Skeleton& skeleton) {
       std::snprintf(measured, sizeof measured, " with legs of %.4g units", guess.leg);
       note += measured;
     }
-    note += ", a plausible human in none of m, cm, mm, inch, CMU unit, foot (1.0-2.3 m tall";
-    note += feet.found() ? ", legs 0.4-1.3 m)" : ")";
+    note += feet.found()
+                ? ", a plausible human in none of m, cm, mm, inch, CMU unit, foot (1.0-2.3 m "
+                  "tall, legs 0.4-1.3 m)"
+                : ", a plausible human in none of m, cm, mm (1.0-2.3 m tall; without feet found "
+                  "by name inches, CMU units and feet are not considered)";
     note += "; read as " + UnitName(guess.metres_per_unit) + " (" +
             Metres(guess.height * guess.metres_per_unit) +
             " tall); give --scale METRES_PER_UNIT if that is wrong";

@@ -41,10 +41,11 @@ struct UnitGuess {
 // is plausible when the rest pose is then 1.0-2.3 m tall (largest extent: height or T-pose
 // span) and, when feet are found by name (db/feet.h), its legs are 0.4-1.3 m long; among
 // plausible units the one nearest a 1.7 m body with 0.9 m legs wins, m, cm and mm preferred
-// over the rarer units by a margin. When none is plausible (a prop, a 3-joint chain, a giant)
-// the size rule decides and the note says so (SizeRuleUnitScale): the longest path between two
-// leaves (end sites or childless joints) under 10 units is metres, under 1000 centimetres, else
-// millimetres. `skeleton` is unscaled.
+// over the rarer units by a margin. The rarer units (inch, CMU unit, foot) are taken only when
+// the feet are found: a figure without them (a prop, a partial rig) is metric or warned about. When
+// none is plausible (a prop, a 3-joint chain, a giant) the size rule decides and the note says so
+// (SizeRuleUnitScale): the longest path between two leaves (end sites or childless joints) under 10
+// units is metres, under 1000 centimetres, else millimetres. `skeleton` is unscaled.
 UnitGuess GuessUnit(const Skeleton& skeleton);
 // GuessUnit(skeleton).metres_per_unit.
 float DetectUnitScale(const Skeleton& skeleton);

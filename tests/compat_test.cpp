@@ -341,6 +341,16 @@ TEST(CompatUnitsTest, NoPlausibleHumanWarnsAndScaleOverrides) {
   EXPECT_NE(read->notes[0].find("--scale"), std::string::npos) << read->notes[0];
   EXPECT_EQ(read->unit, "cm");  // the size rule's answer for 11 units leaf to leaf
 
+  // Without feet the rarer units are not considered: an 80 cm figure stays centimetres (as
+  // inches it would be a plausible 2 m) and is warned about.
+  Skeleton stick;
+  stick.joints = {{"Hips", -1, {0, 90, 0}, {}}, {"Spine", 0, {0, 20, 0}, {}}};
+  stick.end_sites = {{1, {0, 60, 0}}};
+  const UnitGuess stick_guess = GuessUnit(stick);
+  EXPECT_EQ(stick_guess.unit, "cm");
+  EXPECT_FALSE(stick_guess.plausible);
+  EXPECT_NE(stick_guess.note.find("without feet"), std::string::npos) << stick_guess.note;
+
   // A 40 m giant in centimetres: 4000 units; millimetres would make it 4 m, still no human.
   GaitSpec giant;
   giant.seconds = 1.0;
