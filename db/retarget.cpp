@@ -29,19 +29,25 @@ double RestLegLength(const Skeleton& skeleton, const SkeletonFeet& feet) {
                 ChainLength(skeleton, feet.right.foot, feet.pelvis));
 }
 
-double RestHeight(const Skeleton& skeleton) {
-  std::vector<glm::vec3> at(skeleton.joints.size());
+double RestHeight(const Skeleton& skeleton, int top) {
+  const size_t n = skeleton.joints.size();
+  if (top < 0 || static_cast<size_t>(top) >= n) return 0.0;
+  std::vector<glm::vec3> at(n);
+  std::vector<bool> below(n, false);
   glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
   auto include = [&](const glm::vec3& p) {
     lo = glm::min(lo, p);
     hi = glm::max(hi, p);
   };
-  for (size_t j = 0; j < at.size(); ++j) {
+  for (size_t j = 0; j < n; ++j) {
     const int parent = skeleton.joints[j].parent;
     at[j] = (parent >= 0 ? at[parent] : glm::vec3(0.0f)) + skeleton.joints[j].offset;
-    include(at[j]);
+    below[j] = static_cast<int>(j) == top || (parent >= 0 && below[parent]);
+    if (below[j]) include(at[j]);
   }
-  for (const EndSite& site : skeleton.end_sites) include(at[site.parent] + site.offset);
+  for (const EndSite& site : skeleton.end_sites) {
+    if (below[site.parent]) include(at[site.parent] + site.offset);
+  }
   const glm::vec3 extent = hi - lo;
   return std::max({extent.x, extent.y, extent.z});
 }

@@ -16,8 +16,9 @@ namespace motionkb {
 double RestLegLength(const Skeleton& skeleton, const SkeletonFeet& feet);
 // The rest pose's largest extent along an axis over joints and end sites (rest rotations are
 // identity): a standing body's height, or a T-pose's span, which is about the same. In the
-// skeleton's units.
-double RestHeight(const Skeleton& skeleton);
+// skeleton's units. `top` > 0 measures that joint and the joints below it only (the body
+// below a pelvis, without a static root placed elsewhere above it).
+double RestHeight(const Skeleton& skeleton, int top = 0);
 
 // How much longer the legs of `to` are than those of `from` (the pelvis-to-foot chains of
 // db/feet.h, both legs averaged); without recognisable feet the ratio of the rest poses'

@@ -216,8 +216,10 @@ std::string UnitName(float metres_per_unit) {
 
 UnitGuess GuessUnit(const Skeleton& skeleton) {
   UnitGuess guess;
-  guess.height = RestHeight(skeleton);
   const SkeletonFeet feet = DetectFeet(skeleton);
+  // The body below the pelvis: a static root above it may sit anywhere (Bandai's joint_Root at
+  // the origin, the hips' rest offset where the take starts).
+  guess.height = RestHeight(skeleton, feet.found() ? feet.pelvis : 0);
   guess.leg = RestLegLength(skeleton, feet);
   double best = std::numeric_limits<double>::infinity();
   for (const UnitCandidate& c : kUnitCandidates) {

@@ -32,7 +32,7 @@ struct UnitGuess {
   float metres_per_unit = 1.0f;
   std::string unit;        // UnitName(metres_per_unit): "cm", "CMU unit", ...
   bool plausible = false;  // some unit made a plausible human; false: a fallback, see note
-  double height = 0.0;     // the rest pose's height (db/retarget.h RestHeight), source units
+  double height = 0.0;     // the rest pose's height below the pelvis (RestHeight), source units
   double leg = 0.0;        // its leg length (RestLegLength), source units; 0 without feet
   std::string note;        // when !plausible: what was measured and chosen, and --scale
 };

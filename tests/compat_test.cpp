@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <glm/gtc/quaternion.hpp>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -320,6 +321,18 @@ TEST(CompatUnitsTest, BandaiTakeInEveryUnitReadsBackInThatUnit) {
   ASSERT_TRUE(motion.ok()) << motion.status().ToString();
   EXPECT_EQ(motion->unit, "cm");
   ExpectUnitsDetected({motion->skeleton, motion->clip}, "bandai walk");
+  // Every take, whose static joint_Root may sit metres from the hips' rest offset: centimetres,
+  // no warning.
+  int takes = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".bvh") continue;
+    auto take = reader.ReadFile(entry.path().string());
+    ASSERT_TRUE(take.ok()) << take.status().ToString();
+    EXPECT_EQ(take->unit, "cm") << entry.path();
+    EXPECT_TRUE(take->notes.empty()) << entry.path() << ": " << take->notes.front();
+    ++takes;
+  }
+  EXPECT_GT(takes, 100);
 }
 
 TEST(CompatUnitsTest, NoPlausibleHumanWarnsAndScaleOverrides) {
