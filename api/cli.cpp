@@ -80,11 +80,12 @@ std::string TagsText(const std::map<std::string, std::string>& tags) {
   return out.empty() ? "(none)" : out;
 }
 
-std::string UnitName(float scale) {
+// `show`'s words for a unit; the others by importers/bvh_reader.h UnitName ("CMU unit").
+std::string UnitWords(float scale) {
   if (scale == 1.0f) return "metres";
   if (scale == 0.01f) return "centimetres";
   if (scale == 0.001f) return "millimetres";
-  return std::to_string(scale) + " m per unit";
+  return UnitName(scale);
 }
 
 // ------------------------------------------------------------------ init
@@ -207,13 +208,14 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
     } else if (file.ok && !file.skipped.empty()) {
       std::fprintf(stderr, "skipped %s\n", file.path.c_str());
     } else if (file.ok) {
-      std::fprintf(stderr, "%s %s -> %s%s%s (%d frames)\n", file.unchanged ? "unchanged" : "ok",
+      std::fprintf(stderr, "%s %s -> %s%s%s (%d frames)%s\n", file.unchanged ? "unchanged" : "ok",
                    file.path.c_str(), file.group.empty() ? "" : (file.group + "/").c_str(),
                    file.clip_name.c_str(),
                    file.clips.size() > 1
                        ? (" and " + std::to_string(file.clips.size() - 1) + " more clips").c_str()
                        : "",
-                   file.frames);
+                   file.frames,
+                   file.unit_detected ? (", unit " + file.unit + " (detected)").c_str() : "");
     } else {
       std::fprintf(stderr, "FAILED %s\n", file.error.c_str());
     }
@@ -354,7 +356,7 @@ int CmdShow(const Globals& g, const std::string& name) {
               FormatDuration(info->duration_seconds()).c_str());
   std::printf("skeleton      #%lld %s: %d joints, %zu end sites, imported from %s\n",
               static_cast<long long>(skeleton->id), skeleton->name.c_str(), skeleton->joint_count(),
-              skeleton->end_sites.size(), UnitName(skeleton->unit_scale).c_str());
+              skeleton->end_sites.size(), UnitWords(skeleton->unit_scale).c_str());
   std::string joint_names;
   for (const Joint& joint : skeleton->joints) {
     if (!joint_names.empty()) joint_names += ' ';

@@ -214,6 +214,9 @@ json ImportReportJson(const ImportReport& report, LimitPolicy policy, const Show
       entry["group"] = file.group;
       entry["frames"] = file.frames;
       entry["unchanged"] = file.unchanged;
+      entry["unit"] = file.unit;
+      entry["unit_scale"] = file.unit_scale;
+      entry["unit_detected"] = file.unit_detected;
       json notes = json::array();
       for (const std::string& note : file.notes) notes.push_back(show(note));
       // What the limits policy did, as the text report prints it (also as limit_violations,

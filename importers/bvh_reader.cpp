@@ -7,9 +7,13 @@
 #include <cstring>
 #include <filesystem>
 #include <glm/gtc/quaternion.hpp>
+#include <limits>
 #include <unordered_set>
+#include <utility>
 
 #include "db/content_hash.h"
+#include "db/feet.h"
+#include "db/retarget.h"
 #include "db/utf8.h"
 #include "importers/file_bytes.h"
 #include "importers/float_text.h"
@@ -144,7 +148,7 @@ void ConvertZUpToYUp(ImportedMotion& motion) {
 
 }  // namespace
 
-float DetectUnitScale(const Skeleton& skeleton) {
+float SizeRuleUnitScale(const Skeleton& skeleton) {
   // down[j]: the longest path from joint j down to a leaf below it; best: the longest
   // leaf-to-leaf path found so far, through a joint with at least two branches.
   const int n = skeleton.joint_count();
@@ -169,6 +173,93 @@ float DetectUnitScale(const Skeleton& skeleton) {
   if (best < 1000.0f) return 0.01f;
   return 0.001f;
 }
+
+namespace {
+
+struct UnitCandidate {
+  float metres_per_unit;
+  // The rarer units: added to the score (they must fit clearly better), and taken only on the
+  // evidence of a human (feet found and legs of human length), never for a figure without feet.
+  bool rare;
+};
+constexpr double kRarePenalty = 0.2;
+constexpr UnitCandidate kUnitCandidates[] = {
+    {1.0f, false},
+    {0.01f, false},
+    {0.001f, false},
+    {0.0254f, true},
+    {static_cast<float>(0.0254 / 0.45), true},
+    {0.3048f, true},
+};
+constexpr double kMinHeight = 1.0, kMaxHeight = 2.3, kTypicalHeight = 1.7;  // m
+constexpr double kMinLeg = 0.4, kMaxLeg = 1.3, kTypicalLeg = 0.9;           // m
+
+std::string Metres(double metres) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g m", metres);
+  return text;
+}
+
+}  // namespace
+
+std::string UnitName(float metres_per_unit) {
+  for (const auto& [scale, name] :
+       {std::pair{1.0f, "m"}, std::pair{0.01f, "cm"}, std::pair{0.001f, "mm"},
+        std::pair{0.0254f, "inch"}, std::pair{static_cast<float>(0.0254 / 0.45), "CMU unit"},
+        std::pair{0.3048f, "foot"}}) {
+    if (metres_per_unit == scale) return name;
+  }
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g m", metres_per_unit);
+  return text;
+}
+
+UnitGuess GuessUnit(const Skeleton& skeleton) {
+  UnitGuess guess;
+  const SkeletonFeet feet = DetectFeet(skeleton);
+  // The body below the pelvis: a static root above it may sit anywhere (Bandai's joint_Root at
+  // the origin, the hips' rest offset where the take starts).
+  guess.height = RestHeight(skeleton, feet.found() ? feet.pelvis : 0);
+  guess.leg = RestLegLength(skeleton, feet);
+  double best = std::numeric_limits<double>::infinity();
+  for (const UnitCandidate& c : kUnitCandidates) {
+    const double height = guess.height * c.metres_per_unit;
+    const double leg = guess.leg * c.metres_per_unit;
+    if (height < kMinHeight || height > kMaxHeight) continue;
+    if (feet.found() && (leg < kMinLeg || leg > kMaxLeg)) continue;
+    if (c.rare && !feet.found()) continue;
+    double score = std::abs(std::log(height / kTypicalHeight)) + (c.rare ? kRarePenalty : 0.0);
+    if (feet.found()) score += std::abs(std::log(leg / kTypicalLeg));
+    if (score < best) {
+      best = score;
+      guess.metres_per_unit = c.metres_per_unit;
+      guess.plausible = true;
+    }
+  }
+  if (!guess.plausible) {
+    guess.metres_per_unit = SizeRuleUnitScale(skeleton);
+    char measured[160];
+    std::snprintf(measured, sizeof measured, "the rest pose is %.4g units tall", guess.height);
+    std::string note = measured;
+    if (feet.found()) {
+      std::snprintf(measured, sizeof measured, " with legs of %.4g units", guess.leg);
+      note += measured;
+    }
+    note += feet.found()
+                ? ", a plausible human in none of m, cm, mm, inch, CMU unit, foot (1.0-2.3 m "
+                  "tall, legs 0.4-1.3 m)"
+                : ", a plausible human in none of m, cm, mm (1.0-2.3 m tall; without feet found "
+                  "by name inches, CMU units and feet are not considered)";
+    note += "; read as " + UnitName(guess.metres_per_unit) + " (" +
+            Metres(guess.height * guess.metres_per_unit) +
+            " tall); give --scale METRES_PER_UNIT if that is wrong";
+    guess.note = std::move(note);
+  }
+  guess.unit = UnitName(guess.metres_per_unit);
+  return guess;
+}
+
+float DetectUnitScale(const Skeleton& skeleton) { return GuessUnit(skeleton).metres_per_unit; }
 
 Result<ImportedMotion> BvhReader::ReadFile(const std::string& path,
                                            const BvhImportOptions& options) {
@@ -367,12 +458,15 @@ Result<ImportedMotion> BvhReader::Parse(std::string_view text, std::string_view 
   if (!valid.ok()) return Status::InvalidArgument(std::string(label) + ": " + valid.message());
   float scale = options.scale;
   if (scale == 0.0f) {
-    scale = DetectUnitScale(skeleton);
+    UnitGuess guess = GuessUnit(skeleton);
+    scale = guess.metres_per_unit;
     motion.scale_detected = true;
+    if (!guess.plausible) motion.notes.push_back(std::move(guess.note));
   } else if (!(scale > 0.0f) || !std::isfinite(scale)) {
     return Status::InvalidArgument("scale must be a positive number of metres per unit");
   }
   skeleton.unit_scale = scale;
+  motion.unit = UnitName(scale);
   for (Joint& joint : skeleton.joints) joint.offset *= scale;
   for (EndSite& site : skeleton.end_sites) site.offset *= scale;
 

@@ -11,6 +11,7 @@
 #include "db/feet.h"
 #include "db/forward_kinematics.h"
 #include "db/motion_carrier.h"
+#include "db/retarget.h"
 #include "query/foot_planting.h"
 #include "query/phase.h"
 #include "query/pose.h"
@@ -504,7 +505,8 @@ Result<Clip> Transition(const Clip& a, int frame_a, const Clip& b, int frame_b,
   if (a.skeleton_id != 0 && b.skeleton_id != 0 && a.skeleton_id != b.skeleton_id) {
     return Status::InvalidArgument(
         "clips '" + a.name + "' and '" + b.name + "' animate different skeletons (#" +
-        std::to_string(a.skeleton_id) + " and #" + std::to_string(b.skeleton_id) + ")");
+        std::to_string(a.skeleton_id) + " and #" + std::to_string(b.skeleton_id) +
+        "); carry one onto the other's skeleton first (TransitionAcross)");
   }
   const SkeletonFeet feet = DetectFeet(skeleton);
   // Re-alignment and blending act on the joint that carries the motion; with a static joint 0
@@ -521,6 +523,31 @@ Result<Clip> Transition(const Clip& a, int frame_a, const Clip& b, int frame_b,
   if (!out.ok()) return out.status();
   MOTIONKB_RETURN_IF_ERROR(LowerCarrier(skeleton, a, carrier, &*out));
   return out;
+}
+
+Result<Clip> TransitionAcross(const Clip& a, int frame_a, const Skeleton& skeleton_a, const Clip& b,
+                              int frame_b, const Skeleton& skeleton_b,
+                              const TransitionOptions& options, TransitionInfo* info) {
+  if (!skeleton_a.SameJoints(skeleton_b)) {
+    return Status::InvalidArgument(
+        "clips '" + a.name + "' and '" + b.name + "' animate different skeletons (#" +
+        std::to_string(skeleton_a.id) + " '" + skeleton_a.name + "' and #" +
+        std::to_string(skeleton_b.id) + " '" + skeleton_b.name +
+        "') whose joint names or parents differ; a transition needs the same joints");
+  }
+  if (a.skeleton_id == b.skeleton_id || a.skeleton_id == 0 || b.skeleton_id == 0) {
+    return Transition(a, frame_a, b, frame_b, skeleton_a, options, info);
+  }
+  if (skeleton_a.SameStructure(skeleton_b, 0.0f)) {  // two records of one body (e.g. units)
+    Clip same = b;
+    same.skeleton_id = a.skeleton_id;
+    return Transition(a, frame_a, same, frame_b, skeleton_a, options, info);
+  }
+  auto carried = CarryClipOnto(b, skeleton_b, skeleton_a);
+  if (!carried.ok())
+    return Status(carried.status().code(), "clip '" + b.name + "': " + carried.status().message());
+  carried->skeleton_id = a.skeleton_id;
+  return Transition(a, frame_a, *carried, frame_b, skeleton_a, options, info);
 }
 
 }  // namespace motionkb

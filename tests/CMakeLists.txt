@@ -175,5 +175,6 @@ motionkb_test(variants_tests
   step_control_variants_test.cpp
   facing_measures_test.cpp
   synthesis_variants_test.cpp
+  compat_test.cpp
 )
 target_link_libraries(variants_tests PRIVATE motionkb_test_variants motionkb_api)
