@@ -24,6 +24,7 @@ add_library(motionkb_fuzz_readers STATIC
   ${PROJECT_SOURCE_DIR}/db/joint_limits.cpp
   ${PROJECT_SOURCE_DIR}/db/keyframe_clip.cpp
   ${PROJECT_SOURCE_DIR}/db/names.cpp
+  ${PROJECT_SOURCE_DIR}/db/retarget.cpp
   ${PROJECT_SOURCE_DIR}/db/skeleton.cpp
   ${PROJECT_SOURCE_DIR}/db/status.cpp
   ${PROJECT_SOURCE_DIR}/db/utf8.cpp
