@@ -5,7 +5,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include "api/auth.h"
 #include "db/library.h"
 #include "importers/bvh_reader.h"
 #include "tests/service_support.h"
@@ -23,12 +22,9 @@ class ServiceNamingTest : public ::testing::Test {
     library_ = temp_.File("lib.mkb");
     auto library = Library::Open(library_);
     ASSERT_TRUE(library.ok()) << library.status().ToString();
-    for (const char* role : {"reader", "author", "admin"}) {
-      auto token = NewToken();
-      ASSERT_TRUE(token.ok());
-      ASSERT_TRUE((*library)->AddToken(std::string("test-") + role, role, HashToken(*token)).ok());
-      tokens_[role] = *token;
-    }
+    auto tokens = testing::AddRoleTokens(**library);
+    ASSERT_TRUE(tokens.ok()) << tokens.status().ToString();
+    tokens_ = std::move(tokens).value();
     // Skeleton #1, "other": one joint, so no import here shares its record.
     BvhReader reader;
     auto other = reader.Parse(

@@ -17,6 +17,8 @@
 #include <sstream>
 #include <thread>
 
+#include "api/auth.h"
+#include "tests/synthetic_gait.h"
 #include "tests/test_support.h"
 
 namespace {
@@ -26,6 +28,39 @@ namespace {
 }  // namespace
 
 namespace motionkb::testing {
+
+Result<std::map<std::string, std::string>> AddRoleTokens(Library& library) {
+  std::map<std::string, std::string> tokens;
+  for (const char* role : {"reader", "author", "admin"}) {
+    auto token = NewToken();
+    if (!token.ok()) return token.status();
+    auto added = library.AddToken(std::string("test-") + role, role, HashToken(*token));
+    if (!added.ok()) return added.status();
+    tokens[role] = *token;
+  }
+  return tokens;
+}
+
+Status StoreSyntheticWalks(Library& library) {
+  GaitSpec spec;
+  auto skeleton_id = library.PutSkeleton(SyntheticHumanoid(spec));
+  if (!skeleton_id.ok()) return skeleton_id.status();
+  int n = 0;
+  for (double speed : {0.8, 1.1, 1.4, 1.7}) {
+    for (double turn : {-0.35, 0.0, 0.35}) {
+      spec.speed = speed;
+      spec.cadence = 80.0 + 30.0 * speed;
+      spec.turn_rate = turn;
+      SyntheticGait gait = MakeGait(spec);
+      gait.clip.name = "synthetic-walk-" + std::to_string(n++);
+      gait.clip.group = "locomotion/walk";
+      gait.clip.tags["style"] = "test";
+      gait.clip.skeleton_id = *skeleton_id;
+      if (auto stored = library.PutClip(gait.clip); !stored.ok()) return stored.status();
+    }
+  }
+  return Status::Ok();
+}
 
 ServerProcess::~ServerProcess() {
   if (pid_ > 0) Stop(SIGKILL, 10.0);

@@ -5,9 +5,13 @@
 #include <httplib.h>
 #include <sys/types.h>
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "db/library.h"
+#include "db/status.h"
 
 namespace motionkb::testing {
 
@@ -39,6 +43,14 @@ class ServerProcess {
   int port_ = 0;
   std::string stderr_path_;
 };
+
+// Stores a reader, an author and an admin token ("test-ROLE") in `library`; each role's token.
+Result<std::map<std::string, std::string>> AddRoleTokens(Library& library);
+
+// Twelve synthetic walks (tests/synthetic_gait.h) of known speed and turn rate in
+// locomotion/walk, tagged style=test, analysed as they are stored: synthetic-walk-N is the
+// speed {0.8, 1.1, 1.4, 1.7}[N / 3] m/s at the turn rate {-0.35, 0, 0.35}[N % 3] rad/s.
+Status StoreSyntheticWalks(Library& library);
 
 // A three-joint BVH clip: the root at x = `marker` metres (in centimetres in the file) and
 // y = 0.9 m on every frame, z advancing 1 cm per frame; the spine rotates by `marker` degrees

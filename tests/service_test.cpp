@@ -58,12 +58,9 @@ class ServiceTest : public ::testing::Test {
     library_ = temp_.File("lib.mkb");
     auto library = Library::Open(library_);
     ASSERT_TRUE(library.ok()) << library.status().ToString();
-    for (const char* role : {"reader", "author", "admin"}) {
-      auto token = NewToken();
-      ASSERT_TRUE(token.ok());
-      ASSERT_TRUE((*library)->AddToken(std::string("test-") + role, role, HashToken(*token)).ok());
-      tokens_[role] = *token;
-    }
+    auto tokens = testing::AddRoleTokens(**library);
+    ASSERT_TRUE(tokens.ok()) << tokens.status().ToString();
+    tokens_ = std::move(tokens).value();
     // Three clips: walk_a and walk_b in locomotion/walk (style tags), idle at the top.
     Store(**library, "walk_a", "locomotion/walk", {{"style", "normal"}}, 30, 1.0);
     Store(**library, "walk_b", "locomotion/walk", {{"style", "tired"}}, 40, 2.0);
@@ -131,29 +128,12 @@ class ServiceTest : public ::testing::Test {
     return out;
   }
 
-  // Twelve synthetic walks (tests/synthetic_gait.h) of known speed and turn rate in
-  // locomotion/walk, tagged style=test, analysed as they are stored: synthetic-walk-N is the
-  // speed {0.8, 1.1, 1.4, 1.7}[N / 3] m/s at the turn rate {-0.35, 0, 0.35}[N % 3] rad/s.
+  // The twelve synthetic walks of testing::StoreSyntheticWalks (tests/service_support.h).
   void StoreSyntheticWalks() {
     auto library = Library::Open(library_);
     ASSERT_TRUE(library.ok());
-    testing::GaitSpec spec;
-    auto skeleton_id = (*library)->PutSkeleton(testing::SyntheticHumanoid(spec));
-    ASSERT_TRUE(skeleton_id.ok());
-    int n = 0;
-    for (double speed : {0.8, 1.1, 1.4, 1.7}) {
-      for (double turn : {-0.35, 0.0, 0.35}) {
-        spec.speed = speed;
-        spec.cadence = 80.0 + 30.0 * speed;
-        spec.turn_rate = turn;
-        testing::SyntheticGait gait = testing::MakeGait(spec);
-        gait.clip.name = "synthetic-walk-" + std::to_string(n++);
-        gait.clip.group = "locomotion/walk";
-        gait.clip.tags["style"] = "test";
-        gait.clip.skeleton_id = *skeleton_id;
-        ASSERT_TRUE((*library)->PutClip(gait.clip).ok());
-      }
-    }
+    const Status stored = testing::StoreSyntheticWalks(**library);
+    ASSERT_TRUE(stored.ok()) << stored.ToString();
   }
 
   // A stored clip and its skeleton, read straight from the library file.

@@ -10,10 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "api/auth.h"
 #include "db/library.h"
 #include "tests/service_support.h"
-#include "tests/synthetic_gait.h"
 #include "tests/test_support.h"
 
 namespace motionkb {
@@ -30,29 +28,13 @@ class ServiceViewsTest : public ::testing::Test {
     library_ = temp_.File("lib.mkb");
     auto library = Library::Open(library_);
     ASSERT_TRUE(library.ok()) << library.status().ToString();
-    auto token = NewToken();
-    ASSERT_TRUE(token.ok());
-    ASSERT_TRUE((*library)->AddToken("test-admin", "admin", HashToken(*token)).ok());
-    admin_ = {{"Authorization", "Bearer " + *token}};
-    // Twelve synthetic walks of known speed and turn rate in locomotion/walk:
-    // synthetic-walk-N at {0.8, 1.1, 1.4, 1.7}[N / 3] m/s, {-0.35, 0, 0.35}[N % 3] rad/s.
-    testing::GaitSpec spec;
-    auto skeleton_id = (*library)->PutSkeleton(testing::SyntheticHumanoid(spec));
-    ASSERT_TRUE(skeleton_id.ok());
-    int n = 0;
-    for (double speed : {0.8, 1.1, 1.4, 1.7}) {
-      for (double turn : {-0.35, 0.0, 0.35}) {
-        spec.speed = speed;
-        spec.cadence = 80.0 + 30.0 * speed;
-        spec.turn_rate = turn;
-        testing::SyntheticGait gait = testing::MakeGait(spec);
-        gait.clip.name = "synthetic-walk-" + std::to_string(n++);
-        gait.clip.group = "locomotion/walk";
-        gait.clip.tags["style"] = "test";
-        gait.clip.skeleton_id = *skeleton_id;
-        ASSERT_TRUE((*library)->PutClip(gait.clip).ok());
-      }
-    }
+    auto tokens = testing::AddRoleTokens(**library);
+    ASSERT_TRUE(tokens.ok()) << tokens.status().ToString();
+    admin_ = {{"Authorization", "Bearer " + tokens->at("admin")}};
+    // testing::StoreSyntheticWalks: synthetic-walk-N in locomotion/walk at
+    // {0.8, 1.1, 1.4, 1.7}[N / 3] m/s, {-0.35, 0, 0.35}[N % 3] rad/s.
+    const Status stored = testing::StoreSyntheticWalks(**library);
+    ASSERT_TRUE(stored.ok()) << stored.ToString();
   }
 
   void Start() {
