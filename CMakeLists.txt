@@ -46,10 +46,15 @@ pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 find_package(TinyGLTF REQUIRED)
 find_package(OpenMesh REQUIRED)
 
-# Layers, lowest first: db <- importers, query <- api. Includes are rooted at the repository root.
+# Layers, lowest first: base <- motion <- db, importers <- exporters; query <- app <- api.
+# Includes are rooted at the repository root (docs/architecture.md).
+add_subdirectory(base)
+add_subdirectory(motion)
 add_subdirectory(db)
 add_subdirectory(importers)
+add_subdirectory(exporters)
 add_subdirectory(query)
+add_subdirectory(app)
 add_subdirectory(api)
 
 if(MOTIONKB_BUILD_TESTS)

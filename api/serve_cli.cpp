@@ -4,11 +4,11 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
-#include "api/auth.h"
-#include "api/cli_authoring.h"
-#include "api/server.h"
+#include "api/cli/cli_authoring.h"
+#include "api/service/auth.h"
+#include "api/service/server.h"
+#include "base/json_text.h"
 #include "db/library.h"
-#include "importers/json_text.h"
 
 namespace motionkb {
 

@@ -18,8 +18,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "db/clip_analysis.h"
-#include "db/status.h"
+#include "base/status.h"
+#include "motion/clip_analysis.h"
 
 namespace motionkb {
 

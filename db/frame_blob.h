@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "db/clip.h"
-#include "db/status.h"
+#include "base/status.h"
+#include "motion/clip.h"
 
 namespace motionkb {
 

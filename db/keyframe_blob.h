@@ -8,8 +8,8 @@
 #include <span>
 #include <vector>
 
-#include "db/keyframe_clip.h"
-#include "db/status.h"
+#include "base/status.h"
+#include "motion/keyframe_clip.h"
 
 namespace motionkb {
 

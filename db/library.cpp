@@ -11,13 +11,13 @@
 #include <limits>
 #include <unordered_map>
 
-#include "db/content_hash.h"
+#include "base/content_hash.h"
+#include "base/utf8.h"
 #include "db/frame_blob.h"
-#include "db/group_path.h"
 #include "db/keyframe_blob.h"
 #include "db/library_schema.h"
-#include "db/names.h"
-#include "db/utf8.h"
+#include "motion/group_path.h"
+#include "motion/names.h"
 
 namespace motionkb {
 namespace {
@@ -691,7 +691,7 @@ Result<GroupNode> Library::GroupTree(std::string_view path) {
 // ---------------------------------------------------------------- clips
 
 namespace {
-// Every text field of a clip row follows the library's rules (db/names.h, db/utf8.h).
+// Every text field of a clip row follows the library's rules (motion/names.h, base/utf8.h).
 Status CheckClipText(const Clip& clip) {
   MOTIONKB_RETURN_IF_ERROR(CheckClipName(clip.name));
   for (const auto& [key, value] : clip.tags) MOTIONKB_RETURN_IF_ERROR(CheckTag(key, value));

@@ -17,13 +17,13 @@
 #include <string_view>
 #include <vector>
 
-#include "db/clip.h"
-#include "db/clip_analysis.h"
-#include "db/feet.h"
-#include "db/keyframe_clip.h"
-#include "db/skeleton.h"
+#include "base/status.h"
 #include "db/sqlite.h"
-#include "db/status.h"
+#include "motion/clip.h"
+#include "motion/clip_analysis.h"
+#include "motion/feet.h"
+#include "motion/keyframe_clip.h"
+#include "motion/skeleton.h"
 
 namespace motionkb {
 
@@ -223,7 +223,7 @@ class Library {
   // Every revision of the clip, oldest first.
   Result<std::vector<ClipRevision>> ListRevisions(int64_t id);
 
-  // --- keyframe clips (db/keyframe_clip.h; keys BLOB in docs/library-format.md)
+  // --- keyframe clips (motion/keyframe_clip.h; keys BLOB in docs/library-format.md)
   // Bakes the keys (BakeKeyframeClip against keys.skeleton_id's stored skeleton), stores the
   // dense clip as PutClip does and the keys beside it, all or nothing. A clip stored as dense
   // frames (PutClip, ReviseClip) has no keys; replacing or revising it that way drops them.
@@ -271,7 +271,7 @@ class Library {
   // one it tells what the transaction's snapshot saw).
   Result<int64_t> DataVersion();
 
-  // --- analysis (db/clip_analysis.h, docs/analysis.md; defined in db/library_analysis.cpp)
+  // --- analysis (motion/clip_analysis.h, docs/analysis.md; defined in db/library_analysis.cpp)
   // PutClip and ReviseClip analyse the clip and store the analysis in the same savepoint.
   // The stored analysis of a clip; kNotFound when the clip has none.
   Result<ClipAnalysis> GetClipAnalysis(int64_t clip_id);
@@ -293,7 +293,7 @@ class Library {
   // SQLite's integrity check plus the library's invariants: every clip's frames decode and
   // match its metadata and skeleton, every group's parent exists, every clip has an analysis,
   // every stored set of keys decodes and fits its clip and skeleton, every stored text is
-  // valid UTF-8 (db/utf8.h; libraries written before the rule may hold other bytes).
+  // valid UTF-8 (base/utf8.h; libraries written before the rule may hold other bytes).
   Result<CheckReport> Check();
 
   // Makes every stored text valid UTF-8 by reading the bytes of invalid sequences as

@@ -122,7 +122,7 @@ CREATE TABLE api_tokens (
 );
 )sql";
 
-// Gait and orientation analysis (db/clip_analysis.h, docs/analysis.md): per-clip facts with
+// Gait and orientation analysis (motion/clip_analysis.h, docs/analysis.md): per-clip facts with
 // the derived gait class, gait cycles as searchable segments, R*Trees over their fact ranges,
 // full-text search over clip names and descriptions, and per-skeleton feet overrides.
 // Clips stored before this migration are analysed when the library is next opened for
@@ -214,7 +214,7 @@ END;
 INSERT INTO clip_text (clip_text) VALUES ('rebuild');
 )sql";
 
-// Keyframe clips (db/keyframe_clip.h): the authored keys behind a clip's baked frames, one
+// Keyframe clips (motion/keyframe_clip.h): the authored keys behind a clip's baked frames, one
 // BLOB per clip (docs/library-format.md, "Keyframe clips"). Only the current revision's keys
 // are kept; a clip stored as dense frames has no row. IF NOT EXISTS: tests that rewind a
 // file's schema_version to replay older migrations leave this table in place.

@@ -10,7 +10,7 @@
 #include <string>
 #include <string_view>
 
-#include "db/status.h"
+#include "base/status.h"
 
 namespace motionkb::sqlite {
 

@@ -8,27 +8,27 @@
 add_library(motionkb_fuzz_readers STATIC
   ${PROJECT_SOURCE_DIR}/importers/bvh_reader.cpp
   ${PROJECT_SOURCE_DIR}/importers/csv_table.cpp
-  ${PROJECT_SOURCE_DIR}/importers/file_bytes.cpp
-  ${PROJECT_SOURCE_DIR}/importers/float_text.cpp
+  ${PROJECT_SOURCE_DIR}/base/file_bytes.cpp
+  ${PROJECT_SOURCE_DIR}/base/float_text.cpp
   ${PROJECT_SOURCE_DIR}/importers/gltf_extras.cpp
   ${PROJECT_SOURCE_DIR}/importers/gltf_reader.cpp
   ${PROJECT_SOURCE_DIR}/importers/json_clip.cpp
-  ${PROJECT_SOURCE_DIR}/importers/json_text.cpp
-  ${PROJECT_SOURCE_DIR}/db/bspline.cpp
-  ${PROJECT_SOURCE_DIR}/db/clip.cpp
-  ${PROJECT_SOURCE_DIR}/db/clip_analysis.cpp
-  ${PROJECT_SOURCE_DIR}/db/content_hash.cpp
-  ${PROJECT_SOURCE_DIR}/db/euler.cpp
-  ${PROJECT_SOURCE_DIR}/db/feet.cpp
-  ${PROJECT_SOURCE_DIR}/db/group_path.cpp
-  ${PROJECT_SOURCE_DIR}/db/joint_limits.cpp
-  ${PROJECT_SOURCE_DIR}/db/keyframe_clip.cpp
-  ${PROJECT_SOURCE_DIR}/db/names.cpp
-  ${PROJECT_SOURCE_DIR}/db/retarget.cpp
-  ${PROJECT_SOURCE_DIR}/db/skeleton.cpp
-  ${PROJECT_SOURCE_DIR}/db/status.cpp
-  ${PROJECT_SOURCE_DIR}/db/utf8.cpp
-  ${PROJECT_SOURCE_DIR}/db/work_limits.cpp
+  ${PROJECT_SOURCE_DIR}/base/json_text.cpp
+  ${PROJECT_SOURCE_DIR}/motion/bspline.cpp
+  ${PROJECT_SOURCE_DIR}/motion/clip.cpp
+  ${PROJECT_SOURCE_DIR}/motion/clip_analysis.cpp
+  ${PROJECT_SOURCE_DIR}/base/content_hash.cpp
+  ${PROJECT_SOURCE_DIR}/motion/euler.cpp
+  ${PROJECT_SOURCE_DIR}/motion/feet.cpp
+  ${PROJECT_SOURCE_DIR}/motion/group_path.cpp
+  ${PROJECT_SOURCE_DIR}/motion/joint_limits.cpp
+  ${PROJECT_SOURCE_DIR}/motion/keyframe_clip.cpp
+  ${PROJECT_SOURCE_DIR}/motion/names.cpp
+  ${PROJECT_SOURCE_DIR}/motion/retarget.cpp
+  ${PROJECT_SOURCE_DIR}/motion/skeleton.cpp
+  ${PROJECT_SOURCE_DIR}/base/status.cpp
+  ${PROJECT_SOURCE_DIR}/base/utf8.cpp
+  ${PROJECT_SOURCE_DIR}/base/work_limits.cpp
 )
 target_include_directories(motionkb_fuzz_readers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(motionkb_fuzz_readers PUBLIC glm::glm PRIVATE TinyGLTF::TinyGLTF
@@ -51,7 +51,7 @@ add_custom_target(motionkb_fuzzers)
 # motionkb_fuzzer(NAME SOURCES file.cpp... [LIBRARIES lib...]) adds the libFuzzer binary
 # fuzz_NAME, whose corpus is fuzz/corpus/NAME/ and whose known crashers are fuzz/crashers/NAME/
 # (./run fuzz and ./run test find targets by these names). Every target links the readers;
-# SOURCES may name more library sources (e.g. ${PROJECT_SOURCE_DIR}/api/http_framing.cpp) to
+# SOURCES may name more library sources (e.g. ${PROJECT_SOURCE_DIR}/api/service/http_framing.cpp) to
 # keep a target off the big motionkb_api library, LIBRARIES more libraries.
 function(motionkb_fuzzer name)
   cmake_parse_arguments(PARSE_ARGV 1 FUZZER "" "" "SOURCES;LIBRARIES")
@@ -67,7 +67,7 @@ motionkb_fuzzer(json_clip SOURCES json_clip_fuzzer.cpp)
 motionkb_fuzzer(json_skeleton SOURCES json_skeleton_fuzzer.cpp)
 motionkb_fuzzer(csv SOURCES csv_fuzzer.cpp)
 motionkb_fuzzer(http_request SOURCES http_request_fuzzer.cpp
-                ${PROJECT_SOURCE_DIR}/api/http_framing.cpp)
+                ${PROJECT_SOURCE_DIR}/api/service/http_framing.cpp)
 
 # The seed writer (fuzz/README.md, "Seeds"): the full importers for their writers; on demand.
 add_executable(motionkb_make_seeds EXCLUDE_FROM_ALL make_seeds.cpp)

@@ -8,8 +8,8 @@
 #include <string_view>
 #include <vector>
 
-#include "db/skeleton.h"
-#include "db/status.h"
+#include "base/status.h"
+#include "motion/skeleton.h"
 
 namespace motionkb::fuzz {
 

@@ -1,12 +1,12 @@
-// Request framing (api/http_framing.h), what the service's front runs on every byte a client
-// sends before httplib sees the request: one-shot, and the same bytes fed in growing prefixes
-// as a slow client sends them, which must frame the same way.
+// Request framing (api/service/http_framing.h), what the service's front runs on every byte a
+// client sends before httplib sees the request: one-shot, and the same bytes fed in growing
+// prefixes as a slow client sends them, which must frame the same way.
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 
-#include "api/http_framing.h"
+#include "api/service/http_framing.h"
 #include "fuzz/fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -7,9 +7,9 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "db/keyframe_clip.h"
 #include "fuzz/fuzz_support.h"
 #include "importers/json_clip.h"
+#include "motion/keyframe_clip.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace motionkb;

@@ -8,9 +8,9 @@
 #include <fstream>
 #include <string>
 
+#include "exporters/gltf_writer.h"
 #include "importers/bvh_reader.h"
 #include "importers/csv_table.h"
-#include "importers/gltf_writer.h"
 #include "importers/json_clip.h"
 
 namespace {

@@ -11,12 +11,12 @@
 #include <unordered_set>
 #include <utility>
 
-#include "db/content_hash.h"
-#include "db/feet.h"
-#include "db/retarget.h"
-#include "db/utf8.h"
-#include "importers/file_bytes.h"
-#include "importers/float_text.h"
+#include "base/content_hash.h"
+#include "base/file_bytes.h"
+#include "base/float_text.h"
+#include "base/utf8.h"
+#include "motion/feet.h"
+#include "motion/retarget.h"
 
 namespace motionkb {
 namespace {
@@ -326,7 +326,7 @@ Result<ImportedMotion> BvhReader::Parse(std::string_view text, std::string_view 
           !s.ok()) {
         return in.Error(s.message());
       }
-      // The library's text rule (db/utf8.h), with the line the name is on.
+      // The library's text rule (base/utf8.h), with the line the name is on.
       if (Status s = CheckUtf8(name, "joint name " + QuoteForMessage(name)); !s.ok()) {
         return in.Error(s.message());
       }

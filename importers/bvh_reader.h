@@ -12,8 +12,8 @@
 #include <string_view>
 #include <vector>
 
-#include "db/status.h"
-#include "db/work_limits.h"
+#include "base/status.h"
+#include "base/work_limits.h"
 #include "importers/imported_motion.h"
 
 namespace motionkb {
@@ -39,7 +39,7 @@ struct UnitGuess {
 
 // The candidates are m, cm, mm, inch, the CMU database's unit (1/0.45 inch) and foot. A unit
 // is plausible when the rest pose is then 1.0-2.3 m tall (largest extent: height or T-pose
-// span) and, when feet are found by name (db/feet.h), its legs are 0.4-1.3 m long; among
+// span) and, when feet are found by name (motion/feet.h), its legs are 0.4-1.3 m long; among
 // plausible units the one nearest a 1.7 m body with 0.9 m legs wins, m, cm and mm preferred
 // over the rarer units by a margin. The rarer units (inch, CMU unit, foot) are taken only when
 // the feet are found: a figure without them (a prop, a partial rig) is metric or warned about. When

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <unordered_map>
 
-#include "db/content_hash.h"
+#include "base/content_hash.h"
 
 namespace motionkb {
 namespace {

@@ -15,12 +15,12 @@
 #include <string_view>
 #include <vector>
 
-#include "db/clip.h"
-#include "db/euler.h"
-#include "db/skeleton.h"
-#include "db/status.h"
-#include "db/work_limits.h"
+#include "base/status.h"
+#include "base/work_limits.h"
 #include "importers/imported_motion.h"
+#include "motion/clip.h"
+#include "motion/euler.h"
+#include "motion/skeleton.h"
 
 namespace motionkb {
 

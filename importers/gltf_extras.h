@@ -10,7 +10,7 @@
 //   animation.extras           {"fps": x, "motionkb": {"name", "group", "tags": {k: v},
 //                               "description", "source_file", "content_hash",
 //                               "motion_hash", "frame_count", "analysis": {...}}}
-// "analysis" holds the clip's gait facts (db/clip_analysis.h) with angles in *_deg fields and
+// "analysis" holds the clip's gait facts (motion/clip_analysis.h) with angles in *_deg fields and
 // unmeasured facts left out; docs/gltf.md lists its members.
 
 #include <tiny_gltf.h>
@@ -20,9 +20,9 @@
 #include <span>
 #include <string>
 
-#include "db/clip.h"
-#include "db/clip_analysis.h"
-#include "db/skeleton.h"
+#include "motion/clip.h"
+#include "motion/clip_analysis.h"
+#include "motion/skeleton.h"
 
 namespace motionkb::gltf_extras {
 

@@ -14,8 +14,8 @@
 #include <sstream>
 #include <unordered_set>
 
-#include "db/content_hash.h"
-#include "importers/file_bytes.h"
+#include "base/content_hash.h"
+#include "base/file_bytes.h"
 #include "importers/gltf_extras.h"
 
 namespace motionkb {

@@ -16,8 +16,8 @@
 #include <string_view>
 #include <vector>
 
-#include "db/status.h"
-#include "db/work_limits.h"
+#include "base/status.h"
+#include "base/work_limits.h"
 #include "importers/imported_motion.h"
 
 namespace motionkb {

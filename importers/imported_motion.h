@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "db/clip.h"
-#include "db/skeleton.h"
+#include "motion/clip.h"
+#include "motion/skeleton.h"
 
 namespace motionkb {
 

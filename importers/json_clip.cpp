@@ -12,11 +12,11 @@
 #include <utility>
 #include <vector>
 
-#include "db/content_hash.h"
-#include "db/group_path.h"
+#include "base/content_hash.h"
+#include "base/file_bytes.h"
+#include "base/json_text.h"
 #include "importers/csv_table.h"
-#include "importers/file_bytes.h"
-#include "importers/json_text.h"
+#include "motion/group_path.h"
 
 namespace motionkb {
 namespace {

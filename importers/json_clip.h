@@ -13,11 +13,11 @@
 #include <string>
 #include <string_view>
 
-#include "db/clip.h"
-#include "db/keyframe_clip.h"
-#include "db/skeleton.h"
-#include "db/status.h"
-#include "db/work_limits.h"
+#include "base/status.h"
+#include "base/work_limits.h"
+#include "motion/clip.h"
+#include "motion/keyframe_clip.h"
+#include "motion/skeleton.h"
 
 namespace motionkb {
 

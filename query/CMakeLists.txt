@@ -1,4 +1,4 @@
-# query: search, match, blend, plan and sync over the db layer (depends on db/ only).
+# query: search, blending, transitions, retiming and synthesis over the store and the motion model.
 add_library(motionkb_query
   pose.cpp
   foot_planting.cpp
@@ -11,4 +11,4 @@ add_library(motionkb_query
   synthesis.cpp
   transition.cpp
 )
-target_link_libraries(motionkb_query PUBLIC motionkb_db)
+target_link_libraries(motionkb_query PUBLIC motionkb_db motionkb_motion)

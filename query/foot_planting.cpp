@@ -6,7 +6,7 @@
 #include <glm/gtc/quaternion.hpp>
 #include <string>
 
-#include "db/forward_kinematics.h"
+#include "motion/forward_kinematics.h"
 
 namespace motionkb {
 namespace {

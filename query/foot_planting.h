@@ -11,11 +11,11 @@
 #include <span>
 #include <vector>
 
-#include "db/clip.h"
-#include "db/feet.h"
-#include "db/forward_kinematics.h"
-#include "db/skeleton.h"
-#include "db/status.h"
+#include "base/status.h"
+#include "motion/clip.h"
+#include "motion/feet.h"
+#include "motion/forward_kinematics.h"
+#include "motion/skeleton.h"
 
 namespace motionkb {
 

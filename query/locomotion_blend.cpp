@@ -6,8 +6,8 @@
 #include <glm/gtc/quaternion.hpp>
 #include <numbers>
 
-#include "db/forward_kinematics.h"
-#include "db/motion_carrier.h"
+#include "motion/forward_kinematics.h"
+#include "motion/motion_carrier.h"
 #include "query/foot_planting.h"
 #include "query/pose.h"
 

@@ -15,11 +15,11 @@
 #include <span>
 #include <vector>
 
-#include "db/clip.h"
-#include "db/clip_analysis.h"
-#include "db/feet.h"
-#include "db/skeleton.h"
-#include "db/status.h"
+#include "base/status.h"
+#include "motion/clip.h"
+#include "motion/clip_analysis.h"
+#include "motion/feet.h"
+#include "motion/skeleton.h"
 #include "query/phase.h"
 
 namespace motionkb {
@@ -30,13 +30,13 @@ struct CycleSource {
   const Skeleton* skeleton = nullptr;
   const ClipAnalysis* analysis = nullptr;  // of this clip (contacts and cycles)
   int cycle = 0;                           // index into analysis->cycles
-  SkeletonFeet feet;                       // found (db/feet.h)
+  SkeletonFeet feet;                       // found (motion/feet.h)
 };
 
 // A source cycle ready to blend.
 struct PreparedCycle {
   // The clip blended: the source's, or when the source's motion is carried by a joint below a
-  // static joint 0 (db/motion_carrier.h), that clip lifted onto joint 0 (held by `lifted`).
+  // static joint 0 (motion/motion_carrier.h), that clip lifted onto joint 0 (held by `lifted`).
   const Clip* clip = nullptr;
   const Clip* source_clip = nullptr;  // the source's clip as given
   int carrier = 0;                    // the source's motion carrier

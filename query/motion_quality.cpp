@@ -8,8 +8,8 @@
 #include <string>
 #include <utility>
 
-#include "db/forward_kinematics.h"
-#include "db/motion_carrier.h"
+#include "motion/forward_kinematics.h"
+#include "motion/motion_carrier.h"
 
 namespace motionkb {
 namespace {

@@ -7,12 +7,12 @@
 #include <string>
 #include <vector>
 
-#include "db/clip.h"
-#include "db/clip_analysis.h"
-#include "db/feet.h"
-#include "db/joint_limits.h"
-#include "db/skeleton.h"
-#include "db/status.h"
+#include "base/status.h"
+#include "motion/clip.h"
+#include "motion/clip_analysis.h"
+#include "motion/feet.h"
+#include "motion/joint_limits.h"
+#include "motion/skeleton.h"
 
 namespace motionkb {
 
@@ -50,9 +50,9 @@ struct ContinuityReport {
   int max_step_frame = -1;       // the later frame of the pair
   int sign_flips = 0;            // consecutive pairs (joint, frame) with dot(q[f-1], q[f]) < 0
   double max_root_step_m = 0.0;  // largest world position change between consecutive frames
-                                 // of the motion carrier (db/motion_carrier.h)
+                                 // of the motion carrier (motion/motion_carrier.h)
   int root_step_joint = 0;       // that joint: 0, or e.g. `Hips` below a static `joint_Root`
-  LimitReport limits;            // db/joint_limits.h, against the skeleton's limits
+  LimitReport limits;            // motion/joint_limits.h, against the skeleton's limits
 };
 
 ContinuityReport MeasureContinuity(const Skeleton& skeleton, const Clip& clip);

@@ -4,15 +4,15 @@
 //
 // Phase is unwrapped: a left step's contact onset is a whole number (0, 1, 2, ...), a right
 // step's onset a whole number plus one half, and the phase runs linearly in frames between
-// successive onsets. One gait cycle of db/clip_analysis.h (reference foot onset to its next
+// successive onsets. One gait cycle of motion/clip_analysis.h (reference foot onset to its next
 // onset) spans exactly one unit of phase. Only step contacts (FootContact::step) that begin
 // after frame 0 are onsets; a weight shift or the stance a clip starts in is not.
 
 #include <span>
 #include <vector>
 
-#include "db/clip_analysis.h"
-#include "db/status.h"
+#include "base/status.h"
+#include "motion/clip_analysis.h"
 
 namespace motionkb {
 

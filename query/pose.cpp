@@ -5,7 +5,7 @@
 #include <cstring>
 #include <string>
 
-#include "db/motion_carrier.h"
+#include "motion/motion_carrier.h"
 
 namespace motionkb {
 namespace {
@@ -63,7 +63,7 @@ glm::quat FastSlerp(const glm::quat& a, const glm::quat& b_in, float alpha) {
 
 namespace {
 
-// The joint whose translation carries a loop's travel (db/motion_carrier.h, measured from the
+// The joint whose translation carries a loop's travel (motion/motion_carrier.h, measured from the
 // first and last frames only, as a loop joins them): joint 0 when its position changes or the
 // clip animates no other translation, else the first joint whose translation changes while
 // every joint above it ends as it started (translation and rotation), e.g. `Hips` below

@@ -7,8 +7,8 @@
 #include <glm/vec3.hpp>
 #include <span>
 
-#include "db/clip.h"
-#include "db/status.h"
+#include "base/status.h"
+#include "motion/clip.h"
 
 namespace motionkb {
 
@@ -16,7 +16,7 @@ namespace motionkb {
 // local to its parent, and each joint's local translation (the skeleton's offsets unless the
 // clip animates translations). Spans are sized joint_count. Entry 0 of translations is not
 // read by BlendPoses; SamplePose writes the root position there, so a sampled pose's spans
-// feed db/forward_kinematics.h LocalToWorld directly.
+// feed motion/forward_kinematics.h LocalToWorld directly.
 struct PoseView {
   glm::vec3 root_position{0.0f};
   std::span<const glm::quat> rotations;

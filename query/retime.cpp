@@ -5,10 +5,10 @@
 #include <string>
 #include <vector>
 
-#include "db/bspline.h"
-#include "db/clip_analysis.h"
-#include "db/feet.h"
-#include "db/forward_kinematics.h"
+#include "motion/bspline.h"
+#include "motion/clip_analysis.h"
+#include "motion/feet.h"
+#include "motion/forward_kinematics.h"
 #include "query/foot_planting.h"
 
 namespace motionkb {

@@ -1,13 +1,13 @@
 #pragma once
 // Retiming: a clip played slower or faster along the same path. Every frame becomes a key of
-// the interpolating cubic B-splines (db/bspline.h, docs/authoring.md), which are resampled at
+// the interpolating cubic B-splines (motion/bspline.h, docs/authoring.md), which are resampled at
 // the clip's own frame rate over the new duration. The root follows the same curve, so the
 // path and its end point stay; only the timing changes.
 
-#include "db/clip.h"
-#include "db/skeleton.h"
-#include "db/status.h"
-#include "db/work_limits.h"
+#include "base/status.h"
+#include "base/work_limits.h"
+#include "motion/clip.h"
+#include "motion/skeleton.h"
 
 namespace motionkb {
 

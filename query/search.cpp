@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "db/group_path.h"
+#include "motion/group_path.h"
 
 namespace motionkb {
 namespace {

@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
+#include "base/status.h"
 #include "db/clip_index.h"
 #include "db/library.h"
-#include "db/status.h"
 
 namespace motionkb {
 

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "db/forward_kinematics.h"
+#include "motion/forward_kinematics.h"
 
 namespace motionkb {
 namespace {

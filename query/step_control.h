@@ -11,7 +11,7 @@
 // result really does (step, stride, cadence, scales, its distance from the straight line) is
 // reported; a result whose real step would leave the step range is refused, never returned.
 
-#include "db/work_limits.h"
+#include "base/work_limits.h"
 #include "query/locomotion_blend.h"
 
 namespace motionkb {

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "base/work_limits.h"
 #include "db/clip_index.h"
 #include "db/library.h"
-#include "db/work_limits.h"
 #include "query/locomotion_blend.h"
 #include "query/motion_quality.h"
 #include "query/search.h"

@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "db/clip_analysis.h"
-#include "db/feet.h"
-#include "db/forward_kinematics.h"
-#include "db/motion_carrier.h"
-#include "db/retarget.h"
+#include "motion/clip_analysis.h"
+#include "motion/feet.h"
+#include "motion/forward_kinematics.h"
+#include "motion/motion_carrier.h"
+#include "motion/retarget.h"
 #include "query/foot_planting.h"
 #include "query/phase.h"
 #include "query/pose.h"
@@ -259,7 +259,7 @@ double DecayOffset(double x0, double v0, double half_life, double t) {
 
 namespace {
 
-// The transition of clips whose root motion is on joint 0 (lifted: db/motion_carrier.h),
+// The transition of clips whose root motion is on joint 0 (lifted: motion/motion_carrier.h),
 // already validated against the skeleton.
 Result<Clip> TransitionOfLifted(const Clip& a, int frame_a, const Clip& b, int frame_b,
                                 const Skeleton& skeleton, const SkeletonFeet& feet,

@@ -5,9 +5,9 @@
 
 #include <string_view>
 
-#include "db/clip.h"
-#include "db/skeleton.h"
-#include "db/status.h"
+#include "base/status.h"
+#include "motion/clip.h"
+#include "motion/skeleton.h"
 
 namespace motionkb {
 
@@ -52,11 +52,11 @@ struct TransitionInfo {
 // The clip A[.. i], the transition, then B from j on (re-aligned: rotated about the vertical
 // through its motion root so that its facing at j is A's at i, moved so that the motion root's
 // floor position at j is A's at i; heights are B's). The motion root is the feet's pelvis
-// (db/feet.h), else joint 0; facings are those of db/clip_analysis.h (from the hips), else
+// (motion/feet.h), else joint 0; facings are those of motion/clip_analysis.h (from the hips), else
 // the motion root's +Z axis. B is resampled at A's frame rate. The feet are then planted during
 // the transition (TransitionOptions::plant_feet). Where A or B run out of frames
 // during the transition their last pose holds and the motion root keeps its last velocity.
-// Root motion is moved on the joint that carries it (db/motion_carrier.h): on a rig whose joint
+// Root motion is moved on the joint that carries it (motion/motion_carrier.h): on a rig whose joint
 // 0 stays still above the moving hips, joint 0 keeps A's static values throughout.
 // kInvalidArgument when the clips' joint counts (or skeleton ids, when both are set) differ
 // from each other or the skeleton (clips of two records: TransitionAcross), a frame is out of range
@@ -68,7 +68,7 @@ Result<Clip> Transition(const Clip& a, int frame_a, const Clip& b, int frame_b,
 
 // A transition between clips of two skeleton records of the same joints (Skeleton::SameJoints:
 // two performers of one rig, or one record). The result is on `skeleton_a` (A's offsets win):
-// B is carried onto it first (CarryClipOnto, db/retarget.h: its root path scaled to A's leg
+// B is carried onto it first (CarryClipOnto, motion/retarget.h: its root path scaled to A's leg
 // length, its joint translations moved to A's rest offsets), then Transition. kInvalidArgument
 // naming both clips and skeletons when the joints differ, or Transition's errors.
 Result<Clip> TransitionAcross(const Clip& a, int frame_a, const Skeleton& skeleton_a, const Clip& b,

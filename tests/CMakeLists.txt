@@ -52,7 +52,7 @@ motionkb_test(importers_tests
   json_text_test.cpp
   name_pattern_test.cpp
 )
-target_link_libraries(importers_tests PRIVATE motionkb_importers)
+target_link_libraries(importers_tests PRIVATE motionkb_exporters)
 
 # api/: bearer tokens, folder import and the command line (runs the real binary); disk full
 # and I/O errors at every write of an import, a clip save and a token change (fault_vfs).
@@ -126,7 +126,7 @@ motionkb_test(authoring_tests
   library_keys_test.cpp
   retime_test.cpp
 )
-target_link_libraries(authoring_tests PRIVATE motionkb_query motionkb_importers)
+target_link_libraries(authoring_tests PRIVATE motionkb_query motionkb_exporters)
 
 # Locomotion synthesis: gait phase, phase-aligned blending, speed-parametric synthesis, step
 # control and their commands (synthetic gaits and the Bandai set).
@@ -153,7 +153,7 @@ target_link_libraries(json_tests PRIVATE motionkb_api)
 motionkb_test(samples_tests
   sample_library_test.cpp
 )
-target_link_libraries(samples_tests PRIVATE motionkb_importers)
+target_link_libraries(samples_tests PRIVATE motionkb_exporters)
 target_link_libraries(samples_tests PRIVATE motionkb_query)
 
 # Crash tests: the real `motionkb import` and `motionkb serve` killed with SIGKILL at random
@@ -167,7 +167,7 @@ target_link_libraries(crash_tests PRIVATE motionkb_api)
 # Data nobody tuned for: variants of takes (turned, moved, re-rigged with a static root, other
 # units and names, other performers) and the motion jobs judged on them from the frames.
 add_library(motionkb_test_variants STATIC clip_variants.cpp)
-target_link_libraries(motionkb_test_variants PUBLIC motionkb_test_support motionkb_importers)
+target_link_libraries(motionkb_test_variants PUBLIC motionkb_test_support motionkb_exporters)
 target_precompile_headers(motionkb_test_variants REUSE_FROM motionkb_test_support)
 motionkb_test(variants_tests
   clip_variants_test.cpp

@@ -1,7 +1,7 @@
 // TokenVerifier: tokens from a file or the library, the cache's lifetime, and that a library
 // lookup does not hold up other requests' checks.
 
-#include "api/auth.h"
+#include "api/service/auth.h"
 
 #include <gtest/gtest.h>
 

@@ -10,7 +10,7 @@
 #include <numbers>
 #include <set>
 
-#include "api/library_import.h"
+#include "app/library_import.h"
 #include "db/clip_index.h"
 #include "db/library.h"
 #include "query/search.h"

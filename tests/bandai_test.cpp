@@ -8,10 +8,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "api/library_import.h"
-#include "db/forward_kinematics.h"
+#include "app/library_import.h"
+#include "exporters/bvh_writer.h"
 #include "importers/bvh_reader.h"
-#include "importers/bvh_writer.h"
+#include "motion/forward_kinematics.h"
 #include "tests/test_support.h"
 
 namespace motionkb {

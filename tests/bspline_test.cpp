@@ -1,6 +1,6 @@
-// Interpolating cubic B-splines (db/bspline.h): the basis, interpolation at keys, continuity
+// Interpolating cubic B-splines (motion/bspline.h): the basis, interpolation at keys, continuity
 // across keys measured by finite differences, periodic curves and edge cases.
-#include "db/bspline.h"
+#include "motion/bspline.h"
 
 #include <gtest/gtest.h>
 

@@ -19,7 +19,7 @@
 #include <string_view>
 #include <vector>
 
-#include "db/forward_kinematics.h"
+#include "motion/forward_kinematics.h"
 #include "tests/test_support.h"
 
 // ---- allocation probe: the largest single allocation since the last reset. It lets a test

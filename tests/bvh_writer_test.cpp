@@ -1,7 +1,7 @@
 // BVH export: a parsed file written back with each rotation order and parsed again must give
 // the same skeleton and the same motion (rotations within 1e-4 rad, positions within 1e-5 m).
 
-#include "importers/bvh_writer.h"
+#include "exporters/bvh_writer.h"
 
 #include <gtest/gtest.h>
 
@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "db/forward_kinematics.h"
 #include "importers/bvh_reader.h"
+#include "motion/forward_kinematics.h"
 
 namespace motionkb {
 namespace {

@@ -233,7 +233,7 @@ TEST_F(CliTest, ReimportingTheSameFilesChangesNothing) {
 namespace motionkb {
 namespace {
 
-// The library's text rule (db/utf8.h) at the command line: a file name in Latin-1 imports
+// The library's text rule (base/utf8.h) at the command line: a file name in Latin-1 imports
 // under its name read as Latin-1 and every --json reader after it prints valid JSON; a joint
 // name that is not UTF-8 fails naming the file, the line and the byte.
 TEST_F(CliTest, LatinOneFileNamesImportAndEveryJsonReaderStillWorks) {

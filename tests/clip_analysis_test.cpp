@@ -1,7 +1,7 @@
 // Gait and orientation analysis against synthetic clips whose contacts, speed, stride,
 // cadence, turn rate and travel direction are known by construction (tests/synthetic_gait).
 
-#include "db/clip_analysis.h"
+#include "motion/clip_analysis.h"
 
 #include <gtest/gtest.h>
 

@@ -5,8 +5,8 @@
 #include <glm/gtc/quaternion.hpp>
 #include <vector>
 
-#include "db/forward_kinematics.h"
-#include "importers/bvh_writer.h"
+#include "exporters/bvh_writer.h"
+#include "motion/forward_kinematics.h"
 
 namespace motionkb::testing {
 

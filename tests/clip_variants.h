@@ -10,8 +10,8 @@
 #include <glm/vec3.hpp>
 #include <string>
 
-#include "db/clip.h"
-#include "db/skeleton.h"
+#include "motion/clip.h"
+#include "motion/skeleton.h"
 
 namespace motionkb::testing {
 

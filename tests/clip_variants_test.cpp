@@ -9,8 +9,8 @@
 #include <glm/gtc/quaternion.hpp>
 #include <vector>
 
-#include "db/forward_kinematics.h"
 #include "importers/bvh_reader.h"
+#include "motion/forward_kinematics.h"
 #include "tests/synthetic_gait.h"
 
 namespace motionkb::testing {

@@ -13,11 +13,11 @@
 #include <string>
 #include <vector>
 
-#include "db/feet.h"
-#include "db/forward_kinematics.h"
-#include "db/retarget.h"
 #include "importers/bvh_reader.h"
 #include "importers/gltf_reader.h"
+#include "motion/feet.h"
+#include "motion/forward_kinematics.h"
+#include "motion/retarget.h"
 #include "query/motion_quality.h"
 #include "query/transition.h"
 #include "tests/clip_variants.h"

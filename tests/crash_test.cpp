@@ -44,12 +44,12 @@
 #include <thread>
 #include <vector>
 
-#include "api/auth.h"
-#include "db/content_hash.h"
+#include "api/service/auth.h"
+#include "base/content_hash.h"
 #include "db/frame_blob.h"
 #include "db/library.h"
+#include "exporters/bvh_writer.h"
 #include "importers/bvh_reader.h"
-#include "importers/bvh_writer.h"
 #include "tests/service_support.h"
 #include "tests/synthetic_gait.h"
 #include "tests/test_support.h"

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "api/library_import.h"
+#include "app/library_import.h"
 #include "db/library.h"
 #include "tests/gltf_test_fixtures.h"
 #include "tests/test_support.h"

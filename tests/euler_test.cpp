@@ -1,5 +1,5 @@
 // Euler angle conventions: R = R_a0 * R_a1 * R_a2 in listed order (BVH's rule).
-#include "db/euler.h"
+#include "motion/euler.h"
 
 #include <gtest/gtest.h>
 

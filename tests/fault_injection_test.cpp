@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "api/clip_output.h"
-#include "api/library_import.h"
+#include "app/clip_output.h"
+#include "app/library_import.h"
 #include "db/library.h"
 #include "importers/bvh_reader.h"
 #include "tests/fault_vfs.h"

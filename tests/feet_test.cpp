@@ -1,6 +1,6 @@
 // Foot detection from joint names, per-skeleton overrides, and what the library does with them.
 
-#include "db/feet.h"
+#include "motion/feet.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // ParseFloat must give std::from_chars's exact bits on every input, fast path or not.
 
-#include "importers/float_text.h"
+#include "base/float_text.h"
 
 #include <gtest/gtest.h>
 

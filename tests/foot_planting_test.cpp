@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "db/clip_analysis.h"
-#include "db/forward_kinematics.h"
+#include "motion/clip_analysis.h"
+#include "motion/forward_kinematics.h"
 #include "query/motion_quality.h"
 #include "tests/synthetic_gait.h"
 

@@ -1,5 +1,5 @@
 // Forward kinematics against world transforms worked out by hand.
-#include "db/forward_kinematics.h"
+#include "motion/forward_kinematics.h"
 
 #include <gtest/gtest.h>
 

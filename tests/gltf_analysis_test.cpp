@@ -15,12 +15,12 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "api/library_export.h"
-#include "api/library_import.h"
+#include "app/library_export.h"
+#include "app/library_import.h"
 #include "db/library.h"
+#include "exporters/gltf_writer.h"
 #include "importers/gltf_extras.h"
 #include "importers/gltf_reader.h"
-#include "importers/gltf_writer.h"
 #include "tests/gltf_test_fixtures.h"
 #include "tests/synthetic_gait.h"
 #include "tests/test_support.h"

@@ -8,9 +8,9 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "exporters/mannequin.h"
+#include "exporters/mesh_skinning.h"
 #include "importers/gltf_reader.h"
-#include "importers/mannequin.h"
-#include "importers/mesh_skinning.h"
 #include "tests/gltf_test_fixtures.h"
 #include "tests/test_support.h"
 

@@ -11,10 +11,10 @@
 #include <limits>
 #include <random>
 
-#include "api/library_import.h"
-#include "db/content_hash.h"
+#include "app/library_import.h"
+#include "base/content_hash.h"
 #include "db/library.h"
-#include "importers/gltf_writer.h"
+#include "exporters/gltf_writer.h"
 #include "tests/gltf_test_fixtures.h"
 #include "tests/test_support.h"
 

@@ -8,8 +8,8 @@
 #include <filesystem>
 #include <limits>
 
-#include "db/euler.h"
-#include "db/forward_kinematics.h"
+#include "motion/euler.h"
+#include "motion/forward_kinematics.h"
 #include "tests/test_support.h"
 
 namespace motionkb::testing {

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "db/clip.h"
-#include "db/skeleton.h"
 #include "importers/imported_motion.h"
+#include "motion/clip.h"
+#include "motion/skeleton.h"
 
 namespace motionkb::testing {
 

@@ -3,7 +3,7 @@
 // on every kind of file we write, three.js's GLTFLoader playing our files, and our reader on a
 // file three.js's GLTFExporter wrote. Bandai clips go BVH -> library -> GLB -> library.
 
-#include "importers/gltf_writer.h"
+#include "exporters/gltf_writer.h"
 
 #include <gtest/gtest.h>
 
@@ -14,15 +14,15 @@
 #include <map>
 #include <memory>
 
-#include "api/bench_gltf.h"
-#include "api/library_export.h"
-#include "api/library_import.h"
-#include "db/content_hash.h"
-#include "db/forward_kinematics.h"
+#include "app/library_export.h"
+#include "app/library_import.h"
+#include "base/content_hash.h"
+#include "bench/bench_gltf.h"
 #include "db/library.h"
+#include "exporters/mannequin.h"
+#include "exporters/mesh_skinning.h"
 #include "importers/gltf_reader.h"
-#include "importers/mannequin.h"
-#include "importers/mesh_skinning.h"
+#include "motion/forward_kinematics.h"
 #include "tests/gltf_test_fixtures.h"
 #include "tests/test_support.h"
 

@@ -1,5 +1,5 @@
 // Group paths: normalization and the ancestor relation.
-#include "db/group_path.h"
+#include "motion/group_path.h"
 
 #include <gtest/gtest.h>
 

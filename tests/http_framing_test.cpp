@@ -1,7 +1,7 @@
-// Request framing (api/http_framing.h): where a request ends, and every way its head or body
-// framing can be wrong or too large, with the status each gets.
+// Request framing (api/service/http_framing.h): where a request ends, and every way its head or
+// body framing can be wrong or too large, with the status each gets.
 
-#include "api/http_framing.h"
+#include "api/service/http_framing.h"
 
 #include <gtest/gtest.h>
 

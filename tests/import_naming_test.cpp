@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "api/library_import.h"
+#include "app/library_import.h"
 #include "db/library.h"
 #include "tests/test_support.h"
 

@@ -1,6 +1,6 @@
-// Joint limits (db/joint_limits.h): checking clips against per-axis Euler ranges (both
+// Joint limits (motion/joint_limits.h): checking clips against per-axis Euler ranges (both
 // decompositions, angle wrap, gimbal lock), the report, reject messages and clamping.
-#include "db/joint_limits.h"
+#include "motion/joint_limits.h"
 
 #include <gtest/gtest.h>
 

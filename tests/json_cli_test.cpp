@@ -13,12 +13,12 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
-#include "api/clip_output.h"
-#include "db/content_hash.h"
-#include "db/joint_limits.h"
-#include "db/keyframe_clip.h"
+#include "app/clip_output.h"
+#include "base/content_hash.h"
 #include "db/library.h"
 #include "importers/json_clip.h"
+#include "motion/joint_limits.h"
+#include "motion/keyframe_clip.h"
 #include "tests/test_support.h"
 
 namespace motionkb {
@@ -458,7 +458,7 @@ TEST_F(JsonCliTest, LimitsFromASkeletonDocument) {
   EXPECT_NE(bad.err.find("joint 'RightLeg' is not in skeleton #1"), std::string::npos) << bad.err;
 }
 
-// ------------------------------------------------------------------ api/clip_output.h
+// ------------------------------------------------------------------ app/clip_output.h
 
 class ClipOutputTest : public ::testing::Test {
  protected:

@@ -1,7 +1,7 @@
 // JsonText: nlohmann's text byte for byte, except that numbers which are exactly a float32 are
 // written as the shortest decimal that reads back as that float.
 
-#include "importers/json_text.h"
+#include "base/json_text.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
-// Keyframe clips (db/keyframe_clip.h): validation naming the joint and key, baking dense
+// Keyframe clips (motion/keyframe_clip.h): validation naming the joint and key, baking dense
 // frames through the B-splines (keys hit, one hemisphere, loops closing with root drift, fast
 // spins from few keys), and keys clamped into joint limits with the bake clamping overshoot.
-#include "db/keyframe_clip.h"
+#include "motion/keyframe_clip.h"
 
 #include <gtest/gtest.h>
 
@@ -13,8 +13,8 @@
 #include <numbers>
 #include <string>
 
-#include "db/bspline.h"
-#include "db/joint_limits.h"
+#include "motion/bspline.h"
+#include "motion/joint_limits.h"
 
 namespace motionkb {
 namespace {

@@ -1,7 +1,7 @@
 // ImportMotionFiles into a real library file: per-file all-or-nothing, the report, re-imports,
 // replacing, name patterns and group prefixes.
 
-#include "api/library_import.h"
+#include "app/library_import.h"
 
 #include <gtest/gtest.h>
 

@@ -11,10 +11,10 @@
 #include <numbers>
 #include <string>
 
-#include "db/joint_limits.h"
-#include "db/keyframe_clip.h"
 #include "db/library.h"
 #include "db/library_schema.h"
+#include "motion/joint_limits.h"
+#include "motion/keyframe_clip.h"
 #include "tests/test_support.h"
 
 namespace motionkb {

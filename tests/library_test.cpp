@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "db/group_path.h"
+#include "motion/group_path.h"
 #include "tests/test_support.h"
 
 namespace motionkb {
@@ -335,7 +335,7 @@ TEST_F(LibraryTest, AnotherConnectionSeesOnlyCommittedWrites) {
   EXPECT_EQ(Names(*seen), (std::vector<std::string>{"first", "second"}));
 }
 
-// What the service watches to see other processes' writes (api/server.cpp, Index()).
+// What the service watches to see other processes' writes (api/service/server.cpp, Index()).
 TEST_F(LibraryTest, DataVersionMovesForOtherConnectionsCommitsOnly) {
   const int64_t sid = PutSkeleton();
   OpenOptions read_only;

@@ -1,12 +1,12 @@
 // Rigs whose joint 0 stays still while a child carries the motion (Bandai's `joint_Root` above
-// `Hips`; tests/clip_variants.h WithStaticRoot for any clip): db/motion_carrier.h names the
+// `Hips`; tests/clip_variants.h WithStaticRoot for any clip): motion/motion_carrier.h names the
 // carrier, and every job that moves root motion (transition, synthesis and fit-steps, loop
 // sampling, the quality's root step) acts on it. Judged from the output frames as a viewer
 // would: the body never teleports, no joint's rotation steps more than the sources' largest
 // step plus 5 degrees, the static root stays static, and on synthetic gaits the body moves
 // exactly as it does on the same motion with an ordinary root.
 
-#include "db/motion_carrier.h"
+#include "motion/motion_carrier.h"
 
 #include <gtest/gtest.h>
 
@@ -17,10 +17,10 @@
 #include <string>
 #include <vector>
 
-#include "db/clip_analysis.h"
-#include "db/feet.h"
-#include "db/forward_kinematics.h"
 #include "importers/bvh_reader.h"
+#include "motion/clip_analysis.h"
+#include "motion/feet.h"
+#include "motion/forward_kinematics.h"
 #include "query/locomotion_blend.h"
 #include "query/motion_quality.h"
 #include "query/pose.h"

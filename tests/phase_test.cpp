@@ -7,7 +7,7 @@
 
 #include <cmath>
 
-#include "db/clip_analysis.h"
+#include "motion/clip_analysis.h"
 #include "query/locomotion_blend.h"
 #include "query/motion_quality.h"
 #include "tests/synthetic_gait.h"

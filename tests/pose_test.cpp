@@ -10,7 +10,7 @@
 #include <random>
 #include <vector>
 
-#include "db/forward_kinematics.h"
+#include "motion/forward_kinematics.h"
 #include "tests/synthetic_gait.h"
 
 namespace motionkb {

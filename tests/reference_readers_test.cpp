@@ -9,8 +9,8 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
-#include "db/forward_kinematics.h"
 #include "importers/bvh_reader.h"
+#include "motion/forward_kinematics.h"
 #include "tests/assimp_reference.h"
 #include "tests/test_support.h"
 

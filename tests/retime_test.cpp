@@ -11,11 +11,11 @@
 #include <string>
 #include <vector>
 
-#include "db/bspline.h"
-#include "db/clip_analysis.h"
-#include "db/feet.h"
-#include "db/forward_kinematics.h"
 #include "importers/bvh_reader.h"
+#include "motion/bspline.h"
+#include "motion/clip_analysis.h"
+#include "motion/feet.h"
+#include "motion/forward_kinematics.h"
 #include "tests/synthetic_gait.h"
 #include "tests/test_support.h"
 

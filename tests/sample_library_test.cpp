@@ -20,13 +20,13 @@
 #include <utility>
 #include <vector>
 
-#include "db/clip_analysis.h"
 #include "db/clip_index.h"
-#include "db/feet.h"
-#include "db/forward_kinematics.h"
-#include "db/joint_limits.h"
-#include "db/keyframe_clip.h"
 #include "importers/json_clip.h"
+#include "motion/clip_analysis.h"
+#include "motion/feet.h"
+#include "motion/forward_kinematics.h"
+#include "motion/joint_limits.h"
+#include "motion/keyframe_clip.h"
 #include "query/foot_planting.h"
 #include "query/motion_quality.h"
 #include "query/synthesis.h"

@@ -12,7 +12,7 @@
 #include <numbers>
 #include <set>
 
-#include "api/cli_analysis.h"
+#include "api/cli/cli_analysis.h"
 #include "db/clip_index.h"
 #include "db/library.h"
 #include "tests/synthetic_gait.h"

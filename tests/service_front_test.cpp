@@ -1,6 +1,6 @@
-// The service's front (api/http_front.h) against the real `motionkb serve`: slow and dripping
-// clients cost no worker (others are answered while a thousand are open), the header and body
-// deadlines, the per-address cap, framing errors answered at once (Content-Length -1, a 9 KB
+// The service's front (api/service/http_front.h) against the real `motionkb serve`: slow and
+// dripping clients cost no worker (others are answered while a thousand are open), the header and
+// body deadlines, the per-address cap, framing errors answered at once (Content-Length -1, a 9 KB
 // header, a huge chunked body stopped at the limit without keeping the memory), idle
 // keep-alive connections closed, pipelined requests answered in order, 100-continue.
 
@@ -19,7 +19,7 @@
 #include <sstream>
 #include <thread>
 
-#include "api/auth.h"
+#include "api/service/auth.h"
 #include "db/library.h"
 #include "importers/bvh_reader.h"
 #include "tests/service_support.h"

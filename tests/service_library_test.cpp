@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "api/auth.h"
+#include "api/service/auth.h"
 #include "db/frame_blob.h"
 #include "db/library.h"
 #include "importers/bvh_reader.h"

@@ -17,7 +17,7 @@
 #include <sstream>
 #include <thread>
 
-#include "api/auth.h"
+#include "api/service/auth.h"
 #include "tests/synthetic_gait.h"
 #include "tests/test_support.h"
 

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "base/status.h"
 #include "db/library.h"
-#include "db/status.h"
 
 namespace motionkb::testing {
 

@@ -20,14 +20,14 @@
 #include <sstream>
 #include <thread>
 
-#include "api/auth.h"
-#include "api/clip_operations.h"
-#include "api/library_export.h"
-#include "api/server.h"
+#include "api/service/auth.h"
+#include "api/service/server.h"
+#include "app/clip_operations.h"
+#include "app/library_export.h"
+#include "base/utf8.h"
 #include "db/clip_index.h"
 #include "db/frame_blob.h"
 #include "db/library.h"
-#include "db/utf8.h"
 #include "importers/bvh_reader.h"
 #include "query/transition.h"
 #include "tests/service_support.h"

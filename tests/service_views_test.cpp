@@ -1,6 +1,6 @@
 // The service and the command line on one library file: writes made by another process (a CLI
 // import or rm while `motionkb serve` runs) are seen by the service's very next request; and
-// both answer the same facts in the same JSON (api/json_views.h, docs/json-views.md).
+// both answer the same facts in the same JSON (app/json_views.h, docs/json-views.md).
 
 #include <gtest/gtest.h>
 

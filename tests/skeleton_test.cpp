@@ -1,5 +1,5 @@
 // Skeleton: validation rules, joint lookup, structural comparison.
-#include "db/skeleton.h"
+#include "motion/skeleton.h"
 
 #include <gtest/gtest.h>
 

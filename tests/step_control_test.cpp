@@ -6,8 +6,8 @@
 
 #include <cmath>
 
-#include "db/clip_analysis.h"
-#include "db/forward_kinematics.h"
+#include "motion/clip_analysis.h"
+#include "motion/forward_kinematics.h"
 #include "query/motion_quality.h"
 #include "tests/synthetic_gait.h"
 

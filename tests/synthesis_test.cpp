@@ -10,11 +10,11 @@
 #include <memory>
 #include <numbers>
 
-#include "api/library_import.h"
-#include "db/clip_analysis.h"
+#include "app/library_import.h"
 #include "db/clip_index.h"
-#include "db/forward_kinematics.h"
 #include "db/library.h"
+#include "motion/clip_analysis.h"
+#include "motion/forward_kinematics.h"
 #include "query/motion_quality.h"
 #include "query/step_control.h"
 #include "tests/synthetic_gait.h"

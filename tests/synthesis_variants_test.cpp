@@ -16,10 +16,10 @@
 #include <string>
 #include <vector>
 
-#include "api/library_import.h"
+#include "app/library_import.h"
 #include "db/clip_index.h"
-#include "db/forward_kinematics.h"
 #include "db/library.h"
+#include "motion/forward_kinematics.h"
 #include "query/motion_quality.h"
 #include "query/synthesis.h"
 #include "tests/clip_variants.h"

@@ -1,13 +1,13 @@
-// The library's text rules: UTF-8 (db/utf8.h), the name character set (db/names.h), and the
+// The library's text rules: UTF-8 (base/utf8.h), the name character set (motion/names.h), and the
 // store refusing what breaks them while `check` finds and `repair` fixes rows that an older
 // build stored.
 
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include "base/utf8.h"
 #include "db/library.h"
-#include "db/names.h"
-#include "db/utf8.h"
+#include "motion/names.h"
 #include "tests/test_support.h"
 
 namespace motionkb {

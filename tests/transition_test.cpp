@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "db/clip_analysis.h"
-#include "db/feet.h"
-#include "db/forward_kinematics.h"
 #include "importers/bvh_reader.h"
+#include "motion/clip_analysis.h"
+#include "motion/feet.h"
+#include "motion/forward_kinematics.h"
 #include "query/motion_quality.h"
 #include "tests/synthetic_gait.h"
 #include "tests/test_support.h"

@@ -1,8 +1,8 @@
-// Tiny inputs that ask for huge work (db/work_limits.h), numbers beyond double's range, and
+// Tiny inputs that ask for huge work (base/work_limits.h), numbers beyond double's range, and
 // file references that leave their folder: each a clean error naming the field and the limit,
 // checked before anything is allocated, and nothing stored.
 
-#include "db/work_limits.h"
+#include "base/work_limits.h"
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -10,8 +10,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "base/file_bytes.h"
 #include "db/library.h"
-#include "importers/file_bytes.h"
 #include "importers/json_clip.h"
 #include "tests/test_support.h"
 

@@ -1,6 +1,6 @@
 """Small vector, quaternion, Euler and spline helpers for the sample authoring scripts.
 
-Conventions are motionkb's (docs/json-clip.md, db/euler.h): right-handed, Y up, metres,
+Conventions are motionkb's (docs/json-clip.md, motion/euler.h): right-handed, Y up, metres,
 radians inside. Quaternions are tuples (w, x, y, z). An Euler order "ZXY" means
 R = Rz(a0) * Rx(a1) * Ry(a2). Standard library only.
 """
@@ -166,7 +166,7 @@ def euler_to_q(order, angles):
 
 
 def q_to_euler(order, q):
-    """Angles in listed order, the middle one in [-pi/2, pi/2] (db/euler.h's EulerFromQuat)."""
+    """Angles in listed order, the middle one in [-pi/2, pi/2] (motion/euler.h's EulerFromQuat)."""
     m = qto_matrix(q)
     i, j, k = (_INDEX[c] for c in order)
     cyclic = (j - i) % 3 == 1
@@ -224,7 +224,7 @@ def hermite(p0, p1, m0, m1, u):
 # ---------------------------------------------------------------- splines
 # An interpolating C2 cubic spline through (t_i, y_i): the same curve as an interpolating cubic
 # B-spline with knots at the keys (natural ends, or periodic). Used only to preview what the
-# C++ bake (db/bspline.h) will make of the keys.
+# C++ bake (motion/bspline.h) will make of the keys.
 
 
 def _solve_tridiagonal(a, b, c, d):

@@ -1,0 +1,764 @@
+#include "api/cli/cli.h"
+
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "api/cli/cli_analysis.h"
+#include "api/cli/cli_authoring.h"
+#include "api/cli/cli_blend.h"
+#include "api/cli/cli_locomotion.h"
+#include "api/cli/cli_skeleton.h"
+#include "api/serve_cli.h"
+#include "app/json_views.h"
+#include "app/library_export.h"
+#include "app/library_import.h"
+#include "base/format.h"
+#include "base/json_text.h"
+#include "bench/bench_authoring.h"
+#include "bench/bench_front.h"
+#include "bench/bench_gltf.h"
+#include "bench/bench_import.h"
+#include "bench/bench_upload.h"
+#include "db/library.h"
+#include "exporters/bvh_writer.h"
+#include "motion/group_path.h"
+
+namespace motionkb {
+namespace {
+
+using nlohmann::json;
+
+constexpr int kExitFailure = 1;
+constexpr int kExitUsage = 2;
+
+struct Globals {
+  std::string library = "library.mkb";
+  bool json = false;
+};
+
+int Fail(const std::string& message) {
+  std::fprintf(stderr, "motionkb: %s\n", message.c_str());
+  return kExitFailure;
+}
+int Fail(const Status& status) { return Fail(status.message()); }
+
+Result<std::unique_ptr<Library>> OpenLibrary(const Globals& globals, bool create,
+                                             bool read_only = false) {
+  OpenOptions options;
+  options.create_if_missing = create;
+  options.read_only = read_only;
+  return Library::Open(globals.library, options);
+}
+
+// "k=v" or "k" to a tag.
+Result<std::pair<std::string, std::string>> ParseTag(const std::string& text) {
+  const size_t eq = text.find('=');
+  std::string key = text.substr(0, eq);
+  std::string value = eq == std::string::npos ? "" : text.substr(eq + 1);
+  if (key.empty()) return Status::InvalidArgument("tag '" + text + "' has no key (use key=value)");
+  return std::make_pair(std::move(key), std::move(value));
+}
+
+void PrintJson(const json& value) { std::cout << JsonText(value, 2) << '\n'; }
+
+std::string TagsText(const std::map<std::string, std::string>& tags) {
+  std::string out;
+  for (const auto& [key, value] : tags) {
+    if (!out.empty()) out += ' ';
+    out += value.empty() ? key : key + "=" + value;
+  }
+  return out.empty() ? "(none)" : out;
+}
+
+// `show`'s words for a unit; the others by importers/bvh_reader.h UnitName ("CMU unit").
+std::string UnitWords(float scale) {
+  if (scale == 1.0f) return "metres";
+  if (scale == 0.01f) return "centimetres";
+  if (scale == 0.001f) return "millimetres";
+  return UnitName(scale);
+}
+
+// ------------------------------------------------------------------ init
+
+int CmdInit(const Globals& g) {
+  if (std::filesystem::exists(g.library)) {
+    return Fail(g.library + " already exists; remove it first or choose another --library");
+  }
+  auto library = OpenLibrary(g, true);
+  if (!library.ok()) return Fail(library.status());
+  std::printf("created library %s (schema version %d)\n", g.library.c_str(),
+              (*library)->schema_version());
+  return 0;
+}
+
+// ------------------------------------------------------------------ import
+
+struct ImportArgs {
+  std::vector<std::string> paths;
+  std::string group;
+  std::string pattern;
+  std::vector<std::string> tags;
+  float scale = 0.0f;
+  std::string up = "y";
+  bool stop_on_error = false;
+  bool replace = false;
+  std::string skin;
+  double fps = 0.0;
+  std::string skeleton;
+  std::string limits = "report";  // --limits: the joint-limit policy
+  WorkLimits work;                // --max-fps, --max-frames, ...
+  std::string skeleton_dir;       // --skeleton-dir
+  std::string name;               // --name: the one file's clip
+  std::string prefix;             // --prefix: before every clip name
+  bool group_from_path = false;   // --group-from-path: sub-folders become groups
+};
+
+// Skipped files by reason: the count and the first few paths of each (--json lists them all).
+void PrintSkipped(const ImportReport& report) {
+  constexpr int kShown = 3;
+  std::vector<std::pair<std::string, std::vector<std::string>>> by_reason;
+  for (const SkippedFile& file : report.skipped) {
+    auto it = std::find_if(by_reason.begin(), by_reason.end(),
+                           [&](const auto& entry) { return entry.first == file.reason; });
+    if (it == by_reason.end()) it = by_reason.insert(by_reason.end(), {file.reason, {}});
+    it->second.push_back(file.path);
+  }
+  for (const auto& [reason, paths] : by_reason) {
+    std::printf("  skipped %zu: %s:", paths.size(), reason.c_str());
+    for (size_t i = 0; i < paths.size() && i < kShown; ++i) std::printf(" %s", paths[i].c_str());
+    if (paths.size() > kShown)
+      std::printf(" and %zu more (--json lists them)", paths.size() - kShown);
+    std::printf("\n");
+  }
+}
+
+int CmdImport(const Globals& g, const ImportArgs& args) {
+  ImportOptions options;
+  auto group = NormalizeGroupPath(args.group);
+  if (!group.ok()) return Fail(group.status());
+  options.group = *group;
+  if (!args.pattern.empty()) {
+    auto pattern = NamePattern::Parse(args.pattern);
+    if (!pattern.ok()) return Fail(pattern.status());
+    options.name_pattern = std::move(pattern).value();
+  }
+  for (const std::string& text : args.tags) {
+    auto tag = ParseTag(text);
+    if (!tag.ok()) return Fail(tag.status());
+    options.tags[tag->first] = tag->second;
+  }
+  options.bvh.scale = args.scale;
+  options.bvh.up = args.up == "z" ? UpAxis::kZ : UpAxis::kY;
+  options.stop_on_error = args.stop_on_error;
+  options.replace = args.replace;
+  options.gltf.skin = args.skin;
+  options.gltf.fps = args.fps;
+  options.csv.fps = args.fps;
+  options.csv_skeleton = args.skeleton;
+  options.work = args.work;
+  options.skeleton_dir = args.skeleton_dir;
+  options.name = args.name;
+  options.prefix = args.prefix;
+  options.group_from_path = args.group_from_path;
+  options.limits = args.limits == "clamp"    ? LimitPolicy::kClamp
+                   : args.limits == "reject" ? LimitPolicy::kReject
+                                             : LimitPolicy::kReport;
+
+  const MotionFileList files = FindMotionFiles(args.paths);
+  if (files.files.empty()) {
+    return Fail("no motion files (.bvh, .gltf, .glb) found in " + args.paths.front() +
+                (files.skipped.empty()
+                     ? std::string()
+                     : " (" + std::to_string(files.skipped.size()) + " other files skipped)"));
+  }
+  // A name for a folder, a prefix that starts no valid name: a wrong command line.
+  if (Status valid = ValidateImport(options, files.files); !valid.ok()) {
+    std::fprintf(stderr, "motionkb: %s\n", valid.message().c_str());
+    return kExitUsage;
+  }
+  const bool existed = std::filesystem::exists(g.library);
+  auto library = OpenLibrary(g, true);
+  if (!library.ok()) return Fail(library.status());
+  if (!existed && !g.json) std::fprintf(stderr, "created library %s\n", g.library.c_str());
+  const bool terminal = isatty(STDERR_FILENO) != 0;
+  const auto started = std::chrono::steady_clock::now();
+  ImportProgress progress = [&](const FileReport& file, size_t done, size_t total,
+                                int64_t bytes_done, int64_t bytes_total) {
+    if (g.json) return;
+    if (terminal) {
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      const double rate = elapsed > 0 ? bytes_done / elapsed : 0.0;
+      const double left = rate > 0 ? (bytes_total - bytes_done) / rate : 0.0;
+      std::fprintf(stderr, "\r\033[K%zu/%zu files  %s/s  %s left  %s", done, total,
+                   FormatBytes(static_cast<int64_t>(rate)).c_str(), FormatDuration(left).c_str(),
+                   std::filesystem::path(file.path).filename().c_str());
+      if (!file.ok) std::fprintf(stderr, "\r\033[KFAILED %s\n", file.error.c_str());
+      if (done == total) std::fprintf(stderr, "\r\033[K");
+    } else if (file.ok && !file.skipped.empty()) {
+      std::fprintf(stderr, "skipped %s\n", file.path.c_str());
+    } else if (file.ok) {
+      std::fprintf(stderr, "%s %s -> %s%s%s (%d frames)%s\n", file.unchanged ? "unchanged" : "ok",
+                   file.path.c_str(), file.group.empty() ? "" : (file.group + "/").c_str(),
+                   file.clip_name.c_str(),
+                   file.clips.size() > 1
+                       ? (" and " + std::to_string(file.clips.size() - 1) + " more clips").c_str()
+                       : "",
+                   file.frames,
+                   file.unit_detected ? (", unit " + file.unit + " (detected)").c_str() : "");
+    } else {
+      std::fprintf(stderr, "FAILED %s\n", file.error.c_str());
+    }
+    for (const std::string& note : file.notes) {
+      if (note == file.skipped) continue;  // the summary gives the reason
+      std::fprintf(stderr, "  note: %s: %s\n", file.path.c_str(), note.c_str());
+    }
+    if (const std::string limits = LimitSummary(file, options.limits); !limits.empty()) {
+      std::fprintf(stderr, "  %s: %s\n", file.clamped ? "clamped" : "warning", limits.c_str());
+    }
+  };
+  const ImportReport report = ImportMotionFiles(**library, files, options, progress);
+
+  if (g.json) {
+    json out = ImportReportJson(report, options.limits);
+    out["library"] = g.library;
+    PrintJson(out);
+  } else {
+    // The rate only over files read whole: refused files would make it nonsense.
+    const std::optional<double> mbps = report.megabytes_per_second();
+    char rate[32] = "";
+    if (mbps) std::snprintf(rate, sizeof rate, " (%.1f MB/s)", *mbps);
+    std::printf("%s %zu files into %s: %d clips, %lld frames, %s in %.2f s%s",
+                report.commit_status.ok() ? "imported" : "read", report.files.size(),
+                g.library.c_str(), report.clips, static_cast<long long>(report.frames),
+                FormatBytes(report.bytes).c_str(), report.seconds, rate);
+    if (report.unchanged > 0) std::printf(", %d unchanged", report.unchanged);
+    std::printf(", %d failed, %zu skipped\n", report.failed, report.skipped.size());
+    for (const FileReport& file : report.files) {
+      if (!file.ok) std::printf("  failed: %s\n", file.error.c_str());
+    }
+    PrintSkipped(report);
+    if (report.stopped_early && report.commit_status.ok()) {
+      std::printf("stopped at the first failure (--stop-on-error)\n");
+    }
+    if (!report.commit_status.ok()) {
+      std::printf("nothing was stored: %s\n", report.commit_status.message().c_str());
+    }
+  }
+  return report.ok() ? 0 : kExitFailure;
+}
+
+// ------------------------------------------------------------------ ls
+
+void PrintGroup(const GroupNode& node, int depth, const std::vector<ClipInfo>* clips) {
+  const std::string label = std::string(static_cast<size_t>(depth) * 2, ' ') +
+                            (node.path.empty() ? "/" : node.name + "/");
+  std::printf("%-40s %7lld %9lld %12s\n", label.c_str(), static_cast<long long>(node.clips),
+              static_cast<long long>(node.frames), FormatDuration(node.seconds).c_str());
+  for (const GroupNode& child : node.children) PrintGroup(child, depth + 1, clips);
+  if (clips != nullptr) {
+    for (const ClipInfo& clip : *clips) {
+      if (clip.group != node.path) continue;
+      const std::string name = std::string(static_cast<size_t>(depth + 1) * 2, ' ') + clip.name;
+      std::printf("%-40s %7s %9d %12s\n", name.c_str(), "", clip.frame_count,
+                  FormatDuration(clip.duration_seconds()).c_str());
+    }
+  }
+}
+
+int CmdLs(const Globals& g, const std::string& group, bool with_clips) {
+  auto library = OpenLibrary(g, false, true);
+  if (!library.ok()) return Fail(library.status());
+  auto tree = (*library)->GroupTree(group);
+  if (!tree.ok()) return Fail(tree.status());
+  auto skeletons = (*library)->ListSkeletons();
+  if (!skeletons.ok()) return Fail(skeletons.status());
+  std::error_code ec;
+  const auto file_bytes = static_cast<int64_t>(std::filesystem::file_size(g.library, ec));
+  std::vector<ClipInfo> clips;
+  if (with_clips || g.json) {
+    auto listed = (*library)->ListClips(group);
+    if (!listed.ok()) return Fail(listed.status());
+    clips = std::move(listed).value();
+  }
+  if (g.json) {
+    json out = GroupJson(*tree);
+    json clip_list = json::array();
+    for (const ClipInfo& clip : clips) {
+      clip_list.push_back(ClipSummaryJson(clip));
+    }
+    out["clip_list"] = std::move(clip_list);
+    out["skeletons"] = skeletons->size();
+    out["library_bytes"] = ec ? 0 : file_bytes;
+    PrintJson(out);
+    return 0;
+  }
+  std::printf("%-40s %7s %9s %12s\n", "GROUP", "CLIPS", "FRAMES", "DURATION");
+  PrintGroup(*tree, 0, with_clips ? &clips : nullptr);
+  std::printf("\n%lld clips, %lld frames, %s; %zu skeletons; library %s\n",
+              static_cast<long long>(tree->clips), static_cast<long long>(tree->frames),
+              FormatDuration(tree->seconds).c_str(), skeletons->size(),
+              FormatBytes(ec ? 0 : file_bytes).c_str());
+  return 0;
+}
+
+// ------------------------------------------------------------------ show
+
+int CmdShow(const Globals& g, const std::string& name) {
+  auto library = OpenLibrary(g, false, true);
+  if (!library.ok()) return Fail(library.status());
+  auto info = (*library)->FindClip(name);
+  if (!info.ok()) return Fail(info.status());
+  auto skeleton = (*library)->GetSkeleton(info->skeleton_id);
+  if (!skeleton.ok()) return Fail(skeleton.status());
+  if (g.json) {
+    json joints = json::array();
+    for (const Joint& joint : skeleton->joints) {
+      joints.push_back({{"name", joint.name},
+                        {"parent", joint.parent},
+                        {"offset", {joint.offset.x, joint.offset.y, joint.offset.z}}});
+    }
+    PrintJson({{"id", info->id},
+               {"name", info->name},
+               {"group", info->group},
+               {"fps", info->fps},
+               {"frames", info->frame_count},
+               {"seconds", info->duration_seconds()},
+               {"tags", TagsJson(info->tags)},
+               {"description", info->description},
+               {"source_file", info->source_file},
+               {"content_hash", info->content_hash},
+               {"has_translations", info->has_translations},
+               {"frames_bytes", info->frames_bytes},
+               {"skeleton",
+                {{"id", skeleton->id},
+                 {"name", skeleton->name},
+                 {"joint_count", skeleton->joint_count()},
+                 {"end_sites", skeleton->end_sites.size()},
+                 {"unit_scale", skeleton->unit_scale},
+                 {"joints", std::move(joints)}}},
+               {"analysis", ClipAnalysisJson(**library, *info, *skeleton)}});
+    return 0;
+  }
+  std::printf("clip          %s (#%lld)\n", info->name.c_str(), static_cast<long long>(info->id));
+  std::printf("group         %s\n", info->group.empty() ? "/" : info->group.c_str());
+  std::printf("frames        %d at %g fps, %s\n", info->frame_count, info->fps,
+              FormatDuration(info->duration_seconds()).c_str());
+  std::printf("skeleton      #%lld %s: %d joints, %zu end sites, imported from %s\n",
+              static_cast<long long>(skeleton->id), skeleton->name.c_str(), skeleton->joint_count(),
+              skeleton->end_sites.size(), UnitWords(skeleton->unit_scale).c_str());
+  std::string joint_names;
+  for (const Joint& joint : skeleton->joints) {
+    if (!joint_names.empty()) joint_names += ' ';
+    joint_names += joint.name;
+  }
+  std::printf("joints        %s\n", joint_names.c_str());
+  std::printf("animates      %s\n", info->has_translations
+                                        ? "rotations and translations of every joint"
+                                        : "rotations of every joint, root position");
+  std::printf("tags          %s\n", TagsText(info->tags).c_str());
+  if (!info->description.empty()) std::printf("description   %s\n", info->description.c_str());
+  std::printf("source        %s (%s)\n", info->source_file.c_str(), info->content_hash.c_str());
+  std::printf("stored        %s of frames\n", FormatBytes(info->frames_bytes).c_str());
+  PrintClipAnalysis(**library, *info, *skeleton);
+  return 0;
+}
+
+// ------------------------------------------------------------------ export
+
+struct ExportArgs {
+  std::vector<std::string> clips;
+  std::string group;
+  std::string format;  // "" : from the output's extension, else bvh
+  std::string output;
+  std::string order = "ZXY";
+  float scale = 0.0f;
+  std::string mesh = "mannequin";
+  std::string interpolation = "linear";
+  std::string layout = "long";
+  bool external_buffers = false;  // .gltf: the buffer as a .bin beside it
+};
+
+int CmdExport(const Globals& g, const ExportArgs& args) {
+  std::string format_name = args.format;
+  if (format_name.empty()) {
+    std::string ext = std::filesystem::path(args.output).extension().string();
+    if (!ext.empty()) ext.erase(0, 1);
+    format_name = ParseExportFormat(ext) ? ext : "bvh";
+  }
+  const auto format = ParseExportFormat(format_name);
+  if (!format)
+    return Fail("unknown export format '" + format_name + "' (use bvh, glb, gltf, csv or json)");
+  auto order = ParseEulerOrder(args.order);
+  if (!order) return Fail("unknown rotation order '" + args.order + "' (use XYZ, ZXY, ...)");
+  ExportOptions options;
+  options.format = *format;
+  options.mesh = args.mesh;
+  options.interpolation =
+      args.interpolation == "step" ? GltfInterpolation::kStep : GltfInterpolation::kLinear;
+  options.rotation_order = *order;
+  options.bvh_scale = args.scale;
+  options.csv_layout = args.layout == "wide" ? CsvLayout::kWide : CsvLayout::kLong;
+  std::string bin_path;  // --external-buffers: the .bin beside the .gltf
+  if (args.external_buffers) {
+    if (*format != ExportFormat::kGltf) return Fail("--external-buffers is for .gltf files");
+    if (args.output.empty() || args.output == "-") {
+      return Fail("--external-buffers needs -o FILE.gltf (the .bin is written beside it)");
+    }
+    bin_path = std::filesystem::path(args.output).replace_extension(".bin").string();
+    if (bin_path == args.output) return Fail("--external-buffers: -o must not end in .bin");
+    options.buffer_uri = GltfFileUri(std::filesystem::path(bin_path).filename().string());
+  }
+  auto library = OpenLibrary(g, false, true);
+  if (!library.ok()) return Fail(library.status());
+  auto exported = ExportClips(**library, args.clips, args.group, options);
+  if (!exported.ok()) return Fail(exported.status());
+  if (args.output == "-") {
+    std::fwrite(exported->bytes.data(), 1, exported->bytes.size(), stdout);
+    return 0;
+  }
+  const std::string path = args.output.empty() ? exported->default_name : args.output;
+  if (!bin_path.empty()) {  // first, so that the .gltf never names a missing .bin
+    Status written = WriteFileAtomically(bin_path, exported->external_buffer);
+    if (!written.ok()) return Fail(written);
+    std::fprintf(stderr, "wrote %s (the buffer, %s)\n", bin_path.c_str(),
+                 FormatBytes(static_cast<int64_t>(exported->external_buffer.size())).c_str());
+  }
+  Status written = WriteFileAtomically(path, exported->bytes);
+  if (!written.ok()) return Fail(written);
+  std::fprintf(stderr, "wrote %s (%d clip%s of %d skeleton%s, %lld frames, %s)\n", path.c_str(),
+               exported->clips, exported->clips == 1 ? "" : "s", exported->characters,
+               exported->characters == 1 ? "" : "s", static_cast<long long>(exported->frames),
+               FormatBytes(static_cast<int64_t>(exported->bytes.size())).c_str());
+  return 0;
+}
+
+// ------------------------------------------------------------------ mv, rm, tag
+
+int CmdMv(const Globals& g, const std::string& name, const std::string& group,
+          const std::string& new_name) {
+  auto library = OpenLibrary(g, false);
+  if (!library.ok()) return Fail(library.status());
+  auto info = (*library)->FindClip(name);
+  if (!info.ok()) return Fail(info.status());
+  auto transaction = (*library)->BeginTransaction();
+  if (!transaction.ok()) return Fail(transaction.status());
+  Status moved = (*library)->MoveClip(info->id, group);
+  if (!moved.ok()) return Fail(moved);
+  if (!new_name.empty()) {
+    Status renamed = (*library)->RenameClip(info->id, new_name);
+    if (!renamed.ok()) return Fail(renamed);
+  }
+  Status committed = transaction->Commit();
+  if (!committed.ok()) return Fail(committed);
+  auto normalized = NormalizeGroupPath(group);
+  std::printf("moved %s to %s/%s\n", info->name.c_str(), normalized->c_str(),
+              new_name.empty() ? info->name.c_str() : new_name.c_str());
+  return 0;
+}
+
+int CmdRm(const Globals& g, const std::vector<std::string>& names, const std::string& group) {
+  if (names.empty() == group.empty()) return Fail("name clips to remove, or one --group");
+  auto library = OpenLibrary(g, false);
+  if (!library.ok()) return Fail(library.status());
+  if (!group.empty()) {
+    Status removed = (*library)->RemoveGroup(group);
+    if (!removed.ok()) return Fail(removed);
+    std::printf("removed group %s\n", group.c_str());
+    return 0;
+  }
+  // All named clips or none.
+  auto transaction = (*library)->BeginTransaction();
+  if (!transaction.ok()) return Fail(transaction.status());
+  for (const std::string& name : names) {
+    auto info = (*library)->FindClip(name);
+    if (!info.ok()) return Fail(info.status().message() + "; nothing was removed");
+    Status removed = (*library)->RemoveClip(info->id);
+    if (!removed.ok()) return Fail(removed);
+  }
+  Status committed = transaction->Commit();
+  if (!committed.ok()) return Fail(committed);
+  std::printf("removed %zu clip%s\n", names.size(), names.size() == 1 ? "" : "s");
+  return 0;
+}
+
+int CmdTag(const Globals& g, const std::string& name, const std::vector<std::string>& set_tags,
+           const std::vector<std::string>& remove) {
+  std::map<std::string, std::string> set;
+  for (const std::string& text : set_tags) {
+    auto tag = ParseTag(text);
+    if (!tag.ok()) return Fail(tag.status());
+    set[tag->first] = tag->second;
+  }
+  auto library = OpenLibrary(g, false);
+  if (!library.ok()) return Fail(library.status());
+  auto info = (*library)->FindClip(name);
+  if (!info.ok()) return Fail(info.status());
+  Status updated = (*library)->UpdateTags(info->id, set, remove);
+  if (!updated.ok()) return Fail(updated);
+  auto after = (*library)->GetClipInfo(info->id);
+  if (!after.ok()) return Fail(after.status());
+  std::printf("%s: %s\n", after->name.c_str(), TagsText(after->tags).c_str());
+  return 0;
+}
+
+// ------------------------------------------------------------------ check
+
+int CmdCheck(const Globals& g) {
+  auto library = OpenLibrary(g, false, true);
+  if (!library.ok()) return Fail(library.status());
+  auto report = (*library)->Check();
+  if (!report.ok()) return Fail(report.status());
+  if (g.json) {
+    PrintJson({{"ok", report->ok()},
+               {"clips_checked", report->clips_checked},
+               {"skeletons_checked", report->skeletons_checked},
+               {"problems", report->problems}});
+  } else {
+    for (const std::string& problem : report->problems)
+      std::printf("problem: %s\n", problem.c_str());
+    std::printf("%s: %lld clips and %lld skeletons checked, %zu problem%s\n", g.library.c_str(),
+                static_cast<long long>(report->clips_checked),
+                static_cast<long long>(report->skeletons_checked), report->problems.size(),
+                report->problems.size() == 1 ? "" : "s");
+  }
+  return report->ok() ? 0 : kExitFailure;
+}
+
+// ------------------------------------------------------------------ repair
+
+int CmdRepair(const Globals& g) {
+  auto library = OpenLibrary(g, false);
+  if (!library.ok()) return Fail(library.status());
+  auto transaction = (*library)->BeginTransaction();
+  if (!transaction.ok()) return Fail(transaction.status());
+  auto changed = (*library)->RepairText();
+  if (!changed.ok()) return Fail(changed.status());
+  Status committed = transaction->Commit();
+  if (!committed.ok()) return Fail(committed);
+  if (g.json) {
+    PrintJson({{"changed", *changed}});
+  } else {
+    for (const std::string& line : *changed) std::printf("repaired %s\n", line.c_str());
+    std::printf("%s: %zu value%s repaired\n", g.library.c_str(), changed->size(),
+                changed->size() == 1 ? "" : "s");
+  }
+  return 0;
+}
+
+}  // namespace
+
+int RunCli(int argc, char** argv) {
+  CLI::App app{"motionkb: a knowledge base of human motion (skeletons, clips, motion groups)",
+               "motionkb"};
+  app.require_subcommand(1);
+  app.fallthrough();
+  Globals g;
+  if (const char* env = std::getenv("MOTIONKB_LIBRARY"); env != nullptr && *env != '\0') {
+    g.library = env;
+  }
+  app.add_option("--library", g.library,
+                 "library file (default: $MOTIONKB_LIBRARY, else ./library.mkb)");
+  std::function<int()> run;
+
+  auto* init = app.add_subcommand("init", "create an empty library");
+  init->callback([&] { run = [&] { return CmdInit(g); }; });
+
+  ImportArgs import_args;
+  auto* import = app.add_subcommand(
+      "import",
+      "import BVH, glTF/GLB, CSV or JSON clip files, or folders (recursively: .bvh .gltf .glb)");
+  import->add_option("paths", import_args.paths, "files and folders")->required();
+  import->add_option("--group", import_args.group, "group for the clips (a/b/c)");
+  import->add_option("--group-from-name", import_args.pattern,
+                     "file-name pattern, e.g. 'dataset-1_{group}_{style}_{_}': {group} is the "
+                     "group (below --group), {name} the clip name, {_} ignored, any other "
+                     "{key} the tag key=value");
+  import->add_option("--tag", import_args.tags, "tag every clip key=value (repeatable)");
+  import->add_option("--name", import_args.name,
+                     "the clip name of the one file imported (default: the file's stem)");
+  import->add_option("--prefix", import_args.prefix,
+                     "put this before every clip name (cmu_: walk.bvh becomes cmu_walk)");
+  import->add_flag("--group-from-path", import_args.group_from_path,
+                   "folders: a file's sub-folder (a/b) becomes its group, below --group");
+  import
+      ->add_option("--scale", import_args.scale,
+                   "metres per file unit (default: detect from the rest pose)")
+      ->check(CLI::PositiveNumber);
+  import->add_option("--up", import_args.up, "the files' up axis")
+      ->check(CLI::IsMember({"y", "z"}));
+  import->add_flag("--stop-on-error", import_args.stop_on_error,
+                   "stop at the first failed file (earlier files are kept)");
+  import->add_flag("--replace", import_args.replace, "replace clips that have the same name");
+  import->add_option("--skin", import_args.skin,
+                     "glTF: the skin (character) to import, by name (default: the first)");
+  import
+      ->add_option("--fps", import_args.fps,
+                   "glTF: resample animations at this rate (default: extras.fps, else 30); "
+                   "CSV: the table's rate (default: from its time column)")
+      ->check(CLI::PositiveNumber);
+  import->add_option("--skeleton", import_args.skeleton,
+                     "CSV: the table animates this clip's skeleton (default: the one stored "
+                     "skeleton with the table's joints)");
+  AddImportLimitsOption(*import, import_args.limits);
+  AddWorkLimitOptions(*import, import_args.work);
+  import->add_option("--skeleton-dir", import_args.skeleton_dir,
+                     "JSON clips: a folder skeleton references may name files in, besides the "
+                     "clip's own folder");
+  import->add_flag("--json", g.json, "print the report as JSON");
+  import->callback([&] { run = [&] { return CmdImport(g, import_args);
+};
+}  // namespace motionkb
+);
+
+std::string ls_group;
+bool ls_clips = false;
+auto* ls = app.add_subcommand("ls", "show the group tree with clip counts, frames, duration");
+ls->add_option("group", ls_group, "show only this group and below");
+ls->add_flag("--clips", ls_clips, "list the clips in each group too");
+ls->add_flag("--json", g.json, "print JSON");
+ls->callback([&] { run = [&] { return CmdLs(g, ls_group, ls_clips); }; });
+
+std::string show_name;
+auto* show = app.add_subcommand("show", "show one clip: skeleton, frames, group, tags, source");
+show->add_option("clip", show_name, "clip name or #id")->required();
+show->add_flag("--json", g.json, "print JSON");
+show->callback([&] { run = [&] { return CmdShow(g, show_name); }; });
+
+ExportArgs export_args;
+auto* exp = app.add_subcommand("export", "write clips to a file (BVH, glTF/GLB, CSV or JSON)");
+exp->add_option("clips", export_args.clips,
+                "clip names or #ids (several only for glb/gltf: one animation each)");
+exp->add_option("--group", export_args.group,
+                "export every clip in this group and below (/ for all) into one glb/gltf");
+exp->add_option("--format", export_args.format,
+                "bvh, glb, gltf, csv or json (default: from the -o extension, else bvh)")
+    ->check(CLI::IsMember({"bvh", "glb", "gltf", "csv", "json"}));
+exp->add_option("-o,--output", export_args.output,
+                "output file, - for standard output (default: CLIP or GROUP with the format's "
+                "extension)");
+exp->add_option("--rotation-order", export_args.order,
+                "BVH rotation channel order, CSV angle column order (default ZXY)");
+exp->add_option("--scale", export_args.scale,
+                "BVH: metres per written unit (default: the units it was imported in)")
+    ->check(CLI::PositiveNumber);
+exp->add_option("--mesh", export_args.mesh,
+                "glTF body: mannequin (default), none, or a mesh file (.obj .ply .off .stl) in the "
+                "skeleton's rest pose, bound to the skeleton automatically");
+exp->add_option("--interpolation", export_args.interpolation, "glTF samplers: linear or step")
+    ->check(CLI::IsMember({"linear", "step"}));
+exp->add_option("--layout", export_args.layout,
+                "CSV: long (a row per joint per frame) or wide (a row per frame)")
+    ->check(CLI::IsMember({"long", "wide"}));
+exp->add_flag("--external-buffers", export_args.external_buffers,
+              "gltf: write the buffer as FILE.bin beside -o FILE.gltf (default: embedded)");
+exp->callback([&] { run = [&] { return CmdExport(g, export_args); }; });
+
+std::string mv_name, mv_group, mv_rename;
+auto* mv = app.add_subcommand("mv", "move a clip to another group (and optionally rename it)");
+mv->add_option("clip", mv_name, "clip name or #id")->required();
+mv->add_option("group", mv_group, "destination group ('' or / for the top level)")->required();
+mv->add_option("--rename", mv_rename, "new clip name");
+mv->callback([&] { run = [&] { return CmdMv(g, mv_name, mv_group, mv_rename); }; });
+
+std::vector<std::string> rm_names;
+std::string rm_group;
+auto* rm = app.add_subcommand("rm", "remove clips (all or none), or an empty group");
+rm->add_option("clips", rm_names, "clip names or #ids");
+rm->add_option("--group", rm_group, "remove this empty group instead");
+rm->callback([&] { run = [&] { return CmdRm(g, rm_names, rm_group); }; });
+
+std::string tag_name;
+std::vector<std::string> tag_set, tag_remove;
+auto* tag = app.add_subcommand("tag", "set or remove a clip's tags");
+tag->add_option("clip", tag_name, "clip name or #id")->required();
+tag->add_option("tags", tag_set, "key=value tags to set");
+tag->add_option("--remove", tag_remove, "tag keys to remove (repeatable)");
+tag->callback([&] { run = [&] { return CmdTag(g, tag_name, tag_set, tag_remove); }; });
+
+auto* check = app.add_subcommand("check", "check SQLite integrity and the library's invariants");
+check->add_flag("--json", g.json, "print JSON");
+check->callback([&] { run = [&] { return CmdCheck(g); }; });
+
+auto* repair = app.add_subcommand(
+    "repair", "make stored text that is not valid UTF-8 valid (its bytes read as Latin-1)");
+repair->add_flag("--json", g.json, "print JSON");
+repair->callback([&] { run = [&] { return CmdRepair(g); }; });
+
+BenchImportArgs bench_args;
+auto* bench = app.add_subcommand("bench", "benchmarks that print JSON");
+bench->require_subcommand(1);
+auto* bench_import = bench->add_subcommand(
+    "import", "BVH parse and parse+store throughput over a folder, against a from_chars loop");
+bench_import->add_option("dir", bench_args.dir, "folder of .bvh files")->required();
+bench_import->add_option("--repeat", bench_args.repeat, "runs per measurement (median reported)")
+    ->check(CLI::Range(1, 1000));
+bench_import->callback([&] { run = [&] { return RunImportBenchmark(bench_args); }; });
+BenchGltfArgs bench_gltf_args;
+auto* bench_gltf = bench->add_subcommand(
+    "gltf", "GLB export (with the mannequin) and import of a synthetic clip, medians as JSON");
+bench_gltf->add_option("--frames", bench_gltf_args.frames, "frames of the clip (default 1000)")
+    ->check(CLI::Range(2, 1'000'000));
+bench_gltf->add_option("--repeat", bench_gltf_args.repeat, "runs per measurement (default 50)")
+    ->check(CLI::Range(1, 100'000));
+bench_gltf->callback([&] { run = [&] { return RunGltfBenchmark(bench_gltf_args); }; });
+BenchBakeArgs bench_bake_args;
+auto* bench_bake = bench->add_subcommand(
+    "bake", "keyframe clip baking through the B-splines against slerp between keys, as JSON");
+bench_bake->add_option("--seconds", bench_bake_args.seconds, "clip duration (default 3)")
+    ->check(CLI::Range(0.01, 3600.0));
+bench_bake->add_option("--keys", bench_bake_args.keys, "keys per track (default 9)")
+    ->check(CLI::Range(2, 100'000));
+bench_bake->add_option("--repeat", bench_bake_args.repeat, "runs per measurement (default 200)")
+    ->check(CLI::Range(1, 100'000));
+bench_bake->callback([&] { run = [&] { return RunBakeBenchmark(bench_bake_args); }; });
+
+BenchSlowClientsArgs bench_slow_args;
+auto* bench_slow = bench->add_subcommand(
+    "slow-clients", "health and search latency with and without N dripping clients, as JSON");
+bench_slow->add_option("--clients", bench_slow_args.clients, "dripping connections (default 1000)")
+    ->check(CLI::Range(1, 100'000));
+bench_slow->add_option("--probes", bench_slow_args.probes, "probes of each kind (default 200)")
+    ->check(CLI::Range(1, 100'000));
+bench_slow->add_option("--threads", bench_slow_args.threads, "service workers (default: serve's)")
+    ->check(CLI::Range(0, 1024));
+bench_slow->callback([&] { run = [&] { return RunSlowClientsBenchmark(bench_slow_args); }; });
+
+BenchUploadArgs bench_upload_args;
+auto* bench_upload = bench->add_subcommand(
+    "upload", "one clip upload's write and index reload as the library grows, medians as JSON");
+bench_upload->add_option("--clips", bench_upload_args.clips, "library sizes (default 40 2800)")
+    ->check(CLI::Range(1, 1'000'000));
+bench_upload->add_option("--repeat", bench_upload_args.repeat, "uploads per size (default 31)")
+    ->check(CLI::Range(1, 100'000));
+bench_upload->add_option("--frames", bench_upload_args.frames, "frames per upload (default 120)")
+    ->check(CLI::Range(2, 1'000'000));
+bench_upload->callback([&] { run = [&] { return RunUploadBenchmark(bench_upload_args); }; });
+
+const auto service_commands = AddServiceCommands(app, g.library, run);
+const auto analysis_commands = AddAnalysisCommands(app, *bench, g.library, g.json, run);
+const auto authoring_commands = AddAuthoringCommands(app, g.library, g.json, run);
+const auto locomotion_commands = AddLocomotionCommands(app, *bench, g.library, g.json, run);
+const auto blend_commands = AddBlendCommands(app, *bench, g.library, g.json, run);
+const auto skeleton_commands = AddSkeletonCommands(app, g.library, g.json, run);
+
+try {
+  app.parse(argc, argv);
+} catch (const CLI::ParseError& e) {
+  const int code = app.exit(e);
+  return code == 0 ? 0 : kExitUsage;
+}
+return run ? run() : kExitUsage;
+}
+
+}  // namespace motionkb

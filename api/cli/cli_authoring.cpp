@@ -1,0 +1,318 @@
+#include "api/cli/cli_authoring.h"
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <numbers>
+#include <optional>
+
+#include "base/json_text.h"
+#include "importers/json_clip.h"
+
+namespace motionkb {
+
+struct AuthoringCommands {
+  std::string limits_target;
+  std::vector<std::string> limits_set;
+  std::vector<std::string> limits_clear;
+  std::string limits_order;
+  std::string limits_from;
+};
+
+namespace {
+
+using nlohmann::json;
+
+constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+
+int Fail(const std::string& message) {
+  std::fprintf(stderr, "motionkb: %s\n", message.c_str());
+  return 1;
+}
+int Fail(const Status& status) { return Fail(status.message()); }
+
+std::optional<double> ParseNumber(std::string_view text) {
+  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
+  double value = 0.0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(value)) {
+    return std::nullopt;
+  }
+  return value;
+}
+
+// Degrees for people: whole numbers as such, else one decimal more than needed is not shown.
+std::string Degrees(float radians) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", static_cast<double>(radians) * kDegPerRad);
+  return text;
+}
+
+// A skeleton named by #id or id, else by a clip that uses it.
+Result<int64_t> FindSkeleton(Library& library, const std::string& target) {
+  std::string_view digits = target;
+  const bool hash = !digits.empty() && digits.front() == '#';
+  if (hash) digits.remove_prefix(1);
+  int64_t id = 0;
+  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), id);
+  if (ec == std::errc() && end == digits.data() + digits.size() && !digits.empty()) {
+    auto skeleton = library.GetSkeleton(id);
+    if (skeleton.ok()) return id;
+    if (skeleton.status().code() != StatusCode::kNotFound) return skeleton.status();
+    if (hash) return Status::NotFound("skeleton #" + std::to_string(id) + " does not exist");
+  }
+  auto clip = library.FindClip(target);
+  if (clip.ok()) return clip->skeleton_id;
+  if (clip.status().code() != StatusCode::kNotFound) return clip.status();
+  return Status::NotFound("no skeleton #" + std::string(digits) + " and no clip named '" + target +
+                          "'");
+}
+
+json LimitsJson(const std::optional<JointLimits>& limits) {
+  if (!limits) return nullptr;
+  json min = json::array();
+  json max = json::array();
+  for (int i = 0; i < 3; ++i) {
+    min.push_back(static_cast<double>(limits->min[i]) * kDegPerRad);
+    max.push_back(static_cast<double>(limits->max[i]) * kDegPerRad);
+  }
+  return {{"order", std::string(EulerOrderName(limits->order))},
+          {"min_deg", std::move(min)},
+          {"max_deg", std::move(max)}};
+}
+
+void PrintLimits(const Skeleton& skeleton) {
+  const auto limited = std::count_if(skeleton.joints.begin(), skeleton.joints.end(),
+                                     [](const Joint& joint) { return joint.limits.has_value(); });
+  std::printf("skeleton #%lld %s: %d joints, %lld with limits (degrees)\n",
+              static_cast<long long>(skeleton.id), skeleton.name.c_str(), skeleton.joint_count(),
+              static_cast<long long>(limited));
+  size_t width = 5;
+  for (const Joint& joint : skeleton.joints) width = std::max(width, joint.name.size());
+  std::printf("%-*s  %-5s  %s\n", static_cast<int>(width), "JOINT", "ORDER", "RANGES");
+  for (const Joint& joint : skeleton.joints) {
+    if (!joint.limits) {
+      std::printf("%-*s  %-5s  free\n", static_cast<int>(width), joint.name.c_str(), "-");
+      continue;
+    }
+    std::string ranges;
+    for (int i = 0; i < 3; ++i) {
+      if (i > 0) ranges += "  ";
+      ranges += static_cast<char>('x' + EulerAxis(joint.limits->order, i));
+      ranges += ' ' + Degrees(joint.limits->min[i]) + ".." + Degrees(joint.limits->max[i]);
+    }
+    std::printf("%-*s  %-5s  %s\n", static_cast<int>(width), joint.name.c_str(),
+                std::string(EulerOrderName(joint.limits->order)).c_str(), ranges.c_str());
+  }
+}
+
+int CmdLimits(const std::string& library_path, bool as_json, const AuthoringCommands& a) {
+  const bool changing = !a.limits_set.empty() || !a.limits_clear.empty() || !a.limits_from.empty();
+  if (!a.limits_order.empty() && a.limits_set.empty()) {
+    return Fail("--order applies to --set (the order of limits a joint does not have yet)");
+  }
+  std::optional<EulerOrder> order;
+  if (!a.limits_order.empty()) {
+    order = ParseEulerOrder(a.limits_order);
+    if (!order) {
+      return Fail("--order '" + a.limits_order +
+                  "': unknown Euler order (use XYZ, XZY, YXZ, YZX, ZXY or ZYX)");
+    }
+  }
+  std::vector<LimitSetting> settings;
+  for (const std::string& text : a.limits_set) {
+    auto setting = ParseLimitSetting(text);
+    if (!setting.ok()) return Fail(setting.status());
+    settings.push_back(std::move(setting).value());
+  }
+  std::optional<Skeleton> document;
+  if (!a.limits_from.empty()) {
+    auto read = ReadJsonSkeletonFile(a.limits_from);
+    if (!read.ok()) return Fail(read.status());
+    document = std::move(read).value();
+  }
+
+  OpenOptions open;
+  open.create_if_missing = false;
+  open.read_only = !changing;
+  auto library = Library::Open(library_path, open);
+  if (!library.ok()) return Fail(library.status());
+  auto id = FindSkeleton(**library, a.limits_target);
+  if (!id.ok()) return Fail(id.status());
+  auto skeleton = (*library)->GetSkeleton(*id);
+  if (!skeleton.ok()) return Fail(skeleton.status());
+
+  if (changing) {
+    // The new limits of every joint touched, starting from what is stored.
+    std::map<std::string, std::optional<JointLimits>> changes;
+    const std::string label = "skeleton #" + std::to_string(*id);
+    if (document) {
+      for (const Joint& joint : document->joints) {
+        if (skeleton->FindJoint(joint.name) < 0) {
+          return Fail(a.limits_from + ": joint '" + joint.name + "' is not in " + label +
+                      "; nothing was changed");
+        }
+        changes[joint.name] = joint.limits;
+      }
+    }
+    for (const std::string& name : a.limits_clear) {
+      if (skeleton->FindJoint(name) < 0) {
+        return Fail("--clear " + name + ": " + label + " has no joint '" + name + "'");
+      }
+      changes[name] = std::nullopt;
+    }
+    for (size_t i = 0; i < settings.size(); ++i) {
+      const LimitSetting& setting = settings[i];
+      const int joint = skeleton->FindJoint(setting.joint);
+      if (joint < 0) {
+        return Fail("--set " + a.limits_set[i] + ": " + label + " has no joint '" + setting.joint +
+                    "'");
+      }
+      if (std::find(a.limits_clear.begin(), a.limits_clear.end(), setting.joint) !=
+          a.limits_clear.end()) {
+        return Fail("joint '" + setting.joint + "' is both --set and --clear");
+      }
+      auto found = changes.find(setting.joint);
+      std::optional<JointLimits> current =
+          found != changes.end() ? found->second
+                                 : skeleton->joints[static_cast<size_t>(joint)].limits;
+      if (current && order && current->order != *order) {
+        return Fail("--set " + a.limits_set[i] + ": joint '" + setting.joint +
+                    "' has limits in order " + std::string(EulerOrderName(current->order)) +
+                    ", not " + a.limits_order + "; --clear it first to change the order");
+      }
+      if (!current) {
+        const auto pi = static_cast<float>(std::numbers::pi);
+        current = JointLimits{order.value_or(EulerOrder::kZXY), glm::vec3(-pi), glm::vec3(pi)};
+      }
+      int slot = -1;
+      for (int k = 0; k < 3; ++k) {
+        if (EulerAxis(current->order, k) == setting.axis) slot = k;
+      }
+      current->min[slot] = setting.min;
+      current->max[slot] = setting.max;
+      changes[setting.joint] = current;
+    }
+    Status set = (*library)->SetJointLimits(*id, changes);
+    if (!set.ok()) return Fail(set);
+    skeleton = (*library)->GetSkeleton(*id);
+    if (!skeleton.ok()) return Fail(skeleton.status());
+    if (!as_json) {
+      std::printf("changed the limits of %zu joint%s\n", changes.size(),
+                  changes.size() == 1 ? "" : "s");
+    }
+  }
+
+  if (as_json) {
+    json joints = json::array();
+    for (const Joint& joint : skeleton->joints) {
+      joints.push_back({{"name", joint.name}, {"limits", LimitsJson(joint.limits)}});
+    }
+    std::cout << JsonText(json({{"skeleton", {{"id", skeleton->id}, {"name", skeleton->name}}},
+                                {"joints", std::move(joints)}}),
+                          2)
+              << '\n';
+    return 0;
+  }
+  PrintLimits(*skeleton);
+  return 0;
+}
+
+}  // namespace
+
+Result<LimitSetting> ParseLimitSetting(const std::string& text) {
+  const auto malformed = [&text](const std::string& why) {
+    return Status::InvalidArgument("--set '" + text + "': " + why +
+                                   " (expected JOINT:AXIS=MIN..MAX in degrees, e.g. "
+                                   "LeftLeg:x=-120..30)");
+  };
+  const size_t eq = text.find('=');
+  if (eq == std::string::npos) return malformed("no '='");
+  const std::string left = text.substr(0, eq);
+  const size_t colon = left.rfind(':');  // joint names may hold ':' (mixamorig:Hips)
+  if (colon == std::string::npos || colon == 0) return malformed("no JOINT:AXIS before '='");
+  LimitSetting setting;
+  setting.joint = left.substr(0, colon);
+  const std::string axis = left.substr(colon + 1);
+  if (axis.size() != 1 || std::string_view("xyzXYZ").find(axis[0]) == std::string_view::npos) {
+    return malformed("axis '" + axis + "' is not x, y or z");
+  }
+  setting.axis = std::tolower(static_cast<unsigned char>(axis[0])) - 'x';
+  const std::string range = text.substr(eq + 1);
+  const size_t dots = range.find("..");
+  if (dots == std::string::npos) return malformed("no MIN..MAX range");
+  const auto lo = ParseNumber(std::string_view(range).substr(0, dots));
+  const auto hi = ParseNumber(std::string_view(range).substr(dots + 2));
+  if (!lo || !hi) return malformed("MIN and MAX must be numbers");
+  if (*lo > *hi) return malformed("MIN is above MAX");
+  if (*lo < -360.0 || *hi > 360.0) return malformed("angles lie within -360..360 degrees");
+  setting.min = static_cast<float>(*lo / kDegPerRad);
+  setting.max = static_cast<float>(*hi / kDegPerRad);
+  return setting;
+}
+
+std::shared_ptr<AuthoringCommands> AddAuthoringCommands(CLI::App& app, const std::string& library,
+                                                        bool& json, std::function<int()>& run) {
+  auto args = std::make_shared<AuthoringCommands>();
+  AuthoringCommands& a = *args;
+  auto* limits = app.add_subcommand(
+      "limits", "show or set a skeleton's joint limits (degrees; import --limits applies them)");
+  limits->add_option("skeleton", a.limits_target, "skeleton #id (or id), or a clip that uses it")
+      ->required();
+  limits->add_option("--set", a.limits_set,
+                     "JOINT:AXIS=MIN..MAX: one axis's range in degrees (axis x, y or z; the "
+                     "joint's other axes are kept; repeatable)");
+  limits->add_option("--order", a.limits_order,
+                     "Euler order of limits --set gives a joint that has none (default ZXY)");
+  limits->add_option("--clear", a.limits_clear, "remove a joint's limits (repeatable)");
+  limits->add_option("--from", a.limits_from,
+                     "a skeleton document (.skeleton.json): the limits of every joint it lists");
+  limits->add_flag("--json", json, "print JSON");
+  limits->callback(
+      [&run, &library, &json, &a] { run = [&] { return CmdLimits(library, json, a); }; });
+  return args;
+}
+
+void AddImportLimitsOption(CLI::App& import, std::string& policy) {
+  import
+      .add_option("--limits", policy,
+                  "clips outside their skeleton's joint limits: report (store them, print a "
+                  "summary; the default), clamp (clamp, store, print what was clamped) or "
+                  "reject (the file fails, nothing of it is stored)")
+      ->check(CLI::IsMember({"report", "clamp", "reject"}));
+}
+
+void AddWorkLimitOptions(CLI::App& command, WorkLimits& limits) {
+  const WorkLimits defaults;
+  command
+      .add_option("--max-fps", limits.max_fps,
+                  "most frames per second of one clip (default " +
+                      std::to_string(static_cast<int>(defaults.max_fps)) + ")")
+      ->check(CLI::Range(1.0, 1e6));
+  command
+      .add_option("--max-frames", limits.max_frames,
+                  "most frames of one clip (default " + std::to_string(defaults.max_frames) + ")")
+      ->check(CLI::Range(int64_t{1}, int64_t{100'000'000}));
+  command
+      .add_option(
+          "--max-joints", limits.max_joints,
+          "most joints of one skeleton (default " + std::to_string(defaults.max_joints) + ")")
+      ->check(CLI::Range(1, 100'000));
+  command
+      .add_option(
+          "--max-samples", limits.max_samples,
+          "most frames x joints of one clip (default " + std::to_string(defaults.max_samples) + ")")
+      ->check(CLI::Range(int64_t{1}, int64_t{2'000'000'000}));
+  command
+      .add_option(
+          "--max-keys", limits.max_keys,
+          "most keys of one authored clip (default " + std::to_string(defaults.max_keys) + ")")
+      ->check(CLI::Range(int64_t{1}, int64_t{100'000'000}));
+}
+
+}  // namespace motionkb

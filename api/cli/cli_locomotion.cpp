@@ -1,0 +1,297 @@
+#include "api/cli/cli_locomotion.h"
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "app/clip_operations.h"
+#include "app/clip_output.h"
+#include "app/json_views.h"
+#include "base/json_text.h"
+#include "bench/bench_locomotion.h"
+#include "db/clip_index.h"
+#include "db/library.h"
+#include "query/step_control.h"
+#include "query/synthesis.h"
+
+namespace motionkb {
+
+struct LocomotionCommands {
+  // synth
+  std::vector<std::string> types;
+  std::vector<std::string> tags;
+  std::string gait;
+  double speed = 0.0;
+  double turn_rate_deg = 0.0;
+  double duration = 0.0;
+  int sources = 3;
+  bool raw = false;
+  ClipOutput synth_output;
+  // fit-steps
+  std::string clip;
+  double distance = 0.0;
+  int steps = 0;
+  int cycle = -1;
+  double min_step = 0.0, max_step = 0.0, hold = 0.25;
+  double time = 0.0, min_cadence = 0.0, max_cadence = 0.0;
+  ClipOutput steps_output;
+  // bench synth
+  BenchSynthArgs bench;
+};
+
+namespace {
+
+using nlohmann::json;
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+int Fail(const std::string& message) {
+  std::fprintf(stderr, "motionkb: %s\n", message.c_str());
+  return 1;
+}
+int Fail(const Status& status) { return Fail(status.message()); }
+
+Result<std::unique_ptr<Library>> OpenExisting(const std::string& path, bool read_only) {
+  OpenOptions options;
+  options.create_if_missing = false;
+  options.read_only = read_only;
+  return Library::Open(path, options);
+}
+
+Result<TagFilter> ParseTag(const std::string& text) {
+  const size_t eq = text.find('=');
+  TagFilter tag;
+  tag.key = text.substr(0, eq);
+  if (eq != std::string::npos) tag.value = text.substr(eq + 1);
+  if (tag.key.empty()) return Status::InvalidArgument("--tag '" + text + "' has no key");
+  return tag;
+}
+
+int CmdSynth(const std::string& library_path, bool as_json, const LocomotionCommands& a) {
+  Status valid = ValidateClipOutput(a.synth_output);
+  if (!valid.ok()) return Fail(valid);
+  SynthesisRequest request;
+  request.types = a.types;
+  for (const std::string& text : a.tags) {
+    auto tag = ParseTag(text);
+    if (!tag.ok()) return Fail(tag.status());
+    request.tags.push_back(std::move(tag).value());
+  }
+  if (!a.gait.empty()) {
+    auto gait = ParseGaitClass(a.gait);
+    if (!gait.ok()) return Fail("--gait: " + gait.status().message());
+    request.gait = *gait;
+  }
+  request.speed = a.speed;
+  request.turn_rate = a.turn_rate_deg * kDeg;
+  request.duration = a.duration;
+  request.max_sources = a.sources;
+  request.correct = !a.raw;
+  auto library = OpenExisting(library_path, a.synth_output.save_as.empty());
+  if (!library.ok()) return Fail(library.status());
+  auto index = ClipIndex::Load(**library);
+  if (!index.ok()) return Fail(index.status());
+  auto result = Synthesize(**library, *index, request);
+  if (!result.ok()) return Fail(result.status());
+  Clip clip = result->clip;
+  clip.name = a.synth_output.save_as.empty() ? "synth" : a.synth_output.save_as;
+  clip.tags["synthesized"] = "speed";
+  clip.description = "synthesized: " + DescribeRequest(request, result->sources.front().gait) +
+                     " at " + std::to_string(request.speed) + " m/s";
+  auto saved = WriteClipOutput(**library, result->skeleton, std::move(clip), a.synth_output);
+  if (!saved.ok()) return Fail(saved.status());
+  const SynthesisResult& r = *result;
+  const double speed_error = (r.measured_speed - request.speed) / request.speed;
+  const double turn_error = (r.measured_turn_rate - request.turn_rate) / kDeg;
+  if (as_json) {
+    json out = SynthesisJson(request, r);
+    out["output"] = a.synth_output.path;
+    if (*saved != 0) out["clip_id"] = *saved;  // as the service answers a save
+    std::cout << JsonText(out, 2) << '\n';
+    return 0;
+  }
+  std::printf("%s at %.3f m/s, %.1f deg/s from %zu cycle%s:\n",
+              DescribeRequest(request, r.sources.front().gait).c_str(), request.speed,
+              a.turn_rate_deg, r.sources.size(), r.sources.size() == 1 ? "" : "s");
+  for (const WeightedSegment& s : r.sources) {
+    std::printf("  %-36s cycle %d (frames %d-%d)  %.2f m/s %6.1f deg/s  weight %.3f\n",
+                s.clip_name.c_str(), s.segment, s.first_frame, s.last_frame, s.speed,
+                s.turn_rate / kDeg, s.weight);
+  }
+  std::printf("measured %.3f m/s (%+.1f%%), %.2f deg/s (%+.2f); cycle %.3f s, stride %.2f m\n",
+              r.measured_speed, 100.0 * speed_error, r.measured_turn_rate / kDeg, turn_error,
+              r.info.cycle_duration, r.info.stride);
+  std::printf("correction: %d round(s), time x%.3f, travel x%.3f, turn %+.2f deg/cycle\n",
+              r.corrections, r.time_scale, r.travel_scale, r.extra_turn / kDeg);
+  std::printf("foot skate %.2f cm per contact (max %.2f; worst source %.2f); %d frames at %g fps\n",
+              r.skate.mean_cm, r.skate.max_cm, r.worst_source_skate_cm, r.clip.frame_count(),
+              r.clip.fps);
+  const AgainstSources& v = r.viewer;
+  std::printf(
+      "facing vs travel %.1f deg median (sources %.1f), p95 %.1f (sources' largest %.1f); "
+      "largest facing step %.1f deg/frame (sources %.1f)\n",
+      v.result.facing.median_rad / kDeg, v.sources_facing_median_rad / kDeg,
+      v.result.facing.p95_rad / kDeg, v.sources_facing_max_rad / kDeg,
+      v.result.facing.max_facing_step_rad / kDeg, v.sources_facing_step_rad / kDeg);
+  if (v.worst_joint >= 0 && v.worst_joint < r.skeleton.joint_count()) {
+    std::printf("largest joint step against the sources: %s %.1f deg/frame (sources %.1f)\n",
+                r.skeleton.joints[v.worst_joint].name.c_str(),
+                v.result.joint_steps[v.worst_joint] / kDeg,
+                v.sources_joint_steps[v.worst_joint] / kDeg);
+  }
+  for (const std::string& warning : v.warnings) std::printf("warning: %s\n", warning.c_str());
+  if (!a.synth_output.path.empty()) std::printf("wrote %s\n", a.synth_output.path.c_str());
+  if (*saved != 0) std::printf("saved as clip #%lld\n", static_cast<long long>(*saved));
+  return 0;
+}
+
+int CmdFitSteps(const std::string& library_path, bool as_json, const LocomotionCommands& a) {
+  Status valid = ValidateClipOutput(a.steps_output);
+  if (!valid.ok()) return Fail(valid);
+  auto library = OpenExisting(library_path, a.steps_output.save_as.empty());
+  if (!library.ok()) return Fail(library.status());
+  auto info = (*library)->FindClip(a.clip);
+  if (!info.ok()) return Fail(info.status());
+  auto index = ClipIndex::Load(**library);
+  if (!index.ok()) return Fail(index.status());
+  FitStepsSettings settings;
+  settings.distance = a.distance;
+  settings.steps = a.steps;
+  settings.cycle = a.cycle;
+  settings.min_step = a.min_step;
+  settings.max_step = a.max_step;
+  settings.time = a.time;
+  settings.min_cadence = a.min_cadence;
+  settings.max_cadence = a.max_cadence;
+  settings.hold_seconds = a.hold;
+  auto outcome = FitStepsOfClip(**library, *index, *info, settings, [](std::string_view setting) {
+    if (setting == "hold_seconds") return std::string("--hold");
+    std::string flag = "--" + std::string(setting);
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    return flag;
+  });
+  if (!outcome.ok()) return Fail(outcome.status());
+  const FitStepsOutcome& o = *outcome;
+  Clip out = o.result.clip;
+  if (!a.steps_output.save_as.empty()) out.name = a.steps_output.save_as;
+  auto saved = WriteClipOutput(**library, o.skeleton, std::move(out), a.steps_output);
+  if (!saved.ok()) return Fail(saved.status());
+  const StepResult& r = o.result;
+  if (as_json) {
+    json facts = FitStepsFactsJson(o);
+    facts["output"] = a.steps_output.path;
+    facts["saved_clip_id"] = *saved;
+    std::cout << JsonText(facts, 2) << '\n';
+    return 0;
+  }
+  // What the result really does (its blended cycle, then the analysis of its frames), so
+  // that no stretching goes unreported.
+  std::printf(
+      "%d steps of %.3f m over %.3f m in a straight line: stride %.3f m (x%.3f the cycle's "
+      "%.3f m), %.1f steps/min (the cycle's %.1f), arriving at %.3f s\n",
+      r.steps, r.step, a.distance, r.stride, r.travel_scale, 2.0 * r.cycle_step, r.cadence,
+      r.cycle_cadence, r.time);
+  std::printf("step range %.3f..%.3f m from %s", o.min_step, o.max_step, o.range_source.c_str());
+  if (a.time > 0.0) {
+    std::printf("; cadence range %.1f..%.1f steps/min from %s", o.min_cadence, o.max_cadence,
+                o.cadence_range_source.c_str());
+  }
+  std::printf("; retimed x%.4f\n", r.time_scale);
+  std::printf(
+      "straight: the cycle's own turn of %.2f deg/s removed; the pelvis keeps within %.3f m of "
+      "the line (%.2f%% of the distance)\n",
+      r.removed_turn / kDeg, r.lateral, 100.0 * r.lateral / a.distance);
+  std::printf(
+      "end position error %.2f cm (travelled %.4f m); the analysis of the result: %d steps, "
+      "stride %.3f m, %.1f steps/min, turn %.2f deg/s; %d frames\n",
+      100.0 * r.end_error, r.travelled, o.steps_counted, o.measured_stride, o.measured_cadence,
+      o.measured_turn_rate / kDeg, r.clip.frame_count());
+  if (!a.steps_output.path.empty()) std::printf("wrote %s\n", a.steps_output.path.c_str());
+  if (*saved != 0) std::printf("saved as clip #%lld\n", static_cast<long long>(*saved));
+  return 0;
+}
+
+}  // namespace
+
+std::shared_ptr<LocomotionCommands> AddLocomotionCommands(CLI::App& app, CLI::App& bench,
+                                                          const std::string& library, bool& json,
+                                                          std::function<int()>& run) {
+  auto args = std::make_shared<LocomotionCommands>();
+  LocomotionCommands& a = *args;
+
+  auto* synth = app.add_subcommand(
+      "synth",
+      "synthesize locomotion at a speed and turn rate from the library's gait cycles "
+      "(docs/locomotion.md)");
+  synth->add_option("--type", a.types, "motion type: a group path, e.g. walk; repeatable")
+      ->required();
+  synth->add_option("--tag", a.tags, "sources carry this tag: key=value or key; repeatable");
+  synth->add_option("--gait", a.gait, "walk or run (default: the nearest cycle's)");
+  synth->add_option("--speed", a.speed, "m/s")->required()->check(CLI::PositiveNumber);
+  synth->add_option("--turn-rate-deg", a.turn_rate_deg, "deg/s, positive = left (default 0)");
+  synth->add_option("--duration", a.duration, "seconds (default: one cycle)")
+      ->check(CLI::NonNegativeNumber);
+  synth->add_option("--sources", a.sources, "at most this many cycles blended (1..3, default 3)")
+      ->check(CLI::Range(1, 3));
+  synth->add_flag("--raw", a.raw, "skip the measure-and-correct step");
+  AddClipOutputOptions(*synth, a.synth_output);
+  synth->add_flag("--json", json, "print JSON");
+  synth->callback(
+      [&run, &library, &json, &a] { run = [&] { return CmdSynth(library, json, a); }; });
+
+  auto* fit = app.add_subcommand("fit-steps",
+                                 "make a clip's gait cover a distance in a whole number of steps "
+                                 "(docs/locomotion.md)");
+  fit->add_option("clip", a.clip, "clip name or #id (a walk or a run)")->required();
+  fit->add_option("--distance", a.distance, "metres from start to end")
+      ->required()
+      ->check(CLI::PositiveNumber);
+  fit->add_option("--steps", a.steps, "number of steps (default: chosen)")
+      ->check(CLI::PositiveNumber);
+  fit->add_option("--cycle", a.cycle, "the clip's gait cycle to use (default: the middle one)")
+      ->check(CLI::NonNegativeNumber);
+  fit->add_option("--min-step", a.min_step, "m (default: the library's range for the gait)")
+      ->check(CLI::PositiveNumber);
+  fit->add_option("--max-step", a.max_step, "m (default: the library's range for the gait)")
+      ->check(CLI::PositiveNumber);
+  fit->add_option("--time", a.time,
+                  "seconds from the start to arrival (the last step), stride and cadence chosen "
+                  "together (default: the cycle's pace)")
+      ->check(CLI::PositiveNumber);
+  fit->add_option("--min-cadence", a.min_cadence,
+                  "steps/min, with --time (default: the library's range for the gait)")
+      ->check(CLI::PositiveNumber);
+  fit->add_option("--max-cadence", a.max_cadence,
+                  "steps/min, with --time (default: the library's range for the gait)")
+      ->check(CLI::PositiveNumber);
+  fit->add_option("--hold", a.hold, "seconds the final pose is held (default 0.25)")
+      ->check(CLI::NonNegativeNumber);
+  AddClipOutputOptions(*fit, a.steps_output);
+  fit->add_flag("--json", json, "print JSON");
+  fit->callback(
+      [&run, &library, &json, &a] { run = [&] { return CmdFitSteps(library, json, a); }; });
+
+  auto* bench_synth = bench.add_subcommand(
+      "synth",
+      "sweep speed and turn-rate targets through synthesis; time the phase-aligned "
+      "blend of a one-second cycle from three sources");
+  bench_synth->add_option("--type", a.bench.types, "motion type (default walk)");
+  bench_synth->add_option("--tag", a.bench.tags, "sources carry this tag; repeatable");
+  bench_synth->add_option("--targets", a.bench.targets, "targets per sweep (default 10)")
+      ->check(CLI::Range(2, 1000));
+  bench_synth->add_option("--duration", a.bench.duration, "s per synthesized motion (default 4)")
+      ->check(CLI::PositiveNumber);
+  bench_synth->add_option("--repeat", a.bench.repeat, "timing runs (default 200)")
+      ->check(CLI::Range(1, 100000));
+  bench_synth->callback([&run, &library, &a] {
+    a.bench.library = library;
+    run = [&] { return RunSynthBenchmark(a.bench); };
+  });
+  return args;
+}
+
+}  // namespace motionkb

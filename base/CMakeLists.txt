@@ -1,0 +1,14 @@
+# base: the small helpers every layer shares (Status, UTF-8, hashes, JSON text, float text,
+# file bytes, work limits, human-readable figures). Includes nothing of motionkb above it.
+add_library(motionkb_base
+  content_hash.cpp
+  file_bytes.cpp
+  float_text.cpp
+  format.cpp
+  json_text.cpp
+  status.cpp
+  utf8.cpp
+  work_limits.cpp
+)
+target_include_directories(motionkb_base PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(motionkb_base PRIVATE PkgConfig::XXHASH)
