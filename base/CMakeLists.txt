@@ -1,4 +1,5 @@
-# base: the small helpers every layer shares (Status, UTF-8, hashes, JSON text, float text,
+# base: the small helpers every layer shares (Status, UTF-8, hashes, JSON text, float text, angles,
+# statistics,
 # file bytes, work limits, human-readable figures). Includes nothing of motionkb above it.
 add_library(motionkb_base
   content_hash.cpp
@@ -6,6 +7,7 @@ add_library(motionkb_base
   float_text.cpp
   format.cpp
   json_text.cpp
+  statistics.cpp
   status.cpp
   utf8.cpp
   work_limits.cpp
