@@ -1,6 +1,5 @@
-# base: the small helpers every layer shares (Status, UTF-8, hashes, JSON text, float text, angles,
-# statistics,
-# file bytes, work limits, human-readable figures). Includes nothing of motionkb above it.
+# base: the small helpers every layer shares (Status, UTF-8, hashes, angles, statistics, JSON
+# text, float text, file bytes, work limits, human-readable figures). Includes no other layer.
 add_library(motionkb_base
   content_hash.cpp
   file_bytes.cpp
