@@ -1,6 +1,8 @@
-# base: the small helpers every layer shares (Status, UTF-8, hashes, angles, statistics, JSON
-# text, float text, file bytes, work limits, human-readable figures). Includes no other layer.
+# base: the small helpers every layer shares (Status, UTF-8, base64url, hashes, angles,
+# statistics, JSON text, float text, file bytes, work limits, human-readable figures). Includes
+# no other layer.
 add_library(motionkb_base
+  base64.cpp
   content_hash.cpp
   file_bytes.cpp
   float_text.cpp

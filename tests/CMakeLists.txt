@@ -35,6 +35,7 @@ endfunction()
 
 # db/: model, math, store.
 motionkb_test(db_tests
+  base64_test.cpp
   euler_test.cpp
   forward_kinematics_test.cpp
   frame_blob_test.cpp

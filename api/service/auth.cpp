@@ -11,28 +11,12 @@
 #include <fstream>
 #include <sstream>
 
+#include "base/base64.h"
+
 namespace motionkb {
 namespace {
 
 constexpr auto kCacheTime = std::chrono::seconds(5);
-
-std::string Base64Url(const uint8_t* data, size_t size) {
-  static constexpr char kAlphabet[] =
-      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_";
-  std::string out;
-  uint32_t buffer = 0;
-  int bits = 0;
-  for (size_t i = 0; i < size; ++i) {
-    buffer = (buffer << 8) | data[i];
-    bits += 8;
-    while (bits >= 6) {
-      bits -= 6;
-      out += kAlphabet[(buffer >> bits) & 0x3f];
-    }
-  }
-  if (bits > 0) out += kAlphabet[(buffer << (6 - bits)) & 0x3f];
-  return out;
-}
 
 }  // namespace
 
@@ -68,7 +52,8 @@ Result<std::string> NewToken() {
     }
     filled += static_cast<size_t>(n);
   }
-  return "mkb_" + Base64Url(bytes.data(), bytes.size());
+  return "mkb_" + Base64UrlEncode(
+                      std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 std::string HashToken(std::string_view token) {
