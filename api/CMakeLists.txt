@@ -9,13 +9,29 @@ add_library(motionkb_api
   cli/cli_locomotion.cpp
   cli/cli_skeleton.cpp
   serve_cli.cpp
-  # The HTTP service (motionkb serve): framework, routes, roles, problem details.
+  # The HTTP service (motionkb serve). Its framework: the listener and request framing, roles,
+  # problem details, the dispatcher, the readers of query parameters and bodies, answers.
   service/auth.cpp
+  service/clip_limits.cpp
   service/http_framing.cpp
   service/http_front.cpp
+  service/library_access.cpp
+  service/made_clip.cpp
   service/problem.cpp
+  service/request_bodies.cpp
+  service/request_params.cpp
+  service/responses.cpp
   service/routes.cpp
   service/server.cpp
+  service/service_views.cpp
+  # Its handlers, one file per resource.
+  service/handlers_blend.cpp
+  service/handlers_clips.cpp
+  service/handlers_frames.cpp
+  service/handlers_groups.cpp
+  service/handlers_import.cpp
+  service/handlers_search.cpp
+  service/handlers_service.cpp
   ${PROJECT_SOURCE_DIR}/bench/bench_authoring.cpp
   ${PROJECT_SOURCE_DIR}/bench/bench_blend.cpp
   ${PROJECT_SOURCE_DIR}/bench/bench_front.cpp

@@ -1,6 +1,7 @@
 #pragma once
-// The service's insides, shared by api/service/server.cpp (the framework: routing, roles, limits,
-// bodies, logging, counters, shutdown) and api/service/routes.cpp (the route handlers).
+// The service's insides, shared by its framework (server.cpp: dispatch, roles, limits, bodies,
+// logging, counters, shutdown; library_access.cpp: the writer, readers and search index;
+// routes.cpp: the route table) and the route handlers (handlers_*.cpp, one file per resource).
 
 #include <httplib.h>
 
@@ -130,7 +131,12 @@ class Service::Impl {
 
   explicit Impl(ServiceOptions options);
   Status Open();
-  static std::vector<Route> MakeRoutes();
+  // Open's steps: the library connections, tokens, log and index (library_access.cpp); httplib's
+  // settings and handlers; the front bound to its socket.
+  Status OpenLibrary();
+  void ConfigureHttp();
+  Status BindFront();
+  static std::vector<Route> MakeRoutes();  // routes.cpp
 
   // --- framework (server.cpp)
   void Dispatch(const httplib::Request& req, httplib::Response& res,
@@ -161,7 +167,7 @@ class Service::Impl {
   Problem ReadClipSnapshot(Snapshot& snapshot, const std::string& id,
                            std::optional<ClipInfo>& info);
 
-  // --- handlers (routes.cpp)
+  // --- handlers (handlers_*.cpp)
   Problem Health(Call& call);  // NOLINT(readability-make-member-function-const): a route handler
   Problem OpenApi(Call& call);
   Problem Stats(Call& call);
@@ -225,7 +231,7 @@ class Service::Impl {
   std::atomic<int> in_flight_{0};
 };
 
-// Shared helpers for handlers.
+// Shared helpers for handlers (ETags: responses.cpp; MediaType: server.cpp).
 std::string ClipETag(int64_t id, int64_t revision);
 // True when an If-Match / If-None-Match header value lists `etag` (or is "*").
 bool ETagListMatches(std::string_view header, std::string_view etag);

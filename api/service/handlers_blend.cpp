@@ -1,0 +1,556 @@
+// POST /v1/blend: blended poses, and the clips it computes: synth (query/synthesis.h),
+// transition (query/transition.h) and fit_steps (query/step_control.h).
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <memory>
+#include <tuple>
+
+#include "api/service/made_clip.h"
+#include "api/service/request_bodies.h"
+#include "api/service/request_params.h"
+#include "api/service/responses.h"
+#include "api/service/server_internal.h"
+#include "api/service/service_views.h"
+#include "app/clip_operations.h"
+#include "app/json_views.h"
+#include "base/angles.h"
+#include "base/json_text.h"
+#include "motion/clip_analysis.h"
+#include "motion/group_path.h"
+#include "motion/retarget.h"
+#include "query/motion_quality.h"
+#include "query/pose.h"
+#include "query/search.h"
+#include "query/synthesis.h"
+
+namespace motionkb {
+
+using nlohmann::json;
+
+namespace {
+
+// How the service names a setting in messages.
+std::string FieldSpelling(std::string_view setting) {
+  return "field '" + std::string(setting) + "'";
+}
+
+// body[key] {"clip", "frame"}: the clip loaded from `library` and the frame checked against it.
+Problem ReadClipAtFrame(Library& library, const json& body, const char* key, LoadedClip& clip,
+                        int& frame) {
+  if (!body.contains(key)) {
+    return BadRequest("field '" + std::string(key) + "': missing (it is required)", key);
+  }
+  const json& v = body[key];
+  if (Problem p = CheckObject(v, key, {"clip", "frame"})) return p;
+  for (const char* required : {"clip", "frame"}) {
+    if (!v.contains(required)) {
+      return BadRequest("field '" + FieldPath(key, required) + "': missing (it is required)",
+                        FieldPath(key, required));
+    }
+  }
+  const std::string frame_field = FieldPath(key, "frame");
+  int64_t value = 0;
+  if (Problem p = ReadInteger(v["frame"], frame_field, std::numeric_limits<int32_t>::min(),
+                              std::numeric_limits<int32_t>::max(), value)) {
+    return p;
+  }
+  if (Problem p = LoadClip(library, v["clip"], FieldPath(key, "clip"), clip)) return p;
+  const int frames = clip.clip.frame_count();
+  if (value < 0 || value >= frames) {
+    Problem p =
+        BadRequest("field '" + frame_field + "': frame " + std::to_string(value) +
+                       " is outside clip '" + clip.info.name + "' (" + std::to_string(frames) +
+                       " frames: 0.." + std::to_string(frames - 1) + ")",
+                   frame_field);
+    p.extra["frame"] = value;
+    p.extra["frame_count"] = frames;
+    return p;
+  }
+  frame = static_cast<int>(value);
+  return {};
+}
+
+// POST /v1/blend operation transition: clip A up to a frame, then B from a frame
+// (query/transition.h), as `motionkb transition` makes it.
+Problem BlendTransition(Service::Impl& impl, Service::Impl::Call& call, const json& body) {
+  if (Problem p = CheckObject(body, "",
+                              {"operation", "from", "to", "method", "duration", "half_life",
+                               "phase_align", "head_frames", "tail_frames", "format", "save_as"})) {
+    return p;
+  }
+  std::optional<SaveAs> save;
+  if (Problem p = ReadSaveAs(body, save)) return p;
+  ExportFormat format = ExportFormat::kJson;
+  if (Problem p = ReadClipFormat(body, format)) return p;
+  TransitionSettings settings;
+  if (body.contains("method")) {
+    if (Problem p = ReadString(body["method"], "method", 32, settings.method)) return p;
+  }
+  for (const auto& [key, out] :
+       {std::pair{"duration", &settings.duration}, std::pair{"half_life", &settings.half_life}}) {
+    if (!body.contains(key)) continue;
+    if (Problem p = ReadNumber(body[key], key, -60.0, 60.0, *out)) return p;
+  }
+  if (Problem p = ReadBoolField(body, "phase_align", settings.phase_align)) return p;
+  const int64_t max_frames = impl.options_.limits.work.max_frames;
+  for (const auto& [key, out] : {std::pair{"head_frames", &settings.head_frames},
+                                 std::pair{"tail_frames", &settings.tail_frames}}) {
+    if (!body.contains(key)) continue;
+    int64_t value = 0;
+    if (Problem p = ReadInteger(body[key], key, -1, max_frames, value)) return p;
+    *out = static_cast<int>(value);
+  }
+  std::string bad;
+  auto options = MakeTransitionOptions(settings, FieldSpelling, &bad);
+  if (!options.ok()) return BadRequest(options.status().message(), bad);
+
+  LoadedClip a, b;
+  int frame_a = 0, frame_b = 0;
+  {
+    Service::Impl::Snapshot snapshot;
+    if (Problem p = impl.ReadSnapshot(snapshot)) return p;
+    if (Problem p = ReadClipAtFrame(*snapshot, body, "from", a, frame_a)) return p;
+    if (Problem p = ReadClipAtFrame(*snapshot, body, "to", b, frame_b)) return p;
+  }
+  if (!a.skeleton.SameJoints(b.skeleton)) {
+    return BadRequest("field 'to.clip': clips '" + a.info.name + "' and '" + b.info.name +
+                          "' animate different skeletons (#" + std::to_string(a.info.skeleton_id) +
+                          " and #" + std::to_string(b.info.skeleton_id) +
+                          ") whose joint names or parents differ; a transition needs the same "
+                          "joints",
+                      "to.clip");
+  }
+  TransitionInfo info;
+  auto clip =
+      TransitionAcross(a.clip, frame_a, a.skeleton, b.clip, frame_b, b.skeleton, *options, &info);
+  if (!clip.ok()) return FromStatus(clip.status());
+  auto quality = MeasureMotionQuality(a.skeleton, *clip);
+  if (!quality.ok()) return FromStatus(quality.status());
+  json facts = TransitionFactsJson(*options, info, clip->frame_count());
+  MadeClip made{.operation = "transition",
+                .skeleton = &a.skeleton,
+                .clip = std::move(clip).value(),
+                .facts = std::move(facts),
+                .file_headers = {},
+                .long_field = "tail_frames"};
+  made.clip.description = "transition: " + a.info.name + "@" + std::to_string(frame_a) + " -> " +
+                          b.info.name + "@" + std::to_string(frame_b) + " by " +
+                          TransitionMethodName(options->method);
+  made.facts["from"] = {{"clip", a.info.name}, {"clip_id", a.info.id}, {"frame", frame_a}};
+  made.facts["to"] = {{"clip", b.info.name}, {"clip_id", b.info.id}, {"frame", frame_b}};
+  made.facts["quality"] = MotionQualityJson(a.skeleton, *quality);
+  made.file_headers["Motionkb-Switch-Frame"] = std::to_string(info.switch_frame);
+  made.file_headers["Motionkb-Transition-Frames"] = std::to_string(info.transition_frames);
+  return AnswerMadeClip(impl, call, save, format, std::move(made));
+}
+
+// body.search for fit_steps: the gait cycle nearest a speed among those of the types, tags and
+// gait named; its clip and cycle number into `clip_id` and `cycle`.
+Problem FindCycle(const ClipIndex& index, const json& body, int64_t& clip_id, int& cycle) {
+  const json& v = body["search"];
+  if (Problem p = CheckObject(v, "search", {"types", "tags", "gait", "speed"})) return p;
+  SearchQuery query;
+  query.level = SearchLevel::kSegments;
+  query.limit = 1;
+  if (Problem p = ReadStrings(v, "types", 1024, "an array of group paths",
+                              [&](const std::string& text, const std::string& field) -> Problem {
+                                auto normalized = NormalizeGroupPath(text);
+                                if (!normalized.ok()) {
+                                  return BadRequest("field 'search." + field +
+                                                        "': " + normalized.status().message(),
+                                                    "search." + field);
+                                }
+                                query.types.push_back(std::move(normalized).value());
+                                return {};
+                              })) {
+    return p;
+  }
+  if (Problem p = ReadTags(v, "tags", query.with_tags)) {
+    p.detail = "field 'search." + p.detail.substr(std::strlen("field '"));
+    p.extra["field"] = "search." + p.extra.value("field", std::string("tags"));
+    return p;
+  }
+  if (v.contains("gait")) {
+    std::string text;
+    if (Problem p = ReadString(v["gait"], "search.gait", 64, text)) return p;
+    auto gait = ParseGaitClass(text);
+    if (!gait.ok() || (*gait != GaitClass::kWalk && *gait != GaitClass::kRun)) {
+      return BadRequest("field 'search.gait': expected walk or run, found '" + text + "'",
+                        "search.gait");
+    }
+    query.gaits = {*gait};
+  } else {
+    query.gaits = {GaitClass::kWalk, GaitClass::kRun};
+  }
+  if (!v.contains("speed")) {
+    return BadRequest("field 'search.speed': missing (it is required)", "search.speed");
+  }
+  FactTarget target;
+  target.fact = Fact::kSpeed;
+  if (Problem p = ReadNumber(v["speed"], "search.speed", 1e-3, 100.0, target.value)) return p;
+  query.targets.push_back(target);
+  if (Status s = ValidateQuery(query); !s.ok()) return FromStatus(s);
+  auto found = Search(index, query);
+  if (!found.ok()) return FromStatus(found.status());
+  if (found->hits.empty()) {
+    Problem p = MakeProblem(422, "field 'search': no stored walk or run cycle matches");
+    p.extra["field"] = "search";
+    return p;
+  }
+  clip_id = found->hits.front().clip_id;
+  cycle = found->hits.front().segment;
+  return {};
+}
+
+// POST /v1/blend operation fit_steps: a clip's gait over a distance in whole steps
+// (query/step_control.h), as `motionkb fit-steps` makes it.
+Problem BlendFitSteps(Service::Impl& impl, Service::Impl::Call& call, const json& body) {
+  if (Problem p = CheckObject(
+          body, "",
+          {"operation", "clip", "search", "cycle", "distance", "steps", "min_step", "max_step",
+           "time", "min_cadence", "max_cadence", "hold_seconds", "format", "save_as"})) {
+    return p;
+  }
+  std::optional<SaveAs> save;
+  if (Problem p = ReadSaveAs(body, save)) return p;
+  ExportFormat format = ExportFormat::kJson;
+  if (Problem p = ReadClipFormat(body, format)) return p;
+  const bool by_clip = body.contains("clip"), by_search = body.contains("search");
+  if (by_clip == by_search) {
+    return BadRequest(by_clip ? "fields 'clip' and 'search': give one of them, not both"
+                              : "field 'clip': missing (give a clip, or a search for a cycle)",
+                      by_clip ? "search" : "clip");
+  }
+  if (by_search && body.contains("cycle")) {
+    return BadRequest("field 'cycle': applies to a clip; a search picks the cycle", "cycle");
+  }
+  FitStepsSettings settings;
+  if (!body.contains("distance")) {
+    return BadRequest("field 'distance': missing (it is required)", "distance");
+  }
+  if (Problem p = ReadNumber(body["distance"], "distance", -1e3, 1e3, settings.distance)) return p;
+  for (const auto& [key, out] :
+       {std::pair{"steps", &settings.steps}, std::pair{"cycle", &settings.cycle}}) {
+    if (!body.contains(key)) continue;
+    int64_t value = 0;
+    if (Problem p = ReadInteger(body[key], key, -1, 100000, value)) return p;
+    *out = static_cast<int>(value);
+  }
+  for (const auto& [key, out] :
+       {std::pair{"min_step", &settings.min_step}, std::pair{"max_step", &settings.max_step},
+        std::pair{"hold_seconds", &settings.hold_seconds}}) {
+    if (!body.contains(key)) continue;
+    if (Problem p = ReadNumber(body[key], key, -100.0, 100.0, *out)) return p;
+  }
+  // Times and cadences: an hour, and steps per minute up to a sprint's several times.
+  for (const auto& [key, out, most] : {std::tuple{"time", &settings.time, 3600.0},
+                                       std::tuple{"min_cadence", &settings.min_cadence, 1000.0},
+                                       std::tuple{"max_cadence", &settings.max_cadence, 1000.0}}) {
+    if (!body.contains(key)) continue;
+    if (Problem p = ReadNumber(body[key], key, -most, most, *out)) return p;
+  }
+  if (body.contains("cycle") && settings.cycle < 0) {
+    return BadRequest("field 'cycle': must be a gait cycle's number >= 0", "cycle");
+  }
+  const std::shared_ptr<const ClipIndex> index = impl.Index();
+  std::optional<FitStepsOutcome> outcome;
+  {
+    Service::Impl::Snapshot snapshot;
+    if (Problem p = impl.ReadSnapshot(snapshot)) return p;
+    json clip_field = by_clip ? body["clip"] : json();
+    if (by_search) {
+      int64_t clip_id = 0;
+      if (Problem p = FindCycle(*index, body, clip_id, settings.cycle)) return p;
+      clip_field = "#" + std::to_string(clip_id);
+    }
+    std::string id;
+    if (Problem p = ReadString(clip_field, "clip", 1024, id)) return p;
+    auto info = snapshot->FindClip(id);
+    if (!info.ok()) {
+      if (info.status().code() == StatusCode::kNotFound) {
+        Problem p = MakeProblem(404, "field 'clip': " + info.status().message());
+        p.extra["field"] = "clip";
+        return p;
+      }
+      return FromStatus(info.status());
+    }
+    std::string bad;
+    auto fitted = FitStepsOfClip(*snapshot, *index, *info, settings, FieldSpelling, &bad);
+    if (!fitted.ok()) {
+      const Status& s = fitted.status();
+      if (s.code() == StatusCode::kFailedPrecondition) {
+        return BadRequest("field 'clip': " + s.message(), "clip");
+      }
+      if (s.code() == StatusCode::kInvalidArgument && !bad.empty()) {
+        return BadRequest(s.message().rfind("field '", 0) == 0
+                              ? s.message()
+                              : "field '" + bad + "': " + s.message(),
+                          bad);
+      }
+      return FromStatus(s);
+    }
+    outcome = std::move(fitted).value();
+  }
+  FitStepsOutcome& o = *outcome;
+  json facts = FitStepsFactsJson(o);
+  facts.erase("clip");  // "clip" is the result; the source clip and cycle go in "source"
+  facts.erase("cycle");
+  facts["source"] = {{"clip", o.info.name}, {"clip_id", o.info.id}, {"cycle", o.cycle}};
+  facts["end_error"] = facts["end_error_cm"].is_number()
+                           ? json(facts["end_error_cm"].get<double>() / 100.0)
+                           : json(nullptr);
+  MadeClip made{
+      .operation = "fit_steps",
+      .skeleton = &o.skeleton,
+      .clip = std::move(o.result.clip),
+      .facts = std::move(facts),
+      .file_headers = {{"Motionkb-Steps", std::to_string(o.result.steps)},
+                       {"Motionkb-End-Error-Cm", JsonText(json(100.0 * o.result.end_error))}},
+      .long_field = "distance"};
+  return AnswerMadeClip(impl, call, save, format, std::move(made));
+}
+
+// The sources of a pose blend read from `library`: each distinct clip once (carried onto the
+// first one's skeleton when another performer of its rig), and per source its clip, time and
+// weight.
+Problem LoadBlendSources(Library& library, const json& sources, std::vector<LoadedClip>& clips,
+                         std::vector<size_t>& clip_of, std::vector<double>& times,
+                         std::vector<float>& weights) {
+  const size_t n = sources.size();
+  std::map<std::string, size_t> by_name;
+  for (size_t i = 0; i < n; ++i) {
+    const json& source = sources[i];
+    const std::string at = "sources[" + std::to_string(i) + "]";
+    if (Problem p = CheckObject(source, at, {"clip", "time", "weight"})) return p;
+    for (const char* required : {"clip", "time"}) {
+      if (!source.contains(required)) {
+        return BadRequest("field '" + FieldPath(at, required) + "': missing (it is required)",
+                          FieldPath(at, required));
+      }
+    }
+    if (Problem p = ReadNumber(source["time"], FieldPath(at, "time"), -kMaxSampleTime,
+                               kMaxSampleTime, times[i])) {
+      return p;
+    }
+    double weight = 1.0;
+    if (source.contains("weight")) {
+      if (Problem p = ReadNumber(source["weight"], FieldPath(at, "weight"), 0.0, 1e6, weight)) {
+        return p;
+      }
+    }
+    weights[i] = static_cast<float>(weight);
+    const std::string key = source["clip"].is_string() ? source["clip"].get<std::string>() : "";
+    auto found = by_name.find(key);
+    if (found == by_name.end() || key.empty()) {
+      LoadedClip loaded;
+      if (Problem p = LoadClip(library, source["clip"], FieldPath(at, "clip"), loaded)) {
+        return p;
+      }
+      if (!clips.empty() && !clips.front().skeleton.SameJoints(loaded.skeleton)) {
+        return BadRequest("field '" + FieldPath(at, "clip") + "': clip '" + loaded.info.name +
+                              "' has a skeleton of other joints than '" + clips.front().info.name +
+                              "' (joint names or parents differ; blended poses need the same "
+                              "joints)",
+                          FieldPath(at, "clip"));
+      }
+      // Another performer of the same rig: the first clip's skeleton (offsets) wins.
+      if (!clips.empty() && loaded.info.skeleton_id != clips.front().info.skeleton_id) {
+        auto carried = CarryClipOnto(loaded.clip, loaded.skeleton, clips.front().skeleton);
+        if (!carried.ok()) return FromStatus(carried.status());
+        loaded.clip = std::move(carried).value();
+        loaded.skeleton = clips.front().skeleton;
+      }
+      found = by_name.emplace(key, clips.size()).first;
+      clips.push_back(std::move(loaded));
+    }
+    clip_of[i] = found->second;
+  }
+  return {};
+}
+
+// POST /v1/blend operation poses: the sources sampled at their times and blended by weight.
+Problem BlendPoseSources(Service::Impl& impl, Service::Impl::Call& call, const json& body) {
+  if (Problem p = CheckObject(body, "", {"operation", "sources", "wrap", "world"})) return p;
+  TimeWrap wrap = TimeWrap::kClamp;
+  if (Problem p = ReadWrap(body, wrap)) return p;
+  bool world = false;
+  if (Problem p = ReadBoolField(body, "world", world)) return p;
+  const auto sources_it = body.find("sources");
+  if (sources_it == body.end() || !sources_it->is_array() || sources_it->empty()) {
+    return BadRequest(
+        "field 'sources': expected a non-empty array of {\"clip\", \"time\", \"weight\"}",
+        "sources");
+  }
+  if (sources_it->size() > kMaxBlendSources) {
+    return BadRequest("field 'sources': " + std::to_string(sources_it->size()) +
+                          " sources; at most " + std::to_string(kMaxBlendSources),
+                      "sources");
+  }
+  const size_t n = sources_it->size();
+  std::vector<LoadedClip> clips;  // one per distinct clip name
+  std::vector<size_t> clip_of(n);
+  std::vector<double> times(n);
+  std::vector<float> weights(n);
+  {
+    Service::Impl::Snapshot snapshot;
+    if (Problem p = impl.ReadSnapshot(snapshot)) return p;
+    if (Problem p = LoadBlendSources(*snapshot, *sources_it, clips, clip_of, times, weights)) {
+      return p;
+    }
+  }
+  double total = 0.0;
+  for (const float w : weights) total += w;
+  if (!(total > 0.0)) {
+    return BadRequest("field 'sources': the weights sum to 0; at least one must be positive",
+                      "sources");
+  }
+  const Skeleton& skeleton = clips.front().skeleton;
+  const size_t joints = skeleton.joints.size();
+  std::vector<PoseBuffers> sampled;
+  sampled.reserve(n);
+  std::vector<PoseView> views;
+  views.reserve(n);
+  for (size_t i = 0; i < n; ++i) {
+    const LoadedClip& loaded = clips[clip_of[i]];
+    sampled.emplace_back(joints);
+    if (Status s = SamplePose(loaded.clip, loaded.skeleton, times[i], wrap, sampled.back().Span());
+        !s.ok()) {
+      return FromStatus(s);
+    }
+    views.push_back({sampled.back().root, sampled.back().rotations, sampled.back().translations});
+  }
+  PoseBuffers blended(joints);
+  if (Status s = BlendPoses(views, weights, {}, blended.Span()); !s.ok()) return FromStatus(s);
+  json used = json::array();
+  for (size_t i = 0; i < n; ++i) {
+    used.push_back({{"clip_id", clips[clip_of[i]].info.id},
+                    {"clip", clips[clip_of[i]].info.name},
+                    {"time", times[i]},
+                    {"weight", weights[i] / total}});
+  }
+  SendJson(call.res, {{"operation", "poses"},
+                      {"joints", JointNamesJson(skeleton)},
+                      {"sources", std::move(used)},
+                      {"pose", PoseJson(skeleton, blended, world)}});
+  return {};
+}
+
+}  // namespace
+
+Problem Service::Impl::Blend(Call& call) {
+  Problem problem;
+  auto body = ParseJsonBody(call.body, problem);
+  if (!body) return problem;
+  std::string operation;
+  if (!body->contains("operation")) {
+    return BadRequest("field 'operation': missing (it is required)", "operation");
+  }
+  if (Problem p = ReadString((*body)["operation"], "operation", 32, operation)) return p;
+  if (operation != "poses" && operation != "synth" && operation != "transition" &&
+      operation != "fit_steps") {
+    return BadRequest("field 'operation': expected poses, synth, transition or fit_steps, found '" +
+                          operation + "'",
+                      "operation");
+  }
+  // Storing the result needs the author role; a blend alone is a read.
+  if (operation != "poses" && body->contains("save_as")) {
+    if (Problem p = RequireAuthorForSave(call)) return p;
+  }
+  if (operation == "synth") return Synth(call, *body);
+  if (operation == "transition") return BlendTransition(*this, call, *body);
+  if (operation == "fit_steps") return BlendFitSteps(*this, call, *body);
+  return BlendPoseSources(*this, call, *body);
+}
+
+Problem Service::Impl::Synth(Call& call, const json& body) {
+  if (Problem p = CheckObject(body, "",
+                              {"operation", "types", "tags", "gait", "speed", "turn_rate_deg",
+                               "duration", "max_sources", "correct", "format", "save_as"})) {
+    return p;
+  }
+  std::optional<SaveAs> save;
+  if (Problem p = ReadSaveAs(body, save)) return p;
+  SynthesisRequest request;
+  if (Problem p = ReadStrings(
+          body, "types", 1024, "an array of group paths",
+          [&](const std::string& text, const std::string& field) -> Problem {
+            auto normalized = NormalizeGroupPath(text);
+            if (!normalized.ok()) {
+              return BadRequest("field '" + field + "': " + normalized.status().message(), field);
+            }
+            request.types.push_back(std::move(normalized).value());
+            return {};
+          })) {
+    return p;
+  }
+  if (Problem p = ReadTags(body, "tags", request.tags)) return p;
+  if (body.contains("gait")) {
+    std::string text;
+    if (Problem p = ReadString(body["gait"], "gait", 64, text)) return p;
+    auto gait = ParseGaitClass(text);
+    if (!gait.ok()) return BadRequest("field 'gait': " + gait.status().message(), "gait");
+    request.gait = *gait;
+  }
+  if (!body.contains("speed"))
+    return BadRequest("field 'speed': missing (it is required)", "speed");
+  if (Problem p = ReadNumber(body["speed"], "speed", 1e-3, 100.0, request.speed)) return p;
+  if (body.contains("turn_rate_deg")) {
+    double degrees = 0.0;
+    if (Problem p = ReadNumber(body["turn_rate_deg"], "turn_rate_deg", -3600.0, 3600.0, degrees)) {
+      return p;
+    }
+    request.turn_rate = Radians(degrees);
+  }
+  if (body.contains("duration")) {
+    if (Problem p = ReadNumber(body["duration"], "duration", 0.0, 600.0, request.duration)) {
+      return p;
+    }
+  }
+  if (body.contains("max_sources")) {
+    int64_t sources = 0;
+    if (Problem p = ReadInteger(body["max_sources"], "max_sources", 1, 3, sources)) return p;
+    request.max_sources = static_cast<int>(sources);
+  }
+  if (Problem p = ReadBoolField(body, "correct", request.correct)) return p;
+  request.limits = options_.limits.work;
+  ExportFormat format = ExportFormat::kJson;
+  if (Problem p = ReadClipFormat(body, format)) return p;
+
+  std::optional<SynthesisResult> result;
+  {
+    // A reader connection without a transaction of ours: Synthesize reads in its own.
+    auto lease = readers_.Acquire();
+    if (!lease.ok()) return FromStatus(lease.status());
+    const std::shared_ptr<const ClipIndex> index = Index();
+    auto synthesized = Synthesize(**lease, *index, request);
+    if (!synthesized.ok()) {
+      const Status& s = synthesized.status();
+      // The request names what no stored cycle covers: a 422 rather than a server error.
+      if (s.code() == StatusCode::kNotFound || s.code() == StatusCode::kFailedPrecondition) {
+        return MakeProblem(422, s.message());
+      }
+      return FromStatus(s);
+    }
+    result = std::move(synthesized).value();
+  }
+  SynthesisResult& r = *result;
+  r.clip.name = "synth";
+  r.clip.tags["synthesized"] = "speed";
+  r.clip.description = "synthesized: " + DescribeRequest(request, r.sources.front().gait);
+  const auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  json facts = SynthesisJson(request, r);  // as `motionkb synth --json` prints it
+  MadeClip made{.operation = "synth",
+                .skeleton = &r.skeleton,
+                .clip = std::move(r.clip),
+                .facts = std::move(facts),
+                .file_headers = {{"Motionkb-Measured-Speed", JsonText(finite(r.measured_speed))},
+                                 {"Motionkb-Measured-Turn-Rate-Deg",
+                                  JsonText(finite(Degrees(r.measured_turn_rate)))}},
+                .long_field = "duration"};
+  return AnswerMadeClip(*this, call, save, format, std::move(made));
+}
+
+}  // namespace motionkb
