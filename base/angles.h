@@ -2,6 +2,7 @@
 // Angles: the one home of pi and the degree conversions. Every angle the library stores and
 // computes is in radians; `*_deg` fields and flags are degrees, converted at the edge.
 
+#include <cmath>
 #include <numbers>
 
 namespace motionkb {
@@ -12,5 +13,14 @@ inline constexpr double kDeg = kPi / 180.0;
 
 constexpr double Degrees(double radians) { return radians / kDeg; }
 constexpr double Radians(double degrees) { return degrees * kDeg; }
+
+// a wrapped to (-pi, pi]; fast for angles a few turns away (std::remainder is slow). A value
+// that is not finite comes back as it is (the loops would never end on an infinity).
+inline double WrapAngle(double a) {
+  if (!std::isfinite(a)) return a;
+  while (a > kPi) a -= 2.0 * kPi;
+  while (a <= -kPi) a += 2.0 * kPi;
+  return a;
+}
 
 }  // namespace motionkb

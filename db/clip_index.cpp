@@ -2,24 +2,24 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
+#include "base/angles.h"
 #include "db/library.h"
 
 namespace motionkb {
 namespace {
 
-constexpr float kDeg = static_cast<float>(std::numbers::pi / 180.0);
+constexpr float kDegF = static_cast<float>(kDeg);  // the spread floors are float
 
 // The smallest spread ranking divides by, per fact (see docs/search.md).
 constexpr std::array<float, kFactCount> kSpreadFloor = {
-    0.05f,        // speed, m/s
-    0.05f,        // stride, m
-    2.0f,         // cadence, steps/min
-    1.0f * kDeg,  // turn rate, rad/s
-    5.0f * kDeg,  // travel heading
-    5.0f * kDeg,  // travel direction
-    0.1f,         // duration, s
+    0.05f,         // speed, m/s
+    0.05f,         // stride, m
+    2.0f,          // cadence, steps/min
+    1.0f * kDegF,  // turn rate, rad/s
+    5.0f * kDegF,  // travel heading
+    5.0f * kDegF,  // travel direction
+    0.1f,          // duration, s
 };
 
 float Spread(std::span<const float> values, bool angle, float floor) {
@@ -39,7 +39,7 @@ float Spread(std::span<const float> values, bool angle, float floor) {
   double spread;
   if (angle) {
     const double r = std::clamp(std::hypot(a, b) / n, 1e-9, 1.0);
-    spread = std::min(std::sqrt(-2.0 * std::log(r)), std::numbers::pi);
+    spread = std::min(std::sqrt(-2.0 * std::log(r)), kPi);
   } else {
     const double mean = a / n;
     spread = std::sqrt(std::max(0.0, b / n - mean * mean));

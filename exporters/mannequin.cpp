@@ -7,6 +7,8 @@
 #include <cmath>
 #include <glm/geometric.hpp>
 
+#include "base/angles.h"
+
 namespace motionkb {
 namespace {
 
@@ -16,7 +18,8 @@ struct Traits : OpenMesh::DefaultTraits {
 };
 using Mesh = OpenMesh::TriMesh_ArrayKernelT<Traits>;
 
-constexpr float kPi = 3.14159265358979323846f;
+// The mesh is built in float; pi rounded once to float (the literal this replaced).
+constexpr float kPiF = static_cast<float>(kPi);
 constexpr float kMinBoneLength = 0.001f;
 
 OpenMesh::Vec3f Point(const glm::vec3& p) { return {p.x, p.y, p.z}; }
@@ -39,7 +42,7 @@ class Builder {
     Basis(axis, &u, &v);
     std::vector<Mesh::VertexHandle> side_a, side_b, cap_a, cap_b;
     for (int i = 0; i < sides_; ++i) {
-      const float angle = 2.0f * kPi * static_cast<float>(i) / static_cast<float>(sides_);
+      const float angle = 2.0f * kPiF * static_cast<float>(i) / static_cast<float>(sides_);
       const glm::vec3 radial = std::cos(angle) * u + std::sin(angle) * v;
       side_a.push_back(Add(a + ra * radial, joint));
       side_b.push_back(Add(b + rb * radial, joint));
@@ -64,10 +67,10 @@ class Builder {
     const auto north = Add(c + glm::vec3(0, r, 0), joint);
     std::vector<std::vector<Mesh::VertexHandle>> rings;
     for (int b = 1; b < bands; ++b) {
-      const float polar = kPi * static_cast<float>(b) / static_cast<float>(bands);  // from south
+      const float polar = kPiF * static_cast<float>(b) / static_cast<float>(bands);  // from south
       std::vector<Mesh::VertexHandle> ring;
       for (int i = 0; i < sides_; ++i) {
-        const float angle = 2.0f * kPi * static_cast<float>(i) / static_cast<float>(sides_);
+        const float angle = 2.0f * kPiF * static_cast<float>(i) / static_cast<float>(sides_);
         const glm::vec3 d(std::sin(polar) * std::cos(angle), -std::cos(polar),
                           std::sin(polar) * std::sin(angle));
         ring.push_back(Add(c + r * d, joint));

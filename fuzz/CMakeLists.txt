@@ -15,16 +15,18 @@ add_library(motionkb_fuzz_readers STATIC
   ${PROJECT_SOURCE_DIR}/importers/json_clip.cpp
   ${PROJECT_SOURCE_DIR}/base/json_text.cpp
   ${PROJECT_SOURCE_DIR}/motion/bspline.cpp
+  ${PROJECT_SOURCE_DIR}/motion/rotation_spline.cpp
   ${PROJECT_SOURCE_DIR}/motion/clip.cpp
   ${PROJECT_SOURCE_DIR}/motion/clip_analysis.cpp
   ${PROJECT_SOURCE_DIR}/base/content_hash.cpp
   ${PROJECT_SOURCE_DIR}/motion/euler.cpp
   ${PROJECT_SOURCE_DIR}/motion/feet.cpp
+  ${PROJECT_SOURCE_DIR}/motion/foot_contacts.cpp
   ${PROJECT_SOURCE_DIR}/motion/group_path.cpp
   ${PROJECT_SOURCE_DIR}/motion/joint_limits.cpp
   ${PROJECT_SOURCE_DIR}/motion/keyframe_clip.cpp
   ${PROJECT_SOURCE_DIR}/motion/names.cpp
-  ${PROJECT_SOURCE_DIR}/motion/retarget.cpp
+  ${PROJECT_SOURCE_DIR}/motion/skeleton_measures.cpp
   ${PROJECT_SOURCE_DIR}/motion/skeleton.cpp
   ${PROJECT_SOURCE_DIR}/base/status.cpp
   ${PROJECT_SOURCE_DIR}/base/utf8.cpp

@@ -16,7 +16,7 @@
 #include "base/float_text.h"
 #include "base/utf8.h"
 #include "motion/feet.h"
-#include "motion/retarget.h"
+#include "motion/skeleton_measures.h"
 
 namespace motionkb {
 namespace {

@@ -6,6 +6,7 @@ add_library(motionkb_motion
   clip_analysis.cpp
   euler.cpp
   feet.cpp
+  foot_contacts.cpp
   forward_kinematics.cpp
   group_path.cpp
   joint_limits.cpp
@@ -13,6 +14,8 @@ add_library(motionkb_motion
   motion_carrier.cpp
   names.cpp
   retarget.cpp
+  rotation_spline.cpp
   skeleton.cpp
+  skeleton_measures.cpp
 )
 target_link_libraries(motionkb_motion PUBLIC motionkb_base glm::glm)

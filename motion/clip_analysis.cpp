@@ -5,30 +5,15 @@
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
-#include <numbers>
+
+#include "base/angles.h"
+#include "motion/foot_contacts.h"
 
 namespace motionkb {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 // Without legs there is no leg length to scale thresholds by; an adult's is assumed.
 constexpr float kAssumedLegLength = 0.9f;
-
-// a wrapped to (-pi, pi]; fast for angles a few turns away (std::remainder is slow).
-double WrapAngle(double a) {
-  if (!std::isfinite(a)) return a;
-  while (a > kPi) a -= 2.0 * kPi;
-  while (a <= -kPi) a += 2.0 * kPi;
-  return a;
-}
-
-// The value at fraction p of the sorted values (nearest rank below); values is scratch.
-float Percentile(std::vector<float>& values, double p) {
-  if (values.empty()) return kNoFact;
-  const size_t k = static_cast<size_t>(p * static_cast<double>(values.size() - 1));
-  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
-  return values[k];
-}
 
 float Median(std::vector<float> values) {
   if (values.empty()) return kNoFact;
@@ -51,13 +36,6 @@ float RobustMean(const std::vector<float>& values) {
     }
   }
   return count > 0 ? static_cast<float>(sum / count) : median;
-}
-
-float FloorDistance(float ax, float az, float bx, float bz) { return std::hypot(ax - bx, az - bz); }
-
-// Frames a duration covers at fps, at least 1.
-int FramesFor(double seconds, double fps) {
-  return std::max(1, static_cast<int>(std::ceil(seconds * fps - 1e-6)));
 }
 
 // Centred box filter of the floor-plane path (x, z) over `window` frames; near the ends the
@@ -107,63 +85,6 @@ void FacingHeadings(std::span<const glm::vec3> left_hip, std::span<const glm::ve
     const double heading = std::atan2(-static_cast<double>(across.z), across.x);
     unwrapped[f] = f == 0 ? heading : previous + WrapAngle(heading - WrapAngle(previous));
     previous = unwrapped[f];
-  }
-}
-
-// Contacts of one foot by the hysteresis rule of docs/analysis.md.
-struct FootPoint {
-  std::span<const glm::vec3> track;
-  float planted = 0.0f;  // planted height of this point, metres
-};
-
-void FindContacts(Side side, const FootPoint* points, int point_count, double fps,
-                  const AnalysisOptions& o, float leg, std::span<const glm::vec3> ankle,
-                  std::vector<uint8_t>& state, std::vector<FootContact>& out) {
-  const int n = static_cast<int>(ankle.size());
-  const float h_on = o.contact_height_on * leg, h_off = o.contact_height_off * leg;
-  // Speeds compare squared: |p(f+1) - p(f-1)|^2 against (v * (b - a) / fps)^2.
-  const float v_on = o.contact_speed_on * leg, v_off = o.contact_speed_off * leg;
-  state.assign(n, 0);
-  bool in = false;
-  for (int f = 0; f < n; ++f) {
-    const int a = std::max(0, f - 1), b = std::min(n - 1, f + 1);
-    const float dt = b > a ? static_cast<float>((b - a) / fps) : 0.0f;
-    const float on2 = v_on * v_on * dt * dt, off2 = v_off * v_off * dt * dt;
-    bool on = false, stay = false;
-    for (int p = 0; p < point_count; ++p) {
-      const std::span<const glm::vec3> t = points[p].track;
-      const float h = t[f].y - points[p].planted;
-      const glm::vec3 d = t[b] - t[a];
-      const float d2 = glm::dot(d, d);
-      on = on || (h < h_on && d2 < on2);
-      stay = stay || (h < h_off && d2 < off2);
-    }
-    in = in ? stay : on;
-    state[f] = in ? 1 : 0;
-  }
-  const int min_frames = FramesFor(o.min_contact_seconds, fps);
-  for (int f = 0; f < n;) {
-    if (!state[f]) {
-      ++f;
-      continue;
-    }
-    int last = f;
-    while (last + 1 < n && state[last + 1]) ++last;
-    if (last - f + 1 >= min_frames) {
-      FootContact contact;
-      contact.foot = side;
-      contact.first = f;
-      contact.last = last;
-      double x = 0.0, z = 0.0;
-      for (int g = f; g <= last; ++g) {
-        x += ankle[g].x;
-        z += ankle[g].z;
-      }
-      contact.x = static_cast<float>(x / (last - f + 1));
-      contact.z = static_cast<float>(z / (last - f + 1));
-      out.push_back(contact);
-    }
-    f = last + 1;
   }
 }
 
@@ -220,65 +141,6 @@ void ClipTrajectory(std::span<const glm::vec3> pelvis, const std::vector<double>
     }
     if (c != 0.0 || s != 0.0) facts.travel_direction = static_cast<float>(std::atan2(s, c));
   }
-}
-
-// True when the flight [begin, end) goes from one foot to the other as in running: the foot
-// that left last differs from the one that lands first, neither foot left with the other
-// (within `pair` frames) and neither lands with the other. Otherwise it is a hop or a
-// two-footed jump.
-bool Alternates(const std::vector<FootContact>& contacts, int begin, int end, int pair) {
-  const FootContact* left_last[2] = {nullptr, nullptr};  // last contact before, per foot
-  const FootContact* first_after[2] = {nullptr, nullptr};
-  for (const FootContact& c : contacts) {
-    const int s = c.foot == Side::kLeft ? 0 : 1;
-    if (c.last < begin && (left_last[s] == nullptr || c.last > left_last[s]->last)) {
-      left_last[s] = &c;
-    }
-    if (c.first >= end && (first_after[s] == nullptr || c.first < first_after[s]->first)) {
-      first_after[s] = &c;
-    }
-  }
-  int takeoff = -1, landing = -1;
-  for (int s = 0; s < 2; ++s) {
-    if (left_last[s] != nullptr && left_last[s]->last == begin - 1) takeoff = s;
-    if (first_after[s] != nullptr && first_after[s]->first == end) landing = s;
-  }
-  if (takeoff < 0 || landing < 0 || takeoff == landing) return false;
-  const FootContact* other_before = left_last[1 - takeoff];
-  const FootContact* other_after = first_after[1 - landing];
-  const bool two_footed_takeoff = other_before != nullptr && other_before->last >= begin - 1 - pair;
-  const bool two_footed_landing = other_after != nullptr && other_after->first <= end + pair;
-  return !two_footed_takeoff && !two_footed_landing;
-}
-
-// How the feet pass from one step to the next: through a flight (no foot down for at least
-// min_flight frames) as in running, or through double support (both feet down) as in walking.
-struct Support {
-  int flights = 0, doubles = 0;  // transitions of each kind
-};
-
-// The transition from the onset at frame a to the next onset at frame b.
-void AddTransition(const std::vector<uint8_t>& feet_down, int a, int b, int min_flight,
-                   Support& s) {
-  int longest = 0, run = 0;
-  bool both = false;
-  for (int f = a; f < b; ++f) {
-    run = feet_down[f] == 0 ? run + 1 : 0;
-    longest = std::max(longest, run);
-    both = both || feet_down[f] >= 2;
-  }
-  if (longest >= min_flight) {
-    ++s.flights;
-  } else if (both) {
-    ++s.doubles;
-  }
-}
-
-// Run when flights outnumber double supports, walk when the reverse, `tie` otherwise (a
-// transition with a one-frame gap and no overlap is neither).
-GaitClass Decide(const Support& s, GaitClass tie) {
-  if (s.flights != s.doubles) return s.flights > s.doubles ? GaitClass::kRun : GaitClass::kWalk;
-  return tie;
 }
 
 Status CheckTracks(const GaitTracks& t) {
@@ -365,131 +227,18 @@ Result<GaitClass> ParseGaitClass(std::string_view text) {
                                  "' (use stationary, walk, run, jump or unknown)");
 }
 
-Status AnalyzeTracks(const GaitTracks& t, const AnalysisOptions& o, ClipAnalysis* out) {
-  MOTIONKB_RETURN_IF_ERROR(CheckTracks(t));
-  const int n = t.frame_count;
+namespace {
+
+// The gait cycles of the foot with more steps (ties: the earlier first step, then left): from
+// a step of that foot to its next step with exactly one step of the other foot between, each
+// with its own facts and gait class (its own passages decide; when they do not, the clip's
+// class does: run for a running clip, else walk). `facing` is the unwrapped facing heading.
+void FindCycles(const GaitTracks& t, const AnalysisOptions& o, const std::vector<int>& steps,
+                const FootSupport& support, int min_flight, const std::vector<double>& facing,
+                ClipAnalysis* out) {
+  const std::vector<FootContact>& contacts = out->contacts;
   const double fps = t.fps;
-  const float leg = t.leg_length;
-  ResetAnalysis(out, n, fps);
-  out->feet = FeetSource::kNames;  // the caller says where the feet came from
-  out->leg_length = leg;
-
-  // Planted heights: the low percentile of each point's height, shared by both sides.
-  std::vector<float> scratch(n);
-  auto low = [&](std::span<const glm::vec3> track) {
-    for (int f = 0; f < n; ++f) scratch[f] = track[f].y;
-    return Percentile(scratch, 0.05);
-  };
-  const float ankle_planted = std::min(low(t.left_foot), low(t.right_foot));
-  const bool toes = !t.left_toe.empty() && !t.right_toe.empty();
-  const float toe_planted = toes ? std::min(low(t.left_toe), low(t.right_toe)) : ankle_planted;
-  out->ground_height = std::min(ankle_planted, toe_planted);
-
-  // Contacts per foot, then all of them by first frame (left first on ties).
-  std::vector<uint8_t> left_down, right_down;
-  {
-    FootPoint points[2] = {{t.left_foot, ankle_planted}, {t.left_toe, toe_planted}};
-    FindContacts(Side::kLeft, points, toes ? 2 : 1, fps, o, leg, t.left_foot, left_down,
-                 out->contacts);
-    points[0] = {t.right_foot, ankle_planted};
-    points[1] = {t.right_toe, toe_planted};
-    FindContacts(Side::kRight, points, toes ? 2 : 1, fps, o, leg, t.right_foot, right_down,
-                 out->contacts);
-  }
-  std::vector<FootContact>& contacts = out->contacts;
-  std::stable_sort(contacts.begin(), contacts.end(),
-                   [](const FootContact& a, const FootContact& b) { return a.first < b.first; });
-  // Dropped short contacts must not count as ground contact below.
-  std::vector<uint8_t> down(n, 0), feet_down(n, 0);  // any foot down; how many feet down
-  for (const FootContact& c : contacts) {
-    for (int f = c.first; f <= c.last; ++f) {
-      down[f] = 1;
-      ++feet_down[f];
-    }
-  }
-
-  // Steps: landings away from where the foot last stood.
-  const float min_step = o.min_step_length * leg;
-  float last_x[2], last_z[2];  // where each foot last stood (at first: frame 0)
-  for (int s = 0; s < 2; ++s) {
-    const std::span<const glm::vec3> ankle = s == 0 ? t.left_foot : t.right_foot;
-    last_x[s] = ankle[0].x;
-    last_z[s] = ankle[0].z;
-  }
-  std::vector<int> steps;  // indices into contacts
-  for (size_t i = 0; i < contacts.size(); ++i) {
-    FootContact& c = contacts[i];
-    const int s = c.foot == Side::kLeft ? 0 : 1;
-    // A contact at frame 0 is the stance the clip starts in, not a step.
-    c.step = c.first > 0 && FloorDistance(c.x, c.z, last_x[s], last_z[s]) >= min_step;
-    last_x[s] = c.x;
-    last_z[s] = c.z;
-    if (c.step) steps.push_back(static_cast<int>(i));
-  }
-  out->step_count = static_cast<int>(steps.size());
-
-  // Flights between contacts, and the pelvis's standing height for jumps.
-  const int min_flight = FramesFor(o.min_flight_seconds, fps);
-  const int min_jump = FramesFor(o.min_jump_seconds, fps);
-  std::vector<float> standing;
-  for (int f = 0; f < n; ++f) {
-    if (down[f]) standing.push_back(t.pelvis[f].y);
-  }
-  const float standing_height = Percentile(standing, 0.5);
-  bool jumped = false;
-  int longest = 0;
-  if (!contacts.empty()) {
-    int first_down = n, last_down = -1;
-    for (const FootContact& c : contacts) {
-      first_down = std::min(first_down, c.first);
-      last_down = std::max(last_down, c.last);
-    }
-    for (int f = first_down; f <= last_down;) {
-      if (down[f]) {
-        ++f;
-        continue;
-      }
-      int end = f;
-      float top = t.pelvis[f].y;
-      while (end <= last_down && !down[end]) top = std::max(top, t.pelvis[end++].y);
-      const int length = end - f;
-      longest = std::max(longest, length);
-      if (length >= min_jump && top - standing_height >= o.min_jump_rise * leg &&
-          !Alternates(contacts, f, end, FramesFor(o.jump_pair_seconds, fps))) {
-        jumped = true;
-      }
-      f = end;
-    }
-  }
-  out->max_flight_seconds = static_cast<float>(longest / fps);
-
-  // Gait class from the contact pattern.
-  if (jumped) {
-    out->gait = GaitClass::kJump;
-  } else if (steps.empty()) {
-    out->gait = GaitClass::kStationary;
-  } else if (steps.size() == 1) {
-    // One step: a flight just before it makes it a running step.
-    const int onset = contacts[steps[0]].first;
-    int before = onset - 1;
-    while (before >= 0 && !down[before]) --before;
-    out->gait =
-        before >= 0 && onset - 1 - before >= min_flight ? GaitClass::kRun : GaitClass::kWalk;
-  } else {
-    Support support;
-    for (size_t i = 0; i + 1 < steps.size(); ++i) {
-      AddTransition(feet_down, contacts[steps[i]].first, contacts[steps[i + 1]].first, min_flight,
-                    support);
-    }
-    out->gait = Decide(support, GaitClass::kWalk);
-  }
-
-  // Facing headings (raw, unwrapped).
-  std::vector<double> facing;
-  FacingHeadings(t.left_hip, t.right_hip, facing);
-
-  // Gait cycles of the foot with more steps (ties: the earlier first step, then left).
-  int count[2] = {0, 0}, first_step[2] = {n, n};
+  int count[2] = {0, 0}, first_step[2] = {t.frame_count, t.frame_count};
   for (int i : steps) {
     const int s = contacts[i].foot == Side::kLeft ? 0 : 1;
     ++count[s];
@@ -498,23 +247,8 @@ Status AnalyzeTracks(const GaitTracks& t, const AnalysisOptions& o, ClipAnalysis
   const int ref =
       count[1] > count[0] || (count[1] == count[0] && first_step[1] < first_step[0]) ? 1 : 0;
   const Side ref_side = ref == 0 ? Side::kLeft : Side::kRight;
-  std::vector<float> strides, intervals;
-  {
-    // Strides of both feet: successive contacts of one foot, the later one a step.
-    const FootContact* previous[2] = {nullptr, nullptr};
-    for (const FootContact& c : contacts) {
-      const int s = c.foot == Side::kLeft ? 0 : 1;
-      if (previous[s] != nullptr && c.step) {
-        strides.push_back(FloorDistance(c.x, c.z, previous[s]->x, previous[s]->z));
-      }
-      previous[s] = &c;
-    }
-    for (size_t i = 0; i + 1 < steps.size(); ++i) {
-      intervals.push_back(
-          static_cast<float>((contacts[steps[i + 1]].first - contacts[steps[i]].first) / fps));
-    }
-  }
-  std::vector<int> cycle_lengths;
+  const GaitClass clip_gait = out->gait == GaitClass::kRun ? GaitClass::kRun : GaitClass::kWalk;
+  std::vector<int> onsets;
   for (size_t i = 0; i < steps.size(); ++i) {
     const FootContact& a = contacts[steps[i]];
     if (a.foot != ref_side) continue;
@@ -546,7 +280,7 @@ Status AnalyzeTracks(const GaitTracks& t, const AnalysisOptions& o, ClipAnalysis
     }
     f.cadence = static_cast<float>(60.0 * cycle_steps / duration);
     f.turn_rate = static_cast<float>(turn / duration);
-    if (f.speed >= o.min_travel_speed * leg) {
+    if (f.speed >= o.min_travel_speed * t.leg_length) {
       f.travel_heading = static_cast<float>(std::atan2(chord.x, static_cast<double>(chord.z)));
       double mean_facing = 0.0;
       for (int g = cycle.first; g <= cycle.last; ++g) mean_facing += facing[g];
@@ -559,27 +293,46 @@ Status AnalyzeTracks(const GaitTracks& t, const AnalysisOptions& o, ClipAnalysis
       y_max = std::max(y_max, t.pelvis[g].y);
     }
     f.vertical_range = y_max - y_min;
-    // Its own transitions decide; when they do not, the clip's class does.
-    Support support;
-    int previous = cycle.first;
+    onsets.assign(1, cycle.first);
     for (int k : steps) {
-      if (contacts[k].first <= cycle.first || contacts[k].first > cycle.last) continue;
-      AddTransition(feet_down, previous, contacts[k].first, min_flight, support);
-      previous = contacts[k].first;
+      if (contacts[k].first > cycle.first && contacts[k].first <= cycle.last) {
+        onsets.push_back(contacts[k].first);
+      }
     }
-    const GaitClass clip_gait = out->gait == GaitClass::kRun ? GaitClass::kRun : GaitClass::kWalk;
-    cycle.gait = Decide(support, clip_gait);
-    cycle_lengths.push_back(cycle.last - cycle.first);
+    cycle.gait = GaitOfPassages(support.feet_down, onsets, min_flight, clip_gait);
     out->cycles.push_back(cycle);
   }
+}
 
-  // Clip facts.
+// The clip's facts once its cycles are known: the trajectory (the facing averaged over the
+// median cycle's length at each end, or trajectory_window_seconds without cycles), stride and
+// cadence as robust means over all strides and step intervals, and the speed range over the
+// cycles (the clip's speed when there are none).
+void ClipFacts(const GaitTracks& t, const AnalysisOptions& o, const std::vector<int>& steps,
+               const std::vector<double>& facing, ClipAnalysis* out) {
+  const std::vector<FootContact>& contacts = out->contacts;
+  const double fps = t.fps;
+  std::vector<float> strides, intervals;
+  // Strides of both feet: successive contacts of one foot, the later one a step.
+  const FootContact* previous[2] = {nullptr, nullptr};
+  for (const FootContact& c : contacts) {
+    const int s = c.foot == Side::kLeft ? 0 : 1;
+    if (previous[s] != nullptr && c.step) {
+      strides.push_back(FloorDistance(c.x, c.z, previous[s]->x, previous[s]->z));
+    }
+    previous[s] = &c;
+  }
+  for (size_t i = 0; i + 1 < steps.size(); ++i) {
+    intervals.push_back(
+        static_cast<float>((contacts[steps[i + 1]].first - contacts[steps[i]].first) / fps));
+  }
   int facing_window = FramesFor(o.trajectory_window_seconds, fps);
-  if (!cycle_lengths.empty()) {
-    std::vector<float> lengths(cycle_lengths.begin(), cycle_lengths.end());
+  if (!out->cycles.empty()) {
+    std::vector<float> lengths;
+    for (const GaitCycle& c : out->cycles) lengths.push_back(static_cast<float>(c.last - c.first));
     facing_window = std::max(1, static_cast<int>(std::lround(Median(lengths))));
   }
-  ClipTrajectory(t.pelvis, &facing, fps, o, leg, facing_window, out);
+  ClipTrajectory(t.pelvis, &facing, fps, o, t.leg_length, facing_window, out);
   out->facts.stride = RobustMean(strides);
   const float interval = RobustMean(intervals);
   out->facts.cadence = interval > 0 ? 60.0f / interval : kNoFact;
@@ -592,7 +345,43 @@ Status AnalyzeTracks(const GaitTracks& t, const AnalysisOptions& o, ClipAnalysis
       out->speed_max = std::max(out->speed_max, c.facts.speed);
     }
   }
+}
+
+}  // namespace
+
+Status AnalyzeTracksJob::Validate() const {
+  if (output == nullptr) return Status::InvalidArgument("analysis needs an output");
+  return CheckTracks(tracks);
+}
+
+Status AnalyzeTracksJob::Run() const {
+  MOTIONKB_RETURN_IF_ERROR(Validate());
+  const GaitTracks& t = tracks;
+  ClipAnalysis* out = output;
+  ResetAnalysis(out, t.frame_count, t.fps);
+  out->feet = FeetSource::kNames;  // the caller says where the feet came from
+  out->leg_length = t.leg_length;
+
+  const PlantedHeights planted = FindPlantedHeights(t);
+  out->ground_height = planted.ground();
+  FootSupport support;
+  FindFootContacts(t, options, planted, out->contacts, support);
+  const std::vector<int> steps = MarkSteps(t, options, out->contacts);
+  out->step_count = static_cast<int>(steps.size());
+  const Flights flights = FindFlights(t, options, out->contacts, support.down);
+  out->max_flight_seconds = static_cast<float>(flights.longest_frames / t.fps);
+  const int min_flight = FramesFor(options.min_flight_seconds, t.fps);
+  out->gait = ClassifyGait(out->contacts, steps, support, flights.jumped, min_flight);
+
+  std::vector<double> facing;  // raw, unwrapped
+  FacingHeadings(t.left_hip, t.right_hip, facing);
+  FindCycles(t, options, steps, support, min_flight, facing, out);
+  ClipFacts(t, options, steps, facing, out);
   return Status::Ok();
+}
+
+Status AnalyzeTracks(const GaitTracks& tracks, const AnalysisOptions& options, ClipAnalysis* out) {
+  return AnalyzeTracksJob{tracks, options, out}.Run();
 }
 
 Status ExtractTracks(const Skeleton& skeleton, const Clip& clip, const SkeletonFeet& feet,

@@ -121,9 +121,24 @@ struct ClipAnalysis {
   bool has_gait() const { return feet != FeetSource::kNone; }
 };
 
-// Runs the analysis over tracks. kInvalidArgument when spans and frame_count disagree, fps
-// or leg_length is not positive. *out is overwritten (its vectors are reused); out->feet is
-// set to kNames (AnalyzeClip sets where the feet really came from).
+// The analysis over tracks as a job (the shape of query/pose.h's jobs, after ozz-animation):
+// the caller's tracks and options in, Run() writes *output. Its steps, in order: the contact
+// pattern of motion/foot_contacts.h (planted heights, contacts, steps, flights, gait class),
+// then the gait cycles and the clip's trajectory facts.
+struct AnalyzeTracksJob {
+  GaitTracks tracks;
+  AnalysisOptions options;
+  ClipAnalysis* output = nullptr;
+
+  // kInvalidArgument when spans and frame_count disagree, fps or leg_length is not positive,
+  // or output is null.
+  Status Validate() const;
+  // Validate(), then the analysis: *output is overwritten (its vectors are reused);
+  // output->feet is set to kNames (AnalyzeClip sets where the feet really came from).
+  Status Run() const;
+};
+
+// Runs an AnalyzeTracksJob over tracks into *out (errors as its Validate).
 Status AnalyzeTracks(const GaitTracks& tracks, const AnalysisOptions& options, ClipAnalysis* out);
 
 // Positions of the followed joints, filled by ExtractTracks; keep one per thread to reuse

@@ -5,12 +5,13 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
-#include <numbers>
+
+#include "base/angles.h"
 
 namespace motionkb {
 namespace {
 
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
+constexpr double kTwoPi = 2.0 * kPi;
 // |cos(middle angle)| below this: the first and last axes line up (gimbal lock) and only their
 // sum or difference is defined, so the split between them is chosen to fit the limits.
 constexpr double kLockCosine = 1e-3;
@@ -60,8 +61,7 @@ double QuatDistance(const glm::dquat& a, const glm::dquat& b) {
 Decomposition Decompose(const glm::quat& q, const JointLimits& limits) {
   const glm::vec3 e = EulerFromQuat(limits.order, q);
   const std::array<double, 3> first = {e[0], e[1], e[2]};
-  const std::array<double, 3> second = {e[0] + std::numbers::pi, std::numbers::pi - e[1],
-                                        e[2] + std::numbers::pi};
+  const std::array<double, 3> second = {e[0] + kPi, kPi - e[1], e[2] + kPi};
   Decomposition best = Fit(first, limits);
   const Decomposition other = Fit(second, limits);
   if (other.total_excess < best.total_excess) best = other;
@@ -101,9 +101,10 @@ Decomposition Decompose(const glm::quat& q, const JointLimits& limits) {
 
 char AxisLetter(EulerOrder order, int axis) { return "xyz"[EulerAxis(order, axis)]; }
 
-std::string Degrees(double radians) {
+// Radians as degrees with one decimal, for messages.
+std::string DegreesText(double radians) {
   char text[32];
-  std::snprintf(text, sizeof(text), "%.1f", radians * 180.0 / std::numbers::pi);
+  std::snprintf(text, sizeof(text), "%.1f", radians * 180.0 / kPi);
   return text;
 }
 
@@ -175,8 +176,8 @@ std::string DescribeViolation(const Skeleton& skeleton, const LimitViolation& vi
     axis = AxisLetter(skeleton.joints[violation.joint].limits->order, violation.axis);
   }
   return "joint '" + name + "' frame " + std::to_string(violation.frame) + ": " + axis + " angle " +
-         Degrees(violation.angle) + " deg outside " + Degrees(violation.min) + ".." +
-         Degrees(violation.max) + " deg";
+         DegreesText(violation.angle) + " deg outside " + DegreesText(violation.min) + ".." +
+         DegreesText(violation.max) + " deg";
 }
 
 Status ApplyLimitPolicy(LimitPolicy policy, const Skeleton& skeleton, Clip* clip,

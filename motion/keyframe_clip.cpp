@@ -3,12 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <numbers>
 #include <string>
 #include <vector>
 
+#include "base/angles.h"
 #include "motion/bspline.h"
 #include "motion/joint_limits.h"
+#include "motion/rotation_spline.h"
 
 namespace motionkb {
 namespace {
@@ -112,10 +113,10 @@ Status KeyframeClip::Validate(const Skeleton& skeleton) const {
       const float d = std::abs(glm::dot(keys.front().rotation, keys.back().rotation));
       const double angle = 2.0 * std::acos(std::min(1.0, static_cast<double>(d)));
       if (angle > kLoopSeamRadians) {
-        return Status::InvalidArgument(
-            track + " key " + std::to_string(keys.size() - 1) + " at the loop's end (" +
-            Seconds(keys.back().time) + " s) differs from key 0 by " +
-            Seconds(angle * 180.0 / std::numbers::pi) + " deg; a loop ends where it starts");
+        return Status::InvalidArgument(track + " key " + std::to_string(keys.size() - 1) +
+                                       " at the loop's end (" + Seconds(keys.back().time) +
+                                       " s) differs from key 0 by " + Seconds(angle * 180.0 / kPi) +
+                                       " deg; a loop ends where it starts");
       }
     }
   }

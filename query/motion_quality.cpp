@@ -4,10 +4,10 @@
 #include <cmath>
 #include <cstdio>
 #include <glm/gtc/quaternion.hpp>
-#include <numbers>
 #include <string>
 #include <utility>
 
+#include "base/angles.h"
 #include "motion/forward_kinematics.h"
 #include "motion/motion_carrier.h"
 
@@ -167,24 +167,16 @@ Result<MotionQuality> MeasureMotionQuality(const Skeleton& skeleton, const Clip&
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-constexpr double kDeg = kPi / 180.0;
-
-double WrapAngle(double a) {
-  while (a > kPi) a -= 2.0 * kPi;
-  while (a <= -kPi) a += 2.0 * kPi;
-  return a;
-}
-
 // Shortest-arc angle between two unit quaternions, robust near 0.
 double StepAngle(const glm::quat& p, const glm::quat& q) {
   const glm::dquat r = glm::conjugate(glm::dquat(p)) * glm::dquat(q);
   return 2.0 * std::atan2(std::sqrt(r.x * r.x + r.y * r.y + r.z * r.z), std::abs(r.w));
 }
 
-std::string Degrees(double rad) {
+// Radians as degrees with one decimal, for warnings.
+std::string DegreesText(double rad) {
   char text[32];
-  std::snprintf(text, sizeof text, "%.1f", rad / kDeg);
+  std::snprintf(text, sizeof text, "%.1f", Degrees(rad));
   return text;
 }
 
@@ -308,20 +300,20 @@ Result<AgainstSources> CompareToSources(const Skeleton& skeleton, const BodyMoti
   }
   const FacingTravelReport& f = result.facing;
   if (f.frames > 0 && f.median_rad > out.sources_facing_median_rad + kFacingMarginRad) {
-    out.warnings.push_back("the body faces " + Degrees(f.median_rad) +
+    out.warnings.push_back("the body faces " + DegreesText(f.median_rad) +
                            " deg off its path (median), its sources " +
-                           Degrees(out.sources_facing_median_rad));
+                           DegreesText(out.sources_facing_median_rad));
   }
   if (f.frames > 0 && f.p95_rad > out.sources_facing_max_rad + kFacingMarginRad) {
-    out.warnings.push_back("the body faces up to " + Degrees(f.max_rad) +
+    out.warnings.push_back("the body faces up to " + DegreesText(f.max_rad) +
                            " deg off its path (frame " + std::to_string(f.max_frame) + "; p95 " +
-                           Degrees(f.p95_rad) + "), its sources at most " +
-                           Degrees(out.sources_facing_max_rad));
+                           DegreesText(f.p95_rad) + "), its sources at most " +
+                           DegreesText(out.sources_facing_max_rad));
   }
   if (f.max_facing_step_rad > out.sources_facing_step_rad + kStepMarginRad) {
-    out.warnings.push_back("the body's facing turns " + Degrees(f.max_facing_step_rad) +
+    out.warnings.push_back("the body's facing turns " + DegreesText(f.max_facing_step_rad) +
                            " deg in one frame (frame " + std::to_string(f.max_facing_step_frame) +
-                           "), its sources at most " + Degrees(out.sources_facing_step_rad));
+                           "), its sources at most " + DegreesText(out.sources_facing_step_rad));
   }
   for (size_t j = 0; j < joints; ++j) {
     if (result.joint_steps[j] > out.sources_joint_steps[j] + kStepMarginRad) ++out.joints_over;
@@ -333,8 +325,8 @@ Result<AgainstSources> CompareToSources(const Skeleton& skeleton, const BodyMoti
         j < skeleton.joint_count() ? skeleton.joints[j].name : "#" + std::to_string(j);
     out.warnings.push_back(std::to_string(over) + " joint" + (over == 1 ? "" : "s") +
                            " rotate more in one frame than their sources; the worst, " + name +
-                           ", " + Degrees(result.joint_steps[j]) + " deg against " +
-                           Degrees(out.sources_joint_steps[j]));
+                           ", " + DegreesText(result.joint_steps[j]) + " deg against " +
+                           DegreesText(out.sources_joint_steps[j]));
   }
   return out;
 }

@@ -9,6 +9,7 @@
 #include "motion/clip_analysis.h"
 #include "motion/feet.h"
 #include "motion/forward_kinematics.h"
+#include "motion/rotation_spline.h"
 #include "query/foot_planting.h"
 
 namespace motionkb {

@@ -2,17 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "base/angles.h"
 #include "motion/group_path.h"
 
 namespace motionkb {
 namespace {
 
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
+constexpr double kTwoPi = 2.0 * kPi;
 
 // a - b wrapped to [-pi, pi].
 double AngleDelta(double a, double b) { return std::remainder(a - b, kTwoPi); }

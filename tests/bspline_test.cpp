@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "motion/rotation_spline.h"
+
 namespace motionkb {
 namespace {
 

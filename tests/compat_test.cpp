@@ -18,6 +18,7 @@
 #include "motion/feet.h"
 #include "motion/forward_kinematics.h"
 #include "motion/retarget.h"
+#include "motion/skeleton_measures.h"
 #include "query/motion_quality.h"
 #include "query/transition.h"
 #include "tests/clip_variants.h"

@@ -15,6 +15,7 @@
 
 #include "motion/bspline.h"
 #include "motion/joint_limits.h"
+#include "motion/rotation_spline.h"
 
 namespace motionkb {
 namespace {

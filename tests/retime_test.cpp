@@ -16,6 +16,7 @@
 #include "motion/clip_analysis.h"
 #include "motion/feet.h"
 #include "motion/forward_kinematics.h"
+#include "motion/rotation_spline.h"
 #include "tests/synthetic_gait.h"
 #include "tests/test_support.h"
 
