@@ -4,8 +4,8 @@
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
-#include <numbers>
 
+#include "base/angles.h"
 #include "motion/forward_kinematics.h"
 #include "motion/motion_carrier.h"
 #include "query/foot_planting.h"
@@ -14,14 +14,7 @@
 namespace motionkb {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 const glm::dvec3 kUp(0.0, 1.0, 0.0);
-
-double WrapAngle(double a) {
-  while (a > kPi) a -= 2.0 * kPi;
-  while (a <= -kPi) a += 2.0 * kPi;
-  return a;
-}
 
 glm::dquat Yaw(double heading) { return glm::angleAxis(heading, kUp); }
 
@@ -235,21 +228,160 @@ Result<PreparedCycle> PrepareCycle(const CycleSource& source) {
   return p;
 }
 
-Result<Clip> BlendCycles(std::span<const PreparedCycle> sources, std::span<const float> weights,
-                         const BlendOptions& options, BlendInfo* info) {
+namespace {
+
+// The index of the largest weight (the first on ties).
+size_t Heaviest(std::span<const float> weights) {
+  size_t heavy = 0;
+  for (size_t i = 0; i < weights.size(); ++i) {
+    if (weights[i] > weights[heavy]) heavy = i;
+  }
+  return heavy;
+}
+
+// The blended cycle: the sources' cycle facts weighted (normalised weights), with the options'
+// retiming, travel scale and extra turn; the output's frame rate and frame counts.
+struct MixedCycle {
+  std::vector<float> weights;  // normalised
+  double period = 0.0;         // s per cycle, after time_scale (snapped in one-cycle mode)
+  double twist_x = 0.0, twist_z = 0.0, turn = 0.0;  // per cycle, after travel_scale, extra_turn
+  double duty_left = 0.0, duty_right = 0.0;
+  double fps = 0.0;
+  int moving = 0;  // frames of motion
+  int frames = 0;  // moving plus the hold
+};
+
+MixedCycle MixCycles(std::span<const PreparedCycle> sources, std::span<const float> weights,
+                     const BlendOptions& options, const PreparedCycle& main) {
+  MixedCycle mix;
+  double sum = 0.0;
+  for (float weight : weights) sum += weight;
+  mix.weights.assign(weights.begin(), weights.end());
+  for (float& x : mix.weights) x = static_cast<float>(x / sum);
+  const std::vector<float>& w = mix.weights;
+  for (size_t i = 0; i < sources.size(); ++i) {
+    mix.period += w[i] * sources[i].duration;
+    mix.twist_x += w[i] * sources[i].twist_x;
+    mix.twist_z += w[i] * sources[i].twist_z;
+    mix.turn += w[i] * sources[i].twist_turn;
+    mix.duty_left += w[i] * sources[i].duty_left;
+    mix.duty_right += w[i] * sources[i].duty_right;
+  }
+  mix.period *= options.time_scale;
+  mix.twist_x *= options.travel_scale;
+  mix.twist_z *= options.travel_scale;
+  mix.turn += options.extra_turn;
+  mix.fps = options.fps > 0.0 ? options.fps : main.clip->fps;
+  if (options.duration == 0.0) {
+    const int steps = std::max(1, static_cast<int>(std::lround(mix.period * mix.fps)));
+    mix.period = steps / mix.fps;
+    mix.moving = steps + 1;
+  } else {
+    mix.moving = std::max(2, static_cast<int>(std::lround(options.duration * mix.fps)) + 1);
+  }
+  mix.frames = mix.moving + static_cast<int>(std::lround(options.hold_seconds * mix.fps));
+  return mix;
+}
+
+// The moving frames: each source sampled at the same cycle phase relative to its character
+// frame, the poses blended, then placed on the blended character frame's integrated path.
+// phases[m] gets each frame's cycle phase.
+Status BlendMovingFrames(std::span<const PreparedCycle> sources, const MixedCycle& mix,
+                         const BlendOptions& options, Clip* out, std::vector<double>& phases) {
+  const int joints = out->joint_count;
+  const bool translations = out->has_translations();
+  std::vector<SourcePose> scratch(sources.size());
+  std::vector<PoseView> views(sources.size());
+  for (SourcePose& s : scratch) {
+    s.rotations.resize(joints);
+    s.translations.resize(joints);
+  }
+  glm::vec3 root(0.0f);
+  std::vector<glm::quat> rel_rot(joints);
+  std::vector<glm::vec3> rel_tr(joints);
+  for (int m = 0; m < mix.moving; ++m) {
+    const double elapsed = m / mix.fps / mix.period;  // cycles since frame 0
+    const double phase = options.start_phase + elapsed;
+    const double u = phase - std::floor(phase);
+    for (size_t i = 0; i < sources.size(); ++i) {
+      MOTIONKB_RETURN_IF_ERROR(SampleRelative(sources[i], u, &scratch[i]));
+      views[i] = PoseView{scratch[i].root, scratch[i].rotations, scratch[i].translations};
+    }
+    MOTIONKB_RETURN_IF_ERROR(BlendPoses(views, mix.weights, {}, PoseSpan{&root, rel_rot, rel_tr}));
+    const double heading = mix.turn * elapsed;
+    const glm::dvec2 d = TwistDisplacement(mix.twist_x, mix.twist_z, mix.turn, elapsed);
+    const glm::dquat yaw = Yaw(heading);
+    out->root_positions[m] = glm::vec3(glm::dvec3(d.x, 0.0, d.y) + yaw * glm::dvec3(root));
+    glm::quat* rot = out->rotations.data() + static_cast<size_t>(m) * joints;
+    std::copy(rel_rot.begin(), rel_rot.end(), rot);
+    rot[0] = glm::normalize(glm::quat(yaw) * rel_rot[0]);
+    if (translations) {
+      glm::vec3* tr = out->translations.data() + static_cast<size_t>(m) * joints;
+      std::copy(rel_tr.begin(), rel_tr.end(), tr);
+      tr[0] = glm::vec3(0.0f);
+    }
+    phases[m] = phase;
+  }
+  return Status::Ok();
+}
+
+// The hold: frames from `moving` on repeat the last moving frame (and its phase).
+void HoldLastFrame(int moving, Clip* out, std::vector<double>& phases) {
+  const int joints = out->joint_count;
+  const bool translations = out->has_translations();
+  for (int m = moving; m < out->frame_count(); ++m) {
+    out->root_positions[m] = out->root_positions[moving - 1];
+    std::copy_n(out->rotations.begin() + static_cast<std::ptrdiff_t>(moving - 1) * joints, joints,
+                out->rotations.begin() + static_cast<std::ptrdiff_t>(m) * joints);
+    if (translations) {
+      std::copy_n(out->translations.begin() + static_cast<std::ptrdiff_t>(moving - 1) * joints,
+                  joints, out->translations.begin() + static_cast<std::ptrdiff_t>(m) * joints);
+    }
+    phases[m] = phases[moving - 1];
+  }
+}
+
+// A static root sits where the output starts, at the origin facing +Z, whatever place and
+// way the source was recorded in: its turn about the vertical and its floor position are
+// taken off, its height and any tilt (a Z-up rig's) kept. The carrier is lowered below it.
+Status PlaceStaticRoot(const PreparedCycle& main, Clip* out) {
+  const Clip& reference = *main.source_clip;
+  const glm::quat root = reference.rotations[0];
+  const glm::quat twist = glm::normalize(glm::quat(root.w, 0.0f, root.y, 0.0f));
+  JointTransform placement;
+  placement.rotation = glm::conjugate(twist);
+  const glm::vec3 turned = placement.rotation * reference.root_positions[0];
+  placement.position = glm::vec3(-turned.x, 0.0f, -turned.z);
+  return LowerCarrier(*main.skeleton, reference, main.carrier, out, placement);
+}
+
+// No sign flips between consecutive frames: each rotation takes the hemisphere of the one
+// before it.
+void RemoveSignFlips(Clip* out) {
+  const int joints = out->joint_count;
+  for (int m = 1; m < out->frame_count(); ++m) {
+    for (int j = 0; j < joints; ++j) {
+      glm::quat& q = out->rotations[static_cast<size_t>(m) * joints + j];
+      q = Aligned(q, out->rotations[static_cast<size_t>(m - 1) * joints + j]);
+    }
+  }
+}
+
+}  // namespace
+
+Status BlendCyclesJob::Validate() const {
+  if (output == nullptr) return Status::InvalidArgument("a blend needs an output clip");
   if (sources.empty()) return Status::InvalidArgument("a blend needs at least one source cycle");
   if (weights.size() != sources.size()) {
     return Status::InvalidArgument("a blend of " + std::to_string(sources.size()) +
                                    " sources got " + std::to_string(weights.size()) + " weights");
   }
   double sum = 0.0;
-  size_t heavy = 0;
   for (size_t i = 0; i < weights.size(); ++i) {
     if (!std::isfinite(weights[i]) || weights[i] < 0.0f) {
       return Status::InvalidArgument("weight " + std::to_string(i) + " is negative or not finite");
     }
     sum += weights[i];
-    if (weights[i] > weights[heavy]) heavy = i;
   }
   if (!(sum > 0.0)) return Status::InvalidArgument("the blend weights sum to 0");
   if (!(options.time_scale > 0.0) || !(options.travel_scale > 0.0) ||
@@ -261,10 +393,11 @@ Result<Clip> BlendCycles(std::span<const PreparedCycle> sources, std::span<const
       !(options.hold_seconds >= 0.0)) {
     return Status::InvalidArgument("duration, fps and hold_seconds must be >= 0");
   }
-  const PreparedCycle& main = sources[heavy];
+  const PreparedCycle& main = sources[Heaviest(weights)];
+  if (main.clip == nullptr || main.skeleton == nullptr) {
+    return Status::InvalidArgument("a source cycle is not prepared (PrepareCycle)");
+  }
   const Skeleton& skeleton = *main.skeleton;
-  const int joints = skeleton.joint_count();
-  bool translations = false;
   for (const PreparedCycle& s : sources) {
     if (s.clip == nullptr || s.skeleton == nullptr) {
       return Status::InvalidArgument("a source cycle is not prepared (PrepareCycle)");
@@ -274,7 +407,7 @@ Result<Clip> BlendCycles(std::span<const PreparedCycle> sources, std::span<const
                                      "' animates a skeleton with other joints than clip '" +
                                      main.clip->name + "'; blended sources share one skeleton");
     }
-    if (s.loop_rotations.size() != static_cast<size_t>(joints)) {
+    if (s.loop_rotations.size() != static_cast<size_t>(skeleton.joint_count())) {
       return Status::InvalidArgument("clip '" + s.clip->name +
                                      "' is not prepared (PrepareCycle) for its skeleton");
     }
@@ -284,120 +417,54 @@ Result<Clip> BlendCycles(std::span<const PreparedCycle> sources, std::span<const
           std::to_string(s.cycle.last) + " is a " + GaitClassName(s.cycle.gait) + ", not a " +
           GaitClassName(main.cycle.gait) + "; phase alignment blends one gait class");
     }
-    translations = translations || s.clip->has_translations();
   }
+  return Status::Ok();
+}
 
-  std::vector<float> w(weights.begin(), weights.end());
-  for (float& x : w) x = static_cast<float>(x / sum);
-  double period = 0.0, tx = 0.0, tz = 0.0, turn = 0.0, duty_l = 0.0, duty_r = 0.0;
-  for (size_t i = 0; i < sources.size(); ++i) {
-    period += w[i] * sources[i].duration;
-    tx += w[i] * sources[i].twist_x;
-    tz += w[i] * sources[i].twist_z;
-    turn += w[i] * sources[i].twist_turn;
-    duty_l += w[i] * sources[i].duty_left;
-    duty_r += w[i] * sources[i].duty_right;
-  }
-  period *= options.time_scale;
-  tx *= options.travel_scale;
-  tz *= options.travel_scale;
-  turn += options.extra_turn;
-  const double fps = options.fps > 0.0 ? options.fps : main.clip->fps;
-  int moving = 0;
-  if (options.duration == 0.0) {
-    const int steps = std::max(1, static_cast<int>(std::lround(period * fps)));
-    period = steps / fps;
-    moving = steps + 1;
-  } else {
-    moving = std::max(2, static_cast<int>(std::lround(options.duration * fps)) + 1);
-  }
-  const int hold = static_cast<int>(std::lround(options.hold_seconds * fps));
-  const int n = moving + hold;
+Status BlendCyclesJob::Run() const {
+  MOTIONKB_RETURN_IF_ERROR(Validate());
+  const PreparedCycle& main = sources[Heaviest(weights)];
+  const Skeleton& skeleton = *main.skeleton;
+  const int joints = skeleton.joint_count();
+  bool translations = false;
+  for (const PreparedCycle& s : sources) translations = translations || s.clip->has_translations();
+  const MixedCycle mix = MixCycles(sources, weights, options, main);
+  const int n = mix.frames;
 
   Clip out;
-  out.fps = fps;
+  out.fps = mix.fps;
   out.joint_count = joints;
   out.skeleton_id = skeleton.id;
   out.root_positions.resize(n);
   out.rotations.resize(static_cast<size_t>(n) * joints);
   if (translations) out.translations.resize(static_cast<size_t>(n) * joints);
-
-  std::vector<SourcePose> scratch(sources.size());
-  std::vector<PoseView> views(sources.size());
-  for (SourcePose& s : scratch) {
-    s.rotations.resize(joints);
-    s.translations.resize(joints);
-  }
-  glm::vec3 root(0.0f);
-  std::vector<glm::quat> rel_rot(joints);
-  std::vector<glm::vec3> rel_tr(joints);
   std::vector<double> phases(n);
-  for (int m = 0; m < moving; ++m) {
-    const double elapsed = m / fps / period;  // cycles since frame 0
-    const double phase = options.start_phase + elapsed;
-    const double u = phase - std::floor(phase);
-    for (size_t i = 0; i < sources.size(); ++i) {
-      MOTIONKB_RETURN_IF_ERROR(SampleRelative(sources[i], u, &scratch[i]));
-      views[i] = PoseView{scratch[i].root, scratch[i].rotations, scratch[i].translations};
-    }
-    MOTIONKB_RETURN_IF_ERROR(BlendPoses(views, w, {}, PoseSpan{&root, rel_rot, rel_tr}));
-    const double heading = turn * elapsed;
-    const glm::dvec2 d = TwistDisplacement(tx, tz, turn, elapsed);
-    const glm::dquat yaw = Yaw(heading);
-    out.root_positions[m] = glm::vec3(glm::dvec3(d.x, 0.0, d.y) + yaw * glm::dvec3(root));
-    glm::quat* rot = out.rotations.data() + static_cast<size_t>(m) * joints;
-    std::copy(rel_rot.begin(), rel_rot.end(), rot);
-    rot[0] = glm::normalize(glm::quat(yaw) * rel_rot[0]);
-    if (translations) {
-      glm::vec3* tr = out.translations.data() + static_cast<size_t>(m) * joints;
-      std::copy(rel_tr.begin(), rel_tr.end(), tr);
-      tr[0] = glm::vec3(0.0f);
-    }
-    phases[m] = phase;
-  }
-  for (int m = moving; m < n; ++m) {
-    out.root_positions[m] = out.root_positions[moving - 1];
-    std::copy_n(out.rotations.begin() + static_cast<std::ptrdiff_t>(moving - 1) * joints, joints,
-                out.rotations.begin() + static_cast<std::ptrdiff_t>(m) * joints);
-    if (translations) {
-      std::copy_n(out.translations.begin() + static_cast<std::ptrdiff_t>(moving - 1) * joints,
-                  joints, out.translations.begin() + static_cast<std::ptrdiff_t>(m) * joints);
-    }
-    phases[m] = phases[moving - 1];
-  }
+  MOTIONKB_RETURN_IF_ERROR(BlendMovingFrames(sources, mix, options, &out, phases));
+  HoldLastFrame(mix.moving, &out, phases);
   if (options.plant_feet) {
-    const std::vector<PlantContact> contacts = BlendedContacts(phases, duty_l, duty_r);
+    const std::vector<PlantContact> contacts =
+        BlendedContacts(phases, mix.duty_left, mix.duty_right);
     MOTIONKB_RETURN_IF_ERROR(PlantFeet(skeleton, main.feet, contacts, PlantOptions{}, &out));
   }
-  if (main.carrier > 0) {
-    // A static root sits where the output starts, at the origin facing +Z, whatever place and
-    // way the source was recorded in: its turn about the vertical and its floor position are
-    // taken off, its height and any tilt (a Z-up rig's) kept.
-    const Clip& reference = *main.source_clip;
-    const glm::quat root = reference.rotations[0];
-    const glm::quat twist = glm::normalize(glm::quat(root.w, 0.0f, root.y, 0.0f));
-    JointTransform placement;
-    placement.rotation = glm::conjugate(twist);
-    const glm::vec3 turned = placement.rotation * reference.root_positions[0];
-    placement.position = glm::vec3(-turned.x, 0.0f, -turned.z);
-    MOTIONKB_RETURN_IF_ERROR(LowerCarrier(skeleton, reference, main.carrier, &out, placement));
-  }
-  // No sign flips between consecutive frames.
-  for (int m = 1; m < n; ++m) {
-    for (int j = 0; j < joints; ++j) {
-      glm::quat& q = out.rotations[static_cast<size_t>(m) * joints + j];
-      q = Aligned(q, out.rotations[static_cast<size_t>(m - 1) * joints + j]);
-    }
-  }
+  if (main.carrier > 0) MOTIONKB_RETURN_IF_ERROR(PlaceStaticRoot(main, &out));
+  RemoveSignFlips(&out);
   if (info != nullptr) {
-    info->cycle_duration = period;
-    const glm::dvec2 chord = TwistDisplacement(tx, tz, turn, 1.0);
+    info->cycle_duration = mix.period;
+    const glm::dvec2 chord = TwistDisplacement(mix.twist_x, mix.twist_z, mix.turn, 1.0);
     info->stride = std::hypot(chord.x, chord.y);
-    info->turn = turn;
-    info->speed = info->stride / period;
-    info->end_phase = phases[moving - 1];
-    info->moving_frames = moving;
+    info->turn = mix.turn;
+    info->speed = info->stride / mix.period;
+    info->end_phase = phases[mix.moving - 1];
+    info->moving_frames = mix.moving;
   }
+  *output = std::move(out);
+  return Status::Ok();
+}
+
+Result<Clip> BlendCycles(std::span<const PreparedCycle> sources, std::span<const float> weights,
+                         const BlendOptions& options, BlendInfo* info) {
+  Clip out;
+  MOTIONKB_RETURN_IF_ERROR((BlendCyclesJob{sources, weights, options, &out, info}.Run()));
   return out;
 }
 

@@ -97,6 +97,25 @@ struct BlendInfo {
 // All sources must share that skeleton's joint structure (names and parents) and one gait class.
 // kInvalidArgument naming the source or option otherwise. The clip's name is empty, its skeleton_id
 // the heaviest source's.
+//
+// As a job (the shape of query/pose.h's jobs, after ozz-animation): the caller's sources,
+// weights and options in, Run() writes *output (and *info when set; neither on an error). Its
+// steps: the cycle facts mixed by weight, the moving frames sampled phase-aligned and blended
+// on the mixed character path, the hold, the feet planted, a static root placed at the
+// origin, sign flips removed.
+struct BlendCyclesJob {
+  std::span<const PreparedCycle> sources;
+  std::span<const float> weights;  // [source]
+  BlendOptions options;
+  Clip* output = nullptr;
+  BlendInfo* info = nullptr;  // optional
+
+  // The errors above (and kInvalidArgument for a null output); nothing is written.
+  Status Validate() const;
+  Status Run() const;
+};
+
+// Runs a BlendCyclesJob and returns its output.
 Result<Clip> BlendCycles(std::span<const PreparedCycle> sources, std::span<const float> weights,
                          const BlendOptions& options, BlendInfo* info = nullptr);
 

@@ -58,9 +58,19 @@ Result<PathMeasure> MeasurePath(const Skeleton& skeleton, const Clip& clip, int 
   return out;
 }
 
-}  // namespace
+// The step and cadence ranges in effect and the whole step counts they allow: [fewest, most]
+// by the step range alone, [first, last] by both (the cadence range only with a time).
+struct StepCounts {
+  double lo = 0.0, hi = 0.0;    // m, the step range
+  double clo = 0.0, chi = 0.0;  // steps/min, the cadence range
+  int fewest = 0, most = 0;
+  int first = 0, last = 0;
+};
 
-Result<StepResult> FitSteps(const PreparedCycle& cycle, const StepRequest& request) {
+// Checks the request against the cycle, sets the cycle's own step, cadence and turn and the
+// ranges in effect in *out, and returns the counts they allow.
+Result<StepCounts> ResolveRanges(const PreparedCycle& cycle, const StepRequest& request,
+                                 StepResult* out) {
   const double distance = request.distance;
   if (!(distance > 0.0) || !std::isfinite(distance)) {
     return Status::InvalidArgument("distance must be a positive number of metres");
@@ -75,83 +85,103 @@ Result<StepResult> FitSteps(const PreparedCycle& cycle, const StepRequest& reque
       !(cycle.duration > 0.0)) {
     return Status::InvalidArgument("the cycle does not travel (stride 0)");
   }
-  StepResult out;
-  out.cycle_step = travel / 2.0;
-  out.cycle_cadence = 120.0 / cycle.duration;
-  out.removed_turn = cycle.twist_turn / cycle.duration;
-  const double lo = request.min_step > 0.0 ? request.min_step : 0.8 * out.cycle_step;
-  const double hi = request.max_step > 0.0 ? request.max_step : 1.2 * out.cycle_step;
-  if (!(lo <= hi)) {
-    return Status::InvalidArgument("the step range " + Range(lo, hi, 2, "m") + " is empty");
+  out->cycle_step = travel / 2.0;
+  out->cycle_cadence = 120.0 / cycle.duration;
+  out->removed_turn = cycle.twist_turn / cycle.duration;
+  StepCounts c;
+  c.lo = request.min_step > 0.0 ? request.min_step : 0.8 * out->cycle_step;
+  c.hi = request.max_step > 0.0 ? request.max_step : 1.2 * out->cycle_step;
+  if (!(c.lo <= c.hi)) {
+    return Status::InvalidArgument("the step range " + Range(c.lo, c.hi, 2, "m") + " is empty");
   }
-  const double clo = request.min_cadence > 0.0 ? request.min_cadence : 0.8 * out.cycle_cadence;
-  const double chi = request.max_cadence > 0.0 ? request.max_cadence : 1.2 * out.cycle_cadence;
-  if (!(clo <= chi)) {
-    return Status::InvalidArgument("the cadence range " + Range(clo, chi, 1, "steps/min") +
+  c.clo = request.min_cadence > 0.0 ? request.min_cadence : 0.8 * out->cycle_cadence;
+  c.chi = request.max_cadence > 0.0 ? request.max_cadence : 1.2 * out->cycle_cadence;
+  if (!(c.clo <= c.chi)) {
+    return Status::InvalidArgument("the cadence range " + Range(c.clo, c.chi, 1, "steps/min") +
                                    " is empty");
   }
-  out.min_step = lo;
-  out.max_step = hi;
-  out.min_cadence = clo;
-  out.max_cadence = chi;
+  out->min_step = c.lo;
+  out->max_step = c.hi;
+  out->min_cadence = c.clo;
+  out->max_cadence = c.chi;
   const double time = request.time;
   // The step counts whose step D / N lies in the step range ...
-  const int fewest = std::max(1, static_cast<int>(std::ceil(distance / hi - 1e-9)));
-  const int most = static_cast<int>(std::floor(distance / lo + 1e-9));
+  c.fewest = std::max(1, static_cast<int>(std::ceil(distance / c.hi - 1e-9)));
+  c.most = static_cast<int>(std::floor(distance / c.lo + 1e-9));
   // ... and, with a time, whose cadence 60 N / T lies in the cadence range.
-  int first = fewest, last = most;
+  c.first = c.fewest;
+  c.last = c.most;
   if (time > 0.0) {
-    first = std::max(first, static_cast<int>(std::ceil(clo * time / 60.0 - 1e-9)));
-    last = std::min(last, static_cast<int>(std::floor(chi * time / 60.0 + 1e-9)));
+    c.first = std::max(c.first, static_cast<int>(std::ceil(c.clo * time / 60.0 - 1e-9)));
+    c.last = std::min(c.last, static_cast<int>(std::floor(c.chi * time / 60.0 + 1e-9)));
   }
-  const std::string steps_text = "whole steps of " + Range(lo, hi, 2, "m");
+  return c;
+}
+
+// The number of steps: the asked one when it fits both ranges; else, without a time, the
+// count nearest the cycle's own step; with a time, the count nearest the cycle's step and
+// cadence together. kInvalidArgument naming the ranges and the counts that fit otherwise.
+Result<int> ChooseStepCount(const StepRequest& request, const StepResult& out,
+                            const StepCounts& c) {
+  const double distance = request.distance;
+  const double time = request.time;
+  const std::string steps_text = "whole steps of " + Range(c.lo, c.hi, 2, "m");
   const std::string asked =
       Fixed(distance, 2) + " m" +
       (time > 0.0 ? " in " + Fixed(time, 2) + " s (" + Fixed(distance / time, 2) + " m/s)" : "");
-  int n = request.steps;
+  const int n = request.steps;
   if (n > 0) {
     const double step = distance / n;
-    if (step < lo - 1e-9 || step > hi + 1e-9) {
+    if (step < c.lo - 1e-9 || step > c.hi + 1e-9) {
       return Status::InvalidArgument(Fixed(distance, 2) + " m in " + Steps(n) + " is " +
                                      Fixed(step, 3) + " m a step, outside the step range " +
-                                     Range(lo, hi, 3, "m") + " (" + Fitting(fewest, most) + ")");
+                                     Range(c.lo, c.hi, 3, "m") + " (" + Fitting(c.fewest, c.most) +
+                                     ")");
     }
     const double cadence = time > 0.0 ? 60.0 * n / time : out.cycle_cadence;
-    if (time > 0.0 && (cadence < clo - 1e-9 || cadence > chi + 1e-9)) {
+    if (time > 0.0 && (cadence < c.clo - 1e-9 || cadence > c.chi + 1e-9)) {
       return Status::InvalidArgument(Steps(n) + " in " + Fixed(time, 2) + " s is " +
                                      Fixed(cadence, 1) + " steps/min, outside the cadence range " +
-                                     Range(clo, chi, 1, "steps/min") + " (" + asked + ": " +
-                                     Fitting(first, last) + ")");
+                                     Range(c.clo, c.chi, 1, "steps/min") + " (" + asked + ": " +
+                                     Fitting(c.first, c.last) + ")");
     }
-  } else if (last < first) {
+    return n;
+  }
+  if (c.last < c.first) {
     if (time <= 0.0) {
       return Status::InvalidArgument(Fixed(distance, 2) + " m cannot be covered in " + steps_text);
     }
     return Status::InvalidArgument(
-        asked + " cannot be covered in " + steps_text + " at " + Range(clo, chi, 1, "steps/min") +
-        " (the step range needs " + std::to_string(fewest) + ".." + std::to_string(most) +
-        " steps, the cadence range " +
-        std::to_string(static_cast<int>(std::ceil(clo * time / 60.0))) + ".." +
-        std::to_string(static_cast<int>(chi * time / 60.0)) + ")");
-  } else if (time <= 0.0) {
-    n = std::clamp(static_cast<int>(std::lround(distance / out.cycle_step)), first, last);
-  } else {
-    // Stride and cadence change together: the N nearest the cycle's own step and cadence in
-    // ratio, minimising ln(step / s0)^2 + ln(cadence / c0)^2 (convex in ln N; its minimum is
-    // the geometric mean of the counts each alone would give).
-    const double ideal = std::sqrt(distance / out.cycle_step * time * out.cycle_cadence / 60.0);
-    auto cost = [&](int k) {
-      const double a = std::log(distance / k / out.cycle_step);
-      const double b = std::log(60.0 * k / time / out.cycle_cadence);
-      return a * a + b * b;
-    };
-    const int below = std::clamp(static_cast<int>(std::floor(ideal)), first, last);
-    const int above = std::clamp(below + 1, first, last);
-    n = cost(above) < cost(below) ? above : below;
+        asked + " cannot be covered in " + steps_text + " at " +
+        Range(c.clo, c.chi, 1, "steps/min") + " (the step range needs " + std::to_string(c.fewest) +
+        ".." + std::to_string(c.most) + " steps, the cadence range " +
+        std::to_string(static_cast<int>(std::ceil(c.clo * time / 60.0))) + ".." +
+        std::to_string(static_cast<int>(c.chi * time / 60.0)) + ")");
   }
-  out.steps = n;
-  out.step_length = distance / n;
+  if (time <= 0.0) {
+    return std::clamp(static_cast<int>(std::lround(distance / out.cycle_step)), c.first, c.last);
+  }
+  // Stride and cadence change together: the N nearest the cycle's own step and cadence in
+  // ratio, minimising ln(step / s0)^2 + ln(cadence / c0)^2 (convex in ln N; its minimum is
+  // the geometric mean of the counts each alone would give).
+  const double ideal = std::sqrt(distance / out.cycle_step * time * out.cycle_cadence / 60.0);
+  auto cost = [&](int k) {
+    const double a = std::log(distance / k / out.cycle_step);
+    const double b = std::log(60.0 * k / time / out.cycle_cadence);
+    return a * a + b * b;
+  };
+  const int below = std::clamp(static_cast<int>(std::floor(ideal)), c.first, c.last);
+  const int above = std::clamp(below + 1, c.first, c.last);
+  return cost(above) < cost(below) ? above : below;
+}
 
+// The cycle blended straight (its own turn removed) over out->steps steps, retimed so that
+// the N-th onset falls on a whole frame, its travel corrected until the pelvis ends within
+// 2 mm of the distance (four rounds at most); the result and its measures into *out.
+Status BlendStraight(const PreparedCycle& cycle, const StepRequest& request, StepResult* out) {
+  const double distance = request.distance;
+  const double time = request.time;
+  const int n = out->steps;
   BlendOptions options;
   options.hold_seconds = request.hold_seconds;
   options.extra_turn = -cycle.twist_turn;  // straight: the cycle's own turn removed
@@ -166,34 +196,49 @@ Result<StepResult> FitSteps(const PreparedCycle& cycle, const StepRequest& reque
   const int frames = std::max(1, static_cast<int>(std::lround(seconds * fps)));
   options.time_scale = frames / (natural * fps);
   options.duration = frames / fps;
-  options.travel_scale = out.step_length / out.cycle_step;
+  options.travel_scale = out->step_length / out->cycle_step;
   const float weight = 1.0f;
   PathMeasure path;
   for (int round = 0; round < 4; ++round) {
-    auto clip = BlendCycles(std::span(&cycle, 1), std::span(&weight, 1), options, &out.info);
+    auto clip = BlendCycles(std::span(&cycle, 1), std::span(&weight, 1), options, &out->info);
     if (!clip.ok()) return clip.status();
     auto measured =
-        MeasurePath(*cycle.skeleton, *clip, cycle.feet.pelvis, out.info.moving_frames - 1);
+        MeasurePath(*cycle.skeleton, *clip, cycle.feet.pelvis, out->info.moving_frames - 1);
     if (!measured.ok()) return measured.status();
-    out.clip = std::move(clip).value();
+    out->clip = std::move(clip).value();
     path = *measured;
-    out.end_error = std::abs(path.travelled - distance);
-    if (out.end_error < 0.002 || !(path.travelled > 0.0)) break;
+    out->end_error = std::abs(path.travelled - distance);
+    if (out->end_error < 0.002 || !(path.travelled > 0.0)) break;
     options.travel_scale *= distance / path.travelled;
   }
-  out.travelled = path.travelled;
-  out.lateral = path.lateral;
-  out.travel_scale = options.travel_scale;
-  out.time_scale = options.time_scale;
-  out.stride = out.info.stride;
-  out.step = out.info.stride / 2.0;
-  out.cadence = 120.0 / out.info.cycle_duration;
-  out.time = (out.info.moving_frames - 1) / fps;
+  out->travelled = path.travelled;
+  out->lateral = path.lateral;
+  out->travel_scale = options.travel_scale;
+  out->time_scale = options.time_scale;
+  out->stride = out->info.stride;
+  out->step = out->info.stride / 2.0;
+  out->cadence = 120.0 / out->info.cycle_duration;
+  out->time = (out->info.moving_frames - 1) / fps;
+  return Status::Ok();
+}
+
+}  // namespace
+
+Result<StepResult> FitSteps(const PreparedCycle& cycle, const StepRequest& request) {
+  StepResult out;
+  auto counts = ResolveRanges(cycle, request, &out);
+  if (!counts.ok()) return counts.status();
+  auto n = ChooseStepCount(request, out, *counts);
+  if (!n.ok()) return n.status();
+  out.steps = *n;
+  out.step_length = request.distance / out.steps;
+  MOTIONKB_RETURN_IF_ERROR(BlendStraight(cycle, request, &out));
   // The pelvis's offsets at the two ends can make the correction stretch the step past D / N;
   // a result outside the range is refused rather than reported as in it.
+  const double lo = counts->lo, hi = counts->hi;
   if (out.step < lo * 0.99 || out.step > hi * 1.01) {
-    return Status::InvalidArgument("reaching " + Fixed(distance, 2) + " m in " + Steps(n) +
-                                   " needs a step of " + Fixed(out.step, 3) +
+    return Status::InvalidArgument("reaching " + Fixed(request.distance, 2) + " m in " +
+                                   Steps(out.steps) + " needs a step of " + Fixed(out.step, 3) +
                                    " m, outside the step range " + Range(lo, hi, 3, "m"));
   }
   return out;

@@ -4,12 +4,12 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
-#include <numbers>
+
+#include "base/angles.h"
 
 namespace motionkb {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kSpeedScale = 0.1;  // m/s: one unit of distance in weight selection
 constexpr double kTurnScale = 0.1;   // rad/s
 constexpr int kNeighbours = 8;
@@ -106,9 +106,10 @@ std::string DescribeRequest(const SynthesisRequest& request, GaitClass gait) {
   return text;
 }
 
-Result<std::vector<WeightedSegment>> ChooseSources(const ClipIndex& index,
-                                                   const SynthesisRequest& request,
-                                                   Coverage* coverage) {
+namespace {
+
+// kInvalidArgument naming the field when a request cannot be synthesised at all.
+Status ValidateRequest(const SynthesisRequest& request) {
   if (!(request.speed > 0.0) || !std::isfinite(request.speed)) {
     return Status::InvalidArgument("speed must be a positive number of m/s");
   }
@@ -119,6 +120,25 @@ Result<std::vector<WeightedSegment>> ChooseSources(const ClipIndex& index,
   if (request.max_sources < 1 || request.max_sources > 3) {
     return Status::InvalidArgument("max_sources must be 1, 2 or 3");
   }
+  return Status::Ok();
+}
+
+double SpeedOf(const SearchHit& h) { return h.facts[static_cast<int>(Fact::kSpeed)]; }
+double TurnRateOf(const SearchHit& h) { return h.facts[static_cast<int>(Fact::kTurnRate)]; }
+
+// Squared distance of a cycle from the target in (speed, turn rate), each in its scale.
+double Distance2(const SearchHit& h, const SynthesisRequest& request) {
+  const double dv = (SpeedOf(h) - request.speed) / kSpeedScale;
+  const double dw = (TurnRateOf(h) - request.turn_rate) / kTurnScale;
+  return dv * dv + dw * dw;
+}
+
+// The gait cycles of the request's types and tags with a speed and turn rate, nearest the
+// target first, of one gait class: the asked one, else the nearest cycle's. kNotFound when
+// there are none.
+Result<std::vector<const SearchHit*>> CandidateCycles(const ClipIndex& index,
+                                                      const SynthesisRequest& request,
+                                                      SearchResult& found) {
   SearchQuery query;
   query.types = request.types;
   query.with_tags = request.tags;
@@ -131,42 +151,43 @@ Result<std::vector<WeightedSegment>> ChooseSources(const ClipIndex& index,
   query.limit = 100000;
   query.targets = {{Fact::kSpeed, request.speed, 1.0}, {Fact::kTurnRate, request.turn_rate, 1.0}};
   MOTIONKB_RETURN_IF_ERROR(ValidateQuery(query));
-  auto found = Search(index, query);
-  if (!found.ok()) return found.status();
+  auto searched = Search(index, query);
+  if (!searched.ok()) return searched.status();
+  found = std::move(searched).value();
   std::vector<const SearchHit*> hits;
-  for (const SearchHit& h : found->hits) {
-    if (std::isfinite(h.facts[static_cast<int>(Fact::kSpeed)]) &&
-        std::isfinite(h.facts[static_cast<int>(Fact::kTurnRate)])) {
-      hits.push_back(&h);
-    }
+  for (const SearchHit& h : found.hits) {
+    if (std::isfinite(SpeedOf(h)) && std::isfinite(TurnRateOf(h))) hits.push_back(&h);
   }
   if (hits.empty()) {
     return Status::NotFound("no gait cycle is a " +
                             DescribeRequest(request, request.gait.value_or(GaitClass::kWalk)));
   }
-  auto distance2 = [&](const SearchHit& h) {
-    const double dv = (h.facts[static_cast<int>(Fact::kSpeed)] - request.speed) / kSpeedScale;
-    const double dw = (h.facts[static_cast<int>(Fact::kTurnRate)] - request.turn_rate) / kTurnScale;
-    return dv * dv + dw * dw;
-  };
   std::stable_sort(hits.begin(), hits.end(), [&](const SearchHit* a, const SearchHit* b) {
-    return distance2(*a) < distance2(*b);
+    return Distance2(*a, request) < Distance2(*b, request);
   });
   const GaitClass gait = request.gait.value_or(hits.front()->gait);
   std::erase_if(hits, [&](const SearchHit* h) { return h->gait != gait; });
+  return hits;
+}
+
+Coverage CoverageOf(const std::vector<const SearchHit*>& hits) {
   Coverage cover;
   cover.cycles = hits.size();
   cover.speed_min = cover.turn_min = INFINITY;
   cover.speed_max = cover.turn_max = -INFINITY;
   for (const SearchHit* h : hits) {
-    const double v = h->facts[static_cast<int>(Fact::kSpeed)];
-    const double w = h->facts[static_cast<int>(Fact::kTurnRate)];
+    const double v = SpeedOf(*h);
+    const double w = TurnRateOf(*h);
     cover.speed_min = std::min(cover.speed_min, v);
     cover.speed_max = std::max(cover.speed_max, v);
     cover.turn_min = std::min(cover.turn_min, w);
     cover.turn_max = std::max(cover.turn_max, w);
   }
-  if (coverage != nullptr) *coverage = cover;
+  return cover;
+}
+
+// kFailedPrecondition naming the covered range when the target lies outside it.
+Status CheckCovered(const SynthesisRequest& request, const Coverage& cover, GaitClass gait) {
   const std::string what = DescribeRequest(request, gait);
   // 1% of slack: the facts are float32 and a target equal to a cycle's speed, as printed,
   // must be inside (the correction step below retimes by far more than that).
@@ -186,13 +207,18 @@ Result<std::vector<WeightedSegment>> ChooseSources(const ClipIndex& index,
                                       Fixed(kMaxExtraTurnRate / 2 / kDeg, 1) + " by correction); " +
                                       Fixed(request.turn_rate / kDeg, 1) + " deg/s asked");
   }
-  // Neighbours that surround the target: the two nearest in each quadrant around it, then
-  // the nearest overall, up to kNeighbours (hits are sorted nearest first).
+  return Status::Ok();
+}
+
+// Neighbours that surround the target: the two nearest in each quadrant around it, then
+// the nearest overall, up to kNeighbours (hits are sorted nearest first).
+std::vector<const SearchHit*> Surrounding(const std::vector<const SearchHit*>& hits,
+                                          const SynthesisRequest& request) {
   std::vector<const SearchHit*> near;
   int per_quadrant[4] = {0, 0, 0, 0};
   for (const SearchHit* h : hits) {
-    const bool right = h->facts[static_cast<int>(Fact::kSpeed)] >= request.speed;
-    const bool up = h->facts[static_cast<int>(Fact::kTurnRate)] >= request.turn_rate;
+    const bool right = SpeedOf(*h) >= request.speed;
+    const bool up = TurnRateOf(*h) >= request.turn_rate;
     int& count = per_quadrant[(right ? 1 : 0) + (up ? 2 : 0)];
     if (count < kNeighbours / 4) {
       ++count;
@@ -203,13 +229,19 @@ Result<std::vector<WeightedSegment>> ChooseSources(const ClipIndex& index,
     if (near.size() >= static_cast<size_t>(kNeighbours)) break;
     if (std::find(near.begin(), near.end(), h) == near.end()) near.push_back(h);
   }
-  hits = std::move(near);
+  return near;
+}
+
+// Up to max_sources of the neighbours with barycentric weights around the target
+// (SimplexWeights), those above 1e-6 kept, renormalised, heaviest first.
+std::vector<WeightedSegment> Weigh(const std::vector<const SearchHit*>& hits,
+                                   const SynthesisRequest& request) {
   const size_t k = hits.size();
   std::vector<Point> points(k);
   for (size_t i = 0; i < k; ++i) {
-    points[i].x = hits[i]->facts[static_cast<int>(Fact::kSpeed)] / kSpeedScale;
-    points[i].y = hits[i]->facts[static_cast<int>(Fact::kTurnRate)] / kTurnScale;
-    points[i].d2 = distance2(*hits[i]);
+    points[i].x = SpeedOf(*hits[i]) / kSpeedScale;
+    points[i].y = TurnRateOf(*hits[i]) / kTurnScale;
+    points[i].d2 = Distance2(*hits[i], request);
   }
   std::vector<int> chosen;
   const std::vector<double> weights =
@@ -226,8 +258,8 @@ Result<std::vector<WeightedSegment>> ChooseSources(const ClipIndex& index,
     s.first_frame = h.first_frame;
     s.last_frame = h.last_frame;
     s.gait = h.gait;
-    s.speed = h.facts[static_cast<int>(Fact::kSpeed)];
-    s.turn_rate = h.facts[static_cast<int>(Fact::kTurnRate)];
+    s.speed = SpeedOf(h);
+    s.turn_rate = TurnRateOf(h);
     s.weight = weights[c];
     out.push_back(std::move(s));
   }
@@ -238,6 +270,21 @@ Result<std::vector<WeightedSegment>> ChooseSources(const ClipIndex& index,
     return a.weight > b.weight;
   });
   return out;
+}
+
+}  // namespace
+
+Result<std::vector<WeightedSegment>> ChooseSources(const ClipIndex& index,
+                                                   const SynthesisRequest& request,
+                                                   Coverage* coverage) {
+  MOTIONKB_RETURN_IF_ERROR(ValidateRequest(request));
+  SearchResult found;
+  auto hits = CandidateCycles(index, request, found);
+  if (!hits.ok()) return hits.status();
+  const Coverage cover = CoverageOf(*hits);
+  if (coverage != nullptr) *coverage = cover;
+  MOTIONKB_RETURN_IF_ERROR(CheckCovered(request, cover, hits->front()->gait));
+  return Weigh(Surrounding(*hits, request), request);
 }
 
 Result<SynthesisResult> SynthesizeFromCycles(std::span<const PreparedCycle> cycles,

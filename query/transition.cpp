@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "base/angles.h"
 #include "motion/clip_analysis.h"
 #include "motion/feet.h"
 #include "motion/forward_kinematics.h"
@@ -259,237 +259,313 @@ double DecayOffset(double x0, double v0, double half_life, double t) {
 
 namespace {
 
-// The transition of clips whose root motion is on joint 0 (lifted: motion/motion_carrier.h),
-// already validated against the skeleton.
+// A transition of clips whose root motion is on joint 0 (lifted: motion/motion_carrier.h), in
+// progress: the inputs, validated (TransitionJob::Validate), and what the steps share.
+struct LiftedTransition {
+  LiftedTransition(const Clip& a_in, int frame_a_in, const Clip& b_in, int frame_b_in,
+                   const Skeleton& skeleton_in, const SkeletonFeet& feet_in,
+                   const TransitionOptions& options_in)
+      : a(a_in),
+        b(b_in),
+        frame_a(frame_a_in),
+        frame_b(frame_b_in),
+        skeleton(skeleton_in),
+        feet(feet_in),
+        options(options_in),
+        fps(a_in.fps),
+        step_b(b_in.fps / a_in.fps),
+        joints(skeleton_in.joint_count()),
+        n(std::max(1, static_cast<int>(std::lround(options_in.duration * a_in.fps)))),
+        with_translations(a_in.has_translations() || b_in.has_translations()),
+        source_a(a_in, skeleton_in, feet_in.pelvis >= 0 ? feet_in.pelvis : 0),
+        source_b(b_in, skeleton_in, feet_in.pelvis >= 0 ? feet_in.pelvis : 0) {}
+
+  const Clip& a;
+  const Clip& b;
+  const int frame_a, frame_b;
+  const Skeleton& skeleton;
+  const SkeletonFeet& feet;
+  const TransitionOptions& options;
+  const double fps;     // the output's: A's
+  const double step_b;  // B frames per output frame
+  const int joints;
+  const int n;  // the duration in output frames, at least 1
+  const bool with_translations;
+  Source source_a;  // the motion root is the feet's pelvis, else joint 0
+  Source source_b;
+  JointTransform align;  // B's re-alignment, set by AlignB
+};
+
+// Rotates B about Y so that its facing at j is A's at i and moves it so that the motion roots'
+// floor positions match; records the turn and the offset.
+void AlignB(LiftedTransition& x, TransitionInfo& facts) {
+  std::vector<JointTransform> world;
+  Frame fa, fb;
+  x.source_a.Load(x.frame_a, &fa);
+  x.source_b.Load(x.frame_b, &fb);
+  const double heading_a = Heading(fa, x.feet, x.source_a.parents(), world);
+  const double heading_b = Heading(fb, x.feet, x.source_b.parents(), world);
+  const double turn = std::remainder(heading_a - heading_b, 2.0 * kPi);
+  x.align.rotation = glm::angleAxis(static_cast<float>(turn), glm::vec3(0.0f, 1.0f, 0.0f));
+  const glm::vec3 moved = x.align.rotation * fb.motion.position;
+  x.align.position =
+      glm::vec3(fa.motion.position.x - moved.x, 0.0f, fa.motion.position.z - moved.z);
+  x.source_b.SetAlignment(x.align);
+  facts.heading_change = turn;
+  facts.offset_x = x.align.position.x;
+  facts.offset_z = x.align.position.z;
+}
+
+// A's head up to and including frame i, frames as they are; sets the switch frame.
+void AppendHead(LiftedTransition& x, TransitionInfo& facts, Clip* out) {
+  const int head_first =
+      x.options.head_frames < 0 ? 0 : std::max(0, x.frame_a - x.options.head_frames);
+  Frame scratch;
+  for (int f = head_first; f <= x.frame_a; ++f) {
+    x.source_a.Load(f, &scratch);
+    AppendFrame(scratch, x.with_translations, out);
+  }
+  facts.switch_frame = x.frame_a - head_first;
+}
+
+// The clips' frame positions through a crossfade, [k] for output frame switch + k (k < n): both
+// at a common phase rate when `phase_a` and `phase_b` are set (A's at the fade's start, B's at
+// its end), else each at its own rate; then, when B has A's frame rate, B's shifted so that
+// its tail plays B's own frames. Returns B's frame position the tail starts before (its last
+// position in the fade).
+double FadePositions(const LiftedTransition& x, const std::optional<PhaseTimeline>& phase_a,
+                     const std::optional<PhaseTimeline>& phase_b, std::vector<double>& a_at,
+                     std::vector<double>& b_at) {
+  const int n = x.n;
+  const double step_b = x.step_b;
+  const bool aligned = phase_a.has_value() && phase_b.has_value();
+  a_at.assign(n, x.frame_a);
+  b_at.assign(n, x.frame_b);
+  double a_pos = x.frame_a;
+  double b_pos = x.frame_b;
+  for (int k = 1; k < n; ++k) {
+    const float w = Smoothstep(static_cast<float>(k) / static_cast<float>(n));
+    if (aligned) {
+      // Both advance by the blended phase rate (phase units per output frame).
+      const double pa = phase_a->PhaseAt(a_pos), pb = phase_b->PhaseAt(b_pos);
+      const double rate_a = phase_a->PhaseAt(a_pos + 1.0) - pa;
+      const double rate_b = phase_b->PhaseAt(b_pos + step_b) - pb;
+      const double rate = (1.0 - w) * rate_a + w * rate_b;
+      a_pos = rate_a > 0.0 ? phase_a->FrameAt(pa + rate) : a_pos + 1.0;
+      b_pos = rate_b > 0.0 ? phase_b->FrameAt(pb + rate) : b_pos + step_b;
+    } else {
+      a_pos += 1.0;
+      b_pos += step_b;
+    }
+    a_at[k] = a_pos;
+    b_at[k] = b_pos;
+  }
+  // When B has A's frame rate, its tail plays B's own frames: the fractional frame the fade
+  // ends on is moved to the nearest whole one, the shift spread over the fade (B's pace
+  // changes by at most half a frame per fade). A tail sampled between frames would skate
+  // differently from B.
+  if (std::abs(step_b - std::round(step_b)) < 1e-9) {
+    const double end = b_pos + step_b;
+    const double shift = std::round(end) - end;
+    for (int k = 1; k < n; ++k) b_at[k] += shift * k / n;
+    b_pos += shift;
+  }
+  return b_pos;
+}
+
+// The crossfade after the switch, then B's tail from where the fade left it (moved on by the
+// fade's drift, recorded in facts).
+void AppendCrossfade(LiftedTransition& x, TransitionInfo& facts, Clip* out) {
+  const int n = x.n;
+  const int joints = x.joints;
+  std::optional<PhaseTimeline> phase_a, phase_b;
+  if (x.options.phase_align) {
+    phase_a = TimelineOf(x.a, x.skeleton, x.feet);
+    if (phase_a) phase_b = TimelineOf(x.b, x.skeleton, x.feet);
+  }
+  facts.phase_aligned = phase_a.has_value() && phase_b.has_value();
+  std::vector<double> a_at, b_at;
+  double b_pos = FadePositions(x, phase_a, phase_b, a_at, b_at);
+  // The motion root's floor position integrates the blended per-frame displacements (a
+  // blend of positions would add the speed at which A and B drift apart); its height and
+  // rotation blend directly.
+  Frame fa, fb, blended;
+  blended.rotations.resize(joints);
+  blended.translations.resize(joints);
+  x.source_a.Load(x.frame_a, &fa);
+  x.source_b.Load(x.frame_b, &fb);
+  glm::vec3 floor = fa.motion.position;
+  glm::vec3 last_a = fa.motion.position, last_b = fb.motion.position;
+  for (int k = 1; k < n; ++k) {
+    const float w = Smoothstep(static_cast<float>(k) / static_cast<float>(n));
+    x.source_a.Load(a_at[k], &fa);
+    x.source_b.Load(b_at[k], &fb);
+    for (int j = 1; j < joints; ++j) {
+      blended.rotations[j] = FastSlerp(fa.rotations[j], fb.rotations[j], w);
+      blended.translations[j] = glm::mix(fa.translations[j], fb.translations[j], w);
+    }
+    blended.motion.rotation = FastSlerp(fa.motion.rotation, fb.motion.rotation, w);
+    floor += glm::mix(fa.motion.position - last_a, fb.motion.position - last_b, w);
+    last_a = fa.motion.position;
+    last_b = fb.motion.position;
+    blended.motion.position = floor;
+    blended.motion.position.y = glm::mix(fa.motion.position.y, fb.motion.position.y, w);
+    x.source_b.SolveRoot(&blended);
+    AppendFrame(blended, x.with_translations, out);
+  }
+  b_pos += x.step_b;
+  // B's tail continues from where the integrated floor position got to.
+  x.source_b.Load(b_pos, &fb);
+  floor += fb.motion.position - last_b;
+  x.align.position +=
+      glm::vec3(floor.x - fb.motion.position.x, 0.0f, floor.z - fb.motion.position.z);
+  facts.drift_x = floor.x - fb.motion.position.x;
+  facts.drift_z = floor.z - fb.motion.position.z;
+  x.source_b.SetAlignment(x.align);
+  // The tail: B from where the fade left it.
+  const int tail_available = std::max(
+      0, static_cast<int>(std::floor((x.b.frame_count() - 1 - b_pos) / x.step_b + 1e-9)) + 1);
+  const int tail = x.options.tail_frames < 0 ? tail_available
+                                             : std::min(x.options.tail_frames + 1, tail_available);
+  for (int m = 0; m < std::max(tail, 1); ++m) {
+    x.source_b.Load(b_pos + m * x.step_b, &fb);
+    AppendFrame(fb, x.with_translations, out);
+  }
+}
+
+// What inertialization decays at the switch, per joint (j >= 1) and for the motion root: A's
+// pose at i minus B's at j, and A's velocity (backward difference into i) minus B's (forward
+// difference out of j); rotations as rotation vectors.
+struct SwitchOffsets {
+  std::vector<glm::vec3> rotation, rotation_velocity, translation, translation_velocity;
+  glm::vec3 motion_rotation{0.0f}, motion_rotation_velocity{0.0f};
+  glm::vec3 motion_position{0.0f}, motion_velocity{0.0f};
+};
+
+SwitchOffsets OffsetsAtSwitch(LiftedTransition& x) {
+  const int joints = x.joints;
+  Frame fa, fb, a_prev, b_next;
+  x.source_a.Load(std::max(0, x.frame_a - 1), &a_prev);
+  x.source_a.Load(x.frame_a, &fa);
+  x.source_b.Load(x.frame_b, &fb);
+  x.source_b.Load(x.frame_b + x.step_b, &b_next);
+  const bool a_moves = x.frame_a > 0;
+  const bool b_moves = x.frame_b < x.b.frame_count() - 1;
+  SwitchOffsets o;
+  o.rotation.resize(joints);
+  o.rotation_velocity.resize(joints);
+  o.translation.resize(joints);
+  o.translation_velocity.resize(joints);
+  const float inv_dt = static_cast<float>(x.fps);
+  for (int j = 1; j < joints; ++j) {
+    o.rotation[j] = Log(fa.rotations[j] * glm::conjugate(fb.rotations[j]));
+    const glm::vec3 va = a_moves
+                             ? Log(fa.rotations[j] * glm::conjugate(a_prev.rotations[j])) * inv_dt
+                             : glm::vec3(0.0f);
+    const glm::vec3 vb = b_moves
+                             ? Log(b_next.rotations[j] * glm::conjugate(fb.rotations[j])) * inv_dt
+                             : glm::vec3(0.0f);
+    o.rotation_velocity[j] = va - vb;
+    o.translation[j] = fa.translations[j] - fb.translations[j];
+    o.translation_velocity[j] =
+        (a_moves ? (fa.translations[j] - a_prev.translations[j]) * inv_dt : glm::vec3(0.0f)) -
+        (b_moves ? (b_next.translations[j] - fb.translations[j]) * inv_dt : glm::vec3(0.0f));
+  }
+  o.motion_rotation = Log(fa.motion.rotation * glm::conjugate(fb.motion.rotation));
+  o.motion_rotation_velocity =
+      (a_moves ? Log(fa.motion.rotation * glm::conjugate(a_prev.motion.rotation)) * inv_dt
+               : glm::vec3(0.0f)) -
+      (b_moves ? Log(b_next.motion.rotation * glm::conjugate(fb.motion.rotation)) * inv_dt
+               : glm::vec3(0.0f));
+  o.motion_position = fa.motion.position - fb.motion.position;
+  o.motion_velocity =
+      (a_moves ? (fa.motion.position - a_prev.motion.position) * inv_dt : glm::vec3(0.0f)) -
+      (b_moves ? (b_next.motion.position - fb.motion.position) * inv_dt : glm::vec3(0.0f));
+  return o;
+}
+
+// B from j on with the switch's offsets decaying (DecayOffset), for the nominal duration and
+// then as much of B's tail as options.tail_frames asks (all B has left by default).
+void AppendInertialized(LiftedTransition& x, Clip* out) {
+  const TransitionOptions& options = x.options;
+  const double half_life = options.half_life > 0.0 ? options.half_life : options.duration / 4.0;
+  const SwitchOffsets o = OffsetsAtSwitch(x);
+  const double b_left = (x.b.frame_count() - 1 - x.frame_b) / x.step_b;  // output frames B has
+  const int available = std::max(x.n, static_cast<int>(std::floor(b_left + 1e-9)));
+  const int frames = options.tail_frames < 0 ? available : x.n + options.tail_frames;
+  const double dt = 1.0 / x.fps;
+  const double y = kHalfLifeRate / half_life;
+  Frame fb, blended;
+  blended.rotations.resize(x.joints);
+  blended.translations.resize(x.joints);
+  for (int k = 1; k <= frames; ++k) {
+    const double t = k * dt;
+    // x(t) = e^-yt (x0 + (v0 + y x0) t) = e^-yt (1 + y t) x0 + e^-yt t v0.
+    const float cx = static_cast<float>(std::exp(-y * t) * (1.0 + y * t));
+    const float cv = static_cast<float>(std::exp(-y * t) * t);
+    x.source_b.Load(x.frame_b + k * x.step_b, &fb);
+    for (int j = 1; j < x.joints; ++j) {
+      blended.rotations[j] =
+          glm::normalize(Exp(cx * o.rotation[j] + cv * o.rotation_velocity[j]) * fb.rotations[j]);
+      blended.translations[j] =
+          fb.translations[j] + cx * o.translation[j] + cv * o.translation_velocity[j];
+    }
+    blended.motion.rotation = glm::normalize(
+        Exp(cx * o.motion_rotation + cv * o.motion_rotation_velocity) * fb.motion.rotation);
+    blended.motion.position = fb.motion.position + cx * o.motion_position + cv * o.motion_velocity;
+    x.source_b.SolveRoot(&blended);
+    AppendFrame(blended, x.with_translations, out);
+  }
+}
+
+// The result's contacts that overlap the frames that mix A and B (inertialize: its nominal
+// duration; the offsets left after it are below 1%), planted whole where A or B alone have
+// them. Planting slows a foot in the frames around its contact, so the planted result may
+// have a contact a frame longer (or one more): those are planted again, on the unplanted
+// frames, a few rounds at most.
+Status PlantTransition(const Skeleton& skeleton, const SkeletonFeet& feet, TransitionInfo& facts,
+                       Clip* out) {
+  const int first = facts.switch_frame + 1;
+  const int last = facts.switch_frame + facts.transition_frames;
+  auto contacts = ContactsOverlapping(*out, skeleton, feet, first, last);
+  if (!contacts.ok()) return contacts.status();
+  Clip planted;
+  for (int round = 0;; ++round) {
+    planted = *out;
+    MOTIONKB_RETURN_IF_ERROR(PlantFeet(skeleton, feet, *contacts, PlantOptions{}, &planted));
+    if (round == kReplantRounds) break;
+    auto found = ContactsOverlapping(planted, skeleton, feet, first, last);
+    if (!found.ok()) return found.status();
+    if (!MergeContacts(*found, first, last, &*contacts)) break;
+  }
+  *out = std::move(planted);
+  facts.planted_contacts = static_cast<int>(contacts->size());
+  return Status::Ok();
+}
+
+// The transition of lifted clips, already validated (TransitionJob::Validate): B re-aligned,
+// A's head, the crossfade or the inertialized switch with B's tail, the feet planted.
 Result<Clip> TransitionOfLifted(const Clip& a, int frame_a, const Clip& b, int frame_b,
                                 const Skeleton& skeleton, const SkeletonFeet& feet,
                                 const TransitionOptions& options, TransitionInfo* info) {
-  if (frame_a < 0 || frame_a >= a.frame_count()) {
-    return Status::InvalidArgument(FrameRangeError("from", a, frame_a));
-  }
-  if (frame_b < 0 || frame_b >= b.frame_count()) {
-    return Status::InvalidArgument(FrameRangeError("to", b, frame_b));
-  }
-  if (!(options.duration > 0.0) || !std::isfinite(options.duration)) {
-    return Status::InvalidArgument("duration must be a positive number of seconds");
-  }
-  if (!(options.half_life >= 0.0) || !std::isfinite(options.half_life)) {
-    return Status::InvalidArgument("half-life must be a number of seconds >= 0");
-  }
-  const double fps = a.fps;
-  const double dt = 1.0 / fps;
-  const double step_b = b.fps / a.fps;  // B frames per output frame
-  const int joints = skeleton.joint_count();
-  const int n = std::max(1, static_cast<int>(std::lround(options.duration * fps)));
-
-  const int motion_root = feet.pelvis >= 0 ? feet.pelvis : 0;
-  Source source_a(a, skeleton, motion_root);
-  Source source_b(b, skeleton, motion_root);
-
-  // Re-align B: rotate about Y so that its facing at j is A's at i, move it so that the
-  // motion roots' floor positions match.
-  std::vector<JointTransform> world;
-  Frame fa, fb, scratch;
-  source_a.Load(frame_a, &fa);
-  source_b.Load(frame_b, &fb);
-  const double heading_a = Heading(fa, feet, source_a.parents(), world);
-  const double heading_b = Heading(fb, feet, source_b.parents(), world);
-  const double turn = std::remainder(heading_a - heading_b, 2.0 * std::numbers::pi);
-  JointTransform align;
-  align.rotation = glm::angleAxis(static_cast<float>(turn), glm::vec3(0.0f, 1.0f, 0.0f));
-  const glm::vec3 moved = align.rotation * fb.motion.position;
-  align.position = glm::vec3(fa.motion.position.x - moved.x, 0.0f, fa.motion.position.z - moved.z);
-  source_b.SetAlignment(align);
-
+  LiftedTransition x(a, frame_a, b, frame_b, skeleton, feet, options);
+  TransitionInfo facts;
+  AlignB(x, facts);
   Clip out;
   out.name = a.name + "->" + b.name;
   out.group = a.group;
   out.skeleton_id = a.skeleton_id;
-  out.joint_count = joints;
-  out.fps = fps;
-  const bool with_translations = a.has_translations() || b.has_translations();
-
-  // A's head, frames as they are.
-  const int head_first = options.head_frames < 0 ? 0 : std::max(0, frame_a - options.head_frames);
-  for (int f = head_first; f <= frame_a; ++f) {
-    source_a.Load(f, &scratch);
-    AppendFrame(scratch, with_translations, &out);
-  }
-  TransitionInfo facts;
-  facts.switch_frame = frame_a - head_first;
-  facts.transition_frames = options.method == TransitionMethod::kCrossfade ? n - 1 : n;
-  facts.heading_change = turn;
-  facts.offset_x = align.position.x;
-  facts.offset_z = align.position.z;
-
-  // How many frames follow the switch: the transition, then B's tail.
-  const double b_left = (b.frame_count() - 1 - frame_b) / step_b;  // output frames B has left
-  Frame blended;
-  blended.rotations.resize(joints);
-  blended.translations.resize(joints);
-
-  double b_pos = frame_b;  // B's frame position where the tail starts
+  out.joint_count = x.joints;
+  out.fps = x.fps;
+  AppendHead(x, facts, &out);
+  facts.transition_frames = options.method == TransitionMethod::kCrossfade ? x.n - 1 : x.n;
   if (options.method == TransitionMethod::kCrossfade) {
-    std::optional<PhaseTimeline> phase_a, phase_b;
-    if (options.phase_align) {
-      phase_a = TimelineOf(a, skeleton, feet);
-      if (phase_a) phase_b = TimelineOf(b, skeleton, feet);
-    }
-    facts.phase_aligned = phase_a.has_value() && phase_b.has_value();
-    // The clips' frame positions through the fade, [k] for output frame switch + k.
-    std::vector<double> a_at(n, frame_a), b_at(n, frame_b);
-    double a_pos = frame_a;
-    for (int k = 1; k < n; ++k) {
-      const float w = Smoothstep(static_cast<float>(k) / static_cast<float>(n));
-      if (facts.phase_aligned) {
-        // Both advance by the blended phase rate (phase units per output frame).
-        const double pa = phase_a->PhaseAt(a_pos), pb = phase_b->PhaseAt(b_pos);
-        const double rate_a = phase_a->PhaseAt(a_pos + 1.0) - pa;
-        const double rate_b = phase_b->PhaseAt(b_pos + step_b) - pb;
-        const double rate = (1.0 - w) * rate_a + w * rate_b;
-        a_pos = rate_a > 0.0 ? phase_a->FrameAt(pa + rate) : a_pos + 1.0;
-        b_pos = rate_b > 0.0 ? phase_b->FrameAt(pb + rate) : b_pos + step_b;
-      } else {
-        a_pos += 1.0;
-        b_pos += step_b;
-      }
-      a_at[k] = a_pos;
-      b_at[k] = b_pos;
-    }
-    // When B has A's frame rate, its tail plays B's own frames: the fractional frame the fade
-    // ends on is moved to the nearest whole one, the shift spread over the fade (B's pace
-    // changes by at most half a frame per fade). A tail sampled between frames would skate
-    // differently from B.
-    if (std::abs(step_b - std::round(step_b)) < 1e-9) {
-      const double end = b_pos + step_b;
-      const double shift = std::round(end) - end;
-      for (int k = 1; k < n; ++k) b_at[k] += shift * k / n;
-      b_pos += shift;
-    }
-    // The motion root's floor position integrates the blended per-frame displacements (a
-    // blend of positions would add the speed at which A and B drift apart); its height and
-    // rotation blend directly.
-    source_a.Load(frame_a, &fa);
-    source_b.Load(frame_b, &fb);
-    glm::vec3 floor = fa.motion.position;
-    glm::vec3 last_a = fa.motion.position, last_b = fb.motion.position;
-    for (int k = 1; k < n; ++k) {
-      const float w = Smoothstep(static_cast<float>(k) / static_cast<float>(n));
-      source_a.Load(a_at[k], &fa);
-      source_b.Load(b_at[k], &fb);
-      for (int j = 1; j < joints; ++j) {
-        blended.rotations[j] = FastSlerp(fa.rotations[j], fb.rotations[j], w);
-        blended.translations[j] = glm::mix(fa.translations[j], fb.translations[j], w);
-      }
-      blended.motion.rotation = FastSlerp(fa.motion.rotation, fb.motion.rotation, w);
-      floor += glm::mix(fa.motion.position - last_a, fb.motion.position - last_b, w);
-      last_a = fa.motion.position;
-      last_b = fb.motion.position;
-      blended.motion.position = floor;
-      blended.motion.position.y = glm::mix(fa.motion.position.y, fb.motion.position.y, w);
-      source_b.SolveRoot(&blended);
-      AppendFrame(blended, with_translations, &out);
-    }
-    b_pos += step_b;
-    // B's tail continues from where the integrated floor position got to.
-    source_b.Load(b_pos, &fb);
-    floor += fb.motion.position - last_b;
-    align.position +=
-        glm::vec3(floor.x - fb.motion.position.x, 0.0f, floor.z - fb.motion.position.z);
-    facts.drift_x = floor.x - fb.motion.position.x;
-    facts.drift_z = floor.z - fb.motion.position.z;
-    source_b.SetAlignment(align);
-    // The tail: B from where the fade left it.
-    const int tail_available = std::max(
-        0, static_cast<int>(std::floor((b.frame_count() - 1 - b_pos) / step_b + 1e-9)) + 1);
-    const int tail = options.tail_frames < 0 ? tail_available
-                                             : std::min(options.tail_frames + 1, tail_available);
-    for (int m = 0; m < std::max(tail, 1); ++m) {
-      source_b.Load(b_pos + m * step_b, &fb);
-      AppendFrame(fb, with_translations, &out);
-    }
+    AppendCrossfade(x, facts, &out);
   } else {
-    const double half_life = options.half_life > 0.0 ? options.half_life : options.duration / 4.0;
-    // Offsets at the switch: A's pose at i minus B's at j, and A's velocity (backward
-    // difference into i) minus B's (forward difference out of j).
-    Frame a_prev, b_next;
-    source_a.Load(std::max(0, frame_a - 1), &a_prev);
-    source_a.Load(frame_a, &fa);
-    source_b.Load(frame_b, &fb);
-    source_b.Load(frame_b + step_b, &b_next);
-    const bool a_moves = frame_a > 0;
-    const bool b_moves = frame_b < b.frame_count() - 1;
-    std::vector<glm::vec3> rot_offset(joints), rot_velocity(joints), tr_offset(joints),
-        tr_velocity(joints);
-    const float inv_dt = static_cast<float>(fps);
-    for (int j = 1; j < joints; ++j) {
-      rot_offset[j] = Log(fa.rotations[j] * glm::conjugate(fb.rotations[j]));
-      const glm::vec3 va = a_moves
-                               ? Log(fa.rotations[j] * glm::conjugate(a_prev.rotations[j])) * inv_dt
-                               : glm::vec3(0.0f);
-      const glm::vec3 vb = b_moves
-                               ? Log(b_next.rotations[j] * glm::conjugate(fb.rotations[j])) * inv_dt
-                               : glm::vec3(0.0f);
-      rot_velocity[j] = va - vb;
-      tr_offset[j] = fa.translations[j] - fb.translations[j];
-      tr_velocity[j] =
-          (a_moves ? (fa.translations[j] - a_prev.translations[j]) * inv_dt : glm::vec3(0.0f)) -
-          (b_moves ? (b_next.translations[j] - fb.translations[j]) * inv_dt : glm::vec3(0.0f));
-    }
-    const glm::vec3 motion_rot_offset =
-        Log(fa.motion.rotation * glm::conjugate(fb.motion.rotation));
-    const glm::vec3 motion_rot_velocity =
-        (a_moves ? Log(fa.motion.rotation * glm::conjugate(a_prev.motion.rotation)) * inv_dt
-                 : glm::vec3(0.0f)) -
-        (b_moves ? Log(b_next.motion.rotation * glm::conjugate(fb.motion.rotation)) * inv_dt
-                 : glm::vec3(0.0f));
-    const glm::vec3 motion_offset = fa.motion.position - fb.motion.position;
-    const glm::vec3 motion_velocity =
-        (a_moves ? (fa.motion.position - a_prev.motion.position) * inv_dt : glm::vec3(0.0f)) -
-        (b_moves ? (b_next.motion.position - fb.motion.position) * inv_dt : glm::vec3(0.0f));
-
-    const int available = std::max(n, static_cast<int>(std::floor(b_left + 1e-9)));
-    const int frames = options.tail_frames < 0 ? available : n + options.tail_frames;
-    const double y = kHalfLifeRate / half_life;
-    for (int k = 1; k <= frames; ++k) {
-      const double t = k * dt;
-      // x(t) = e^-yt (x0 + (v0 + y x0) t) = e^-yt (1 + y t) x0 + e^-yt t v0.
-      const float cx = static_cast<float>(std::exp(-y * t) * (1.0 + y * t));
-      const float cv = static_cast<float>(std::exp(-y * t) * t);
-      source_b.Load(frame_b + k * step_b, &fb);
-      for (int j = 1; j < joints; ++j) {
-        blended.rotations[j] =
-            glm::normalize(Exp(cx * rot_offset[j] + cv * rot_velocity[j]) * fb.rotations[j]);
-        blended.translations[j] = fb.translations[j] + cx * tr_offset[j] + cv * tr_velocity[j];
-      }
-      blended.motion.rotation = glm::normalize(
-          Exp(cx * motion_rot_offset + cv * motion_rot_velocity) * fb.motion.rotation);
-      blended.motion.position = fb.motion.position + cx * motion_offset + cv * motion_velocity;
-      source_b.SolveRoot(&blended);
-      AppendFrame(blended, with_translations, &out);
-    }
+    AppendInertialized(x, &out);
   }
   if (options.plant_feet && feet.found()) {
-    // The result's contacts that overlap the frames that mix A and B (inertialize: its nominal
-    // duration; the offsets left after it are below 1%), planted whole where A or B alone have
-    // them. Planting slows a foot in the frames around its contact, so the planted result may
-    // have a contact a frame longer (or one more): those are planted again, on the unplanted
-    // frames, a few rounds at most.
-    const int first = facts.switch_frame + 1;
-    const int last = facts.switch_frame + facts.transition_frames;
-    auto contacts = ContactsOverlapping(out, skeleton, feet, first, last);
-    if (!contacts.ok()) return contacts.status();
-    Clip planted;
-    for (int round = 0;; ++round) {
-      planted = out;
-      MOTIONKB_RETURN_IF_ERROR(PlantFeet(skeleton, feet, *contacts, PlantOptions{}, &planted));
-      if (round == kReplantRounds) break;
-      auto found = ContactsOverlapping(planted, skeleton, feet, first, last);
-      if (!found.ok()) return found.status();
-      if (!MergeContacts(*found, first, last, &*contacts)) break;
-    }
-    out = std::move(planted);
-    facts.planted_contacts = static_cast<int>(contacts->size());
+    MOTIONKB_RETURN_IF_ERROR(PlantTransition(skeleton, feet, facts, &out));
   }
   if (info != nullptr) *info = facts;
   return out;
@@ -497,31 +573,63 @@ Result<Clip> TransitionOfLifted(const Clip& a, int frame_a, const Clip& b, int f
 
 }  // namespace
 
-Result<Clip> Transition(const Clip& a, int frame_a, const Clip& b, int frame_b,
-                        const Skeleton& skeleton, const TransitionOptions& options,
-                        TransitionInfo* info) {
-  MOTIONKB_RETURN_IF_ERROR(a.Validate(skeleton));
-  MOTIONKB_RETURN_IF_ERROR(b.Validate(skeleton));
-  if (a.skeleton_id != 0 && b.skeleton_id != 0 && a.skeleton_id != b.skeleton_id) {
+Status TransitionJob::Validate() const {
+  if (a == nullptr || b == nullptr || skeleton == nullptr || output == nullptr) {
+    return Status::InvalidArgument("a transition needs clips a and b, a skeleton and an output");
+  }
+  MOTIONKB_RETURN_IF_ERROR(a->Validate(*skeleton));
+  MOTIONKB_RETURN_IF_ERROR(b->Validate(*skeleton));
+  if (a->skeleton_id != 0 && b->skeleton_id != 0 && a->skeleton_id != b->skeleton_id) {
     return Status::InvalidArgument(
-        "clips '" + a.name + "' and '" + b.name + "' animate different skeletons (#" +
-        std::to_string(a.skeleton_id) + " and #" + std::to_string(b.skeleton_id) +
+        "clips '" + a->name + "' and '" + b->name + "' animate different skeletons (#" +
+        std::to_string(a->skeleton_id) + " and #" + std::to_string(b->skeleton_id) +
         "); carry one onto the other's skeleton first (TransitionAcross)");
   }
-  const SkeletonFeet feet = DetectFeet(skeleton);
+  if (frame_a < 0 || frame_a >= a->frame_count()) {
+    return Status::InvalidArgument(FrameRangeError("from", *a, frame_a));
+  }
+  if (frame_b < 0 || frame_b >= b->frame_count()) {
+    return Status::InvalidArgument(FrameRangeError("to", *b, frame_b));
+  }
+  if (!(options.duration > 0.0) || !std::isfinite(options.duration)) {
+    return Status::InvalidArgument("duration must be a positive number of seconds");
+  }
+  if (!(options.half_life >= 0.0) || !std::isfinite(options.half_life)) {
+    return Status::InvalidArgument("half-life must be a number of seconds >= 0");
+  }
+  return Status::Ok();
+}
+
+Status TransitionJob::Run() const {
+  MOTIONKB_RETURN_IF_ERROR(Validate());
+  const SkeletonFeet feet = DetectFeet(*skeleton);
   // Re-alignment and blending act on the joint that carries the motion; with a static joint 0
   // above it they would drag joint 0 away from the body and blend the carrier's world
   // transform as a local pose. The result keeps A's static joints.
-  const Clip* clips[] = {&a, &b};
-  const int carrier = CommonMotionCarrier(skeleton, clips, feet.pelvis);
-  if (carrier == 0)
-    return TransitionOfLifted(a, frame_a, b, frame_b, skeleton, feet, options, info);
-  const Clip lifted_a = LiftCarrier(skeleton, a, carrier);
-  const Clip lifted_b = LiftCarrier(skeleton, b, carrier);
+  const Clip* clips[] = {a, b};
+  const int carrier = CommonMotionCarrier(*skeleton, clips, feet.pelvis);
+  if (carrier == 0) {
+    auto out = TransitionOfLifted(*a, frame_a, *b, frame_b, *skeleton, feet, options, info);
+    if (!out.ok()) return out.status();
+    *output = std::move(out).value();
+    return Status::Ok();
+  }
+  const Clip lifted_a = LiftCarrier(*skeleton, *a, carrier);
+  const Clip lifted_b = LiftCarrier(*skeleton, *b, carrier);
   auto out =
-      TransitionOfLifted(lifted_a, frame_a, lifted_b, frame_b, skeleton, feet, options, info);
+      TransitionOfLifted(lifted_a, frame_a, lifted_b, frame_b, *skeleton, feet, options, info);
   if (!out.ok()) return out.status();
-  MOTIONKB_RETURN_IF_ERROR(LowerCarrier(skeleton, a, carrier, &*out));
+  MOTIONKB_RETURN_IF_ERROR(LowerCarrier(*skeleton, *a, carrier, &*out));
+  *output = std::move(out).value();
+  return Status::Ok();
+}
+
+Result<Clip> Transition(const Clip& a, int frame_a, const Clip& b, int frame_b,
+                        const Skeleton& skeleton, const TransitionOptions& options,
+                        TransitionInfo* info) {
+  Clip out;
+  MOTIONKB_RETURN_IF_ERROR(
+      (TransitionJob{&a, frame_a, &b, frame_b, &skeleton, options, &out, info}.Run()));
   return out;
 }
 

@@ -49,7 +49,9 @@ struct TransitionInfo {
   int planted_contacts = 0;    // contacts whose feet were planted (plant_feet)
 };
 
-// The clip A[.. i], the transition, then B from j on (re-aligned: rotated about the vertical
+// A transition as a job (the shape of query/pose.h's jobs, after ozz-animation): the caller's
+// clips and options in, Run() writes *output (and *info when set). The result is the clip
+// A[.. i], the transition, then B from j on (re-aligned: rotated about the vertical
 // through its motion root so that its facing at j is A's at i, moved so that the motion root's
 // floor position at j is A's at i; heights are B's). The motion root is the feet's pelvis
 // (motion/feet.h), else joint 0; facings are those of motion/clip_analysis.h (from the hips), else
@@ -62,6 +64,28 @@ struct TransitionInfo {
 // from each other or the skeleton (clips of two records: TransitionAcross), a frame is out of range
 // (the message names the clip and its frame count), or an option is out of range (naming it). The
 // result is named "A->B", its skeleton_id is A's.
+//
+// Its steps: lift the motion carrier onto joint 0 when a static root sits above it, re-align B,
+// A's head, the crossfade (phase-aligned) or the inertialized switch with B's tail, the feet
+// planted, the carrier lowered again.
+struct TransitionJob {
+  const Clip* a = nullptr;
+  int frame_a = 0;  // i
+  const Clip* b = nullptr;
+  int frame_b = 0;  // j
+  const Skeleton* skeleton = nullptr;
+  TransitionOptions options;
+  Clip* output = nullptr;
+  TransitionInfo* info = nullptr;  // optional
+
+  // The errors above (and kInvalidArgument when a pointer other than info is null); nothing
+  // is written.
+  Status Validate() const;
+  // Validate(), then the transition into *output; on an error *output is untouched.
+  Status Run() const;
+};
+
+// Runs a TransitionJob and returns its output.
 Result<Clip> Transition(const Clip& a, int frame_a, const Clip& b, int frame_b,
                         const Skeleton& skeleton, const TransitionOptions& options,
                         TransitionInfo* info = nullptr);

@@ -131,6 +131,7 @@ target_link_libraries(authoring_tests PRIVATE motionkb_query motionkb_exporters)
 # Locomotion synthesis: gait phase, phase-aligned blending, speed-parametric synthesis, step
 # control and their commands (synthetic gaits and the Bandai set).
 motionkb_test(locomotion_tests
+  locomotion_blend_test.cpp
   locomotion_cli_test.cpp
   phase_test.cpp
   step_control_test.cpp
