@@ -22,7 +22,7 @@
 
 #include "api/service/auth.h"
 #include "api/service/server.h"
-#include "app/clip_operations.h"
+#include "app/fit_steps.h"
 #include "app/library_export.h"
 #include "base/utf8.h"
 #include "db/clip_index.h"

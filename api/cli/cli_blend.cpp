@@ -1,25 +1,22 @@
 #include "api/cli/cli_blend.h"
 
 #include <CLI/CLI.hpp>
-#include <algorithm>
 #include <charconv>
-#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <numbers>
 
-#include "app/clip_operations.h"
 #include "app/clip_output.h"
+#include "app/make_transition.h"
+#include "app/measure_quality.h"
+#include "app/retime_clip.h"
+#include "app/sample_clip.h"
+#include "app/setting_spelling.h"
+#include "base/angles.h"
 #include "base/json_text.h"
 #include "bench/bench_blend.h"
 #include "db/library.h"
-#include "motion/euler.h"
-#include "motion/forward_kinematics.h"
-#include "query/motion_quality.h"
-#include "query/pose.h"
-#include "query/retime.h"
-#include "query/transition.h"
+#include "motion/joint_limits.h"
 
 namespace motionkb {
 
@@ -51,8 +48,6 @@ namespace {
 
 using nlohmann::json;
 
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
-
 int Fail(const std::string& message) {
   std::fprintf(stderr, "motionkb: %s\n", message.c_str());
   return 1;
@@ -64,24 +59,6 @@ Result<std::unique_ptr<Library>> OpenExisting(const std::string& path, bool read
   options.create_if_missing = false;
   options.read_only = read_only;
   return Library::Open(path, options);
-}
-
-json Vec(const glm::vec3& v) { return json::array({v.x, v.y, v.z}); }
-
-struct Loaded {
-  ClipInfo info;
-  Clip clip;
-  Skeleton skeleton;
-};
-
-Result<Loaded> LoadClip(Library& library, const std::string& name) {
-  auto info = library.FindClip(name);
-  if (!info.ok()) return info.status();
-  auto clip = library.ReadClip(info->id);
-  if (!clip.ok()) return clip.status();
-  auto skeleton = library.GetSkeleton(info->skeleton_id);
-  if (!skeleton.ok()) return skeleton.status();
-  return Loaded{*info, std::move(clip).value(), std::move(skeleton).value()};
 }
 
 // "walk@12" into the clip name and the frame; kInvalidArgument naming `what` otherwise.
@@ -102,10 +79,6 @@ Status ParseClipAtFrame(const std::string& what, const std::string& text, std::s
   return Status::Ok();
 }
 
-json QualityJson(const Skeleton& skeleton, const MotionQuality& q) {
-  return MotionQualityJson(skeleton, q);
-}
-
 void PrintQuality(const Skeleton& skeleton, const MotionQuality& q) {
   const ContinuityReport& c = q.continuity;
   if (q.has_feet) {
@@ -120,7 +93,7 @@ void PrintQuality(const Skeleton& skeleton, const MotionQuality& q) {
     std::printf(
         "  continuity: largest rotation step %.2f deg (%s, frame %d), %d sign flips, "
         "largest root step %.3f m (%s)\n",
-        c.max_step_rad * kDegPerRad,
+        Degrees(c.max_step_rad),
         c.max_step_joint >= 0 ? skeleton.joints[c.max_step_joint].name.c_str() : "-",
         c.max_step_frame, c.sign_flips, c.max_root_step_m,
         skeleton.joints[c.root_step_joint].name.c_str());
@@ -134,64 +107,53 @@ void PrintQuality(const Skeleton& skeleton, const MotionQuality& q) {
   }
 }
 
+// The lines every made clip ends with: where it was written and saved.
+void PrintWritten(const ClipOutput& output, int64_t saved) {
+  if (!output.path.empty()) std::printf("wrote %s\n", output.path.c_str());
+  if (saved != 0) {
+    std::printf("saved as %s (#%lld)\n", output.save_as.c_str(), static_cast<long long>(saved));
+  }
+}
+
+// The members a made clip's JSON gains on the command line: output (the file written, or
+// null) and, when saved, clip_id (as the service answers a save).
+void AddWritten(const ClipOutput& output, int64_t saved, json& out) {
+  out["output"] = output.path.empty() ? json(nullptr) : json(output.path);
+  if (saved != 0) out["clip_id"] = saved;
+}
+
 // ------------------------------------------------------------------ sample
 
 int CmdSample(const std::string& library_path, bool as_json, const BlendCommands& a) {
-  if (!std::isfinite(a.time)) return Fail("--time must be a finite number of seconds");
-  const auto order = ParseEulerOrder(a.euler_order);
-  if (!order) {
-    return Fail("--euler-order '" + a.euler_order + "' is not one of XYZ, XZY, YXZ, YZX, ZXY, ZYX");
-  }
+  SampleRequest request;
+  request.clip = a.sample_clip;
+  request.time = a.time;
+  request.wrap = a.loop ? TimeWrap::kLoop : TimeWrap::kClamp;
+  request.euler_order = a.euler_order;
+  if (auto order = request.Validate(FlagSpelling); !order.ok()) return Fail(order.status());
   auto library = OpenExisting(library_path, true);
   if (!library.ok()) return Fail(library.status());
-  auto loaded = LoadClip(**library, a.sample_clip);
-  if (!loaded.ok()) return Fail(loaded.status());
-  const Clip& clip = loaded->clip;
-  const Skeleton& skeleton = loaded->skeleton;
-  const int joints = skeleton.joint_count();
-  glm::vec3 root(0.0f);
-  std::vector<glm::quat> rotations(joints);
-  std::vector<glm::vec3> translations(joints);
-  const TimeWrap wrap = a.loop ? TimeWrap::kLoop : TimeWrap::kClamp;
-  Status sampled = SamplePose(clip, skeleton, a.time, wrap, {&root, rotations, translations});
-  if (!sampled.ok()) return Fail(sampled);
-  std::vector<int> parents;
-  for (const Joint& joint : skeleton.joints) parents.push_back(joint.parent);
-  std::vector<JointTransform> world(joints);
-  LocalToWorld(parents, rotations, translations, world);
-
+  auto sampled = SampleStoredClip(**library, request, FlagSpelling);
+  if (!sampled.ok()) return Fail(sampled.status());
+  const SampleOutcome& o = *sampled;
   if (as_json) {
-    json rows = json::array();
-    for (int j = 0; j < joints; ++j) {
-      const glm::quat& q = rotations[j];
-      rows.push_back({{"name", skeleton.joints[j].name},
-                      {"rotation", {q.x, q.y, q.z, q.w}},
-                      {"euler_deg", Vec(EulerFromQuat(*order, q) * static_cast<float>(kDegPerRad))},
-                      {"world_position", Vec(world[j].position)}});
-    }
-    json out = {{"clip", clip.name},
-                {"time", a.time},
-                {"wrap", a.loop ? "loop" : "clamp"},
-                {"fps", clip.fps},
-                {"frame_count", clip.frame_count()},
-                {"frame", a.time * clip.fps},
-                {"root_position", Vec(root)},
-                {"euler_order", EulerOrderName(*order)},
-                {"joints", std::move(rows)}};
-    std::cout << JsonText(out, 2) << '\n';
+    std::cout << JsonText(SampleJson(o), 2) << '\n';
     return 0;
   }
+  const Clip& clip = o.stored.clip;
   std::printf("%s at %.4f s (frame %.3f of %d, %s); root at %.4f %.4f %.4f m\n", clip.name.c_str(),
-              a.time, a.time * clip.fps, clip.frame_count(), a.loop ? "loop" : "clamp", root.x,
-              root.y, root.z);
+              o.time, o.time * clip.fps, clip.frame_count(), a.loop ? "loop" : "clamp", o.root.x,
+              o.root.y, o.root.z);
   std::printf("%-20s %-40s %-26s %s\n", "JOINT", "ROTATION x y z w",
-              ("EULER " + std::string(EulerOrderName(*order)) + " deg").c_str(), "WORLD m");
-  for (int j = 0; j < joints; ++j) {
-    const glm::quat& q = rotations[j];
-    const glm::vec3 e = EulerFromQuat(*order, q) * static_cast<float>(kDegPerRad);
-    const glm::vec3& p = world[j].position;
+              ("EULER " + std::string(EulerOrderName(o.order)) + " deg").c_str(), "WORLD m");
+  constexpr auto kDegreesPerRadian = static_cast<float>(Degrees(1.0));
+  for (size_t j = 0; j < o.rotations.size(); ++j) {
+    const glm::quat& q = o.rotations[j];
+    const glm::vec3 e = EulerFromQuat(o.order, q) * kDegreesPerRadian;
+    const glm::vec3& p = o.world[j].position;
     std::printf("%-20s %9.6f %9.6f %9.6f %9.6f  %8.3f %8.3f %8.3f  %8.4f %8.4f %8.4f\n",
-                skeleton.joints[j].name.c_str(), q.x, q.y, q.z, q.w, e.x, e.y, e.z, p.x, p.y, p.z);
+                o.stored.skeleton.joints[j].name.c_str(), q.x, q.y, q.z, q.w, e.x, e.y, e.z, p.x,
+                p.y, p.z);
   }
   return 0;
 }
@@ -199,107 +161,71 @@ int CmdSample(const std::string& library_path, bool as_json, const BlendCommands
 // ------------------------------------------------------------------ transition
 
 int CmdTransition(const std::string& library_path, bool as_json, const BlendCommands& a) {
-  std::string name_a, name_b;
-  int frame_a = 0, frame_b = 0;
-  Status parsed = ParseClipAtFrame("from", a.from, &name_a, &frame_a);
-  if (parsed.ok()) parsed = ParseClipAtFrame("to", a.to, &name_b, &frame_b);
+  TransitionRequest request;
+  Status parsed = ParseClipAtFrame("from", a.from, &request.from_clip, &request.from_frame);
+  if (parsed.ok()) parsed = ParseClipAtFrame("to", a.to, &request.to_clip, &request.to_frame);
   if (!parsed.ok()) return Fail(parsed);
-  TransitionSettings settings;
+  TransitionSettings& settings = request.settings;
   settings.method = a.method;
   settings.duration = a.duration;
   settings.half_life = a.half_life;
   settings.phase_align = !a.no_phase_align;
   settings.head_frames = a.head_frames;
   settings.tail_frames = a.tail_frames;
-  auto options = MakeTransitionOptions(settings, [](std::string_view setting) {
-    std::string flag = "--" + std::string(setting);
-    std::replace(flag.begin(), flag.end(), '_', '-');
-    return flag;
-  });
-  if (!options.ok()) return Fail(options.status());
+  // The settings before the output and the library, so that their errors come first.
+  if (auto options = settings.Validate(FlagSpelling); !options.ok()) return Fail(options.status());
   Status valid = ValidateClipOutput(a.output);
   if (!valid.ok()) return Fail(valid);
   auto library = OpenExisting(library_path, a.output.save_as.empty());
   if (!library.ok()) return Fail(library.status());
-  auto la = LoadClip(**library, name_a);
-  if (!la.ok()) return Fail(la.status());
-  auto lb = LoadClip(**library, name_b);
-  if (!lb.ok()) return Fail(lb.status());
-  TransitionInfo info;
-  auto clip = TransitionAcross(la->clip, frame_a, la->skeleton, lb->clip, frame_b, lb->skeleton,
-                               *options, &info);
-  if (!clip.ok()) return Fail(clip.status());
-  auto quality = MeasureMotionQuality(la->skeleton, *clip);
-  if (!quality.ok()) return Fail(quality.status());
-  const int frames = clip->frame_count();
-  auto saved = WriteClipOutput(**library, la->skeleton, std::move(clip).value(), a.output);
+  auto made = MakeTransition(**library, request, FlagSpelling);
+  if (!made.ok()) return Fail(made.status());
+  const TransitionOutcome& o = *made;
+  const int frames = o.clip.frame_count();
+  auto saved = WriteClipOutput(**library, o.from.skeleton, o.clip, a.output);
   if (!saved.ok()) return Fail(saved.status());
   if (as_json) {
-    json out = {{"from", a.from}, {"to", a.to}};
-    out.update(TransitionFactsJson(*options, info, frames));
-    out["output"] = a.output.path.empty() ? json(nullptr) : json(a.output.path);
-    out["saved_id"] = *saved != 0 ? json(*saved) : json(nullptr);
-    out["quality"] = QualityJson(la->skeleton, *quality);
+    json out = TransitionJson(o);
+    AddWritten(a.output, *saved, out);
     std::cout << JsonText(out, 2) << '\n';
     return 0;
   }
+  const TransitionInfo& info = o.info;
   std::printf(
       "%s -> %s by %s over %.3f s%s: %d frames, A alone to frame %d, B turned %.2f deg "
       "and moved %.3f, %.3f m\n",
-      a.from.c_str(), a.to.c_str(), TransitionMethodName(options->method), a.duration,
+      a.from.c_str(), a.to.c_str(), TransitionMethodName(o.options.method), o.options.duration,
       info.phase_aligned ? " (phase-aligned)" : "", frames, info.switch_frame,
-      info.heading_change * kDegPerRad, info.offset_x, info.offset_z);
-  PrintQuality(la->skeleton, *quality);
-  if (!a.output.path.empty()) std::printf("wrote %s\n", a.output.path.c_str());
-  if (*saved != 0) {
-    std::printf("saved as %s (#%lld)\n", a.output.save_as.c_str(), static_cast<long long>(*saved));
-  }
+      Degrees(info.heading_change), info.offset_x, info.offset_z);
+  PrintQuality(o.from.skeleton, o.quality);
+  PrintWritten(a.output, *saved);
   return 0;
 }
 
 // ------------------------------------------------------------------ retime
 
 int CmdRetime(const std::string& library_path, bool as_json, const BlendCommands& a) {
-  if (!(a.retime_duration > 0.0) || !std::isfinite(a.retime_duration)) {
-    return Fail("--duration must be a positive number of seconds");
-  }
+  const RetimeRequest request{.clip = a.retime_clip, .duration = a.retime_duration};
+  if (Status s = request.Validate(FlagSpelling); !s.ok()) return Fail(s);
   Status valid = ValidateClipOutput(a.retime_output);
   if (!valid.ok()) return Fail(valid);
   auto library = OpenExisting(library_path, a.retime_output.save_as.empty());
   if (!library.ok()) return Fail(library.status());
-  auto loaded = LoadClip(**library, a.retime_clip);
-  if (!loaded.ok()) return Fail(loaded.status());
-  auto clip = RetimeClip(loaded->clip, loaded->skeleton, a.retime_duration);
-  if (!clip.ok()) return Fail(a.retime_clip + ": " + clip.status().message());
-  auto source_quality = MeasureMotionQuality(loaded->skeleton, loaded->clip);
-  if (!source_quality.ok()) return Fail(source_quality.status());
-  auto quality = MeasureMotionQuality(loaded->skeleton, *clip);
-  if (!quality.ok()) return Fail(quality.status());
-  const int frames = clip->frame_count();
-  auto saved =
-      WriteClipOutput(**library, loaded->skeleton, std::move(clip).value(), a.retime_output);
+  auto retimed = RetimeStoredClip(**library, request, FlagSpelling);
+  if (!retimed.ok()) return Fail(retimed.status());
+  const RetimeOutcome& o = *retimed;
+  auto saved = WriteClipOutput(**library, o.source.skeleton, o.clip, a.retime_output);
   if (!saved.ok()) return Fail(saved.status());
   if (as_json) {
-    json out = {
-        {"clip", loaded->info.name},
-        {"source_duration", loaded->clip.duration_seconds()},
-        {"duration", a.retime_duration},
-        {"frames", frames},
-        {"output", a.retime_output.path.empty() ? json(nullptr) : json(a.retime_output.path)},
-        {"saved_id", *saved != 0 ? json(*saved) : json(nullptr)},
-        {"source_quality", QualityJson(loaded->skeleton, *source_quality)},
-        {"quality", QualityJson(loaded->skeleton, *quality)}};
+    json out = RetimeJson(o);
+    AddWritten(a.retime_output, *saved, out);
     std::cout << JsonText(out, 2) << '\n';
     return 0;
   }
-  std::printf("%s: %.3f s -> %.3f s, %d frames\n", loaded->info.name.c_str(),
-              loaded->clip.duration_seconds(), a.retime_duration, frames);
-  PrintQuality(loaded->skeleton, *quality);
-  if (!a.retime_output.path.empty()) std::printf("wrote %s\n", a.retime_output.path.c_str());
-  if (*saved != 0) {
-    std::printf("saved as %s (#%lld)\n", a.retime_output.save_as.c_str(),
-                static_cast<long long>(*saved));
-  }
+  std::printf("%s: %.3f s -> %.3f s, %d frames\n", o.source.info.name.c_str(),
+              o.source.clip.duration_seconds(), o.duration, o.clip.frame_count());
+  PrintQuality(o.source.skeleton, o.quality);
+  PrintWritten(a.retime_output, *saved);
   return 0;
 }
 
@@ -309,23 +235,16 @@ int CmdQuality(const std::string& library_path, bool as_json,
                const std::vector<std::string>& names) {
   auto library = OpenExisting(library_path, true);
   if (!library.ok()) return Fail(library.status());
-  json rows = json::array();
-  for (const std::string& name : names) {
-    auto loaded = LoadClip(**library, name);
-    if (!loaded.ok()) return Fail(loaded.status());
-    auto quality = MeasureMotionQuality(loaded->skeleton, loaded->clip);
-    if (!quality.ok()) return Fail(quality.status());
-    if (as_json) {
-      json row = QualityJson(loaded->skeleton, *quality);
-      row["clip"] = loaded->clip.name;
-      row["frames"] = loaded->clip.frame_count();
-      rows.push_back(std::move(row));
-    } else {
-      std::printf("%s (%d frames)\n", loaded->clip.name.c_str(), loaded->clip.frame_count());
-      PrintQuality(loaded->skeleton, *quality);
-    }
+  auto measured = MeasureQuality(**library, QualityRequest{.clips = names});
+  if (!measured.ok()) return Fail(measured.status());
+  if (as_json) {
+    std::cout << JsonText(QualityJson(*measured), 2) << '\n';
+    return 0;
   }
-  if (as_json) std::cout << JsonText(json{{"clips", std::move(rows)}}, 2) << '\n';
+  for (const ClipQuality& m : *measured) {
+    std::printf("%s (%d frames)\n", m.stored.clip.name.c_str(), m.stored.clip.frame_count());
+    PrintQuality(m.stored.skeleton, m.quality);
+  }
   return 0;
 }
 

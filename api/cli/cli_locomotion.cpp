@@ -1,22 +1,19 @@
 #include "api/cli/cli_locomotion.h"
 
 #include <CLI/CLI.hpp>
-#include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <numbers>
 
-#include "app/clip_operations.h"
 #include "app/clip_output.h"
-#include "app/json_views.h"
+#include "app/fit_steps.h"
+#include "app/setting_spelling.h"
+#include "app/synthesize_locomotion.h"
+#include "base/angles.h"
 #include "base/json_text.h"
 #include "bench/bench_locomotion.h"
 #include "db/clip_index.h"
 #include "db/library.h"
-#include "query/step_control.h"
-#include "query/synthesis.h"
 
 namespace motionkb {
 
@@ -47,8 +44,6 @@ namespace {
 
 using nlohmann::json;
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-
 int Fail(const std::string& message) {
   std::fprintf(stderr, "motionkb: %s\n", message.c_str());
   return 1;
@@ -71,62 +66,43 @@ Result<TagFilter> ParseTag(const std::string& text) {
   return tag;
 }
 
-int CmdSynth(const std::string& library_path, bool as_json, const LocomotionCommands& a) {
-  Status valid = ValidateClipOutput(a.synth_output);
-  if (!valid.ok()) return Fail(valid);
-  SynthesisRequest request;
+// The flags into the use case's request; kInvalidArgument for a --tag without a key.
+Result<LocomotionRequest> SynthRequestOf(const LocomotionCommands& a) {
+  LocomotionRequest request;
   request.types = a.types;
   for (const std::string& text : a.tags) {
     auto tag = ParseTag(text);
-    if (!tag.ok()) return Fail(tag.status());
+    if (!tag.ok()) return tag.status();
     request.tags.push_back(std::move(tag).value());
   }
-  if (!a.gait.empty()) {
-    auto gait = ParseGaitClass(a.gait);
-    if (!gait.ok()) return Fail("--gait: " + gait.status().message());
-    request.gait = *gait;
-  }
+  request.gait = a.gait;
   request.speed = a.speed;
-  request.turn_rate = a.turn_rate_deg * kDeg;
+  request.turn_rate_deg = a.turn_rate_deg;
   request.duration = a.duration;
   request.max_sources = a.sources;
   request.correct = !a.raw;
-  auto library = OpenExisting(library_path, a.synth_output.save_as.empty());
-  if (!library.ok()) return Fail(library.status());
-  auto index = ClipIndex::Load(**library);
-  if (!index.ok()) return Fail(index.status());
-  auto result = Synthesize(**library, *index, request);
-  if (!result.ok()) return Fail(result.status());
-  Clip clip = result->clip;
-  clip.name = a.synth_output.save_as.empty() ? "synth" : a.synth_output.save_as;
-  clip.tags["synthesized"] = "speed";
-  clip.description = "synthesized: " + DescribeRequest(request, result->sources.front().gait) +
-                     " at " + std::to_string(request.speed) + " m/s";
-  auto saved = WriteClipOutput(**library, result->skeleton, std::move(clip), a.synth_output);
-  if (!saved.ok()) return Fail(saved.status());
-  const SynthesisResult& r = *result;
+  if (!a.synth_output.save_as.empty()) request.name = a.synth_output.save_as;
+  return request;
+}
+
+void PrintSynthesis(const LocomotionOutcome& o, const LocomotionCommands& a) {
+  const SynthesisRequest& request = o.request;
+  const SynthesisResult& r = o.result;
   const double speed_error = (r.measured_speed - request.speed) / request.speed;
-  const double turn_error = (r.measured_turn_rate - request.turn_rate) / kDeg;
-  if (as_json) {
-    json out = SynthesisJson(request, r);
-    out["output"] = a.synth_output.path;
-    if (*saved != 0) out["clip_id"] = *saved;  // as the service answers a save
-    std::cout << JsonText(out, 2) << '\n';
-    return 0;
-  }
+  const double turn_error = Degrees(r.measured_turn_rate - request.turn_rate);
   std::printf("%s at %.3f m/s, %.1f deg/s from %zu cycle%s:\n",
               DescribeRequest(request, r.sources.front().gait).c_str(), request.speed,
               a.turn_rate_deg, r.sources.size(), r.sources.size() == 1 ? "" : "s");
   for (const WeightedSegment& s : r.sources) {
     std::printf("  %-36s cycle %d (frames %d-%d)  %.2f m/s %6.1f deg/s  weight %.3f\n",
                 s.clip_name.c_str(), s.segment, s.first_frame, s.last_frame, s.speed,
-                s.turn_rate / kDeg, s.weight);
+                Degrees(s.turn_rate), s.weight);
   }
   std::printf("measured %.3f m/s (%+.1f%%), %.2f deg/s (%+.2f); cycle %.3f s, stride %.2f m\n",
-              r.measured_speed, 100.0 * speed_error, r.measured_turn_rate / kDeg, turn_error,
+              r.measured_speed, 100.0 * speed_error, Degrees(r.measured_turn_rate), turn_error,
               r.info.cycle_duration, r.info.stride);
   std::printf("correction: %d round(s), time x%.3f, travel x%.3f, turn %+.2f deg/cycle\n",
-              r.corrections, r.time_scale, r.travel_scale, r.extra_turn / kDeg);
+              r.corrections, r.time_scale, r.travel_scale, Degrees(r.extra_turn));
   std::printf("foot skate %.2f cm per contact (max %.2f; worst source %.2f); %d frames at %g fps\n",
               r.skate.mean_cm, r.skate.max_cm, r.worst_source_skate_cm, r.clip.frame_count(),
               r.clip.fps);
@@ -134,19 +110,70 @@ int CmdSynth(const std::string& library_path, bool as_json, const LocomotionComm
   std::printf(
       "facing vs travel %.1f deg median (sources %.1f), p95 %.1f (sources' largest %.1f); "
       "largest facing step %.1f deg/frame (sources %.1f)\n",
-      v.result.facing.median_rad / kDeg, v.sources_facing_median_rad / kDeg,
-      v.result.facing.p95_rad / kDeg, v.sources_facing_max_rad / kDeg,
-      v.result.facing.max_facing_step_rad / kDeg, v.sources_facing_step_rad / kDeg);
+      Degrees(v.result.facing.median_rad), Degrees(v.sources_facing_median_rad),
+      Degrees(v.result.facing.p95_rad), Degrees(v.sources_facing_max_rad),
+      Degrees(v.result.facing.max_facing_step_rad), Degrees(v.sources_facing_step_rad));
   if (v.worst_joint >= 0 && v.worst_joint < r.skeleton.joint_count()) {
     std::printf("largest joint step against the sources: %s %.1f deg/frame (sources %.1f)\n",
                 r.skeleton.joints[v.worst_joint].name.c_str(),
-                v.result.joint_steps[v.worst_joint] / kDeg,
-                v.sources_joint_steps[v.worst_joint] / kDeg);
+                Degrees(v.result.joint_steps[v.worst_joint]),
+                Degrees(v.sources_joint_steps[v.worst_joint]));
   }
   for (const std::string& warning : v.warnings) std::printf("warning: %s\n", warning.c_str());
+}
+
+int CmdSynth(const std::string& library_path, bool as_json, const LocomotionCommands& a) {
+  Status valid = ValidateClipOutput(a.synth_output);
+  if (!valid.ok()) return Fail(valid);
+  auto request = SynthRequestOf(a);
+  if (!request.ok()) return Fail(request.status());
+  if (auto checked = request->Validate(FlagSpelling); !checked.ok()) return Fail(checked.status());
+  auto library = OpenExisting(library_path, a.synth_output.save_as.empty());
+  if (!library.ok()) return Fail(library.status());
+  auto index = ClipIndex::Load(**library);
+  if (!index.ok()) return Fail(index.status());
+  auto made = SynthesizeLocomotion(**library, *index, *request, FlagSpelling);
+  if (!made.ok()) return Fail(made.status());
+  const LocomotionOutcome& o = *made;
+  auto saved = WriteClipOutput(**library, o.result.skeleton, o.result.clip, a.synth_output);
+  if (!saved.ok()) return Fail(saved.status());
+  if (as_json) {
+    json out = LocomotionJson(o);
+    out["output"] = a.synth_output.path;
+    if (*saved != 0) out["clip_id"] = *saved;  // as the service answers a save
+    std::cout << JsonText(out, 2) << '\n';
+    return 0;
+  }
+  PrintSynthesis(o, a);
   if (!a.synth_output.path.empty()) std::printf("wrote %s\n", a.synth_output.path.c_str());
   if (*saved != 0) std::printf("saved as clip #%lld\n", static_cast<long long>(*saved));
   return 0;
+}
+
+// What the result really does (its blended cycle, then the analysis of its frames), so that
+// no stretching goes unreported.
+void PrintFitSteps(const FitStepsOutcome& o, const LocomotionCommands& a) {
+  const StepResult& r = o.result;
+  std::printf(
+      "%d steps of %.3f m over %.3f m in a straight line: stride %.3f m (x%.3f the cycle's "
+      "%.3f m), %.1f steps/min (the cycle's %.1f), arriving at %.3f s\n",
+      r.steps, r.step, a.distance, r.stride, r.travel_scale, 2.0 * r.cycle_step, r.cadence,
+      r.cycle_cadence, r.time);
+  std::printf("step range %.3f..%.3f m from %s", o.min_step, o.max_step, o.range_source.c_str());
+  if (a.time > 0.0) {
+    std::printf("; cadence range %.1f..%.1f steps/min from %s", o.min_cadence, o.max_cadence,
+                o.cadence_range_source.c_str());
+  }
+  std::printf("; retimed x%.4f\n", r.time_scale);
+  std::printf(
+      "straight: the cycle's own turn of %.2f deg/s removed; the pelvis keeps within %.3f m of "
+      "the line (%.2f%% of the distance)\n",
+      Degrees(r.removed_turn), r.lateral, 100.0 * r.lateral / a.distance);
+  std::printf(
+      "end position error %.2f cm (travelled %.4f m); the analysis of the result: %d steps, "
+      "stride %.3f m, %.1f steps/min, turn %.2f deg/s; %d frames\n",
+      100.0 * r.end_error, r.travelled, o.steps_counted, o.measured_stride, o.measured_cadence,
+      Degrees(o.measured_turn_rate), r.clip.frame_count());
 }
 
 int CmdFitSteps(const std::string& library_path, bool as_json, const LocomotionCommands& a) {
@@ -168,48 +195,21 @@ int CmdFitSteps(const std::string& library_path, bool as_json, const LocomotionC
   settings.min_cadence = a.min_cadence;
   settings.max_cadence = a.max_cadence;
   settings.hold_seconds = a.hold;
-  auto outcome = FitStepsOfClip(**library, *index, *info, settings, [](std::string_view setting) {
-    if (setting == "hold_seconds") return std::string("--hold");
-    std::string flag = "--" + std::string(setting);
-    std::replace(flag.begin(), flag.end(), '_', '-');
-    return flag;
-  });
+  auto outcome = FitStepsOfClip(**library, *index, *info, settings, FlagSpelling);
   if (!outcome.ok()) return Fail(outcome.status());
   const FitStepsOutcome& o = *outcome;
   Clip out = o.result.clip;
   if (!a.steps_output.save_as.empty()) out.name = a.steps_output.save_as;
   auto saved = WriteClipOutput(**library, o.skeleton, std::move(out), a.steps_output);
   if (!saved.ok()) return Fail(saved.status());
-  const StepResult& r = o.result;
   if (as_json) {
     json facts = FitStepsFactsJson(o);
     facts["output"] = a.steps_output.path;
-    facts["saved_clip_id"] = *saved;
+    if (*saved != 0) facts["clip_id"] = *saved;  // as the service answers a save
     std::cout << JsonText(facts, 2) << '\n';
     return 0;
   }
-  // What the result really does (its blended cycle, then the analysis of its frames), so
-  // that no stretching goes unreported.
-  std::printf(
-      "%d steps of %.3f m over %.3f m in a straight line: stride %.3f m (x%.3f the cycle's "
-      "%.3f m), %.1f steps/min (the cycle's %.1f), arriving at %.3f s\n",
-      r.steps, r.step, a.distance, r.stride, r.travel_scale, 2.0 * r.cycle_step, r.cadence,
-      r.cycle_cadence, r.time);
-  std::printf("step range %.3f..%.3f m from %s", o.min_step, o.max_step, o.range_source.c_str());
-  if (a.time > 0.0) {
-    std::printf("; cadence range %.1f..%.1f steps/min from %s", o.min_cadence, o.max_cadence,
-                o.cadence_range_source.c_str());
-  }
-  std::printf("; retimed x%.4f\n", r.time_scale);
-  std::printf(
-      "straight: the cycle's own turn of %.2f deg/s removed; the pelvis keeps within %.3f m of "
-      "the line (%.2f%% of the distance)\n",
-      r.removed_turn / kDeg, r.lateral, 100.0 * r.lateral / a.distance);
-  std::printf(
-      "end position error %.2f cm (travelled %.4f m); the analysis of the result: %d steps, "
-      "stride %.3f m, %.1f steps/min, turn %.2f deg/s; %d frames\n",
-      100.0 * r.end_error, r.travelled, o.steps_counted, o.measured_stride, o.measured_cadence,
-      o.measured_turn_rate / kDeg, r.clip.frame_count());
+  PrintFitSteps(o, a);
   if (!a.steps_output.path.empty()) std::printf("wrote %s\n", a.steps_output.path.c_str());
   if (*saved != 0) std::printf("saved as clip #%lld\n", static_cast<long long>(*saved));
   return 0;

@@ -1,0 +1,18 @@
+#include "app/setting_spelling.h"
+
+#include <algorithm>
+
+namespace motionkb {
+
+std::string FlagSpelling(std::string_view setting) {
+  if (setting == "hold_seconds") return "--hold";
+  std::string flag = "--" + std::string(setting);
+  std::replace(flag.begin(), flag.end(), '_', '-');
+  return flag;
+}
+
+std::string FieldSpelling(std::string_view setting) {
+  return "field '" + std::string(setting) + "'";
+}
+
+}  // namespace motionkb
