@@ -174,8 +174,7 @@ Result<FitStepsOutcome> FitStepsOfClip(Library& library, const ClipIndex& index,
 
 json FitStepsFactsJson(const FitStepsOutcome& o) {
   const StepResult& r = o.result;
-  return {{"clip", o.info.name},
-          {"cycle", o.cycle},
+  return {{"source", {{"clip", o.info.name}, {"clip_id", o.info.id}, {"cycle", o.cycle}}},
           {"distance", o.request.distance},
           {"time", o.request.time > 0.0 ? json(o.request.time) : json(nullptr)},
           {"steps", r.steps},
@@ -195,6 +194,7 @@ json FitStepsFactsJson(const FitStepsOutcome& o) {
           {"removed_turn_rate_deg_per_s", Degrees(r.removed_turn)},
           {"arrival_time", r.time},
           {"travelled", Number(r.travelled)},
+          {"end_error", Number(r.end_error)},
           {"end_error_cm", Number(100.0 * r.end_error)},
           {"lateral_m", Number(r.lateral)},
           {"measured",

@@ -61,11 +61,13 @@ Result<FitStepsOutcome> FitStepsOfClip(Library& library, const ClipIndex& index,
                                        const ClipInfo& info, const FitStepsSettings& settings,
                                        const SettingSpelling& spell, std::string* bad = nullptr);
 
-// clip, cycle, distance, time (asked; null when not), steps, steps_counted, step_length,
-// step, stride, cadence (the result's), cycle_step, cycle_cadence, step_range,
-// step_range_source, cadence_range, cadence_range_source, travel_scale, time_scale,
-// removed_turn_rate_deg_per_s, arrival_time, travelled, end_error_cm, lateral_m,
-// measured {stride, cadence, turn_rate_deg_per_s} (the analysis of the frames), frames.
+// source {clip, clip_id, cycle} (the clip and gait cycle fit), distance, time (asked; null
+// when not), steps, steps_counted, step_length, step, stride, cadence (the result's),
+// cycle_step, cycle_cadence, step_range, step_range_source, cadence_range,
+// cadence_range_source, travel_scale, time_scale, removed_turn_rate_deg_per_s, arrival_time,
+// travelled, end_error (m), end_error_cm, lateral_m, measured {stride, cadence,
+// turn_rate_deg_per_s} (the analysis of the frames), frames. The service's spelling (its
+// "clip" is the result): `fit-steps --json` answers the same.
 nlohmann::json FitStepsFactsJson(const FitStepsOutcome& outcome);
 
 }  // namespace motionkb

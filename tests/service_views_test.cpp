@@ -214,6 +214,47 @@ TEST_F(ServiceViewsTest, TheCommandLineAndTheServiceSpellEveryFactTheSame) {
   ExpectSameView(cli_report, http_report, {"library"}, {});
 }
 
+// The made clips' answers (app/make_transition.h, app/fit_steps.h): the CLI's --json and the
+// service's POST /v1/blend for the same request, member for member. The CLI adds only
+// `output`; the service only `operation`, `fps` and `clip` (the made clip itself).
+TEST_F(ServiceViewsTest, TransitionAndFitStepsAnswerTheSameOnBothShells) {
+  Start();
+  int status = 0;
+  const json cli_transition =
+      CliJson({"transition", "synthetic-walk-1@40", "synthetic-walk-4@20", "--method",
+               "inertialize", "--duration", "0.3", "-o", temp_.File("transition.json")});
+  const json http_transition = Post("/v1/blend",
+                                    {{"operation", "transition"},
+                                     {"from", {{"clip", "synthetic-walk-1"}, {"frame", 40}}},
+                                     {"to", {{"clip", "synthetic-walk-4"}, {"frame", 20}}},
+                                     {"method", "inertialize"},
+                                     {"duration", 0.3}},
+                                    &status);
+  ASSERT_EQ(status, 200) << http_transition;
+  // Facts that could be wrong on either side: the clips and frames asked, a half-life used.
+  EXPECT_EQ(cli_transition["from"], json({{"clip", "synthetic-walk-1"},
+                                          {"clip_id", http_transition["from"]["clip_id"]},
+                                          {"frame", 40}}))
+      << cli_transition;
+  EXPECT_DOUBLE_EQ(cli_transition["half_life"].get<double>(), 0.3 / 4.0) << cli_transition;
+  EXPECT_FALSE(cli_transition.contains("clip_id")) << "nothing was saved: " << cli_transition;
+  ExpectSameView(cli_transition, http_transition, {"output"}, {"operation", "fps", "clip"});
+
+  const json cli_steps =
+      CliJson({"fit-steps", "synthetic-walk-4", "--distance", "3", "-o", temp_.File("steps.json")});
+  const json http_steps =
+      Post("/v1/blend", {{"operation", "fit_steps"}, {"clip", "synthetic-walk-4"}, {"distance", 3}},
+           &status);
+  ASSERT_EQ(status, 200) << http_steps;
+  EXPECT_EQ(cli_steps["source"]["clip"], "synthetic-walk-4") << cli_steps;
+  EXPECT_GT(cli_steps["steps"].get<int>(), 0) << cli_steps;
+  // end_error: the service still derives it from end_error_cm (one rounding apart) until it
+  // calls the use case; the same to within that rounding.
+  EXPECT_NEAR(cli_steps["end_error"].get<double>(), http_steps["end_error"].get<double>(), 1e-12);
+  ExpectSameView(cli_steps, http_steps, {"output", "end_error"},
+                 {"operation", "fps", "clip", "end_error"});
+}
+
 TEST_F(ServiceViewsTest, ATypeNoGroupHasNamesTheNearestGroups) {
   Start();
   const testing::Process cli =
