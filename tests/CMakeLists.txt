@@ -108,9 +108,11 @@ motionkb_test(service_tests
 target_link_libraries(service_tests PRIVATE motionkb_api)
 
 # Sampling, pose blending, transitions and motion quality (synthetic clips and the Bandai set);
-# the `sample`, `transition` and `quality` commands through the real binary.
+# the `sample`, `transition` and `quality` commands through the real binary, and the
+# clip-making use cases of app/ they run.
 motionkb_test(blend_tests
   blend_cli_test.cpp
+  clip_operations_test.cpp
   foot_planting_test.cpp
   motion_quality_test.cpp
   pose_test.cpp

@@ -1,0 +1,195 @@
+// The clip-making use cases of app/ (sample_clip, make_transition, retime_clip,
+// measure_quality, synthesize_locomotion, fit_steps) over a small library of synthetic walks:
+// what they make, and the bad requests each refuses naming the setting as the caller spells it.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "app/fit_steps.h"
+#include "app/make_transition.h"
+#include "app/measure_quality.h"
+#include "app/retime_clip.h"
+#include "app/sample_clip.h"
+#include "app/setting_spelling.h"
+#include "app/synthesize_locomotion.h"
+#include "db/clip_index.h"
+#include "db/library.h"
+#include "tests/synthetic_gait.h"
+#include "tests/test_support.h"
+
+namespace motionkb {
+namespace {
+
+using nlohmann::json;
+using testing::GaitSpec;
+using testing::MakeGait;
+using testing::SyntheticGait;
+using testing::SyntheticHumanoid;
+
+TEST(SettingSpelling, FlagsAndFieldsNameASettingAsTheirUsersKnowIt) {
+  EXPECT_EQ(FlagSpelling("half_life"), "--half-life");
+  EXPECT_EQ(FlagSpelling("hold_seconds"), "--hold");
+  EXPECT_EQ(FlagSpelling("distance"), "--distance");
+  EXPECT_EQ(FieldSpelling("half_life"), "field 'half_life'");
+}
+
+TEST(ClipOperationRequests, BadSettingsAreNamedInTheCallersSpelling) {
+  TransitionSettings transition;
+  transition.half_life = 0.1;  // a crossfade has no half-life
+  std::string bad;
+  auto options = transition.Validate(FlagSpelling, &bad);
+  ASSERT_FALSE(options.ok());
+  EXPECT_EQ(options.status().message(), "--half-life applies to --method inertialize");
+  EXPECT_EQ(bad, "half_life");
+  transition.method = "teleport";
+  options = transition.Validate(FieldSpelling, &bad);
+  ASSERT_FALSE(options.ok());
+  EXPECT_EQ(bad, "method");
+  EXPECT_EQ(options.status().message().rfind("field 'method': ", 0), 0u)
+      << options.status().message();
+
+  FitStepsSettings steps;
+  steps.distance = 3.0;
+  steps.min_cadence = 100.0;  // applies with a time only
+  Status s = steps.Validate(FieldSpelling, &bad);
+  EXPECT_EQ(s.message(), "field 'min_cadence' applies with field 'time'");
+  EXPECT_EQ(bad, "min_cadence");
+  steps.min_cadence = 0.0;
+  steps.hold_seconds = -1.0;
+  s = steps.Validate(FlagSpelling, &bad);
+  EXPECT_EQ(s.message(), "--hold must be a number of seconds >= 0");
+  steps.hold_seconds = 0.25;
+  EXPECT_TRUE(steps.Validate(FlagSpelling, &bad).ok());
+
+  const RetimeRequest retime{.clip = "walk", .duration = 0.0};
+  EXPECT_EQ(retime.Validate(FlagSpelling).message(),
+            "--duration must be a positive number of seconds");
+
+  SampleRequest sample{.clip = "walk", .time = std::numeric_limits<double>::quiet_NaN()};
+  EXPECT_EQ(sample.Validate(FlagSpelling).status().message(),
+            "--time must be a finite number of seconds");
+  sample.time = 0.5;
+  sample.euler_order = "XXY";
+  EXPECT_EQ(sample.Validate(FieldSpelling).status().message(),
+            "field 'euler_order' 'XXY' is not one of XYZ, XZY, YXZ, YZX, ZXY, ZYX");
+
+  LocomotionRequest synth;
+  synth.speed = 1.2;
+  synth.gait = "hop";
+  EXPECT_EQ(synth.Validate(FlagSpelling).status().message().rfind("--gait: ", 0), 0u);
+  synth.gait = "walk";
+  synth.max_sources = 4;
+  EXPECT_EQ(synth.Validate(FieldSpelling).status().message(),
+            "field 'max_sources' must be 1, 2 or 3");
+  synth.max_sources = 2;
+  synth.turn_rate_deg = 90.0;
+  auto request = synth.Validate(FieldSpelling);
+  ASSERT_TRUE(request.ok()) << request.status().ToString();
+  EXPECT_NEAR(request->turn_rate, std::acos(-1.0) / 2.0, 1e-12);  // deg/s in, rad/s out
+}
+
+class ClipOperationsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto library = Library::Open(temp_.File("lib.mkb"));
+    ASSERT_TRUE(library.ok()) << library.status().ToString();
+    library_ = std::move(library).value();
+    GaitSpec spec;
+    auto skeleton = library_->PutSkeleton(SyntheticHumanoid(spec));
+    ASSERT_TRUE(skeleton.ok()) << skeleton.status().ToString();
+    for (const double speed : {1.0, 1.4}) {
+      spec.speed = speed;
+      SyntheticGait gait = MakeGait(spec);
+      gait.clip.name = speed < 1.2 ? "slow" : "fast";
+      gait.clip.group = "walk";
+      gait.clip.skeleton_id = *skeleton;
+      ASSERT_TRUE(library_->PutClip(gait.clip).ok());
+    }
+  }
+
+  testing::TempDir temp_;
+  std::unique_ptr<Library> library_;
+};
+
+TEST_F(ClipOperationsTest, EachOperationMakesItsClipAndItsFacts) {
+  TransitionRequest transition{
+      .from_clip = "slow", .from_frame = 40, .to_clip = "fast", .to_frame = 20, .settings = {}};
+  auto made = MakeTransition(*library_, transition, FlagSpelling);
+  ASSERT_TRUE(made.ok()) << made.status().ToString();
+  EXPECT_EQ(made->clip.description, "transition: slow@40 -> fast@20 by crossfade");
+  const json facts = TransitionJson(*made);
+  EXPECT_EQ(facts["from"],
+            json({{"clip", "slow"}, {"clip_id", made->from.info.id}, {"frame", 40}}));
+  EXPECT_EQ(facts["frames"], made->clip.frame_count());
+  EXPECT_TRUE(facts["half_life"].is_null());  // a crossfade
+  EXPECT_TRUE(facts["quality"]["continuity"]["finite"].get<bool>());
+
+  auto retimed =
+      RetimeStoredClip(*library_, RetimeRequest{.clip = "slow", .duration = 3.0}, FlagSpelling);
+  ASSERT_TRUE(retimed.ok()) << retimed.status().ToString();
+  const json retime = RetimeJson(*retimed);
+  EXPECT_EQ(retime["duration"], 3.0);
+  EXPECT_NEAR(retimed->clip.duration_seconds(), 3.0, 1.0 / 30.0);
+  EXPECT_NEAR(retime["source_duration"].get<double>(), 6.0, 1.0 / 30.0);
+
+  auto sampled =
+      SampleStoredClip(*library_, SampleRequest{.clip = "fast", .time = 1.0}, FlagSpelling);
+  ASSERT_TRUE(sampled.ok()) << sampled.status().ToString();
+  const json pose = SampleJson(*sampled);
+  EXPECT_EQ(pose["frame"], 30.0);
+  EXPECT_EQ(pose["joints"].size(), sampled->stored.skeleton.joints.size());
+
+  auto measured = MeasureQuality(*library_, QualityRequest{.clips = {"slow", "fast"}});
+  ASSERT_TRUE(measured.ok()) << measured.status().ToString();
+  const json quality = QualityJson(*measured);
+  ASSERT_EQ(quality["clips"].size(), 2u);
+  EXPECT_EQ(quality["clips"][1]["clip"], "fast");
+
+  auto index = ClipIndex::Load(*library_);
+  ASSERT_TRUE(index.ok()) << index.status().ToString();
+  LocomotionRequest synth;
+  synth.types = {"walk"};
+  synth.speed = 1.2;
+  synth.duration = 2.0;
+  synth.name = "made";
+  auto locomotion = SynthesizeLocomotion(*library_, *index, synth, FieldSpelling);
+  ASSERT_TRUE(locomotion.ok()) << locomotion.status().ToString();
+  EXPECT_EQ(locomotion->result.clip.name, "made");
+  EXPECT_EQ(locomotion->result.clip.tags.at("synthesized"), "speed");
+  EXPECT_EQ(LocomotionJson(*locomotion)["target"]["speed"], 1.2);
+}
+
+TEST_F(ClipOperationsTest, MissingClipsAndBadFramesAreRefused) {
+  TransitionRequest transition{
+      .from_clip = "slow", .from_frame = 40, .to_clip = "nope", .to_frame = 0, .settings = {}};
+  auto made = MakeTransition(*library_, transition, FlagSpelling);
+  ASSERT_FALSE(made.ok());
+  EXPECT_EQ(made.status().code(), StatusCode::kNotFound);
+  transition.to_clip = "fast";
+  transition.to_frame = 100000;  // outside the clip
+  made = MakeTransition(*library_, transition, FlagSpelling);
+  ASSERT_FALSE(made.ok());
+  EXPECT_EQ(made.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(made.status().message().find("fast"), std::string::npos) << made.status().message();
+  // The settings are checked before any clip is read.
+  transition.to_clip = "nope";
+  transition.settings.duration = 0.0;
+  std::string bad;
+  made = MakeTransition(*library_, transition, FieldSpelling, &bad);
+  ASSERT_FALSE(made.ok());
+  EXPECT_EQ(bad, "duration");
+
+  auto measured = MeasureQuality(*library_, QualityRequest{.clips = {"slow", "nope"}});
+  ASSERT_FALSE(measured.ok());
+  EXPECT_EQ(measured.status().code(), StatusCode::kNotFound);
+
+  auto retimed =
+      RetimeStoredClip(*library_, RetimeRequest{.clip = "gone", .duration = 1.0}, FlagSpelling);
+  EXPECT_EQ(retimed.status().code(), StatusCode::kNotFound);
+}
+
+}  // namespace
+}  // namespace motionkb
