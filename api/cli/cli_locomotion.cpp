@@ -66,6 +66,20 @@ Result<TagFilter> ParseTag(const std::string& text) {
   return tag;
 }
 
+// A made clip's --json answer: the use case's view plus output (the file written, "" for none)
+// and, when saved, clip_id (as the service answers a save).
+void PrintMadeJson(json out, const ClipOutput& output, int64_t saved) {
+  out["output"] = output.path;
+  if (saved != 0) out["clip_id"] = saved;
+  std::cout << JsonText(out, 2) << '\n';
+}
+
+// The lines a made clip's text answer ends with: where it was written and saved.
+void PrintWritten(const ClipOutput& output, int64_t saved) {
+  if (!output.path.empty()) std::printf("wrote %s\n", output.path.c_str());
+  if (saved != 0) std::printf("saved as clip #%lld\n", static_cast<long long>(saved));
+}
+
 // The flags into the use case's request; kInvalidArgument for a --tag without a key.
 Result<LocomotionRequest> SynthRequestOf(const LocomotionCommands& a) {
   LocomotionRequest request;
@@ -138,15 +152,11 @@ int CmdSynth(const std::string& library_path, bool as_json, const LocomotionComm
   auto saved = WriteClipOutput(**library, o.result.skeleton, o.result.clip, a.synth_output);
   if (!saved.ok()) return Fail(saved.status());
   if (as_json) {
-    json out = LocomotionJson(o);
-    out["output"] = a.synth_output.path;
-    if (*saved != 0) out["clip_id"] = *saved;  // as the service answers a save
-    std::cout << JsonText(out, 2) << '\n';
+    PrintMadeJson(LocomotionJson(o), a.synth_output, *saved);
     return 0;
   }
   PrintSynthesis(o, a);
-  if (!a.synth_output.path.empty()) std::printf("wrote %s\n", a.synth_output.path.c_str());
-  if (*saved != 0) std::printf("saved as clip #%lld\n", static_cast<long long>(*saved));
+  PrintWritten(a.synth_output, *saved);
   return 0;
 }
 
@@ -203,15 +213,11 @@ int CmdFitSteps(const std::string& library_path, bool as_json, const LocomotionC
   auto saved = WriteClipOutput(**library, o.skeleton, std::move(out), a.steps_output);
   if (!saved.ok()) return Fail(saved.status());
   if (as_json) {
-    json facts = FitStepsFactsJson(o);
-    facts["output"] = a.steps_output.path;
-    if (*saved != 0) facts["clip_id"] = *saved;  // as the service answers a save
-    std::cout << JsonText(facts, 2) << '\n';
+    PrintMadeJson(FitStepsFactsJson(o), a.steps_output, *saved);
     return 0;
   }
   PrintFitSteps(o, a);
-  if (!a.steps_output.path.empty()) std::printf("wrote %s\n", a.steps_output.path.c_str());
-  if (*saved != 0) std::printf("saved as clip #%lld\n", static_cast<long long>(*saved));
+  PrintWritten(a.steps_output, *saved);
   return 0;
 }
 
