@@ -46,7 +46,8 @@ pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 find_package(TinyGLTF REQUIRED)
 find_package(OpenMesh REQUIRED)
 
-# Layers, lowest first: base <- motion <- db, importers <- exporters; query <- app <- api.
+# Layers, lowest first: base <- motion <- db, importers <- exporters; query <- app <- api;
+# bench (the motionkb-bench program) over app and the service.
 # Includes are rooted at the repository root (docs/architecture.md).
 add_subdirectory(base)
 add_subdirectory(motion)
@@ -56,6 +57,7 @@ add_subdirectory(exporters)
 add_subdirectory(query)
 add_subdirectory(app)
 add_subdirectory(api)
+add_subdirectory(bench)
 
 if(MOTIONKB_BUILD_TESTS)
   enable_testing()

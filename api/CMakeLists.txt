@@ -1,10 +1,11 @@
 # api: the two shells over app/ -- the `motionkb` command line (cli/) and the HTTP service
-# (service/) -- and the binary that composes them. The benchmarks (bench/) are compiled in here
-# until they become their own program.
+# (service/) -- and the binary that composes them. The benchmarks are a program of their own
+# (bench/, motionkb-bench); `motionkb bench` runs it (cli/cli_bench.h).
 add_library(motionkb_api
   cli/cli.cpp
   cli/cli_analysis.cpp
   cli/cli_authoring.cpp
+  cli/cli_bench.cpp
   cli/cli_blend.cpp
   cli/cli_locomotion.cpp
   cli/cli_skeleton.cpp
@@ -16,14 +17,6 @@ add_library(motionkb_api
   service/problem.cpp
   service/routes.cpp
   service/server.cpp
-  ${PROJECT_SOURCE_DIR}/bench/bench_authoring.cpp
-  ${PROJECT_SOURCE_DIR}/bench/bench_blend.cpp
-  ${PROJECT_SOURCE_DIR}/bench/bench_front.cpp
-  ${PROJECT_SOURCE_DIR}/bench/bench_gltf.cpp
-  ${PROJECT_SOURCE_DIR}/bench/bench_import.cpp
-  ${PROJECT_SOURCE_DIR}/bench/bench_locomotion.cpp
-  ${PROJECT_SOURCE_DIR}/bench/bench_search.cpp
-  ${PROJECT_SOURCE_DIR}/bench/bench_upload.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp
 )
 target_link_libraries(motionkb_api PUBLIC motionkb_app PRIVATE CLI11::CLI11)

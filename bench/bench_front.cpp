@@ -1,8 +1,6 @@
 #include "bench/bench_front.h"
 
-#include <arpa/inet.h>
 #include <httplib.h>
-#include <netinet/in.h>
 #include <sys/resource.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -17,6 +15,7 @@
 #include <thread>
 
 #include "api/service/server.h"
+#include "bench/loopback_socket.h"
 #include "db/library.h"
 #include "importers/bvh_reader.h"
 
@@ -55,24 +54,6 @@ Status MakeLibrary(const std::string& path) {
     if (!stored.ok()) return stored.status();
   }
   return Status::Ok();
-}
-
-int Connect(int port, const char* source) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  if (fd < 0) return -1;
-  sockaddr_in from{};
-  from.sin_family = AF_INET;
-  inet_pton(AF_INET, source, &from.sin_addr);
-  sockaddr_in to{};
-  to.sin_family = AF_INET;
-  to.sin_port = htons(static_cast<uint16_t>(port));
-  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&from), sizeof from) != 0 ||
-      ::connect(fd, reinterpret_cast<sockaddr*>(&to), sizeof to) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  return fd;
 }
 
 nlohmann::json Summary(std::vector<double> ms, int failures) {
@@ -156,7 +137,7 @@ int RunSlowClientsBenchmark(const BenchSlowClientsArgs& args) {
 
   std::vector<int> slow;
   for (int i = 0; i < args.clients; ++i) {
-    const int fd = Connect(port, "127.0.0.2");
+    const int fd = ConnectFromLoopback(port, "127.0.0.2");
     if (fd < 0) break;
     const std::string start = "GET /v1/health HTTP/1.1\r\nHost: x\r\n";
     (void)::send(fd, start.data(), start.size(), MSG_NOSIGNAL);

@@ -13,7 +13,8 @@ target_link_libraries(motionkb_test_support PUBLIC motionkb_db GTest::gtest)
 # target's flags, and GCC uses a PCH only where every macro it was built with is defined.
 set_source_files_properties(test_support.cpp PROPERTIES COMPILE_DEFINITIONS
   "MOTIONKB_BINARY=\"$<TARGET_FILE:motionkb>\";MOTIONKB_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\";MOTIONKB_NODE=\"${MOTIONKB_NODE}\"")
-add_dependencies(motionkb_test_support motionkb)
+# The tests run both binaries (`motionkb bench ...` runs motionkb-bench).
+add_dependencies(motionkb_test_support motionkb motionkb-bench)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   # Once <string> comes from the PCH, GCC 12 reports false -Wstringop-overflow and
   # -Warray-bounds errors inside std::string's operator+ (the -Wrestrict bug's family, GCC bugs
@@ -54,10 +55,12 @@ motionkb_test(importers_tests
 )
 target_link_libraries(importers_tests PRIVATE motionkb_exporters)
 
-# api/: bearer tokens, folder import and the command line (runs the real binary); disk full
+# api/: bearer tokens, folder import and the command line (runs the real binary, and
+# `motionkb bench` the real motionkb-bench); disk full
 # and I/O errors at every write of an import, a clip save and a token change (fault_vfs).
 motionkb_test(api_tests
   auth_test.cpp
+  bench_front_door_test.cpp
   cli_test.cpp
   fault_injection_test.cpp
   fault_vfs.cpp
@@ -84,7 +87,7 @@ motionkb_test(formats_tests
   gltf_test_fixtures.cpp
   gltf_writer_test.cpp
 )
-target_link_libraries(formats_tests PRIVATE motionkb_api)
+target_link_libraries(formats_tests PRIVATE motionkb_api motionkb_bench)  # MakeBenchmarkClip
 
 # Gait and orientation analysis, indices and search (synthetic gaits and the Bandai set).
 motionkb_test(analysis_tests
@@ -105,7 +108,7 @@ motionkb_test(service_tests
   service_test.cpp
   service_views_test.cpp
 )
-target_link_libraries(service_tests PRIVATE motionkb_api)
+target_link_libraries(service_tests PRIVATE motionkb_api motionkb_bench)  # ConnectFromLoopback
 
 # Sampling, pose blending, transitions and motion quality (synthetic clips and the Bandai set);
 # the `sample`, `transition` and `quality` commands through the real binary.

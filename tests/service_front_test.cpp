@@ -4,9 +4,7 @@
 // header, a huge chunked body stopped at the limit without keeping the memory), idle
 // keep-alive connections closed, pipelined requests answered in order, 100-continue.
 
-#include <arpa/inet.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/resource.h>
@@ -20,6 +18,7 @@
 #include <thread>
 
 #include "api/service/auth.h"
+#include "bench/loopback_socket.h"
 #include "db/library.h"
 #include "importers/bvh_reader.h"
 #include "tests/service_support.h"
@@ -32,25 +31,6 @@ using nlohmann::json;
 using testing::MarkedBvh;
 using testing::ServerProcess;
 using testing::TempDir;
-
-// A TCP connection to the server from `source` (any 127.0.0.0/8 address is this host).
-int Connect(int port, const char* source = "127.0.0.1") {
-  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  if (fd < 0) return -1;
-  sockaddr_in from{};
-  from.sin_family = AF_INET;
-  inet_pton(AF_INET, source, &from.sin_addr);
-  sockaddr_in to{};
-  to.sin_family = AF_INET;
-  to.sin_port = htons(static_cast<uint16_t>(port));
-  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&from), sizeof from) != 0 ||
-      ::connect(fd, reinterpret_cast<sockaddr*>(&to), sizeof to) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  return fd;
-}
 
 bool SendAll(int fd, std::string_view bytes) {
   while (!bytes.empty()) {
@@ -192,7 +172,7 @@ TEST_F(ServiceFrontTest, AThousandDrippingClientsFromOneAddressLeaveOthersAnswer
   const std::string body_head =
       PostHead("/v1/clips?name=slow", "author", "application/x-bvh", "Content-Length: 100000\r\n");
   for (int i = 0; i < kSlow; ++i) {
-    const int fd = Connect(server_.port(), "127.0.0.2");
+    const int fd = ConnectFromLoopback(server_.port(), "127.0.0.2");
     ASSERT_GE(fd, 0) << "connection " << i << ": " << std::strerror(errno);
     slow.push_back(fd);
     const std::string start =
@@ -230,7 +210,7 @@ TEST_F(ServiceFrontTest, MoreSlowBodiesThanWorkersLeaveOthersAnswered) {
   Start({"--threads", "2", "--body-timeout", "120", "--io-timeout", "60"});
   std::vector<int> slow;
   for (int i = 0; i < 20; ++i) {
-    const int fd = Connect(server_.port(), "127.0.0.4");
+    const int fd = ConnectFromLoopback(server_.port(), "127.0.0.4");
     ASSERT_GE(fd, 0);
     slow.push_back(fd);
     ASSERT_TRUE(SendAll(fd, PostHead("/v1/clips?name=slow" + std::to_string(i), "author",
@@ -243,7 +223,7 @@ TEST_F(ServiceFrontTest, MoreSlowBodiesThanWorkersLeaveOthersAnswered) {
 
 TEST_F(ServiceFrontTest, HeadersDrippingPastTheHeaderDeadlineGetA408AndAClose) {
   Start({"--header-timeout", "1", "--io-timeout", "30", "--keep-alive", "60"});
-  const int fd = Connect(server_.port());
+  const int fd = ConnectFromLoopback(server_.port());
   ASSERT_GE(fd, 0);
   const std::string head =
       "GET /v1/health HTTP/1.1\r\nHost: x\r\nX-Drip: " + std::string(400, 'd') + "\r\n\r\n";
@@ -269,7 +249,7 @@ TEST_F(ServiceFrontTest, ConnectionsOverThePerAddressCapGetA503) {
   Start({"--max-connections-per-client", "3"});
   std::vector<int> held;
   for (int i = 0; i < 3; ++i) {
-    held.push_back(Connect(server_.port(), "127.0.0.3"));
+    held.push_back(ConnectFromLoopback(server_.port(), "127.0.0.3"));
     ASSERT_GE(held.back(), 0);
     ASSERT_TRUE(SendAll(held.back(), "GET /v1/health HTTP/1.1\r\n"));
   }
@@ -277,7 +257,7 @@ TEST_F(ServiceFrontTest, ConnectionsOverThePerAddressCapGetA503) {
   for (int i = 0; i < 500 && InFlight() < 4; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  const int over = Connect(server_.port(), "127.0.0.3");
+  const int over = ConnectFromLoopback(server_.port(), "127.0.0.3");
   ASSERT_GE(over, 0);
   const Reply refused = ReadUntilClosed(over);
   EXPECT_TRUE(refused.closed);
@@ -323,7 +303,7 @@ TEST_F(ServiceFrontTest, FramingErrorsAreAnsweredAtOnce) {
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.what);
-    const int fd = Connect(server_.port());
+    const int fd = ConnectFromLoopback(server_.port());
     ASSERT_GE(fd, 0);
     ASSERT_TRUE(SendAll(fd, c.bytes));
     const Reply reply = ReadUntilClosed(fd, 20);
@@ -364,7 +344,7 @@ TEST_F(ServiceFrontTest, AHugeChunkedBodyIsRefusedAtTheLimitAndItsMemoryGivenBac
   constexpr size_t kTotal = 200u << 20;
   {
     SCOPED_TRACE("an upload (64 MiB limit)");
-    const int fd = Connect(server_.port());
+    const int fd = ConnectFromLoopback(server_.port());
     size_t sent = 0;
     const Reply reply = SendChunked(fd,
                                     PostHead("/v1/clips?name=huge", "author", "application/x-bvh",
@@ -377,7 +357,7 @@ TEST_F(ServiceFrontTest, AHugeChunkedBodyIsRefusedAtTheLimitAndItsMemoryGivenBac
   }
   {
     SCOPED_TRACE("a JSON request (1 MiB limit)");
-    const int fd = Connect(server_.port());
+    const int fd = ConnectFromLoopback(server_.port());
     size_t sent = 0;
     const Reply reply = SendChunked(
         fd, PostHead("/v1/search", "reader", "application/json", "Transfer-Encoding: chunked\r\n"),
@@ -400,7 +380,7 @@ TEST_F(ServiceFrontTest, AHugeChunkedBodyIsRefusedAtTheLimitAndItsMemoryGivenBac
 
 TEST_F(ServiceFrontTest, IdleKeepAliveConnectionsAreClosedAfterTheirAnswer) {
   Start({"--keep-alive", "1"});
-  const int fd = Connect(server_.port());
+  const int fd = ConnectFromLoopback(server_.port());
   ASSERT_TRUE(SendAll(fd, "GET /v1/health HTTP/1.1\r\nHost: x\r\n\r\n"));
   const Reply reply = ReadUntilClosed(fd, 20);
   EXPECT_TRUE(reply.closed) << "the idle connection was kept 20 s";
@@ -410,7 +390,7 @@ TEST_F(ServiceFrontTest, IdleKeepAliveConnectionsAreClosedAfterTheirAnswer) {
 
 TEST_F(ServiceFrontTest, PipelinedRequestsAreAnsweredInOrder) {
   Start({});
-  const int fd = Connect(server_.port());
+  const int fd = ConnectFromLoopback(server_.port());
   const std::string search = R"({"limit": 1})";
   ASSERT_TRUE(SendAll(fd,
                       "GET /v1/health HTTP/1.1\r\nHost: x\r\n\r\n"
@@ -435,7 +415,7 @@ TEST_F(ServiceFrontTest, PipelinedRequestsAreAnsweredInOrder) {
 
 TEST_F(ServiceFrontTest, ExpectContinueIsAnsweredBeforeTheBodyIsSent) {
   Start({});
-  const int fd = Connect(server_.port());
+  const int fd = ConnectFromLoopback(server_.port());
   const std::string search = R"({"limit": 1})";
   ASSERT_TRUE(SendAll(fd, PostHead("/v1/search", "reader", "application/json",
                                    "Content-Length: " + std::to_string(search.size()) +
@@ -461,9 +441,9 @@ TEST_F(ServiceFrontTest, ShutdownAnswersRequestsStillArrivingWithA503AndExitsCle
   // Stalled requests would be kept for minutes; SIGTERM gives them half the 4 s grace.
   Start({"--shutdown-grace", "4", "--header-timeout", "300", "--body-timeout", "300",
          "--io-timeout", "300"});
-  const int head = Connect(server_.port());
+  const int head = ConnectFromLoopback(server_.port());
   ASSERT_TRUE(SendAll(head, "GET /v1/health HTTP/1.1\r\nX-Half: "));
-  const int body = Connect(server_.port());
+  const int body = ConnectFromLoopback(server_.port());
   ASSERT_TRUE(SendAll(body, PostHead("/v1/clips?name=late", "author", "application/x-bvh",
                                      "Content-Length: 5000\r\n") +
                                 "HIER"));

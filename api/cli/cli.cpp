@@ -15,6 +15,7 @@
 
 #include "api/cli/cli_analysis.h"
 #include "api/cli/cli_authoring.h"
+#include "api/cli/cli_bench.h"
 #include "api/cli/cli_blend.h"
 #include "api/cli/cli_locomotion.h"
 #include "api/cli/cli_skeleton.h"
@@ -24,11 +25,6 @@
 #include "app/library_import.h"
 #include "base/format.h"
 #include "base/json_text.h"
-#include "bench/bench_authoring.h"
-#include "bench/bench_front.h"
-#include "bench/bench_gltf.h"
-#include "bench/bench_import.h"
-#include "bench/bench_upload.h"
 #include "db/library.h"
 #include "exporters/bvh_writer.h"
 #include "motion/group_path.h"
@@ -695,61 +691,13 @@ auto* repair = app.add_subcommand(
 repair->add_flag("--json", g.json, "print JSON");
 repair->callback([&] { run = [&] { return CmdRepair(g); }; });
 
-BenchImportArgs bench_args;
-auto* bench = app.add_subcommand("bench", "benchmarks that print JSON");
-bench->require_subcommand(1);
-auto* bench_import = bench->add_subcommand(
-    "import", "BVH parse and parse+store throughput over a folder, against a from_chars loop");
-bench_import->add_option("dir", bench_args.dir, "folder of .bvh files")->required();
-bench_import->add_option("--repeat", bench_args.repeat, "runs per measurement (median reported)")
-    ->check(CLI::Range(1, 1000));
-bench_import->callback([&] { run = [&] { return RunImportBenchmark(bench_args); }; });
-BenchGltfArgs bench_gltf_args;
-auto* bench_gltf = bench->add_subcommand(
-    "gltf", "GLB export (with the mannequin) and import of a synthetic clip, medians as JSON");
-bench_gltf->add_option("--frames", bench_gltf_args.frames, "frames of the clip (default 1000)")
-    ->check(CLI::Range(2, 1'000'000));
-bench_gltf->add_option("--repeat", bench_gltf_args.repeat, "runs per measurement (default 50)")
-    ->check(CLI::Range(1, 100'000));
-bench_gltf->callback([&] { run = [&] { return RunGltfBenchmark(bench_gltf_args); }; });
-BenchBakeArgs bench_bake_args;
-auto* bench_bake = bench->add_subcommand(
-    "bake", "keyframe clip baking through the B-splines against slerp between keys, as JSON");
-bench_bake->add_option("--seconds", bench_bake_args.seconds, "clip duration (default 3)")
-    ->check(CLI::Range(0.01, 3600.0));
-bench_bake->add_option("--keys", bench_bake_args.keys, "keys per track (default 9)")
-    ->check(CLI::Range(2, 100'000));
-bench_bake->add_option("--repeat", bench_bake_args.repeat, "runs per measurement (default 200)")
-    ->check(CLI::Range(1, 100'000));
-bench_bake->callback([&] { run = [&] { return RunBakeBenchmark(bench_bake_args); }; });
-
-BenchSlowClientsArgs bench_slow_args;
-auto* bench_slow = bench->add_subcommand(
-    "slow-clients", "health and search latency with and without N dripping clients, as JSON");
-bench_slow->add_option("--clients", bench_slow_args.clients, "dripping connections (default 1000)")
-    ->check(CLI::Range(1, 100'000));
-bench_slow->add_option("--probes", bench_slow_args.probes, "probes of each kind (default 200)")
-    ->check(CLI::Range(1, 100'000));
-bench_slow->add_option("--threads", bench_slow_args.threads, "service workers (default: serve's)")
-    ->check(CLI::Range(0, 1024));
-bench_slow->callback([&] { run = [&] { return RunSlowClientsBenchmark(bench_slow_args); }; });
-
-BenchUploadArgs bench_upload_args;
-auto* bench_upload = bench->add_subcommand(
-    "upload", "one clip upload's write and index reload as the library grows, medians as JSON");
-bench_upload->add_option("--clips", bench_upload_args.clips, "library sizes (default 40 2800)")
-    ->check(CLI::Range(1, 1'000'000));
-bench_upload->add_option("--repeat", bench_upload_args.repeat, "uploads per size (default 31)")
-    ->check(CLI::Range(1, 100'000));
-bench_upload->add_option("--frames", bench_upload_args.frames, "frames per upload (default 120)")
-    ->check(CLI::Range(2, 1'000'000));
-bench_upload->callback([&] { run = [&] { return RunUploadBenchmark(bench_upload_args); }; });
+AddBenchFrontDoor(app, g.library, run);
 
 const auto service_commands = AddServiceCommands(app, g.library, run);
-const auto analysis_commands = AddAnalysisCommands(app, *bench, g.library, g.json, run);
+const auto analysis_commands = AddAnalysisCommands(app, g.library, g.json, run);
 const auto authoring_commands = AddAuthoringCommands(app, g.library, g.json, run);
-const auto locomotion_commands = AddLocomotionCommands(app, *bench, g.library, g.json, run);
-const auto blend_commands = AddBlendCommands(app, *bench, g.library, g.json, run);
+const auto locomotion_commands = AddLocomotionCommands(app, g.library, g.json, run);
+const auto blend_commands = AddBlendCommands(app, g.library, g.json, run);
 const auto skeleton_commands = AddSkeletonCommands(app, g.library, g.json, run);
 
 try {

@@ -11,7 +11,6 @@
 #include "app/json_views.h"
 #include "base/format.h"
 #include "base/json_text.h"
-#include "bench/bench_search.h"
 #include "db/clip_index.h"
 
 namespace motionkb {
@@ -22,8 +21,6 @@ struct AnalysisCommands {
   std::string feet_target;
   FeetOverride feet;
   bool feet_clear = false;
-  BenchSearchArgs bench_search;
-  BenchAnalyzeArgs bench_analyze;
 };
 
 namespace {
@@ -567,9 +564,8 @@ json ClipAnalysisJson(Library& library, const ClipInfo& info, const Skeleton& sk
           {"segments", std::move(segments)}};
 }
 
-std::shared_ptr<AnalysisCommands> AddAnalysisCommands(CLI::App& app, CLI::App& bench,
-                                                      const std::string& library, bool& json,
-                                                      std::function<int()>& run) {
+std::shared_ptr<AnalysisCommands> AddAnalysisCommands(CLI::App& app, const std::string& library,
+                                                      bool& json, std::function<int()>& run) {
   auto args = std::make_shared<AnalysisCommands>();
   AnalysisCommands& a = *args;
 
@@ -628,33 +624,6 @@ std::shared_ptr<AnalysisCommands> AddAnalysisCommands(CLI::App& app, CLI::App& b
   search->callback(
       [&run, &library, &json, &a] { run = [&] { return CmdSearch(library, json, a.search); }; });
 
-  auto* bench_search = bench.add_subcommand(
-      "search", "search latency (p50/p99) on a library and on a synthetic one, as JSON");
-  bench_search
-      ->add_option("--synthetic", a.bench_search.synthetic,
-                   "also build a synthetic library of this many segments (0: none)")
-      ->check(CLI::Range(0, 10'000'000));
-  bench_search
-      ->add_option("--queries", a.bench_search.queries,
-                   "distinct queries per library (default 200)")
-      ->check(CLI::Range(1, 100'000));
-  bench_search
-      ->add_option("--repeat", a.bench_search.repeat,
-                   "times each query runs (default 20); index rebuilds measured 5 times")
-      ->check(CLI::Range(1, 100'000));
-  bench_search->callback([&run, &library, &app, &a] {
-    run = [&] {
-      a.bench_search.library = app.get_option("--library")->count() > 0 ? library : "";
-      return RunSearchBenchmark(a.bench_search);
-    };
-  });
-  auto* bench_analyze = bench.add_subcommand(
-      "analyze", "gait analysis cost per 1000 frames over a folder of BVH files, as JSON");
-  bench_analyze->add_option("dir", a.bench_analyze.dir, "folder of .bvh files")->required();
-  bench_analyze->add_option("--repeat", a.bench_analyze.repeat, "runs (median reported)")
-      ->check(CLI::Range(1, 1000));
-  bench_analyze->callback(
-      [&run, &a] { run = [&] { return RunAnalysisBenchmark(a.bench_analyze); }; });
   return args;
 }
 

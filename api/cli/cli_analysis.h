@@ -1,6 +1,6 @@
 #pragma once
 // The analysis and search subcommands of the `motionkb` command line: `analyze`, `feet`,
-// `query search`, `bench search`, `bench analyze`, and the gait section of `show`.
+// `query search`, and the gait section of `show`.
 // docs/analysis.md and docs/search.md describe what they print.
 
 #include <functional>
@@ -20,12 +20,11 @@ namespace motionkb {
 
 struct AnalysisCommands;  // the parsed arguments; keep it alive until `run` has run
 
-// Adds `analyze`, `feet` and `query search` to `app` and `search` and `analyze` to `bench`.
+// Adds `analyze`, `feet` and `query search` to `app`.
 // `library` and `json` are the global --library and --json values; a chosen subcommand sets
 // `run`.
-std::shared_ptr<AnalysisCommands> AddAnalysisCommands(CLI::App& app, CLI::App& bench,
-                                                      const std::string& library, bool& json,
-                                                      std::function<int()>& run);
+std::shared_ptr<AnalysisCommands> AddAnalysisCommands(CLI::App& app, const std::string& library,
+                                                      bool& json, std::function<int()>& run);
 
 // A skeleton named by #id, id, its name (when one record has it) or the name of a clip that
 // uses it; kNotFound or kInvalidArgument (several records of that name) naming the target.

@@ -12,7 +12,6 @@
 #include "app/clip_operations.h"
 #include "app/clip_output.h"
 #include "base/json_text.h"
-#include "bench/bench_blend.h"
 #include "db/library.h"
 #include "motion/euler.h"
 #include "motion/forward_kinematics.h"
@@ -43,8 +42,6 @@ struct BlendCommands {
   ClipOutput retime_output;
   // quality
   std::vector<std::string> quality_clips;
-  // bench blend
-  BenchBlendArgs bench;
 };
 
 namespace {
@@ -331,9 +328,8 @@ int CmdQuality(const std::string& library_path, bool as_json,
 
 }  // namespace
 
-std::shared_ptr<BlendCommands> AddBlendCommands(CLI::App& app, CLI::App& bench,
-                                                const std::string& library, bool& json,
-                                                std::function<int()>& run) {
+std::shared_ptr<BlendCommands> AddBlendCommands(CLI::App& app, const std::string& library,
+                                                bool& json, std::function<int()>& run) {
   auto args = std::make_shared<BlendCommands>();
   BlendCommands& a = *args;
 
@@ -383,13 +379,6 @@ std::shared_ptr<BlendCommands> AddBlendCommands(CLI::App& app, CLI::App& bench,
     run = [&] { return CmdQuality(library, json, a.quality_clips); };
   });
 
-  auto* bench_blend = bench.add_subcommand(
-      "blend", "sampling, 4-pose blending and sample+blend+FK cost (ns/op), transition quality");
-  bench_blend->add_option("--repeat", a.bench.repeat, "batches per figure (median; default 31)")
-      ->check(CLI::Range(1, 100000));
-  bench_blend->add_option("--dir", a.bench.dir,
-                          "Bandai BVH folder (default $MOTIONKB_MOCAP_DIR/bandai-namco-1)");
-  bench_blend->callback([&run, &a] { run = [&] { return RunBlendBenchmark(a.bench); }; });
   return args;
 }
 

@@ -12,7 +12,6 @@
 #include "app/clip_output.h"
 #include "app/json_views.h"
 #include "base/json_text.h"
-#include "bench/bench_locomotion.h"
 #include "db/clip_index.h"
 #include "db/library.h"
 #include "query/step_control.h"
@@ -39,8 +38,6 @@ struct LocomotionCommands {
   double min_step = 0.0, max_step = 0.0, hold = 0.25;
   double time = 0.0, min_cadence = 0.0, max_cadence = 0.0;
   ClipOutput steps_output;
-  // bench synth
-  BenchSynthArgs bench;
 };
 
 namespace {
@@ -217,9 +214,8 @@ int CmdFitSteps(const std::string& library_path, bool as_json, const LocomotionC
 
 }  // namespace
 
-std::shared_ptr<LocomotionCommands> AddLocomotionCommands(CLI::App& app, CLI::App& bench,
-                                                          const std::string& library, bool& json,
-                                                          std::function<int()>& run) {
+std::shared_ptr<LocomotionCommands> AddLocomotionCommands(CLI::App& app, const std::string& library,
+                                                          bool& json, std::function<int()>& run) {
   auto args = std::make_shared<LocomotionCommands>();
   LocomotionCommands& a = *args;
 
@@ -275,22 +271,6 @@ std::shared_ptr<LocomotionCommands> AddLocomotionCommands(CLI::App& app, CLI::Ap
   fit->callback(
       [&run, &library, &json, &a] { run = [&] { return CmdFitSteps(library, json, a); }; });
 
-  auto* bench_synth = bench.add_subcommand(
-      "synth",
-      "sweep speed and turn-rate targets through synthesis; time the phase-aligned "
-      "blend of a one-second cycle from three sources");
-  bench_synth->add_option("--type", a.bench.types, "motion type (default walk)");
-  bench_synth->add_option("--tag", a.bench.tags, "sources carry this tag; repeatable");
-  bench_synth->add_option("--targets", a.bench.targets, "targets per sweep (default 10)")
-      ->check(CLI::Range(2, 1000));
-  bench_synth->add_option("--duration", a.bench.duration, "s per synthesized motion (default 4)")
-      ->check(CLI::PositiveNumber);
-  bench_synth->add_option("--repeat", a.bench.repeat, "timing runs (default 200)")
-      ->check(CLI::Range(1, 100000));
-  bench_synth->callback([&run, &library, &a] {
-    a.bench.library = library;
-    run = [&] { return RunSynthBenchmark(a.bench); };
-  });
   return args;
 }
 
