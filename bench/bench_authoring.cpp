@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "base/json_text.h"
+#include "base/statistics.h"
 #include "bench/bench_gltf.h"
 #include "motion/keyframe_clip.h"
 
@@ -16,12 +17,6 @@ namespace motionkb {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double Median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  const size_t n = values.size();
-  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
 
 double MillisecondsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();

@@ -7,10 +7,10 @@
 #include <cstring>
 #include <filesystem>
 #include <iostream>
-#include <numbers>
 #include <utility>
 #include <vector>
 
+#include "base/angles.h"
 #include "base/json_text.h"
 #include "importers/bvh_reader.h"
 #include "motion/forward_kinematics.h"
@@ -24,8 +24,6 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 using nlohmann::json;
-
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
 std::vector<std::pair<std::string, BlendBenchSection>>& Sections() {
   static std::vector<std::pair<std::string, BlendBenchSection>> sections;
@@ -278,24 +276,23 @@ json TransitionQuality(const fs::path& dir) {
       if (!out.ok()) continue;
       auto q = MeasureMotionQuality(a.skeleton, *out);
       if (!q.ok()) continue;
-      rows.push_back(
-          {{"a", a.name + "@" + std::to_string(i)},
-           {"b", b.name + "@" + std::to_string(j)},
-           {"method", TransitionMethodName(method)},
-           {"duration_s", options.duration},
-           {"phase_aligned", info.phase_aligned},
-           {"transition_ms", ms},
-           {"frames", out->frame_count()},
-           {"skate_mean_cm", q->skate.mean_cm},
-           {"skate_max_cm", q->skate.max_cm},
-           {"skate_p95_cm", q->skate.p95_cm},
-           {"contacts", q->skate.contacts},
-           {"source_skate_mean_cm", {qa->skate.mean_cm, qb->skate.mean_cm}},
-           {"source_skate_max_cm", {qa->skate.max_cm, qb->skate.max_cm}},
-           {"max_rotation_step_deg", q->continuity.max_step_rad * kDegPerRad},
-           {"source_max_rotation_step_deg",
-            {qa->continuity.max_step_rad * kDegPerRad, qb->continuity.max_step_rad * kDegPerRad}},
-           {"sign_flips", q->continuity.sign_flips}});
+      rows.push_back({{"a", a.name + "@" + std::to_string(i)},
+                      {"b", b.name + "@" + std::to_string(j)},
+                      {"method", TransitionMethodName(method)},
+                      {"duration_s", options.duration},
+                      {"phase_aligned", info.phase_aligned},
+                      {"transition_ms", ms},
+                      {"frames", out->frame_count()},
+                      {"skate_mean_cm", q->skate.mean_cm},
+                      {"skate_max_cm", q->skate.max_cm},
+                      {"skate_p95_cm", q->skate.p95_cm},
+                      {"contacts", q->skate.contacts},
+                      {"source_skate_mean_cm", {qa->skate.mean_cm, qb->skate.mean_cm}},
+                      {"source_skate_max_cm", {qa->skate.max_cm, qb->skate.max_cm}},
+                      {"max_rotation_step_deg", q->continuity.max_step_rad / kDeg},
+                      {"source_max_rotation_step_deg",
+                       {qa->continuity.max_step_rad / kDeg, qb->continuity.max_step_rad / kDeg}},
+                      {"sign_flips", q->continuity.sign_flips}});
     }
   }
   return rows;

@@ -14,6 +14,7 @@
 
 #include "app/library_import.h"
 #include "base/json_text.h"
+#include "base/statistics.h"
 #include "importers/bvh_reader.h"
 
 namespace motionkb {
@@ -21,12 +22,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-double Median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  const size_t n = values.size();
-  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();

@@ -9,11 +9,12 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <numbers>
 #include <random>
 
 #include "app/library_import.h"
+#include "base/angles.h"
 #include "base/json_text.h"
+#include "base/statistics.h"
 #include "db/clip_index.h"
 #include "importers/bvh_reader.h"
 #include "motion/forward_kinematics.h"
@@ -27,22 +28,14 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-
 double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
 json Percentiles(std::vector<double> micros) {
   if (micros.empty()) return nullptr;
   std::sort(micros.begin(), micros.end());
-  auto at = [&](double p) { return micros[static_cast<size_t>(p * (micros.size() - 1))]; };
+  auto at = [&](double p) { return QuantileOfSorted(micros, p); };
   return {{"p50", at(0.50)}, {"p99", at(0.99)}, {"samples", micros.size()}};
 }
 
@@ -133,7 +126,7 @@ Status MakeSyntheticLibrary(Library& library, int segments, uint32_t seed) {
                        static_cast<float>(kDeg);
     const float heading = static_cast<float>((unit(rng) * 360.0f - 180.0f) * kDeg);
     const float direction = static_cast<float>(
-        std::remainder((type.direction_deg + 5.0f * normal(rng)) * kDeg, 2.0 * std::numbers::pi));
+        std::remainder((type.direction_deg + 5.0f * normal(rng)) * kDeg, 2.0 * kPi));
     a.facts.speed = speed;
     a.facts.turn_rate = turn;
     a.facts.travel_heading = speed > 0.13f ? heading : kNoFact;

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "base/statistics.h"
 #include "bench/bench_search.h"
 #include "db/clip_index.h"
 #include "db/library.h"
@@ -20,13 +21,6 @@ using json = nlohmann::json;
 
 double Millis(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
-double Median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const size_t n = values.size();
-  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
 // A walking point: the synthetic library's one-joint skeleton, moving 4 cm per frame.
