@@ -1,5 +1,5 @@
 #pragma once
-// Exporting stored clips to files: the one path the command line (and later the service) uses.
+// Exporting stored clips to files: the one path the command line and the service use.
 // BVH, CSV and JSON (docs/json-clip.md) hold one clip; glTF (.glb or .gltf) holds several clips of
 // one skeleton as animations, and clips of several skeletons as several characters in one scene,
 // each with its own skin and, by default, a mannequin body.

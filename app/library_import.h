@@ -1,6 +1,6 @@
 #pragma once
-// Importing motion files into a library: the one path the command line (and later the
-// service) uses. The extension picks the reader: .bvh, .gltf/.glb (every animation becomes a
+// Importing motion files into a library: the one path the command line and the
+// service use. The extension picks the reader: .bvh, .gltf/.glb (every animation becomes a
 // clip), .csv (a joint-angle table of a stored skeleton) or .json (docs/json-clip.md: dense
 // frames, or keys stored as an authored keyframe clip). Every clip is checked against its
 // stored skeleton's joint limits (ImportOptions::limits). Each file is all-or-nothing, all
