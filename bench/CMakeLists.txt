@@ -16,7 +16,7 @@ add_library(motionkb_bench
 # motionkb_api for the HTTP service (bench_front runs one in-process) and, through it, app/.
 target_link_libraries(motionkb_bench PUBLIC motionkb_api)
 
-add_executable(motionkb-bench bench_main.cpp)
+add_executable(motionkb-bench bench_main.cpp bench_cli.cpp)
 target_link_libraries(motionkb-bench PRIVATE motionkb_bench CLI11::CLI11)
 # Beside motionkb, where `motionkb bench` looks for it (the folder of /proc/self/exe).
 set_target_properties(motionkb-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY
