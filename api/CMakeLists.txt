@@ -8,6 +8,7 @@ add_library(motionkb_api
   cli/cli_blend.cpp
   cli/cli_locomotion.cpp
   cli/cli_skeleton.cpp
+  cli/cli_support.cpp
   serve_cli.cpp
   # The HTTP service (motionkb serve): framework, routes, roles, problem details.
   service/auth.cpp

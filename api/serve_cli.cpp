@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "api/cli/cli_authoring.h"
+#include "api/cli/cli_support.h"
 #include "api/service/auth.h"
 #include "api/service/server.h"
 #include "base/json_text.h"
@@ -25,11 +26,6 @@ struct ServiceCommands {
 };
 
 namespace {
-
-int Fail(const std::string& message) {
-  std::fprintf(stderr, "motionkb: %s\n", message.c_str());
-  return 1;
-}
 
 int CmdTokenAdd(const std::string& library_path, const ServiceCommands& args) {
   auto role = ParseRole(args.role);

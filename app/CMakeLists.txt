@@ -3,9 +3,11 @@
 add_library(motionkb_app
   clip_operations.cpp
   clip_output.cpp
+  clip_show.cpp
+  clip_views.cpp
   json_views.cpp
   library_export.cpp
   library_import.cpp
 )
 target_link_libraries(motionkb_app PUBLIC motionkb_query motionkb_exporters motionkb_importers
-                      motionkb_db PRIVATE CLI11::CLI11)
+                      motionkb_db)

@@ -1,6 +1,5 @@
 #include "app/clip_output.h"
 
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <filesystem>
 #include <optional>
@@ -36,16 +35,6 @@ std::string FramesHash(const Clip& clip) {
 }
 
 }  // namespace
-
-void AddClipOutputOptions(CLI::App& command, ClipOutput& output) {
-  command.add_option("-o,--output", output.path,
-                     "write the clip to FILE; the extension picks the format (.bvh, .json, "
-                     ".glb, .gltf, .csv)");
-  command.add_option("--save-as", output.save_as, "store the clip in the library under NAME");
-  command.add_option("--group", output.group, "the stored clip's group (with --save-as)");
-  command.add_flag("--replace", output.replace,
-                   "--save-as replaces a stored clip of the same name");
-}
 
 Status ValidateClipOutput(const ClipOutput& output) {
   if (output.path.empty() && output.save_as.empty()) {

@@ -10,12 +10,9 @@
 #include "motion/clip.h"
 #include "motion/skeleton.h"
 
-namespace CLI {
-class App;
-}
-
 namespace motionkb {
 
+// The fields are what api/cli/cli_support.h AddClipOutputOptions fills from the flags.
 struct ClipOutput {
   // Default member initializers let callers write {.path = p} under -Wextra.
   std::string path{};     // -o FILE; "" for none
@@ -23,9 +20,6 @@ struct ClipOutput {
   std::string group{};    // --group G: the saved clip's group
   bool replace = false;   // --replace: a saved clip replaces one of the same name
 };
-
-// Adds -o/--output, --save-as, --group and --replace to a subcommand.
-void AddClipOutputOptions(CLI::App& command, ClipOutput& output);
 
 // kInvalidArgument when neither a file nor --save-as is given, or the file's extension is
 // not one of the formats.

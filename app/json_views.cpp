@@ -1,33 +1,15 @@
 #include "app/json_views.h"
 
 #include <cmath>
-#include <numbers>
+
+#include "app/json_numbers.h"
 
 namespace motionkb {
 
 using nlohmann::json;
 
-namespace {
-
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
-
-json Number(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
-// Radians (or radians per second) as degrees (per second); null when not measured.
-json Degrees(double radians) { return Number(radians * kDegPerRad); }
-// A stored float32 angle as degrees: the float nearest its degrees when that float turns back
-// into the same stored float (so JsonText writes its few digits, "4.4751583", and reading it
-// back gives the stored angle), else the exact double.
-json Degrees(float radians) {
-  if (!std::isfinite(radians)) return nullptr;
-  const double degrees = static_cast<double>(radians) * kDegPerRad;
-  const auto as_float = static_cast<float>(degrees);
-  if (static_cast<float>(static_cast<double>(as_float) / kDegPerRad) == radians) {
-    return static_cast<double>(as_float);
-  }
-  return degrees;
-}
-
-}  // namespace
+using json_numbers::DegreesJson;
+using json_numbers::Number;
 
 json TagsJson(const std::map<std::string, std::string>& tags) {
   json out = json::object();
@@ -64,9 +46,9 @@ json FactsJson(const std::array<float, kFactCount>& facts) {
   return {{"speed", Number(at(Fact::kSpeed))},
           {"stride", Number(at(Fact::kStride))},
           {"cadence", Number(at(Fact::kCadence))},
-          {"turn_rate_deg", Degrees(at(Fact::kTurnRate))},
-          {"travel_heading_deg", Degrees(at(Fact::kTravelHeading))},
-          {"travel_direction_deg", Degrees(at(Fact::kTravelDirection))},
+          {"turn_rate_deg", DegreesJson(at(Fact::kTurnRate))},
+          {"travel_heading_deg", DegreesJson(at(Fact::kTravelHeading))},
+          {"travel_direction_deg", DegreesJson(at(Fact::kTravelDirection))},
           {"duration", Number(at(Fact::kDuration))}};
 }
 
@@ -116,7 +98,7 @@ json SynthSourceJson(const WeightedSegment& source) {
           {"first_frame", source.first_frame},
           {"last_frame", source.last_frame},
           {"speed", source.speed},
-          {"turn_rate_deg", Degrees(source.turn_rate)},
+          {"turn_rate_deg", DegreesJson(source.turn_rate)},
           {"weight", source.weight}};
 }
 
@@ -124,25 +106,27 @@ json ViewerJson(const Skeleton& skeleton, const AgainstSources& v) {
   const FacingTravelReport& f = v.result.facing;
   const int j = v.worst_joint;
   const bool named = j >= 0 && j < skeleton.joint_count();
-  return {{"facing_vs_travel_deg",
-           {{"median", f.median_rad * kDegPerRad},
-            {"p95", f.p95_rad * kDegPerRad},
-            {"max", f.max_rad * kDegPerRad},
-            {"max_frame", f.max_frame},
-            {"frames", f.frames},
-            {"sources_median", v.sources_facing_median_rad * kDegPerRad},
-            {"sources_max", v.sources_facing_max_rad * kDegPerRad}}},
-          {"facing_step_deg",
-           {{"max", f.max_facing_step_rad * kDegPerRad},
-            {"frame", f.max_facing_step_frame},
-            {"sources_max", v.sources_facing_step_rad * kDegPerRad}}},
-          {"joint_step_deg",
-           {{"joint", named ? json(skeleton.joints[j].name) : json(nullptr)},
-            {"max", named ? json(v.result.joint_steps[j] * kDegPerRad) : json(nullptr)},
-            {"sources_max", named ? json(v.sources_joint_steps[j] * kDegPerRad) : json(nullptr)},
-            {"joints_over", v.joints_over}}},
-          {"worse_than_sources", v.worse()},
-          {"warnings", v.warnings}};
+  return {
+      {"facing_vs_travel_deg",
+       {{"median", f.median_rad * json_numbers::kDegPerRad},
+        {"p95", f.p95_rad * json_numbers::kDegPerRad},
+        {"max", f.max_rad * json_numbers::kDegPerRad},
+        {"max_frame", f.max_frame},
+        {"frames", f.frames},
+        {"sources_median", v.sources_facing_median_rad * json_numbers::kDegPerRad},
+        {"sources_max", v.sources_facing_max_rad * json_numbers::kDegPerRad}}},
+      {"facing_step_deg",
+       {{"max", f.max_facing_step_rad * json_numbers::kDegPerRad},
+        {"frame", f.max_facing_step_frame},
+        {"sources_max", v.sources_facing_step_rad * json_numbers::kDegPerRad}}},
+      {"joint_step_deg",
+       {{"joint", named ? json(skeleton.joints[j].name) : json(nullptr)},
+        {"max", named ? json(v.result.joint_steps[j] * json_numbers::kDegPerRad) : json(nullptr)},
+        {"sources_max",
+         named ? json(v.sources_joint_steps[j] * json_numbers::kDegPerRad) : json(nullptr)},
+        {"joints_over", v.joints_over}}},
+      {"worse_than_sources", v.worse()},
+      {"warnings", v.warnings}};
 }
 
 json SynthesisJson(const SynthesisRequest& request, const SynthesisResult& r) {
@@ -152,24 +136,24 @@ json SynthesisJson(const SynthesisRequest& request, const SynthesisResult& r) {
   const double turn_error = r.measured_turn_rate - request.turn_rate;
   const GaitClass gait = r.sources.empty() ? GaitClass::kUnknown : r.sources.front().gait;
   return {{"gait_class", GaitClassName(gait)},
-          {"target", {{"speed", request.speed}, {"turn_rate_deg", Degrees(request.turn_rate)}}},
+          {"target", {{"speed", request.speed}, {"turn_rate_deg", DegreesJson(request.turn_rate)}}},
           {"coverage",
            {{"cycles", r.coverage.cycles},
             {"speed_min", r.coverage.speed_min},
             {"speed_max", r.coverage.speed_max},
-            {"turn_rate_min_deg", Degrees(r.coverage.turn_min)},
-            {"turn_rate_max_deg", Degrees(r.coverage.turn_max)}}},
+            {"turn_rate_min_deg", DegreesJson(r.coverage.turn_min)},
+            {"turn_rate_max_deg", DegreesJson(r.coverage.turn_max)}}},
           {"sources", std::move(sources)},
           {"measured",
            {{"speed", Number(r.measured_speed)},
-            {"turn_rate_deg", Degrees(r.measured_turn_rate)},
+            {"turn_rate_deg", DegreesJson(r.measured_turn_rate)},
             {"speed_error_pct", Number(100.0 * speed_error)},
-            {"turn_rate_error_deg", Degrees(turn_error)}}},
+            {"turn_rate_error_deg", DegreesJson(turn_error)}}},
           {"correction",
            {{"rounds", r.corrections},
             {"time_scale", r.time_scale},
             {"travel_scale", r.travel_scale},
-            {"extra_turn_deg_per_cycle", Degrees(r.extra_turn)}}},
+            {"extra_turn_deg_per_cycle", DegreesJson(r.extra_turn)}}},
           {"cycle",
            {{"duration", r.info.cycle_duration},
             {"stride", r.info.stride},

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
+#include "api/cli/cli_support.h"
 #include "app/clip_output.h"
 #include "base/content_hash.h"
 #include "db/library.h"

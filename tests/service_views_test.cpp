@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
@@ -212,6 +213,92 @@ TEST_F(ServiceViewsTest, TheCommandLineAndTheServiceSpellEveryFactTheSame) {
   cli_report.erase("seconds");
   http_report.erase("seconds");
   ExpectSameView(cli_report, http_report, {"library"}, {});
+}
+
+// Every member of `part` is in `whole` with the same value (numbers within a relative
+// `tolerance`), but those named in `ignored`; `whole` may have more. Recursive, naming the path.
+void ExpectPartOf(const json& part, const json& whole, double tolerance,
+                  const std::set<std::string>& ignored, const std::string& path = "") {
+  if (part.is_number() && whole.is_number()) {
+    const double a = part.get<double>(), b = whole.get<double>();
+    EXPECT_LE(std::abs(a - b), tolerance * std::max(std::abs(a), std::abs(b))) << path;
+    return;
+  }
+  ASSERT_EQ(part.type(), whole.type()) << path << ": " << part << " vs " << whole;
+  if (part.is_object()) {
+    for (const auto& [key, value] : part.items()) {
+      if (ignored.count(key) != 0) continue;
+      ASSERT_TRUE(whole.contains(key)) << path << "." << key << " is missing";
+      ExpectPartOf(value, whole[key], tolerance, ignored, path + "." + key);
+    }
+  } else if (part.is_array()) {
+    ASSERT_EQ(part.size(), whole.size()) << path;
+    for (size_t i = 0; i < part.size(); ++i) {
+      ExpectPartOf(part[i], whole[i], tolerance, ignored, path + "[" + std::to_string(i) + "]");
+    }
+  } else {
+    EXPECT_EQ(part, whole) << path;
+  }
+}
+
+// `show CLIP --json` and GET /v1/clips/{id}: one view (app/clip_views.h ClipDetailJson), the
+// service adding only its etag and links.
+TEST_F(ServiceViewsTest, ShowAndGetClipAnswerTheSameClip) {
+  Start();
+  for (const char* name : {"synthetic-walk-4", "synthetic-walk-9"}) {
+    const json cli = CliJson({"show", name});
+    ASSERT_TRUE(cli.is_object()) << cli;
+    auto res = client_->Get("/v1/clips/" + std::string(name));
+    ASSERT_TRUE(res && res->status == 200) << (res ? res->body : "");
+    const json http = json::parse(res->body);
+    // The analysis is there and measured: the comparison below compares facts, not nulls.
+    ASSERT_TRUE(cli["analysis"].is_object()) << cli;
+    EXPECT_EQ(cli["analysis"]["gait_class"], "walk") << cli["analysis"];
+    EXPECT_FALSE(cli["analysis"]["segments"].empty()) << cli["analysis"];
+    EXPECT_TRUE(cli["analysis"]["facts"]["speed"].is_number()) << cli["analysis"];
+    EXPECT_EQ(cli["id"], http["id"]);
+    // Whatever the service answers, the CLI answers the same (angles may differ in their last
+    // digits while the service writes them with its own copy of the degree conversion).
+    ExpectPartOf(http, cli, 1e-6, {"etag", "links"});
+    if (!http.contains("skeleton")) {
+      GTEST_SKIP() << "GET /v1/clips/{id} still answers from the service's own copy of the "
+                      "clip views (api/service/routes.cpp ClipJson, AnalysisJson), without "
+                      "frames, seconds, skeleton, feet and the analysis' gait_class, "
+                      "ground_height, max_flight_seconds, contact_spans and flat facts; the "
+                      "lead's merge of i13-views points it at app/clip_views.h ClipDetailJson";
+    }
+    ExpectSameView(cli, http, {}, {"etag", "links"});
+  }
+  // An unknown clip fails both ways.
+  EXPECT_EQ(Cli({"show", "no-such-clip", "--json"}).exit_code, 1);
+  auto missing = client_->Get("/v1/clips/no-such-clip");
+  ASSERT_TRUE(missing);
+  EXPECT_EQ(missing->status, 404);
+}
+
+// A search ranked by travel heading: the request's flag and field, the answer's member.
+TEST_F(ServiceViewsTest, ASearchByTravelHeadingAnswersTheSameHits) {
+  Start();
+  int status = 0;
+  const json http = Post("/v1/search",
+                         {{"types", {"locomotion/walk"}},
+                          {"heading_deg", {{"target", 10}}},
+                          {"level", "segments"},
+                          {"limit", 6}},
+                         &status);
+  ASSERT_EQ(status, 200) << http;
+  ASSERT_EQ(http["hits"].size(), 6u) << http;
+  // --travel-heading-deg names the fact the hits carry (travel_heading_deg); --heading-deg is
+  // its older spelling and asks the same.
+  for (const char* flag : {"--travel-heading-deg", "--heading-deg"}) {
+    const json cli = CliJson({"query", "search", "--type", "locomotion/walk", flag, "10", "--level",
+                              "segments", "--limit", "6"});
+    ExpectSameView(cli, http, {"entries", "index_seconds", "search_seconds"}, {"links"});
+  }
+  const json weighted =
+      CliJson({"query", "search", "--type", "locomotion/walk", "--travel-heading-deg", "10",
+               "--weight", "travel-heading=2", "--level", "segments", "--limit", "6"});
+  EXPECT_EQ(weighted["hits"].size(), 6u) << weighted;
 }
 
 TEST_F(ServiceViewsTest, ATypeNoGroupHasNamesTheNearestGroups) {

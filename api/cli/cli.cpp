@@ -18,7 +18,9 @@
 #include "api/cli/cli_blend.h"
 #include "api/cli/cli_locomotion.h"
 #include "api/cli/cli_skeleton.h"
-#include "api/serve_cli.h"
+#include "api/cli/cli_support.h"
+#include "app/clip_show.h"
+#include "app/clip_views.h"
 #include "app/json_views.h"
 #include "app/library_export.h"
 #include "app/library_import.h"
@@ -38,19 +40,10 @@ namespace {
 
 using nlohmann::json;
 
-constexpr int kExitFailure = 1;
-constexpr int kExitUsage = 2;
-
 struct Globals {
   std::string library = "library.mkb";
   bool json = false;
 };
-
-int Fail(const std::string& message) {
-  std::fprintf(stderr, "motionkb: %s\n", message.c_str());
-  return kExitFailure;
-}
-int Fail(const Status& status) { return Fail(status.message()); }
 
 Result<std::unique_ptr<Library>> OpenLibrary(const Globals& globals, bool create,
                                              bool read_only = false) {
@@ -68,8 +61,6 @@ Result<std::pair<std::string, std::string>> ParseTag(const std::string& text) {
   if (key.empty()) return Status::InvalidArgument("tag '" + text + "' has no key (use key=value)");
   return std::make_pair(std::move(key), std::move(value));
 }
-
-void PrintJson(const json& value) { std::cout << JsonText(value, 2) << '\n'; }
 
 std::string TagsText(const std::map<std::string, std::string>& tags) {
   std::string out;
@@ -317,39 +308,16 @@ int CmdLs(const Globals& g, const std::string& group, bool with_clips) {
 int CmdShow(const Globals& g, const std::string& name) {
   auto library = OpenLibrary(g, false, true);
   if (!library.ok()) return Fail(library.status());
+  if (g.json) {
+    auto detail = ShowClip(**library, {.clip = name});
+    if (!detail.ok()) return Fail(detail.status());
+    PrintJson(ClipDetailJson(*detail));
+    return 0;
+  }
   auto info = (*library)->FindClip(name);
   if (!info.ok()) return Fail(info.status());
   auto skeleton = (*library)->GetSkeleton(info->skeleton_id);
   if (!skeleton.ok()) return Fail(skeleton.status());
-  if (g.json) {
-    json joints = json::array();
-    for (const Joint& joint : skeleton->joints) {
-      joints.push_back({{"name", joint.name},
-                        {"parent", joint.parent},
-                        {"offset", {joint.offset.x, joint.offset.y, joint.offset.z}}});
-    }
-    PrintJson({{"id", info->id},
-               {"name", info->name},
-               {"group", info->group},
-               {"fps", info->fps},
-               {"frames", info->frame_count},
-               {"seconds", info->duration_seconds()},
-               {"tags", TagsJson(info->tags)},
-               {"description", info->description},
-               {"source_file", info->source_file},
-               {"content_hash", info->content_hash},
-               {"has_translations", info->has_translations},
-               {"frames_bytes", info->frames_bytes},
-               {"skeleton",
-                {{"id", skeleton->id},
-                 {"name", skeleton->name},
-                 {"joint_count", skeleton->joint_count()},
-                 {"end_sites", skeleton->end_sites.size()},
-                 {"unit_scale", skeleton->unit_scale},
-                 {"joints", std::move(joints)}}},
-               {"analysis", ClipAnalysisJson(**library, *info, *skeleton)}});
-    return 0;
-  }
   std::printf("clip          %s (#%lld)\n", info->name.c_str(), static_cast<long long>(info->id));
   std::printf("group         %s\n", info->group.empty() ? "/" : info->group.c_str());
   std::printf("frames        %d at %g fps, %s\n", info->frame_count, info->fps,
@@ -556,209 +524,257 @@ int CmdRepair(const Globals& g) {
   return 0;
 }
 
-}  // namespace
+// The parsed arguments of the library commands this file runs; they live until `run` has run.
+struct CoreArgs {
+  ImportArgs import;
+  std::string ls_group;
+  bool ls_clips = false;
+  std::string show_name;
+  ExportArgs export_args;
+  std::string mv_name, mv_group, mv_rename;
+  std::vector<std::string> rm_names;
+  std::string rm_group;
+  std::string tag_name;
+  std::vector<std::string> tag_set, tag_remove;
+};
 
-int RunCli(int argc, char** argv) {
-  CLI::App app{"motionkb: a knowledge base of human motion (skeletons, clips, motion groups)",
-               "motionkb"};
-  app.require_subcommand(1);
-  app.fallthrough();
-  Globals g;
+struct BenchArgs {
+  BenchImportArgs import;
+  BenchGltfArgs gltf;
+  BenchBakeArgs bake;
+  BenchSlowClientsArgs slow_clients;
+  BenchUploadArgs upload;
+};
+
+// --library, defaulting to $MOTIONKB_LIBRARY.
+void AddLibraryOption(CLI::App& app, Globals& g) {
   if (const char* env = std::getenv("MOTIONKB_LIBRARY"); env != nullptr && *env != '\0') {
     g.library = env;
   }
   app.add_option("--library", g.library,
                  "library file (default: $MOTIONKB_LIBRARY, else ./library.mkb)");
-  std::function<int()> run;
+}
 
+// init and import.
+void AddStoreCommands(CLI::App& app, Globals& g, CoreArgs& args, std::function<int()>& run) {
   auto* init = app.add_subcommand("init", "create an empty library");
   init->callback([&] { run = [&] { return CmdInit(g); }; });
 
-  ImportArgs import_args;
   auto* import = app.add_subcommand(
       "import",
       "import BVH, glTF/GLB, CSV or JSON clip files, or folders (recursively: .bvh .gltf .glb)");
-  import->add_option("paths", import_args.paths, "files and folders")->required();
-  import->add_option("--group", import_args.group, "group for the clips (a/b/c)");
-  import->add_option("--group-from-name", import_args.pattern,
+  import->add_option("paths", args.import.paths, "files and folders")->required();
+  import->add_option("--group", args.import.group, "group for the clips (a/b/c)");
+  import->add_option("--group-from-name", args.import.pattern,
                      "file-name pattern, e.g. 'dataset-1_{group}_{style}_{_}': {group} is the "
                      "group (below --group), {name} the clip name, {_} ignored, any other "
                      "{key} the tag key=value");
-  import->add_option("--tag", import_args.tags, "tag every clip key=value (repeatable)");
-  import->add_option("--name", import_args.name,
+  import->add_option("--tag", args.import.tags, "tag every clip key=value (repeatable)");
+  import->add_option("--name", args.import.name,
                      "the clip name of the one file imported (default: the file's stem)");
-  import->add_option("--prefix", import_args.prefix,
+  import->add_option("--prefix", args.import.prefix,
                      "put this before every clip name (cmu_: walk.bvh becomes cmu_walk)");
-  import->add_flag("--group-from-path", import_args.group_from_path,
+  import->add_flag("--group-from-path", args.import.group_from_path,
                    "folders: a file's sub-folder (a/b) becomes its group, below --group");
   import
-      ->add_option("--scale", import_args.scale,
+      ->add_option("--scale", args.import.scale,
                    "metres per file unit (default: detect from the rest pose)")
       ->check(CLI::PositiveNumber);
-  import->add_option("--up", import_args.up, "the files' up axis")
+  import->add_option("--up", args.import.up, "the files' up axis")
       ->check(CLI::IsMember({"y", "z"}));
-  import->add_flag("--stop-on-error", import_args.stop_on_error,
+  import->add_flag("--stop-on-error", args.import.stop_on_error,
                    "stop at the first failed file (earlier files are kept)");
-  import->add_flag("--replace", import_args.replace, "replace clips that have the same name");
-  import->add_option("--skin", import_args.skin,
+  import->add_flag("--replace", args.import.replace, "replace clips that have the same name");
+  import->add_option("--skin", args.import.skin,
                      "glTF: the skin (character) to import, by name (default: the first)");
   import
-      ->add_option("--fps", import_args.fps,
+      ->add_option("--fps", args.import.fps,
                    "glTF: resample animations at this rate (default: extras.fps, else 30); "
                    "CSV: the table's rate (default: from its time column)")
       ->check(CLI::PositiveNumber);
-  import->add_option("--skeleton", import_args.skeleton,
+  import->add_option("--skeleton", args.import.skeleton,
                      "CSV: the table animates this clip's skeleton (default: the one stored "
                      "skeleton with the table's joints)");
-  AddImportLimitsOption(*import, import_args.limits);
-  AddWorkLimitOptions(*import, import_args.work);
-  import->add_option("--skeleton-dir", import_args.skeleton_dir,
+  AddImportLimitsOption(*import, args.import.limits);
+  AddWorkLimitOptions(*import, args.import.work);
+  import->add_option("--skeleton-dir", args.import.skeleton_dir,
                      "JSON clips: a folder skeleton references may name files in, besides the "
                      "clip's own folder");
   import->add_flag("--json", g.json, "print the report as JSON");
-  import->callback([&] { run = [&] { return CmdImport(g, import_args);
+  import->callback([&] { run = [&] { return CmdImport(g, args.import);
 };
-}  // namespace motionkb
+}  // namespace
 );
 
-std::string ls_group;
-bool ls_clips = false;
-auto* ls = app.add_subcommand("ls", "show the group tree with clip counts, frames, duration");
-ls->add_option("group", ls_group, "show only this group and below");
-ls->add_flag("--clips", ls_clips, "list the clips in each group too");
-ls->add_flag("--json", g.json, "print JSON");
-ls->callback([&] { run = [&] { return CmdLs(g, ls_group, ls_clips); }; });
+}  // namespace motionkb
 
-std::string show_name;
-auto* show = app.add_subcommand("show", "show one clip: skeleton, frames, group, tags, source");
-show->add_option("clip", show_name, "clip name or #id")->required();
-show->add_flag("--json", g.json, "print JSON");
-show->callback([&] { run = [&] { return CmdShow(g, show_name); }; });
+// ls, show and export.
+void AddReadCommands(CLI::App& app, Globals& g, CoreArgs& args, std::function<int()>& run) {
+  auto* ls = app.add_subcommand("ls", "show the group tree with clip counts, frames, duration");
+  ls->add_option("group", args.ls_group, "show only this group and below");
+  ls->add_flag("--clips", args.ls_clips, "list the clips in each group too");
+  ls->add_flag("--json", g.json, "print JSON");
+  ls->callback([&] { run = [&] { return CmdLs(g, args.ls_group, args.ls_clips); }; });
 
-ExportArgs export_args;
-auto* exp = app.add_subcommand("export", "write clips to a file (BVH, glTF/GLB, CSV or JSON)");
-exp->add_option("clips", export_args.clips,
-                "clip names or #ids (several only for glb/gltf: one animation each)");
-exp->add_option("--group", export_args.group,
-                "export every clip in this group and below (/ for all) into one glb/gltf");
-exp->add_option("--format", export_args.format,
-                "bvh, glb, gltf, csv or json (default: from the -o extension, else bvh)")
-    ->check(CLI::IsMember({"bvh", "glb", "gltf", "csv", "json"}));
-exp->add_option("-o,--output", export_args.output,
-                "output file, - for standard output (default: CLIP or GROUP with the format's "
-                "extension)");
-exp->add_option("--rotation-order", export_args.order,
-                "BVH rotation channel order, CSV angle column order (default ZXY)");
-exp->add_option("--scale", export_args.scale,
-                "BVH: metres per written unit (default: the units it was imported in)")
-    ->check(CLI::PositiveNumber);
-exp->add_option("--mesh", export_args.mesh,
-                "glTF body: mannequin (default), none, or a mesh file (.obj .ply .off .stl) in the "
-                "skeleton's rest pose, bound to the skeleton automatically");
-exp->add_option("--interpolation", export_args.interpolation, "glTF samplers: linear or step")
-    ->check(CLI::IsMember({"linear", "step"}));
-exp->add_option("--layout", export_args.layout,
-                "CSV: long (a row per joint per frame) or wide (a row per frame)")
-    ->check(CLI::IsMember({"long", "wide"}));
-exp->add_flag("--external-buffers", export_args.external_buffers,
-              "gltf: write the buffer as FILE.bin beside -o FILE.gltf (default: embedded)");
-exp->callback([&] { run = [&] { return CmdExport(g, export_args); }; });
+  auto* show = app.add_subcommand("show", "show one clip: skeleton, frames, group, tags, source");
+  show->add_option("clip", args.show_name, "clip name or #id")->required();
+  show->add_flag("--json", g.json, "print JSON");
+  show->callback([&] { run = [&] { return CmdShow(g, args.show_name); }; });
 
-std::string mv_name, mv_group, mv_rename;
-auto* mv = app.add_subcommand("mv", "move a clip to another group (and optionally rename it)");
-mv->add_option("clip", mv_name, "clip name or #id")->required();
-mv->add_option("group", mv_group, "destination group ('' or / for the top level)")->required();
-mv->add_option("--rename", mv_rename, "new clip name");
-mv->callback([&] { run = [&] { return CmdMv(g, mv_name, mv_group, mv_rename); }; });
-
-std::vector<std::string> rm_names;
-std::string rm_group;
-auto* rm = app.add_subcommand("rm", "remove clips (all or none), or an empty group");
-rm->add_option("clips", rm_names, "clip names or #ids");
-rm->add_option("--group", rm_group, "remove this empty group instead");
-rm->callback([&] { run = [&] { return CmdRm(g, rm_names, rm_group); }; });
-
-std::string tag_name;
-std::vector<std::string> tag_set, tag_remove;
-auto* tag = app.add_subcommand("tag", "set or remove a clip's tags");
-tag->add_option("clip", tag_name, "clip name or #id")->required();
-tag->add_option("tags", tag_set, "key=value tags to set");
-tag->add_option("--remove", tag_remove, "tag keys to remove (repeatable)");
-tag->callback([&] { run = [&] { return CmdTag(g, tag_name, tag_set, tag_remove); }; });
-
-auto* check = app.add_subcommand("check", "check SQLite integrity and the library's invariants");
-check->add_flag("--json", g.json, "print JSON");
-check->callback([&] { run = [&] { return CmdCheck(g); }; });
-
-auto* repair = app.add_subcommand(
-    "repair", "make stored text that is not valid UTF-8 valid (its bytes read as Latin-1)");
-repair->add_flag("--json", g.json, "print JSON");
-repair->callback([&] { run = [&] { return CmdRepair(g); }; });
-
-BenchImportArgs bench_args;
-auto* bench = app.add_subcommand("bench", "benchmarks that print JSON");
-bench->require_subcommand(1);
-auto* bench_import = bench->add_subcommand(
-    "import", "BVH parse and parse+store throughput over a folder, against a from_chars loop");
-bench_import->add_option("dir", bench_args.dir, "folder of .bvh files")->required();
-bench_import->add_option("--repeat", bench_args.repeat, "runs per measurement (median reported)")
-    ->check(CLI::Range(1, 1000));
-bench_import->callback([&] { run = [&] { return RunImportBenchmark(bench_args); }; });
-BenchGltfArgs bench_gltf_args;
-auto* bench_gltf = bench->add_subcommand(
-    "gltf", "GLB export (with the mannequin) and import of a synthetic clip, medians as JSON");
-bench_gltf->add_option("--frames", bench_gltf_args.frames, "frames of the clip (default 1000)")
-    ->check(CLI::Range(2, 1'000'000));
-bench_gltf->add_option("--repeat", bench_gltf_args.repeat, "runs per measurement (default 50)")
-    ->check(CLI::Range(1, 100'000));
-bench_gltf->callback([&] { run = [&] { return RunGltfBenchmark(bench_gltf_args); }; });
-BenchBakeArgs bench_bake_args;
-auto* bench_bake = bench->add_subcommand(
-    "bake", "keyframe clip baking through the B-splines against slerp between keys, as JSON");
-bench_bake->add_option("--seconds", bench_bake_args.seconds, "clip duration (default 3)")
-    ->check(CLI::Range(0.01, 3600.0));
-bench_bake->add_option("--keys", bench_bake_args.keys, "keys per track (default 9)")
-    ->check(CLI::Range(2, 100'000));
-bench_bake->add_option("--repeat", bench_bake_args.repeat, "runs per measurement (default 200)")
-    ->check(CLI::Range(1, 100'000));
-bench_bake->callback([&] { run = [&] { return RunBakeBenchmark(bench_bake_args); }; });
-
-BenchSlowClientsArgs bench_slow_args;
-auto* bench_slow = bench->add_subcommand(
-    "slow-clients", "health and search latency with and without N dripping clients, as JSON");
-bench_slow->add_option("--clients", bench_slow_args.clients, "dripping connections (default 1000)")
-    ->check(CLI::Range(1, 100'000));
-bench_slow->add_option("--probes", bench_slow_args.probes, "probes of each kind (default 200)")
-    ->check(CLI::Range(1, 100'000));
-bench_slow->add_option("--threads", bench_slow_args.threads, "service workers (default: serve's)")
-    ->check(CLI::Range(0, 1024));
-bench_slow->callback([&] { run = [&] { return RunSlowClientsBenchmark(bench_slow_args); }; });
-
-BenchUploadArgs bench_upload_args;
-auto* bench_upload = bench->add_subcommand(
-    "upload", "one clip upload's write and index reload as the library grows, medians as JSON");
-bench_upload->add_option("--clips", bench_upload_args.clips, "library sizes (default 40 2800)")
-    ->check(CLI::Range(1, 1'000'000));
-bench_upload->add_option("--repeat", bench_upload_args.repeat, "uploads per size (default 31)")
-    ->check(CLI::Range(1, 100'000));
-bench_upload->add_option("--frames", bench_upload_args.frames, "frames per upload (default 120)")
-    ->check(CLI::Range(2, 1'000'000));
-bench_upload->callback([&] { run = [&] { return RunUploadBenchmark(bench_upload_args); }; });
-
-const auto service_commands = AddServiceCommands(app, g.library, run);
-const auto analysis_commands = AddAnalysisCommands(app, *bench, g.library, g.json, run);
-const auto authoring_commands = AddAuthoringCommands(app, g.library, g.json, run);
-const auto locomotion_commands = AddLocomotionCommands(app, *bench, g.library, g.json, run);
-const auto blend_commands = AddBlendCommands(app, *bench, g.library, g.json, run);
-const auto skeleton_commands = AddSkeletonCommands(app, g.library, g.json, run);
-
-try {
-  app.parse(argc, argv);
-} catch (const CLI::ParseError& e) {
-  const int code = app.exit(e);
-  return code == 0 ? 0 : kExitUsage;
+  auto* exp = app.add_subcommand("export", "write clips to a file (BVH, glTF/GLB, CSV or JSON)");
+  exp->add_option("clips", args.export_args.clips,
+                  "clip names or #ids (several only for glb/gltf: one animation each)");
+  exp->add_option("--group", args.export_args.group,
+                  "export every clip in this group and below (/ for all) into one glb/gltf");
+  exp->add_option("--format", args.export_args.format,
+                  "bvh, glb, gltf, csv or json (default: from the -o extension, else bvh)")
+      ->check(CLI::IsMember({"bvh", "glb", "gltf", "csv", "json"}));
+  exp->add_option("-o,--output", args.export_args.output,
+                  "output file, - for standard output (default: CLIP or GROUP with the format's "
+                  "extension)");
+  exp->add_option("--rotation-order", args.export_args.order,
+                  "BVH rotation channel order, CSV angle column order (default ZXY)");
+  exp->add_option("--scale", args.export_args.scale,
+                  "BVH: metres per written unit (default: the units it was imported in)")
+      ->check(CLI::PositiveNumber);
+  exp->add_option(
+      "--mesh", args.export_args.mesh,
+      "glTF body: mannequin (default), none, or a mesh file (.obj .ply .off .stl) in the "
+      "skeleton's rest pose, bound to the skeleton automatically");
+  exp->add_option("--interpolation", args.export_args.interpolation,
+                  "glTF samplers: linear or step")
+      ->check(CLI::IsMember({"linear", "step"}));
+  exp->add_option("--layout", args.export_args.layout,
+                  "CSV: long (a row per joint per frame) or wide (a row per frame)")
+      ->check(CLI::IsMember({"long", "wide"}));
+  exp->add_flag("--external-buffers", args.export_args.external_buffers,
+                "gltf: write the buffer as FILE.bin beside -o FILE.gltf (default: embedded)");
+  exp->callback([&] { run = [&] { return CmdExport(g, args.export_args); }; });
 }
-return run ? run() : kExitUsage;
+
+// mv, rm and tag.
+void AddEditCommands(CLI::App& app, Globals& g, CoreArgs& args, std::function<int()>& run) {
+  auto* mv = app.add_subcommand("mv", "move a clip to another group (and optionally rename it)");
+  mv->add_option("clip", args.mv_name, "clip name or #id")->required();
+  mv->add_option("group", args.mv_group, "destination group ('' or / for the top level)")
+      ->required();
+  mv->add_option("--rename", args.mv_rename, "new clip name");
+  mv->callback(
+      [&] { run = [&] { return CmdMv(g, args.mv_name, args.mv_group, args.mv_rename); }; });
+
+  auto* rm = app.add_subcommand("rm", "remove clips (all or none), or an empty group");
+  rm->add_option("clips", args.rm_names, "clip names or #ids");
+  rm->add_option("--group", args.rm_group, "remove this empty group instead");
+  rm->callback([&] { run = [&] { return CmdRm(g, args.rm_names, args.rm_group); }; });
+
+  auto* tag = app.add_subcommand("tag", "set or remove a clip's tags");
+  tag->add_option("clip", args.tag_name, "clip name or #id")->required();
+  tag->add_option("tags", args.tag_set, "key=value tags to set");
+  tag->add_option("--remove", args.tag_remove, "tag keys to remove (repeatable)");
+  tag->callback(
+      [&] { run = [&] { return CmdTag(g, args.tag_name, args.tag_set, args.tag_remove); }; });
+}
+
+// check and repair.
+void AddCheckCommands(CLI::App& app, Globals& g, std::function<int()>& run) {
+  auto* check = app.add_subcommand("check", "check SQLite integrity and the library's invariants");
+  check->add_flag("--json", g.json, "print JSON");
+  check->callback([&] { run = [&] { return CmdCheck(g); }; });
+
+  auto* repair = app.add_subcommand(
+      "repair", "make stored text that is not valid UTF-8 valid (its bytes read as Latin-1)");
+  repair->add_flag("--json", g.json, "print JSON");
+  repair->callback([&] { run = [&] { return CmdRepair(g); }; });
+}
+
+// bench import, gltf, bake, slow-clients and upload; returns `bench`, which the analysis,
+// locomotion and blend commands add theirs to.
+CLI::App* AddBenchCommands(CLI::App& app, BenchArgs& b, std::function<int()>& run) {
+  BenchImportArgs& bench_args = b.import;
+  BenchGltfArgs& bench_gltf_args = b.gltf;
+  BenchBakeArgs& bench_bake_args = b.bake;
+  BenchSlowClientsArgs& bench_slow_args = b.slow_clients;
+  BenchUploadArgs& bench_upload_args = b.upload;
+  auto* bench = app.add_subcommand("bench", "benchmarks that print JSON");
+  bench->require_subcommand(1);
+  auto* bench_import = bench->add_subcommand(
+      "import", "BVH parse and parse+store throughput over a folder, against a from_chars loop");
+  bench_import->add_option("dir", bench_args.dir, "folder of .bvh files")->required();
+  bench_import->add_option("--repeat", bench_args.repeat, "runs per measurement (median reported)")
+      ->check(CLI::Range(1, 1000));
+  bench_import->callback([&] { run = [&] { return RunImportBenchmark(bench_args); }; });
+  auto* bench_gltf = bench->add_subcommand(
+      "gltf", "GLB export (with the mannequin) and import of a synthetic clip, medians as JSON");
+  bench_gltf->add_option("--frames", bench_gltf_args.frames, "frames of the clip (default 1000)")
+      ->check(CLI::Range(2, 1'000'000));
+  bench_gltf->add_option("--repeat", bench_gltf_args.repeat, "runs per measurement (default 50)")
+      ->check(CLI::Range(1, 100'000));
+  bench_gltf->callback([&] { run = [&] { return RunGltfBenchmark(bench_gltf_args); }; });
+  auto* bench_bake = bench->add_subcommand(
+      "bake", "keyframe clip baking through the B-splines against slerp between keys, as JSON");
+  bench_bake->add_option("--seconds", bench_bake_args.seconds, "clip duration (default 3)")
+      ->check(CLI::Range(0.01, 3600.0));
+  bench_bake->add_option("--keys", bench_bake_args.keys, "keys per track (default 9)")
+      ->check(CLI::Range(2, 100'000));
+  bench_bake->add_option("--repeat", bench_bake_args.repeat, "runs per measurement (default 200)")
+      ->check(CLI::Range(1, 100'000));
+  bench_bake->callback([&] { run = [&] { return RunBakeBenchmark(bench_bake_args); }; });
+
+  auto* bench_slow = bench->add_subcommand(
+      "slow-clients", "health and search latency with and without N dripping clients, as JSON");
+  bench_slow
+      ->add_option("--clients", bench_slow_args.clients, "dripping connections (default 1000)")
+      ->check(CLI::Range(1, 100'000));
+  bench_slow->add_option("--probes", bench_slow_args.probes, "probes of each kind (default 200)")
+      ->check(CLI::Range(1, 100'000));
+  bench_slow->add_option("--threads", bench_slow_args.threads, "service workers (default: serve's)")
+      ->check(CLI::Range(0, 1024));
+  bench_slow->callback([&] { run = [&] { return RunSlowClientsBenchmark(bench_slow_args); }; });
+
+  auto* bench_upload = bench->add_subcommand(
+      "upload", "one clip upload's write and index reload as the library grows, medians as JSON");
+  bench_upload->add_option("--clips", bench_upload_args.clips, "library sizes (default 40 2800)")
+      ->check(CLI::Range(1, 1'000'000));
+  bench_upload->add_option("--repeat", bench_upload_args.repeat, "uploads per size (default 31)")
+      ->check(CLI::Range(1, 100'000));
+  bench_upload->add_option("--frames", bench_upload_args.frames, "frames per upload (default 120)")
+      ->check(CLI::Range(2, 1'000'000));
+  bench_upload->callback([&] { run = [&] { return RunUploadBenchmark(bench_upload_args); }; });
+  return bench;
+}
+
+}  // namespace
+
+int RunCli(int argc, char** argv, const std::vector<CommandGroup>& more) {
+  CLI::App app{"motionkb: a knowledge base of human motion (skeletons, clips, motion groups)",
+               "motionkb"};
+  app.require_subcommand(1);
+  app.fallthrough();
+  Globals g;
+  AddLibraryOption(app, g);
+  std::function<int()> run;
+  CoreArgs core;
+  AddStoreCommands(app, g, core, run);
+  AddReadCommands(app, g, core, run);
+  AddEditCommands(app, g, core, run);
+  AddCheckCommands(app, g, run);
+  BenchArgs bench_args;
+  CLI::App* bench = AddBenchCommands(app, bench_args, run);
+  std::vector<std::shared_ptr<void>> groups;
+  for (const CommandGroup& add : more) groups.push_back(add(app, g.library, run));
+  groups.push_back(AddAnalysisCommands(app, *bench, g.library, g.json, run));
+  groups.push_back(AddAuthoringCommands(app, g.library, g.json, run));
+  groups.push_back(AddLocomotionCommands(app, *bench, g.library, g.json, run));
+  groups.push_back(AddBlendCommands(app, *bench, g.library, g.json, run));
+  groups.push_back(AddSkeletonCommands(app, g.library, g.json, run));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kExitUsage;
+  }
+  return run ? run() : kExitUsage;
 }
 
 }  // namespace motionkb

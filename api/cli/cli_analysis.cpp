@@ -6,9 +6,11 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
-#include <numbers>
 
+#include "api/cli/cli_support.h"
+#include "app/clip_views.h"
 #include "app/json_views.h"
+#include "base/angles.h"
 #include "base/format.h"
 #include "base/json_text.h"
 #include "bench/bench_search.h"
@@ -30,16 +32,7 @@ namespace {
 
 using nlohmann::json;
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-
-int Fail(const std::string& message) {
-  std::fprintf(stderr, "motionkb: %s\n", message.c_str());
-  return 1;
-}
-int Fail(const Status& status) { return Fail(status.message()); }
-
 json Number(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
-json Degrees(double radians) { return Number(radians / kDeg); }
 
 // "1.30" or "-" for a missing fact; `scale` converts units (1/kDeg for degrees).
 std::string Figure(double value, const char* format, double scale = 1.0) {
@@ -122,21 +115,27 @@ Status ParseFactFlag(const std::string& flag, const std::vector<std::string>& va
 }
 
 struct FactFlag {
-  const char* flag;    // as typed
-  const char* weight;  // the name --weight uses
+  const char* flag;          // as errors name it
+  const char* weight;        // the name --weight uses
+  const char* weight_alias;  // an older name --weight also takes, or nullptr
   Fact fact;
   double scale;
   std::vector<std::string> SearchFlags::*values;
 };
 
+// The travel heading is --travel-heading-deg (weight name travel-heading), as the search
+// answer's travel_heading_deg names it; --heading-deg (weight name heading) is its older
+// spelling, still taken.
 const FactFlag kFactFlags[] = {
-    {"--speed", "speed", Fact::kSpeed, 1.0, &SearchFlags::speed},
-    {"--stride", "stride", Fact::kStride, 1.0, &SearchFlags::stride},
-    {"--cadence", "cadence", Fact::kCadence, 1.0, &SearchFlags::cadence},
-    {"--turn-rate-deg", "turn-rate", Fact::kTurnRate, kDeg, &SearchFlags::turn_rate_deg},
-    {"--heading-deg", "heading", Fact::kTravelHeading, kDeg, &SearchFlags::heading_deg},
-    {"--travel-dir-deg", "travel-dir", Fact::kTravelDirection, kDeg, &SearchFlags::travel_dir_deg},
-    {"--duration", "duration", Fact::kDuration, 1.0, &SearchFlags::duration},
+    {"--speed", "speed", nullptr, Fact::kSpeed, 1.0, &SearchFlags::speed},
+    {"--stride", "stride", nullptr, Fact::kStride, 1.0, &SearchFlags::stride},
+    {"--cadence", "cadence", nullptr, Fact::kCadence, 1.0, &SearchFlags::cadence},
+    {"--turn-rate-deg", "turn-rate", nullptr, Fact::kTurnRate, kDeg, &SearchFlags::turn_rate_deg},
+    {"--travel-heading-deg", "travel-heading", "heading", Fact::kTravelHeading, kDeg,
+     &SearchFlags::heading_deg},
+    {"--travel-dir-deg", "travel-dir", nullptr, Fact::kTravelDirection, kDeg,
+     &SearchFlags::travel_dir_deg},
+    {"--duration", "duration", nullptr, Fact::kDuration, 1.0, &SearchFlags::duration},
 };
 
 Result<TagFilter> ParseTagFilter(const std::string& flag, const std::string& text) {
@@ -151,13 +150,6 @@ Result<TagFilter> ParseTagFilter(const std::string& flag, const std::string& tex
 }
 
 const char* KindName(EntryKind kind) { return kind == EntryKind::kClip ? "clip" : "segment"; }
-
-Result<std::unique_ptr<Library>> OpenExisting(const std::string& path, bool read_only) {
-  OpenOptions options;
-  options.create_if_missing = false;
-  options.read_only = read_only;
-  return Library::Open(path, options);
-}
 
 // ------------------------------------------------------------------ query search
 
@@ -270,18 +262,6 @@ int CmdAnalyze(const std::string& library_path, bool as_json,
 
 std::string JointName(const Skeleton& skeleton, int joint) {
   return joint >= 0 ? skeleton.joints[joint].name : "";
-}
-
-json FeetJson(const Skeleton& skeleton, const SkeletonFeet& feet) {
-  return {{"source", FeetSourceName(feet.source)},
-          {"left_foot", JointName(skeleton, feet.left.foot)},
-          {"left_toe", JointName(skeleton, feet.left.toe)},
-          {"right_foot", JointName(skeleton, feet.right.foot)},
-          {"right_toe", JointName(skeleton, feet.right.toe)},
-          {"left_hip", JointName(skeleton, feet.left.hip)},
-          {"right_hip", JointName(skeleton, feet.right.hip)},
-          {"pelvis", JointName(skeleton, feet.pelvis)},
-          {"note", feet.note}};
 }
 
 std::string FeetText(const Skeleton& skeleton, const SkeletonFeet& feet) {
@@ -419,11 +399,11 @@ Result<SearchQuery> QueryFromFlags(const SearchFlags& flags) {
     const std::string name = text.substr(0, eq);
     const FactFlag* flag = nullptr;
     for (const FactFlag& f : kFactFlags) {
-      if (name == f.weight) flag = &f;
+      if (name == f.weight || (f.weight_alias != nullptr && name == f.weight_alias)) flag = &f;
     }
     if (flag == nullptr) {
       return Status::InvalidArgument("--weight '" + text + "': unknown fact '" + name +
-                                     "' (use speed, stride, cadence, turn-rate, heading, "
+                                     "' (use speed, stride, cadence, turn-rate, travel-heading, "
                                      "travel-dir or duration)");
     }
     auto weight = eq == std::string::npos ? std::nullopt : ParseNumber(text.substr(eq + 1));
@@ -514,59 +494,6 @@ void PrintClipAnalysis(Library& library, const ClipInfo& info, const Skeleton& s
   }
 }
 
-json ClipAnalysisJson(Library& library, const ClipInfo& info, const Skeleton& skeleton) {
-  auto analysis = library.GetClipAnalysis(info.id);
-  if (!analysis.ok()) return {{"error", analysis.status().message()}};
-  const ClipAnalysis& a = *analysis;
-  auto feet = library.FeetOf(skeleton);
-  json contacts = json::array();
-  for (const FootContact& c : a.contacts) {
-    contacts.push_back({{"foot", c.foot == Side::kLeft ? "L" : "R"},
-                        {"first_frame", c.first},
-                        {"last_frame", c.last},
-                        {"step", c.step}});
-  }
-  json segments = json::array();
-  for (size_t i = 0; i < a.cycles.size(); ++i) {
-    const GaitCycle& c = a.cycles[i];
-    segments.push_back({{"segment", i},
-                        {"foot", c.foot == Side::kLeft ? "L" : "R"},
-                        {"first_frame", c.first},
-                        {"last_frame", c.last},
-                        {"gait_class", GaitClassName(c.gait)},
-                        {"speed", Number(c.facts.speed)},
-                        {"stride", Number(c.facts.stride)},
-                        {"cadence", Number(c.facts.cadence)},
-                        {"turn_rate_deg_per_s", Degrees(c.facts.turn_rate)},
-                        {"travel_heading_deg", Degrees(c.facts.travel_heading)},
-                        {"travel_direction_deg", Degrees(c.facts.travel_direction)},
-                        {"vertical_range", Number(c.facts.vertical_range)}});
-  }
-  const MotionFacts& f = a.facts;
-  return {{"version", a.version},
-          {"feet", feet.ok() ? FeetJson(skeleton, *feet) : json(feet.status().message())},
-          {"note", a.note},
-          {"gait_class", GaitClassName(a.gait)},
-          {"leg_length", Number(a.leg_length)},
-          {"ground_height", Number(a.ground_height)},
-          {"speed", Number(f.speed)},
-          {"speed_min", Number(a.speed_min)},
-          {"speed_max", Number(a.speed_max)},
-          {"stride", Number(f.stride)},
-          {"cadence", Number(f.cadence)},
-          {"step_count", a.step_count},
-          {"turn_angle_deg", Degrees(a.turn_angle)},
-          {"turn_rate_deg_per_s", Degrees(f.turn_rate)},
-          {"travel_heading_deg", Degrees(f.travel_heading)},
-          {"travel_direction_deg", Degrees(f.travel_direction)},
-          {"facing_start_deg", Degrees(a.facing_start)},
-          {"facing_end_deg", Degrees(a.facing_end)},
-          {"vertical_range", Number(f.vertical_range)},
-          {"max_flight_seconds", a.max_flight_seconds},
-          {"contacts", std::move(contacts)},
-          {"segments", std::move(segments)}};
-}
-
 std::shared_ptr<AnalysisCommands> AddAnalysisCommands(CLI::App& app, CLI::App& bench,
                                                       const std::string& library, bool& json,
                                                       std::function<int()>& run) {
@@ -610,16 +537,16 @@ std::shared_ptr<AnalysisCommands> AddAnalysisCommands(CLI::App& app, CLI::App& b
   search->add_option("--cadence", s.cadence, std::string("steps/min: ") + number_help);
   search->add_option("--turn-rate-deg", s.turn_rate_deg,
                      std::string("deg/s, positive = left: ") + number_help);
-  search->add_option("--heading-deg", s.heading_deg,
+  search->add_option("--travel-heading-deg,--heading-deg", s.heading_deg,
                      "travel heading in the world, deg (atan2(x, z)): a number ranks; FROM..TO "
-                     "filters an arc counter-clockwise");
+                     "filters an arc counter-clockwise (--heading-deg: the older name)");
   search->add_option("--travel-dir-deg", s.travel_dir_deg,
                      "travel relative to the facing, deg (0 forward, 90 left, 180 back): a "
                      "number ranks; FROM..TO filters an arc counter-clockwise");
   search->add_option("--duration", s.duration, std::string("s: ") + number_help);
   search->add_option("--weight", s.weights,
                      "FACT=W: weight of a ranking target (speed, stride, cadence, turn-rate, "
-                     "heading, travel-dir, duration; default 1)");
+                     "travel-heading, travel-dir, duration; default 1)");
   search->add_option("--text", s.text, "words in the clip's name or description");
   search->add_option("--level", s.level, "clips (default), segments (gait cycles) or all");
   search->add_option("--limit", s.limit, "at most this many results (default 10)")

@@ -5,7 +5,6 @@
 
 #include <functional>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -31,9 +30,9 @@ std::shared_ptr<AnalysisCommands> AddAnalysisCommands(CLI::App& app, CLI::App& b
 // uses it; kNotFound or kInvalidArgument (several records of that name) naming the target.
 Result<int64_t> FindSkeleton(Library& library, const std::string& target);
 
-// `show`'s gait and orientation lines for a clip (text), and the same as a JSON object.
+// `show`'s gait and orientation lines for a clip (text); its JSON is app/clip_views.h
+// ClipDetailJson's analysis and feet.
 void PrintClipAnalysis(Library& library, const ClipInfo& info, const Skeleton& skeleton);
-nlohmann::json ClipAnalysisJson(Library& library, const ClipInfo& info, const Skeleton& skeleton);
 
 // The flags of `query search`, as typed. Numeric flags take a number (a ranking target) or a
 // range LO..HI with either end optional (a filter), and may be given twice (one of each);
@@ -43,8 +42,9 @@ struct SearchFlags {
   std::vector<std::string> tags;          // --tag k=v or k
   std::vector<std::string> without_tags;  // --without-tag k=v or k
   std::vector<std::string> gaits;         // --gait, repeatable, commas allowed
-  std::vector<std::string> speed, stride, cadence, turn_rate_deg, heading_deg, travel_dir_deg,
-      duration;
+  std::vector<std::string> speed, stride, cadence, turn_rate_deg,
+      heading_deg,  // --travel-heading-deg (or --heading-deg)
+      travel_dir_deg, duration;
   std::vector<std::string> weights;  // --weight FACT=W
   std::string text;
   std::string level = "clips";

@@ -11,6 +11,8 @@
 #include <numbers>
 #include <optional>
 
+#include "api/cli/cli_support.h"
+#include "app/clip_views.h"
 #include "base/json_text.h"
 #include "importers/json_clip.h"
 
@@ -29,12 +31,6 @@ namespace {
 using nlohmann::json;
 
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
-
-int Fail(const std::string& message) {
-  std::fprintf(stderr, "motionkb: %s\n", message.c_str());
-  return 1;
-}
-int Fail(const Status& status) { return Fail(status.message()); }
 
 std::optional<double> ParseNumber(std::string_view text) {
   if (!text.empty() && text.front() == '+') text.remove_prefix(1);
@@ -71,19 +67,6 @@ Result<int64_t> FindSkeleton(Library& library, const std::string& target) {
   if (clip.status().code() != StatusCode::kNotFound) return clip.status();
   return Status::NotFound("no skeleton #" + std::string(digits) + " and no clip named '" + target +
                           "'");
-}
-
-json LimitsJson(const std::optional<JointLimits>& limits) {
-  if (!limits) return nullptr;
-  json min = json::array();
-  json max = json::array();
-  for (int i = 0; i < 3; ++i) {
-    min.push_back(static_cast<double>(limits->min[i]) * kDegPerRad);
-    max.push_back(static_cast<double>(limits->max[i]) * kDegPerRad);
-  }
-  return {{"order", std::string(EulerOrderName(limits->order))},
-          {"min_deg", std::move(min)},
-          {"max_deg", std::move(max)}};
 }
 
 void PrintLimits(const Skeleton& skeleton) {

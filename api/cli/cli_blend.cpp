@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
+#include "api/cli/cli_support.h"
 #include "app/clip_operations.h"
 #include "app/clip_output.h"
 #include "base/json_text.h"
@@ -52,19 +53,6 @@ namespace {
 using nlohmann::json;
 
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
-
-int Fail(const std::string& message) {
-  std::fprintf(stderr, "motionkb: %s\n", message.c_str());
-  return 1;
-}
-int Fail(const Status& status) { return Fail(status.message()); }
-
-Result<std::unique_ptr<Library>> OpenExisting(const std::string& path, bool read_only) {
-  OpenOptions options;
-  options.create_if_missing = false;
-  options.read_only = read_only;
-  return Library::Open(path, options);
-}
 
 json Vec(const glm::vec3& v) { return json::array({v.x, v.y, v.z}); }
 

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
+#include "api/cli/cli_support.h"
 #include "app/clip_operations.h"
 #include "app/clip_output.h"
 #include "app/json_views.h"
@@ -48,19 +49,6 @@ namespace {
 using nlohmann::json;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-
-int Fail(const std::string& message) {
-  std::fprintf(stderr, "motionkb: %s\n", message.c_str());
-  return 1;
-}
-int Fail(const Status& status) { return Fail(status.message()); }
-
-Result<std::unique_ptr<Library>> OpenExisting(const std::string& path, bool read_only) {
-  OpenOptions options;
-  options.create_if_missing = false;
-  options.read_only = read_only;
-  return Library::Open(path, options);
-}
 
 Result<TagFilter> ParseTag(const std::string& text) {
   const size_t eq = text.find('=');

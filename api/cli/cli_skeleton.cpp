@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include "api/cli/cli_analysis.h"
+#include "api/cli/cli_support.h"
+#include "app/clip_views.h"
 #include "base/json_text.h"
 #include "db/library.h"
 
@@ -20,27 +22,6 @@ namespace {
 
 using nlohmann::json;
 
-int Fail(const std::string& message) {
-  std::fprintf(stderr, "motionkb: %s\n", message.c_str());
-  return 1;
-}
-int Fail(const Status& status) { return Fail(status.message()); }
-
-Result<std::unique_ptr<Library>> OpenExisting(const std::string& path, bool read_only) {
-  OpenOptions options;
-  options.create_if_missing = false;
-  options.read_only = read_only;
-  return Library::Open(path, options);
-}
-
-json SkeletonJson(const SkeletonInfo& info) {
-  return {{"id", info.id},
-          {"name", info.name},
-          {"joints", info.joint_count},
-          {"unit_scale", info.unit_scale},
-          {"clips", info.clip_count}};
-}
-
 int CmdSkeletonLs(const std::string& library_path, bool as_json) {
   auto library = OpenExisting(library_path, true);
   if (!library.ok()) return Fail(library.status());
@@ -48,7 +29,7 @@ int CmdSkeletonLs(const std::string& library_path, bool as_json) {
   if (!skeletons.ok()) return Fail(skeletons.status());
   if (as_json) {
     json out = json::array();
-    for (const SkeletonInfo& info : *skeletons) out.push_back(SkeletonJson(info));
+    for (const SkeletonInfo& info : *skeletons) out.push_back(SkeletonSummaryJson(info));
     std::cout << JsonText(out, 2) << '\n';
     return 0;
   }
