@@ -761,6 +761,7 @@ int RunCli(int argc, char** argv, const std::vector<CommandGroup>& more) {
   BenchArgs bench_args;
   CLI::App* bench = AddBenchCommands(app, bench_args, run);
   std::vector<std::shared_ptr<void>> groups;
+  groups.reserve(more.size() + 5);
   for (const CommandGroup& add : more) groups.push_back(add(app, g.library, run));
   groups.push_back(AddAnalysisCommands(app, *bench, g.library, g.json, run));
   groups.push_back(AddAuthoringCommands(app, g.library, g.json, run));
