@@ -9,6 +9,7 @@ add_library(motionkb_api
   cli/cli_blend.cpp
   cli/cli_locomotion.cpp
   cli/cli_skeleton.cpp
+  cli/cli_support.cpp
   serve_cli.cpp
   # The HTTP service (motionkb serve). Its framework: the listener and request framing, roles,
   # problem details, the dispatcher, the readers of query parameters and bodies, answers.
@@ -24,7 +25,7 @@ add_library(motionkb_api
   service/responses.cpp
   service/routes.cpp
   service/server.cpp
-  service/service_views.cpp
+  service/resource_views.cpp
   # Its handlers, one file per resource.
   service/handlers_blend.cpp
   service/handlers_clips.cpp

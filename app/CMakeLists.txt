@@ -2,6 +2,8 @@
 # the JSON views of every object. Over query/, db/, importers/ and exporters/.
 add_library(motionkb_app
   clip_output.cpp
+  clip_show.cpp
+  clip_views.cpp
   fit_steps.cpp
   json_views.cpp
   library_export.cpp
@@ -15,4 +17,4 @@ add_library(motionkb_app
   synthesize_locomotion.cpp
 )
 target_link_libraries(motionkb_app PUBLIC motionkb_query motionkb_exporters motionkb_importers
-                      motionkb_db PRIVATE CLI11::CLI11)
+                      motionkb_db)

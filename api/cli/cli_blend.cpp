@@ -6,6 +6,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "api/cli/cli_support.h"
 #include "app/clip_output.h"
 #include "app/make_transition.h"
 #include "app/measure_quality.h"
@@ -44,19 +45,6 @@ struct BlendCommands {
 namespace {
 
 using nlohmann::json;
-
-int Fail(const std::string& message) {
-  std::fprintf(stderr, "motionkb: %s\n", message.c_str());
-  return 1;
-}
-int Fail(const Status& status) { return Fail(status.message()); }
-
-Result<std::unique_ptr<Library>> OpenExisting(const std::string& path, bool read_only) {
-  OpenOptions options;
-  options.create_if_missing = false;
-  options.read_only = read_only;
-  return Library::Open(path, options);
-}
 
 // "walk@12" into the clip name and the frame; kInvalidArgument naming `what` otherwise.
 Status ParseClipAtFrame(const std::string& what, const std::string& text, std::string* name,

@@ -5,6 +5,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "api/cli/cli_support.h"
 #include "app/clip_output.h"
 #include "app/fit_steps.h"
 #include "app/setting_spelling.h"
@@ -40,19 +41,6 @@ struct LocomotionCommands {
 namespace {
 
 using nlohmann::json;
-
-int Fail(const std::string& message) {
-  std::fprintf(stderr, "motionkb: %s\n", message.c_str());
-  return 1;
-}
-int Fail(const Status& status) { return Fail(status.message()); }
-
-Result<std::unique_ptr<Library>> OpenExisting(const std::string& path, bool read_only) {
-  OpenOptions options;
-  options.create_if_missing = false;
-  options.read_only = read_only;
-  return Library::Open(path, options);
-}
 
 Result<TagFilter> ParseTag(const std::string& text) {
   const size_t eq = text.find('=');

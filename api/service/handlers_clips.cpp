@@ -7,9 +7,11 @@
 #include "api/service/clip_limits.h"
 #include "api/service/request_bodies.h"
 #include "api/service/request_params.h"
+#include "api/service/resource_views.h"
 #include "api/service/responses.h"
 #include "api/service/server_internal.h"
-#include "api/service/service_views.h"
+#include "app/clip_show.h"
+#include "app/clip_views.h"
 #include "app/json_views.h"
 
 namespace motionkb {
@@ -55,15 +57,11 @@ Problem Service::Impl::GetClip(Call& call) {
   auto revision = snapshot->CurrentRevision(info->id);
   if (!revision.ok()) return FromStatus(revision.status());
   if (NotModified(call, ClipETag(info->id, *revision))) return {};
-  json out = ClipJson(*info, *revision);
-  auto analysis = snapshot->GetClipAnalysis(info->id);
-  if (analysis.ok()) {
-    out["analysis"] = AnalysisJson(*analysis);
-  } else if (analysis.status().code() == StatusCode::kNotFound) {
-    out["analysis"] = nullptr;
-  } else {
-    return FromStatus(analysis.status());
-  }
+  // One view of a clip for both shells (app/clip_show.h): `show --json` answers the same.
+  auto detail = ShowClip(*snapshot, {.clip = "#" + std::to_string(info->id)});
+  if (!detail.ok()) return FromStatus(detail.status());
+  json out = ClipDetailJson(*detail);
+  AddClipResourceFields(detail->info, detail->revision, out);
   SendJson(call.res, out);
   return {};
 }
@@ -121,7 +119,7 @@ Problem Service::Impl::PostClip(Call& call) {
   if (Problem p = CommitAndReload(*transaction)) return p;
   call.res.set_header("Location", "/v1/clips/" + std::to_string(*id));
   call.res.set_header("ETag", ClipETag(*id, 1));
-  json answer = ClipJson(*info, 1);
+  json answer = ClipResourceJson(*info, 1);
   answer["limits"] = std::move(limits);
   SendJson(call.res, answer, 201);
   return {};
@@ -178,7 +176,7 @@ Problem Service::Impl::PutClip(Call& call) {
   if (!after.ok()) return FromStatus(after.status());
   if (Problem p = CommitAndReload(*transaction)) return p;
   call.res.set_header("ETag", ClipETag(info->id, *next));
-  json answer = ClipJson(*after, *next);
+  json answer = ClipResourceJson(*after, *next);
   answer["limits"] = std::move(limits);
   SendJson(call.res, answer);
   return {};

@@ -6,9 +6,10 @@
 
 #include "api/service/request_bodies.h"
 #include "api/service/request_params.h"
+#include "api/service/resource_views.h"
 #include "api/service/responses.h"
 #include "api/service/server_internal.h"
-#include "api/service/service_views.h"
+#include "app/clip_views.h"
 #include "app/library_export.h"
 #include "base/json_text.h"
 #include "db/frame_blob.h"

@@ -7,9 +7,10 @@
 #include <optional>
 
 #include "api/service/request_params.h"
+#include "api/service/resource_views.h"
 #include "api/service/responses.h"
 #include "api/service/server_internal.h"
-#include "api/service/service_views.h"
+#include "app/clip_views.h"
 #include "app/json_views.h"
 #include "base/angles.h"
 #include "motion/euler.h"

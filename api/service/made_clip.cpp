@@ -4,8 +4,8 @@
 #include <mutex>
 #include <utility>
 
+#include "api/service/resource_views.h"
 #include "api/service/responses.h"
-#include "api/service/service_views.h"
 #include "app/clip_output.h"
 
 namespace motionkb {
@@ -63,7 +63,7 @@ Problem AnswerMadeClip(Service::Impl& impl, Service::Impl::Call& call,
     auto info = impl.writer_->GetClipInfo(*id);
     lock.unlock();
     facts["clip_id"] = *id;
-    if (info.ok()) facts["saved"] = ClipJson(*info, 1);
+    if (info.ok()) facts["saved"] = ClipResourceJson(*info, 1);
     if (!reloaded.ok()) {
       std::fprintf(stderr, "motionkb: clip #%lld saved, but the search index did not reload: %s\n",
                    static_cast<long long>(*id), reloaded.message().c_str());

@@ -1,6 +1,6 @@
 #pragma once
-// The JSON views the service still writes itself (a clip, a skeleton, facts, analysis, poses),
-// kept verbatim in this one file while app/json_views takes them over for both shells.
+// What only the service writes on top of app/'s views (app/clip_views.h): a clip's ETag and
+// links, and a sampled pose.
 
 #include <cstdint>
 #include <glm/glm.hpp>
@@ -9,19 +9,18 @@
 #include <vector>
 
 #include "db/library.h"
-#include "motion/clip_analysis.h"
 #include "motion/forward_kinematics.h"
 #include "motion/skeleton.h"
 #include "query/pose.h"
 
 namespace motionkb {
 
-nlohmann::json ClipJson(const ClipInfo& info, int64_t revision);
-nlohmann::json SkeletonJson(const Skeleton& skeleton, int64_t clip_count);
-nlohmann::json FactValue(float value, bool angle = false);
-// Facts with angles in degrees (*_deg), unmeasured ones null.
-nlohmann::json FactsJson(const MotionFacts& f);
-nlohmann::json AnalysisJson(const ClipAnalysis& a);
+// Adds `etag` and `links` (self, frames, revisions, export, skeleton) to a view of the clip
+// `info` at `revision` (app/clip_views.h ClipJson or ClipDetailJson).
+void AddClipResourceFields(const ClipInfo& info, int64_t revision, nlohmann::json& view);
+
+// app/clip_views.h ClipJson with the service's etag and links.
+nlohmann::json ClipResourceJson(const ClipInfo& info, int64_t revision);
 
 // Buffers for one pose of `joints` joints.
 struct PoseBuffers {
@@ -36,6 +35,5 @@ struct PoseBuffers {
 // A pose as JSON: root_position, rotations [J][4] ([x, y, z, w]) and, with `world`, each
 // joint's world position [J][3] (translations[0] must hold the root position).
 nlohmann::json PoseJson(const Skeleton& skeleton, PoseBuffers& pose, bool world);
-nlohmann::json JointNamesJson(const Skeleton& skeleton);
 
 }  // namespace motionkb
