@@ -137,7 +137,7 @@ motionkb_test(locomotion_tests
   step_control_test.cpp
   synthesis_test.cpp
 )
-target_link_libraries(locomotion_tests PRIVATE motionkb_api)
+target_link_libraries(locomotion_tests PRIVATE motionkb_test_variants motionkb_api)
 
 # JSON clip interchange: the reader and writer, its JSON Schema checked by ajv (tests/js), and
 # `import`/`export` of .json, `import --limits` and `limits` through the real binary.
