@@ -12,9 +12,9 @@
 
 #include "db/library.h"
 #include "exporters/bvh_writer.h"
+#include "exporters/csv_writer.h"
 #include "exporters/gltf_writer.h"
-#include "importers/csv_table.h"
-#include "importers/json_clip.h"
+#include "exporters/json_clip_writer.h"
 
 namespace motionkb {
 

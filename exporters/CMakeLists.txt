@@ -1,9 +1,11 @@
-# exporters: motion files out (BVH, glTF/GLB) and the meshes they carry (the mannequin, skinned
+# exporters: motion files out (BVH, glTF/GLB, CSV tables, JSON clips) and the meshes they carry (the mannequin, skinned
 # OBJ/OFF/PLY/STL bodies). Depends on importers/ for the formats' shared vocabulary.
 add_library(motionkb_exporters
   body_mesh.cpp
   bvh_writer.cpp
+  csv_writer.cpp
   gltf_writer.cpp
+  json_clip_writer.cpp
   mannequin.cpp
   mesh_skinning.cpp
 )

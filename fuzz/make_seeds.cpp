@@ -8,10 +8,11 @@
 #include <fstream>
 #include <string>
 
+#include "exporters/csv_writer.h"
 #include "exporters/gltf_writer.h"
+#include "exporters/json_clip_writer.h"
 #include "importers/bvh_reader.h"
 #include "importers/csv_table.h"
-#include "importers/json_clip.h"
 
 namespace {
 

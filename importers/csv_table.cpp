@@ -3,7 +3,6 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <unordered_map>
 
 #include "base/content_hash.h"
@@ -12,40 +11,6 @@ namespace motionkb {
 namespace {
 
 namespace fs = std::filesystem;
-
-constexpr double kRadiansToDegrees = 180.0 / 3.14159265358979323846;
-constexpr char kAxisNames[3] = {'x', 'y', 'z'};
-
-void AppendFloat(std::string& out, float value) {
-  if (value == 0.0f) value = 0.0f;  // no "-0"
-  char buffer[32];
-  auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
-  out.append(buffer, end);
-}
-
-void AppendDouble(std::string& out, double value) {
-  char buffer[32];
-  auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
-  out.append(buffer, end);
-}
-
-// RFC 4180: quote a field holding a comma, quote, CR or LF, doubling its quotes.
-void AppendField(std::string& out, std::string_view field) {
-  if (field.find_first_of(",\"\r\n") == std::string_view::npos) {
-    out += field;
-    return;
-  }
-  out += '"';
-  for (char c : field) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  out += '"';
-}
-
-std::string RotationColumn(EulerOrder order, int i) {
-  return std::string("r") + kAxisNames[EulerAxis(order, i)] + "_deg";
-}
 
 // Splits CSV records (RFC 4180 quoting, LF or CRLF line ends) and counts lines.
 class CsvCursor {
@@ -248,76 +213,176 @@ Status ParseFrame(const std::string& field, const CsvCursor& cursor, int64_t* ou
   return Status::Ok();
 }
 
+// The clip a table's rows build, frame by frame, with the checks that span rows: frames
+// numbered from 0 without gaps, every frame listing the joints frame 0 lists, once each.
+class ClipBuilder {
+ public:
+  ClipBuilder(const Skeleton& skeleton, const Header& header, const CsvCursor& cursor, Clip& clip)
+      : skeleton_(skeleton),
+        header_(header),
+        cursor_(cursor),
+        clip_(clip),
+        joints_(skeleton.joint_count()),
+        listed_(joints_, false),
+        frame_listed_(joints_, false) {
+    clip_.joint_count = joints_;
+  }
+
+  // A long row: one joint of `frame` (which starts when it is new).
+  Status LongRow(const std::vector<std::string>& fields, int64_t frame, double time) {
+    if (frame != current_) MOTIONKB_RETURN_IF_ERROR(StartFrame(frame, time));
+    const int j = skeleton_.FindJoint(fields[2]);
+    if (j < 0) {
+      return cursor_.Error("joint '" + fields[2] + "' is not in skeleton '" + skeleton_.name + "'");
+    }
+    if (frame_listed_[j]) {
+      return cursor_.Error("frame " + std::to_string(frame) + " has two rows for joint '" +
+                           fields[2] + "'");
+    }
+    List(j, frame);
+    MOTIONKB_RETURN_IF_ERROR(SetAngles(j, &fields[3]));
+    const bool empty = fields[6].empty() && fields[7].empty() && fields[8].empty();
+    if (j == 0 && empty) return cursor_.Error("the root joint's row needs tx_m, ty_m and tz_m");
+    if (!empty) MOTIONKB_RETURN_IF_ERROR(SetTranslation(j, &fields[6]));
+    return Status::Ok();
+  }
+
+  // A wide row: every listed joint of `frame`; wide_joint[w] is header.wide[w]'s joint.
+  Status WideRow(const std::vector<std::string>& fields, int64_t frame, double time,
+                 const std::vector<int>& wide_joint) {
+    MOTIONKB_RETURN_IF_ERROR(StartFrame(frame, time));
+    for (size_t w = 0; w < header_.wide.size(); ++w) {
+      const int j = wide_joint[w];
+      List(j, frame);
+      MOTIONKB_RETURN_IF_ERROR(SetAngles(j, &fields[header_.wide[w].rotation]));
+      if (header_.wide[w].translation >= 0) {
+        MOTIONKB_RETURN_IF_ERROR(SetTranslation(j, &fields[header_.wide[w].translation]));
+      }
+    }
+    return Status::Ok();
+  }
+
+  // After the last row: some frame was read, and the last lists frame 0's joints.
+  Status Finish(std::string_view label) {
+    if (current_ < 0) {
+      return Status::InvalidArgument(std::string(label) + ": the table has no rows");
+    }
+    for (int j = 0; j < joints_; ++j) {
+      if (frame_listed_[j] != listed_[j]) {
+        return Status::InvalidArgument(std::string(label) + ": the last frame " +
+                                       (listed_[j] ? "has no row" : "has a row") + " for joint '" +
+                                       skeleton_.joints[j].name + "' unlike frame 0");
+      }
+    }
+    return Status::Ok();
+  }
+
+  const std::vector<double>& times() const { return times_; }
+  // The local translations of non-root joints, when any row gave one (else empty: the clip
+  // then has no translations).
+  std::vector<glm::vec3> TakeTranslations() {
+    return any_translation_ ? std::move(joint_translations_) : std::vector<glm::vec3>{};
+  }
+
+ private:
+  void List(int j, int64_t frame) {
+    frame_listed_[j] = true;
+    if (frame == 0) listed_[j] = true;
+  }
+
+  Status StartFrame(int64_t frame, double time) {
+    if (frame != current_ + 1) {
+      return cursor_.Error("expected frame " + std::to_string(current_ + 1) + ", found frame " +
+                           std::to_string(frame) + " (frames are numbered from 0 without gaps)");
+    }
+    if (current_ >= 0) {
+      for (int j = 0; j < joints_; ++j) {
+        if (frame_listed_[j] != listed_[j]) {
+          return cursor_.Error("frame " + std::to_string(current_) +
+                               (listed_[j] ? " has no row" : " has a row") + " for joint '" +
+                               skeleton_.joints[j].name + "' unlike frame 0");
+        }
+      }
+    }
+    current_ = frame;
+    times_.push_back(time);
+    clip_.root_positions.push_back(skeleton_.joints[0].offset);
+    clip_.rotations.insert(clip_.rotations.end(), joints_, glm::quat(1.0f, 0.0f, 0.0f, 0.0f));
+    joint_translations_.resize(clip_.rotations.size());
+    for (int j = 1; j < joints_; ++j) {
+      joint_translations_[static_cast<size_t>(frame) * joints_ + j] = skeleton_.joints[j].offset;
+    }
+    std::fill(frame_listed_.begin(), frame_listed_.end(), false);
+    return Status::Ok();
+  }
+
+  Status SetAngles(int j, const std::string* f) {
+    glm::vec3 angles;
+    for (int i = 0; i < 3; ++i) {
+      double degrees = 0.0;
+      MOTIONKB_RETURN_IF_ERROR(ParseNumber(f[i], "an angle in degrees", cursor_, &degrees));
+      angles[i] = static_cast<float>(degrees / kCsvDegreesPerRadian);
+    }
+    clip_.rotations[static_cast<size_t>(current_) * joints_ + j] =
+        glm::normalize(QuatFromEuler(header_.order, angles));
+    return Status::Ok();
+  }
+
+  Status SetTranslation(int j, const std::string* f) {
+    glm::vec3 t;
+    for (int a = 0; a < 3; ++a) {
+      double metres = 0.0;
+      MOTIONKB_RETURN_IF_ERROR(ParseNumber(f[a], "a position in metres", cursor_, &metres));
+      t[a] = static_cast<float>(metres);
+    }
+    if (j == 0) {
+      clip_.root_positions[current_] = t;
+    } else {
+      joint_translations_[static_cast<size_t>(current_) * joints_ + j] = t;
+      any_translation_ = true;
+    }
+    return Status::Ok();
+  }
+
+  const Skeleton& skeleton_;
+  const Header& header_;
+  const CsvCursor& cursor_;
+  Clip& clip_;
+  const int joints_;
+  std::vector<double> times_;
+  std::vector<bool> listed_;                   // in the first frame
+  std::vector<bool> frame_listed_;             // in the current frame
+  std::vector<glm::vec3> joint_translations_;  // [frame * joints + joint], when any
+  bool any_translation_ = false;
+  int64_t current_ = -1;
+};
+
+// The frame rate: given, or from the time column, which must then be uniform (30 for one
+// frame).
+Result<double> FrameRate(const std::vector<double>& times, double given, std::string_view label) {
+  const int frames = static_cast<int>(times.size());
+  if (given > 0.0) return given;
+  if (frames <= 1) return 30.0;
+  const double span = times.back() - times.front();
+  if (!(span > 0.0)) {
+    return Status::InvalidArgument(std::string(label) + ": the time column does not increase");
+  }
+  const double fps = (frames - 1) / span;
+  for (int f = 0; f < frames; ++f) {
+    if (std::abs(times[f] - times.front() - f / fps) > 0.25 / fps) {
+      return Status::InvalidArgument(std::string(label) + ": frame " + std::to_string(f) +
+                                     " is at " + std::to_string(times[f]) +
+                                     " s; the time column must step evenly");
+    }
+  }
+  return fps;
+}
+
 }  // namespace
 
-Status WriteCsvTable(const Skeleton& skeleton, const Clip& clip, const CsvExportOptions& options,
-                     std::string& out) {
-  MOTIONKB_RETURN_IF_ERROR(clip.Validate(skeleton));
-  const int joints = skeleton.joint_count();
-  const bool translations = clip.has_translations();
-  out.clear();
-  out += "frame,time";
-  if (options.layout == CsvLayout::kLong) {
-    out += ",joint";
-    for (int i = 0; i < 3; ++i) out += "," + RotationColumn(options.order, i);
-    out += ",tx_m,ty_m,tz_m\n";
-  } else {
-    for (int j = 0; j < joints; ++j) {
-      const std::string& name = skeleton.joints[j].name;
-      if (j == 0 || translations) {
-        for (const char* t : {".tx_m", ".ty_m", ".tz_m"}) {
-          out += ',';
-          AppendField(out, name + t);
-        }
-      }
-      for (int i = 0; i < 3; ++i) {
-        out += ',';
-        AppendField(out, name + "." + RotationColumn(options.order, i));
-      }
-    }
-    out += '\n';
-  }
-  auto append_angles = [&](int f, int j) {
-    const glm::vec3 angles =
-        EulerFromQuat(options.order, clip.rotations[static_cast<size_t>(f) * joints + j]);
-    for (int i = 0; i < 3; ++i) {
-      out += ',';
-      AppendFloat(out, static_cast<float>(angles[i] * kRadiansToDegrees));
-    }
-  };
-  auto append_translation = [&](int f, int j) {
-    const glm::vec3 t = clip.LocalTranslation(skeleton, f, j);
-    for (int a = 0; a < 3; ++a) {
-      out += ',';
-      AppendFloat(out, t[a]);
-    }
-  };
-  for (int f = 0; f < clip.frame_count(); ++f) {
-    std::string prefix = std::to_string(f) + ",";
-    AppendDouble(prefix, f / clip.fps);
-    if (options.layout == CsvLayout::kLong) {
-      for (int j = 0; j < joints; ++j) {
-        out += prefix;
-        out += ',';
-        AppendField(out, skeleton.joints[j].name);
-        append_angles(f, j);
-        if (j == 0 || translations) {
-          append_translation(f, j);
-        } else {
-          out += ",,,";
-        }
-        out += '\n';
-      }
-    } else {
-      out += prefix;
-      for (int j = 0; j < joints; ++j) {
-        if (j == 0 || translations) append_translation(f, j);
-        append_angles(f, j);
-      }
-      out += '\n';
-    }
-  }
-  return Status::Ok();
+std::string CsvRotationColumn(EulerOrder order, int i) {
+  static constexpr char kAxisNames[3] = {'x', 'y', 'z'};
+  return std::string("r") + kAxisNames[EulerAxis(order, i)] + "_deg";
 }
 
 Result<std::vector<std::string>> CsvJointNames(std::string_view text, std::string_view label) {
@@ -361,9 +426,8 @@ Result<ImportedMotion> ParseCsvTable(std::string_view text, std::string_view lab
   auto parsed_header = ParseHeader(fields, cursor);
   if (!parsed_header.ok()) return parsed_header.status();
   const Header& header = *parsed_header;
-  const int joints = skeleton.joint_count();
 
-  // Per joint: listed in the table, and with translations (non-root).
+  // The skeleton joint of each wide column group.
   std::vector<int> wide_joint(header.wide.size(), -1);
   for (size_t w = 0; w < header.wide.size(); ++w) {
     wide_joint[w] = skeleton.FindJoint(header.wide[w].name);
@@ -376,67 +440,8 @@ Result<ImportedMotion> ParseCsvTable(std::string_view text, std::string_view lab
   ImportedMotion motion;
   motion.skeleton = skeleton;
   Clip& clip = motion.clip;
-  clip.joint_count = joints;
-  std::vector<double> times;
-  std::vector<bool> listed(joints, false);        // in the first frame
-  std::vector<bool> frame_listed(joints, false);  // in the current frame
-  std::vector<glm::vec3> joint_translations;      // [frame * joints + joint], when any
-  bool any_translation = false;
+  ClipBuilder builder(skeleton, header, cursor, clip);
   int64_t rows = 0;
-  int64_t current = -1;
-
-  auto start_frame = [&](int64_t frame, double time) -> Status {
-    if (frame != current + 1) {
-      return cursor.Error("expected frame " + std::to_string(current + 1) + ", found frame " +
-                          std::to_string(frame) + " (frames are numbered from 0 without gaps)");
-    }
-    if (current >= 0) {
-      for (int j = 0; j < joints; ++j) {
-        if (frame_listed[j] != listed[j]) {
-          return cursor.Error("frame " + std::to_string(current) +
-                              (listed[j] ? " has no row" : " has a row") + " for joint '" +
-                              skeleton.joints[j].name + "' unlike frame 0");
-        }
-      }
-    }
-    current = frame;
-    times.push_back(time);
-    clip.root_positions.push_back(skeleton.joints[0].offset);
-    clip.rotations.insert(clip.rotations.end(), joints, glm::quat(1.0f, 0.0f, 0.0f, 0.0f));
-    joint_translations.resize(clip.rotations.size());
-    for (int j = 1; j < joints; ++j) {
-      joint_translations[static_cast<size_t>(frame) * joints + j] = skeleton.joints[j].offset;
-    }
-    std::fill(frame_listed.begin(), frame_listed.end(), false);
-    return Status::Ok();
-  };
-  auto set_angles = [&](int j, const std::string* f) -> Status {
-    glm::vec3 angles;
-    for (int i = 0; i < 3; ++i) {
-      double degrees = 0.0;
-      MOTIONKB_RETURN_IF_ERROR(ParseNumber(f[i], "an angle in degrees", cursor, &degrees));
-      angles[i] = static_cast<float>(degrees / kRadiansToDegrees);
-    }
-    clip.rotations[static_cast<size_t>(current) * joints + j] =
-        glm::normalize(QuatFromEuler(header.order, angles));
-    return Status::Ok();
-  };
-  auto set_translation = [&](int j, const std::string* f) -> Status {
-    glm::vec3 t;
-    for (int a = 0; a < 3; ++a) {
-      double metres = 0.0;
-      MOTIONKB_RETURN_IF_ERROR(ParseNumber(f[a], "a position in metres", cursor, &metres));
-      t[a] = static_cast<float>(metres);
-    }
-    if (j == 0) {
-      clip.root_positions[current] = t;
-    } else {
-      joint_translations[static_cast<size_t>(current) * joints + j] = t;
-      any_translation = true;
-    }
-    return Status::Ok();
-  };
-
   while (true) {
     MOTIONKB_RETURN_IF_ERROR(cursor.Next(fields, &got));
     if (!got) break;
@@ -451,63 +456,15 @@ Result<ImportedMotion> ParseCsvTable(std::string_view text, std::string_view lab
     double time = 0.0;
     MOTIONKB_RETURN_IF_ERROR(ParseFrame(fields[0], cursor, &frame));
     MOTIONKB_RETURN_IF_ERROR(ParseNumber(fields[1], "a time in seconds", cursor, &time));
-    if (header.layout == CsvLayout::kLong) {
-      if (frame != current) MOTIONKB_RETURN_IF_ERROR(start_frame(frame, time));
-      const int j = skeleton.FindJoint(fields[2]);
-      if (j < 0) {
-        return cursor.Error("joint '" + fields[2] + "' is not in skeleton '" + skeleton.name + "'");
-      }
-      if (frame_listed[j]) {
-        return cursor.Error("frame " + std::to_string(frame) + " has two rows for joint '" +
-                            fields[2] + "'");
-      }
-      frame_listed[j] = true;
-      if (frame == 0) listed[j] = true;
-      MOTIONKB_RETURN_IF_ERROR(set_angles(j, &fields[3]));
-      const bool empty = fields[6].empty() && fields[7].empty() && fields[8].empty();
-      if (j == 0 && empty) return cursor.Error("the root joint's row needs tx_m, ty_m and tz_m");
-      if (!empty) MOTIONKB_RETURN_IF_ERROR(set_translation(j, &fields[6]));
-    } else {
-      MOTIONKB_RETURN_IF_ERROR(start_frame(frame, time));
-      for (size_t w = 0; w < header.wide.size(); ++w) {
-        const int j = wide_joint[w];
-        frame_listed[j] = true;
-        if (frame == 0) listed[j] = true;
-        MOTIONKB_RETURN_IF_ERROR(set_angles(j, &fields[header.wide[w].rotation]));
-        if (header.wide[w].translation >= 0) {
-          MOTIONKB_RETURN_IF_ERROR(set_translation(j, &fields[header.wide[w].translation]));
-        }
-      }
-    }
+    MOTIONKB_RETURN_IF_ERROR(header.layout == CsvLayout::kLong
+                                 ? builder.LongRow(fields, frame, time)
+                                 : builder.WideRow(fields, frame, time, wide_joint));
   }
-  if (current < 0) return Status::InvalidArgument(std::string(label) + ": the table has no rows");
-  for (int j = 0; j < joints; ++j) {
-    if (frame_listed[j] != listed[j]) {
-      return Status::InvalidArgument(std::string(label) + ": the last frame " +
-                                     (listed[j] ? "has no row" : "has a row") + " for joint '" +
-                                     skeleton.joints[j].name + "' unlike frame 0");
-    }
-  }
+  MOTIONKB_RETURN_IF_ERROR(builder.Finish(label));
   const int frames = clip.frame_count();
-  // The frame rate: given, or from the time column, which must then be uniform.
-  if (options.fps > 0.0) {
-    clip.fps = options.fps;
-  } else if (frames > 1) {
-    const double span = times.back() - times.front();
-    if (!(span > 0.0)) {
-      return Status::InvalidArgument(std::string(label) + ": the time column does not increase");
-    }
-    clip.fps = (frames - 1) / span;
-    for (int f = 0; f < frames; ++f) {
-      if (std::abs(times[f] - times.front() - f / clip.fps) > 0.25 / clip.fps) {
-        return Status::InvalidArgument(std::string(label) + ": frame " + std::to_string(f) +
-                                       " is at " + std::to_string(times[f]) +
-                                       " s; the time column must step evenly");
-      }
-    }
-  } else {
-    clip.fps = 30.0;
-  }
+  auto fps = FrameRate(builder.times(), options.fps, label);
+  if (!fps.ok()) return fps.status();
+  clip.fps = *fps;
   if (Status s = options.limits.CheckFps(clip.fps, std::string(label) + ": the time column");
       !s.ok()) {
     return s;
@@ -515,7 +472,7 @@ Result<ImportedMotion> ParseCsvTable(std::string_view text, std::string_view lab
   if (Status s = options.limits.CheckFrames(frames, skeleton.joint_count(), label); !s.ok()) {
     return s;
   }
-  if (any_translation) clip.translations = std::move(joint_translations);
+  clip.translations = builder.TakeTranslations();
   const fs::path file(std::string{label});
   clip.name = file.stem().string();
   clip.source_file = file.filename().string();

@@ -1,5 +1,6 @@
 #pragma once
-// Joint-angle tables: a clip as CSV and back (the format is in docs/csv.md).
+// Joint-angle tables: reading a clip from CSV (the format is in docs/csv.md), and the vocabulary
+// exporters/csv_writer.h writes the same tables with.
 //
 // Long layout (the default), one row per joint per frame, joints in skeleton order:
 //   frame,time,joint,rz_deg,rx_deg,ry_deg,tx_m,ty_m,tz_m
@@ -26,13 +27,12 @@ namespace motionkb {
 
 enum class CsvLayout { kLong, kWide };
 
-struct CsvExportOptions {
-  EulerOrder order = EulerOrder::kZXY;
-  CsvLayout layout = CsvLayout::kLong;
-};
+// Degrees per radian of the angle columns: one constant both ways, so a table written from a
+// clip reads back as the same floats.
+inline constexpr double kCsvDegreesPerRadian = 180.0 / 3.14159265358979323846;
 
-Status WriteCsvTable(const Skeleton& skeleton, const Clip& clip, const CsvExportOptions& options,
-                     std::string& out);
+// The name of the `i`th rotation column (0..2) of `order`: "rz_deg" for i = 0 of ZXY.
+std::string CsvRotationColumn(EulerOrder order, int i);
 
 struct CsvImportOptions {
   double fps = 0.0;  // 0: from the time column (30 for a one-frame table)

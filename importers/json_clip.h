@@ -1,14 +1,14 @@
 #pragma once
 // The JSON clip interchange format (docs/json-clip.md, schema docs/json-clip.schema.json): one
 // clip per document ("motionkb-clip"), dense frames or keyframes, with an inline skeleton or a
-// reference to one; and skeleton documents ("motionkb-skeleton") with joint limits. Both ways.
-// This layer knows no library: the caller resolves skeleton references (SkeletonResolver).
+// reference to one; and skeleton documents ("motionkb-skeleton") with joint limits. This file
+// reads them; exporters/json_clip_writer.h writes them, with the vocabulary below. This layer
+// knows no library: the caller resolves skeleton references (SkeletonResolver).
 //
 // Errors name the file and the field by its JSON path ("walk.json: keys.joints.LeftLeg.keys[3]
 // .t: expected a number, found a string"); a syntax error names the file, line and column.
-// Floats are written with the shortest text that reads back as the same float.
-
 #include <functional>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -20,6 +20,14 @@
 #include "motion/skeleton.h"
 
 namespace motionkb {
+
+// The vocabulary reader and writer share: the documents' "format" values, the one "version"
+// this build reads and writes, and the degrees-per-radian factor of every *_deg field (one
+// constant both ways, so that a written angle reads back as the same float).
+inline constexpr std::string_view kJsonClipFormat = "motionkb-clip";
+inline constexpr std::string_view kJsonSkeletonFormat = "motionkb-skeleton";
+inline constexpr int kJsonFormatVersion = 1;
+inline constexpr double kJsonDegreesPerRadian = 180.0 / std::numbers::pi;
 
 // The skeleton a reference string names ("#12", "humanoid.skeleton.json" beside the clip, a
 // stored skeleton's name), or an error saying why not. The api layer provides it.
@@ -54,19 +62,5 @@ Result<Skeleton> ReadJsonSkeletonFile(const std::string& path);
 
 // True when the document's "format" field is "motionkb-skeleton" (a cheap sniff, no checks).
 bool IsJsonSkeletonDocument(std::string_view text);
-
-struct JsonExportOptions {
-  // "" writes the skeleton inline; otherwise this reference is written in its place.
-  std::string skeleton_reference{};
-};
-
-// The dense form of `clip` (frames of `skeleton`).
-Status WriteJsonClip(const Skeleton& skeleton, const Clip& clip, const JsonExportOptions& options,
-                     std::string& out);
-// The keyframe form of `keys` (tracks of `skeleton`'s joints; empty tracks are left out).
-Status WriteJsonKeyframeClip(const Skeleton& skeleton, const KeyframeClip& keys,
-                             const JsonExportOptions& options, std::string& out);
-// A skeleton document.
-Status WriteJsonSkeleton(const Skeleton& skeleton, std::string& out);
 
 }  // namespace motionkb

@@ -7,6 +7,7 @@
 
 #include "app/library_import.h"
 #include "db/library.h"
+#include "exporters/csv_writer.h"
 #include "tests/gltf_test_fixtures.h"
 #include "tests/test_support.h"
 

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "exporters/json_clip_writer.h"
 #include "tests/synthetic_gait.h"
 #include "tests/test_support.h"
 

@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "exporters/json_clip_writer.h"
 #include "importers/bvh_reader.h"
 #include "importers/json_clip.h"
 #include "tests/synthetic_gait.h"
