@@ -2,24 +2,25 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
+#include "base/angles.h"
+#include "db/fact_columns.h"
 #include "db/library.h"
 
 namespace motionkb {
 namespace {
 
-constexpr float kDeg = static_cast<float>(std::numbers::pi / 180.0);
+constexpr auto kDegF = static_cast<float>(kDeg);
 
 // The smallest spread ranking divides by, per fact (see docs/search.md).
 constexpr std::array<float, kFactCount> kSpreadFloor = {
-    0.05f,        // speed, m/s
-    0.05f,        // stride, m
-    2.0f,         // cadence, steps/min
-    1.0f * kDeg,  // turn rate, rad/s
-    5.0f * kDeg,  // travel heading
-    5.0f * kDeg,  // travel direction
-    0.1f,         // duration, s
+    0.05f,         // speed, m/s
+    0.05f,         // stride, m
+    2.0f,          // cadence, steps/min
+    1.0f * kDegF,  // turn rate, rad/s
+    5.0f * kDegF,  // travel heading
+    5.0f * kDegF,  // travel direction
+    0.1f,          // duration, s
 };
 
 float Spread(std::span<const float> values, bool angle, float floor) {
@@ -39,7 +40,7 @@ float Spread(std::span<const float> values, bool angle, float floor) {
   double spread;
   if (angle) {
     const double r = std::clamp(std::hypot(a, b) / n, 1e-9, 1.0);
-    spread = std::min(std::sqrt(-2.0 * std::log(r)), std::numbers::pi);
+    spread = std::min(std::sqrt(-2.0 * std::log(r)), kPi);
   } else {
     const double mean = a / n;
     spread = std::sqrt(std::max(0.0, b / n - mean * mean));
@@ -55,10 +56,6 @@ void SetFacts(std::array<float, kFactCount>& out, const MotionFacts& f, double d
          f.travel_heading,
          f.travel_direction,
          static_cast<float>(duration)};
-}
-
-float Column(const sqlite::Statement& row, int col) {
-  return row.ColumnIsNull(col) ? kNoFact : static_cast<float>(row.ColumnDouble(col));
 }
 
 GaitClass GaitOrUnknown(const std::string& text) {
@@ -258,6 +255,7 @@ Result<ClipIndex> ClipIndex::Load(Library& library) {
   std::unordered_map<int64_t, size_t> by_id;
   auto rows = db.Prepare(
       "SELECT c.id, c.name, g.path, c.frame_count, c.fps, a.clip_id IS NOT NULL, a.gait_class, "
+      // kFactColumns, of the analysis row
       "a.speed, a.stride, a.cadence, a.turn_rate, a.travel_heading, a.travel_direction, "
       "a.vertical_range FROM clips c JOIN groups g ON g.id = c.group_id "
       "LEFT JOIN clip_analysis a ON a.clip_id = c.id");
@@ -273,13 +271,7 @@ Result<ClipIndex> ClipIndex::Load(Library& library) {
     r.duration = r.frame_count > 1 ? (r.frame_count - 1) / fps : 0.0;
     r.analysed = rows->ColumnInt(5) != 0;
     r.gait = r.analysed ? GaitOrUnknown(rows->ColumnText(6)) : GaitClass::kUnknown;
-    r.facts.speed = Column(*rows, 7);
-    r.facts.stride = Column(*rows, 8);
-    r.facts.cadence = Column(*rows, 9);
-    r.facts.turn_rate = Column(*rows, 10);
-    r.facts.travel_heading = Column(*rows, 11);
-    r.facts.travel_direction = Column(*rows, 12);
-    r.facts.vertical_range = Column(*rows, 13);
+    r.facts = ReadFactColumns(*rows, 7);
     by_id.emplace(r.id, clips.size());
     clips.push_back(std::move(r));
     fps_of.push_back(fps);
@@ -295,9 +287,8 @@ Result<ClipIndex> ClipIndex::Load(Library& library) {
   if (!status.ok()) return status;
 
   std::vector<SegmentRecord> segments;
-  auto segment_rows = db.Prepare(
-      "SELECT clip_id, idx, first_frame, last_frame, gait_class, speed, stride, cadence, "
-      "turn_rate, travel_heading, travel_direction, vertical_range FROM clip_segments");
+  auto segment_rows = db.Prepare("SELECT clip_id, idx, first_frame, last_frame, gait_class, " +
+                                 std::string(kFactColumns) + " FROM clip_segments");
   if (!segment_rows.ok()) return segment_rows.status();
   std::string gait_text;
   while (segment_rows->Step(&status)) {
@@ -313,13 +304,7 @@ Result<ClipIndex> ClipIndex::Load(Library& library) {
     s.gait = gait_text == "walk"  ? GaitClass::kWalk
              : gait_text == "run" ? GaitClass::kRun
                                   : GaitOrUnknown(gait_text);
-    s.facts.speed = Column(*segment_rows, 5);
-    s.facts.stride = Column(*segment_rows, 6);
-    s.facts.cadence = Column(*segment_rows, 7);
-    s.facts.turn_rate = Column(*segment_rows, 8);
-    s.facts.travel_heading = Column(*segment_rows, 9);
-    s.facts.travel_direction = Column(*segment_rows, 10);
-    s.facts.vertical_range = Column(*segment_rows, 11);
+    s.facts = ReadFactColumns(*segment_rows, 5);
     segments.push_back(s);
   }
   if (!status.ok()) return status;

@@ -6,6 +6,7 @@
 #include <optional>
 #include <utility>
 
+#include "db/fact_columns.h"
 #include "db/library.h"
 
 namespace motionkb {
@@ -17,10 +18,6 @@ void BindFact(sqlite::Statement& statement, int index, double value) {
   } else {
     statement.BindNull(index);
   }
-}
-
-float FactColumn(const sqlite::Statement& row, int col) {
-  return row.ColumnIsNull(col) ? kNoFact : static_cast<float>(row.ColumnDouble(col));
 }
 
 Result<GaitClass> StoredGait(const std::string& text, int64_t clip_id) {
@@ -256,10 +253,9 @@ Result<ClipAnalysis> Library::GetClipAnalysis(int64_t clip_id) {
   a.fps = row->ColumnDouble(22);
   row->Reset();
 
-  auto segments = db_.Prepare(
-      "SELECT foot, first_frame, last_frame, gait_class, speed, stride, cadence, turn_rate, "
-      "travel_heading, travel_direction, vertical_range FROM clip_segments WHERE clip_id = ? "
-      "ORDER BY idx");
+  auto segments =
+      db_.Prepare("SELECT foot, first_frame, last_frame, gait_class, " + std::string(kFactColumns) +
+                  " FROM clip_segments WHERE clip_id = ? ORDER BY idx");
   if (!segments.ok()) return segments.status();
   segments->Bind(1, clip_id);
   while (segments->Step(&status)) {
@@ -270,13 +266,7 @@ Result<ClipAnalysis> Library::GetClipAnalysis(int64_t clip_id) {
     auto cycle_gait = StoredGait(segments->ColumnText(3), clip_id);
     if (!cycle_gait.ok()) return cycle_gait.status();
     c.gait = *cycle_gait;
-    c.facts.speed = FactColumn(*segments, 4);
-    c.facts.stride = FactColumn(*segments, 5);
-    c.facts.cadence = FactColumn(*segments, 6);
-    c.facts.turn_rate = FactColumn(*segments, 7);
-    c.facts.travel_heading = FactColumn(*segments, 8);
-    c.facts.travel_direction = FactColumn(*segments, 9);
-    c.facts.vertical_range = FactColumn(*segments, 10);
+    c.facts = ReadFactColumns(*segments, 4);
     a.cycles.push_back(c);
   }
   if (!status.ok()) return status;
