@@ -10,8 +10,12 @@ add_library(motionkb_fuzz_readers STATIC
   ${PROJECT_SOURCE_DIR}/importers/csv_table.cpp
   ${PROJECT_SOURCE_DIR}/base/file_bytes.cpp
   ${PROJECT_SOURCE_DIR}/base/float_text.cpp
+  ${PROJECT_SOURCE_DIR}/importers/gltf_accessors.cpp
+  ${PROJECT_SOURCE_DIR}/importers/gltf_animation.cpp
   ${PROJECT_SOURCE_DIR}/importers/gltf_extras.cpp
+  ${PROJECT_SOURCE_DIR}/importers/gltf_model.cpp
   ${PROJECT_SOURCE_DIR}/importers/gltf_reader.cpp
+  ${PROJECT_SOURCE_DIR}/importers/gltf_skeleton.cpp
   ${PROJECT_SOURCE_DIR}/importers/json_clip.cpp
   ${PROJECT_SOURCE_DIR}/base/json_text.cpp
   ${PROJECT_SOURCE_DIR}/motion/bspline.cpp

@@ -3,8 +3,12 @@
 add_library(motionkb_importers
   bvh_reader.cpp
   csv_table.cpp
+  gltf_accessors.cpp
+  gltf_animation.cpp
   gltf_extras.cpp
+  gltf_model.cpp
   gltf_reader.cpp
+  gltf_skeleton.cpp
   json_clip.cpp
   name_pattern.cpp
 )

@@ -280,71 +280,65 @@ Result<ImportedMotion> BvhReader::ReadFile(const std::string& path,
   return motion;
 }
 
-Result<ImportedMotion> BvhReader::Parse(std::string_view text, std::string_view label,
-                                        const BvhImportOptions& options) {
-  ImportedMotion motion;
-  Skeleton& skeleton = motion.skeleton;
-  channels_.clear();
-  open_joints_.clear();
-  Cursor in(text, label);
+// What one Parse call carries between its steps.
+struct BvhReader::ParseState {
+  ParseState(std::string_view text, std::string_view label)
+      : text(text), label(label), in(text, label) {}
 
-  // ---- HIERARCHY
-  MOTIONKB_RETURN_IF_ERROR(in.Expect("HIERARCHY"));
-  if (in.Peek() != "ROOT") return in.Expected("'ROOT'");
+  std::string_view text;
+  std::string_view label;
+  Cursor in;
+  ImportedMotion motion;
+  // The HIERARCHY's facts.
   std::unordered_set<std::string_view> names;
   int value_count = 0;
   bool has_non_root_positions = false;
-  // Each iteration reads one of: ROOT/JOINT name {, End Site {, OFFSET, CHANNELS, }.
   bool in_end_site = false;
   int end_site_line = 0;
+  // The MOTION header's.
+  int64_t frames = 0;
+  double frame_time = 0.0;
+  float scale = 1.0f;  // metres per source unit, once the units are known
+  // The frame lines': the line being read.
+  int line = 0;
+
+  Status LineError(const std::string& message) const {
+    return Status::InvalidArgument(std::string(label) + ":" + std::to_string(line) + ": " +
+                                   message);
+  }
+};
+
+Result<ImportedMotion> BvhReader::Parse(std::string_view text, std::string_view label,
+                                        const BvhImportOptions& options) {
+  channels_.clear();
+  open_joints_.clear();
+  ParseState state(text, label);
+  MOTIONKB_RETURN_IF_ERROR(ReadHierarchy(state, options.limits));
+  MOTIONKB_RETURN_IF_ERROR(ReadMotionHeader(state, options.limits));
+  MOTIONKB_RETURN_IF_ERROR(ApplyUnits(state, options.scale));
+  MOTIONKB_RETURN_IF_ERROR(ReadFrames(state));
+  if (options.up == UpAxis::kZ) ConvertZUpToYUp(state.motion);
+  return std::move(state.motion);
+}
+
+Status BvhReader::ReadHierarchy(ParseState& state, const WorkLimits& limits) {
+  Cursor& in = state.in;
+  Skeleton& skeleton = state.motion.skeleton;
+  MOTIONKB_RETURN_IF_ERROR(in.Expect("HIERARCHY"));
+  if (in.Peek() != "ROOT") return in.Expected("'ROOT'");
+  // Each iteration reads one of: ROOT/JOINT name {, End Site {, OFFSET, CHANNELS, }.
   while (true) {
     std::string_view token = in.Peek();
     if (token == "ROOT" || token == "JOINT") {
-      if (in_end_site) return in.Expected("'}' closing the End Site");
-      const bool is_root = token == "ROOT";
-      if (is_root != skeleton.joints.empty()) {
-        return skeleton.joints.empty() ? in.Expected("'ROOT'")
-                                       : in.Error(
-                                             "a second ROOT; only one skeleton per file "
-                                             "is supported");
-      }
-      if (!is_root && open_joints_.empty()) return in.Expected("'MOTION'");
-      in.Next();
-      std::string_view name = in.RestOfLine();
-      // Some writers put the brace on the joint's line: "JOINT Spine {".
-      const bool brace_on_line = !name.empty() && name.back() == '{';
-      if (brace_on_line) {
-        name.remove_suffix(1);
-        while (!name.empty() && IsSpace(name.back())) name.remove_suffix(1);
-      }
-      if (name.empty()) return in.Error("expected a joint name after " + std::string(token));
-      if (!names.insert(name).second) {
-        return in.Error("duplicate joint name " + Quote(name));
-      }
-      if (Status s = options.limits.CheckJoints(static_cast<int64_t>(skeleton.joints.size()) + 1,
-                                                "HIERARCHY");
-          !s.ok()) {
-        return in.Error(s.message());
-      }
-      // The library's text rule (base/utf8.h), with the line the name is on.
-      if (Status s = CheckUtf8(name, "joint name " + QuoteForMessage(name)); !s.ok()) {
-        return in.Error(s.message());
-      }
-      Joint joint;
-      joint.name = std::string(name);
-      joint.parent = open_joints_.empty() ? -1 : open_joints_.back();
-      open_joints_.push_back(static_cast<int>(skeleton.joints.size()));
-      skeleton.joints.push_back(std::move(joint));
-      channels_.emplace_back();
-      if (!brace_on_line) MOTIONKB_RETURN_IF_ERROR(in.Expect("{"));
+      MOTIONKB_RETURN_IF_ERROR(ReadJoint(state, limits));
     } else if (token == "End") {
-      if (in_end_site) return in.Expected("'}' closing the End Site");
+      if (state.in_end_site) return in.Expected("'}' closing the End Site");
       if (open_joints_.empty()) return in.Expected("'MOTION'");
       in.Next();
       MOTIONKB_RETURN_IF_ERROR(in.Expect("Site"));
-      end_site_line = in.line();
+      state.end_site_line = in.line();
       MOTIONKB_RETURN_IF_ERROR(in.Expect("{"));
-      in_end_site = true;
+      state.in_end_site = true;
       skeleton.end_sites.push_back({open_joints_.back(), glm::vec3(0.0f)});
     } else if (token == "OFFSET") {
       if (open_joints_.empty()) return in.Expected("'MOTION'");
@@ -352,63 +346,26 @@ Result<ImportedMotion> BvhReader::Parse(std::string_view text, std::string_view 
       glm::vec3 offset;
       for (int a = 0; a < 3; ++a)
         MOTIONKB_RETURN_IF_ERROR(in.Number("an OFFSET number", &offset[a]));
-      if (in_end_site) {
+      if (state.in_end_site) {
         skeleton.end_sites.back().offset = offset;
       } else {
         skeleton.joints[open_joints_.back()].offset = offset;
       }
     } else if (token == "CHANNELS") {
-      if (open_joints_.empty()) return in.Expected("'MOTION'");
-      if (in_end_site) return in.Error("an End Site cannot have CHANNELS");
-      in.Next();
-      int count = 0;
-      MOTIONKB_RETURN_IF_ERROR(in.Number("a channel count from 0 to 6", &count));
-      if (count < 0 || count > 6) {
-        return in.Error("expected a channel count from 0 to 6, found " + std::to_string(count));
-      }
-      const int joint = open_joints_.back();
-      JointChannels& channels = channels_[joint];
-      channels = JointChannels{};
-      channels.first_value = value_count;
-      bool seen[6] = {};
-      for (int c = 0; c < count; ++c) {
-        std::string_view name = in.Peek();
-        int which = -1;
-        for (int k = 0; k < 6; ++k) {
-          if (kChannelNames[k].name == name) which = k;
-        }
-        if (which < 0) {
-          return in.Expected(
-              "a channel name (Xposition, Yposition, Zposition, Xrotation, "
-              "Yrotation, Zrotation)");
-        }
-        if (seen[which]) return in.Error("channel " + Quote(name) + " appears twice");
-        seen[which] = true;
-        in.Next();
-        const ChannelName& channel = kChannelNames[which];
-        if (channel.rotation) {
-          channels.rotation_axis[channels.rotation_count] = channel.axis;
-          channels.rotation_value[channels.rotation_count] = value_count;
-          ++channels.rotation_count;
-        } else {
-          channels.position[channel.axis] = value_count;
-          if (joint != 0) has_non_root_positions = true;
-        }
-        ++value_count;
-      }
+      MOTIONKB_RETURN_IF_ERROR(ReadChannels(state));
     } else if (token == "}") {
       in.Next();
-      if (in_end_site) {
-        in_end_site = false;
+      if (state.in_end_site) {
+        state.in_end_site = false;
       } else if (open_joints_.empty()) {
         return in.Error("unexpected '}' with no joint open");
       } else {
         open_joints_.pop_back();
       }
     } else if (token == "MOTION") {
-      if (in_end_site) {
+      if (state.in_end_site) {
         return in.Error("expected '}' closing the End Site opened on line " +
-                        std::to_string(end_site_line) + ", found 'MOTION'");
+                        std::to_string(state.end_site_line) + ", found 'MOTION'");
       }
       if (!open_joints_.empty()) {
         return in.Error("expected '}' closing joint " +
@@ -421,42 +378,141 @@ Result<ImportedMotion> BvhReader::Parse(std::string_view text, std::string_view 
       return in.Expected("'JOINT', 'End Site', 'OFFSET', 'CHANNELS' or '}'");
     }
   }
-  if (value_count == 0) return in.Error("no joint has channels, so there is no motion to read");
+  if (state.value_count == 0) {
+    return in.Error("no joint has channels, so there is no motion to read");
+  }
+  return Status::Ok();
+}
 
-  // ---- MOTION header
+Status BvhReader::ReadJoint(ParseState& state, const WorkLimits& limits) {
+  Cursor& in = state.in;
+  Skeleton& skeleton = state.motion.skeleton;
+  const std::string_view token = in.Peek();
+  if (state.in_end_site) return in.Expected("'}' closing the End Site");
+  const bool is_root = token == "ROOT";
+  if (is_root != skeleton.joints.empty()) {
+    return skeleton.joints.empty() ? in.Expected("'ROOT'")
+                                   : in.Error(
+                                         "a second ROOT; only one skeleton per file "
+                                         "is supported");
+  }
+  if (!is_root && open_joints_.empty()) return in.Expected("'MOTION'");
+  in.Next();
+  std::string_view name = in.RestOfLine();
+  // Some writers put the brace on the joint's line: "JOINT Spine {".
+  const bool brace_on_line = !name.empty() && name.back() == '{';
+  if (brace_on_line) {
+    name.remove_suffix(1);
+    while (!name.empty() && IsSpace(name.back())) name.remove_suffix(1);
+  }
+  if (name.empty()) return in.Error("expected a joint name after " + std::string(token));
+  if (!state.names.insert(name).second) {
+    return in.Error("duplicate joint name " + Quote(name));
+  }
+  if (Status s = limits.CheckJoints(static_cast<int64_t>(skeleton.joints.size()) + 1, "HIERARCHY");
+      !s.ok()) {
+    return in.Error(s.message());
+  }
+  // The library's text rule (base/utf8.h), with the line the name is on.
+  if (Status s = CheckUtf8(name, "joint name " + QuoteForMessage(name)); !s.ok()) {
+    return in.Error(s.message());
+  }
+  Joint joint;
+  joint.name = std::string(name);
+  joint.parent = open_joints_.empty() ? -1 : open_joints_.back();
+  open_joints_.push_back(static_cast<int>(skeleton.joints.size()));
+  skeleton.joints.push_back(std::move(joint));
+  channels_.emplace_back();
+  if (!brace_on_line) MOTIONKB_RETURN_IF_ERROR(in.Expect("{"));
+  return Status::Ok();
+}
+
+Status BvhReader::ReadChannels(ParseState& state) {
+  Cursor& in = state.in;
+  if (open_joints_.empty()) return in.Expected("'MOTION'");
+  if (state.in_end_site) return in.Error("an End Site cannot have CHANNELS");
+  in.Next();
+  int count = 0;
+  MOTIONKB_RETURN_IF_ERROR(in.Number("a channel count from 0 to 6", &count));
+  if (count < 0 || count > 6) {
+    return in.Error("expected a channel count from 0 to 6, found " + std::to_string(count));
+  }
+  const int joint = open_joints_.back();
+  JointChannels& channels = channels_[joint];
+  channels = JointChannels{};
+  channels.first_value = state.value_count;
+  bool seen[6] = {};
+  for (int c = 0; c < count; ++c) {
+    std::string_view name = in.Peek();
+    int which = -1;
+    for (int k = 0; k < 6; ++k) {
+      if (kChannelNames[k].name == name) which = k;
+    }
+    if (which < 0) {
+      return in.Expected(
+          "a channel name (Xposition, Yposition, Zposition, Xrotation, "
+          "Yrotation, Zrotation)");
+    }
+    if (seen[which]) return in.Error("channel " + Quote(name) + " appears twice");
+    seen[which] = true;
+    in.Next();
+    const ChannelName& channel = kChannelNames[which];
+    if (channel.rotation) {
+      channels.rotation_axis[channels.rotation_count] = channel.axis;
+      channels.rotation_value[channels.rotation_count] = state.value_count;
+      ++channels.rotation_count;
+    } else {
+      channels.position[channel.axis] = state.value_count;
+      if (joint != 0) state.has_non_root_positions = true;
+    }
+    ++state.value_count;
+  }
+  return Status::Ok();
+}
+
+Status BvhReader::ReadMotionHeader(ParseState& state, const WorkLimits& limits) {
+  Cursor& in = state.in;
   MOTIONKB_RETURN_IF_ERROR(in.Expect("Frames:"));
-  int64_t frames = 0;
+  int64_t& frames = state.frames;
   MOTIONKB_RETURN_IF_ERROR(in.Number("a whole number of frames", &frames));
   if (frames < 1) return in.Error("Frames: " + std::to_string(frames) + " is below 1");
-  if (Status s = options.limits.CheckFrames(static_cast<double>(frames),
-                                            static_cast<int64_t>(skeleton.joints.size()), "Frames");
+  if (Status s =
+          limits.CheckFrames(static_cast<double>(frames),
+                             static_cast<int64_t>(state.motion.skeleton.joints.size()), "Frames");
       !s.ok()) {
     return in.Error(s.message());
   }
   MOTIONKB_RETURN_IF_ERROR(in.Expect("Frame"));
   MOTIONKB_RETURN_IF_ERROR(in.Expect("Time:"));
-  double frame_time = 0.0;
+  double& frame_time = state.frame_time;
   MOTIONKB_RETURN_IF_ERROR(in.Number("a frame time in seconds", &frame_time));
   if (!(frame_time > 0.0) || frame_time > 3600.0) {
     return in.Error("Frame Time must be positive seconds, found " + std::to_string(frame_time));
   }
-  if (Status s = options.limits.CheckFps(1.0 / frame_time, "Frame Time"); !s.ok()) {
+  if (Status s = limits.CheckFps(1.0 / frame_time, "Frame Time"); !s.ok()) {
     return in.Error(s.message());
   }
   // Each value needs at least one digit and one separator, so a count the bytes cannot hold
   // is caught before anything is allocated.
-  const size_t remaining = text.size() - in.position();
-  const uint64_t max_lines = (remaining + 1) / (2 * static_cast<uint64_t>(value_count));
+  const size_t remaining = state.text.size() - in.position();
+  const uint64_t max_lines = (remaining + 1) / (2 * static_cast<uint64_t>(state.value_count));
   if (static_cast<uint64_t>(frames) > max_lines) {
     return in.Error("Frames: " + std::to_string(frames) + " but the rest of the file holds at " +
                     "most " + std::to_string(max_lines) + " frame lines of " +
-                    std::to_string(value_count) + " values (truncated file?)");
+                    std::to_string(state.value_count) + " values (truncated file?)");
   }
+  return Status::Ok();
+}
 
-  // ---- units
+// The skeleton checked, the unit chosen (given, or guessed from the rest pose) and the offsets
+// scaled to metres.
+Status BvhReader::ApplyUnits(ParseState& state, float requested_scale) {
+  ImportedMotion& motion = state.motion;
+  Skeleton& skeleton = motion.skeleton;
   Status valid = skeleton.Validate();
-  if (!valid.ok()) return Status::InvalidArgument(std::string(label) + ": " + valid.message());
-  float scale = options.scale;
+  if (!valid.ok())
+    return Status::InvalidArgument(std::string(state.label) + ": " + valid.message());
+  float scale = requested_scale;
   if (scale == 0.0f) {
     UnitGuess guess = GuessUnit(skeleton);
     scale = guess.metres_per_unit;
@@ -469,23 +525,31 @@ Result<ImportedMotion> BvhReader::Parse(std::string_view text, std::string_view 
   motion.unit = UnitName(scale);
   for (Joint& joint : skeleton.joints) joint.offset *= scale;
   for (EndSite& site : skeleton.end_sites) site.offset *= scale;
+  state.scale = scale;
+  return Status::Ok();
+}
 
-  // ---- frames: one line each, values parsed in place into a reused buffer.
-  Clip& clip = motion.clip;
+// The frames: one line each, values parsed in place into a reused buffer.
+Status BvhReader::ReadFrames(ParseState& state) {
+  const Cursor& in = state.in;
+  const Skeleton& skeleton = state.motion.skeleton;
+  Clip& clip = state.motion.clip;
+  const int64_t frames = state.frames;
+  const int value_count = state.value_count;
   const int joints = skeleton.joint_count();
   clip.joint_count = joints;
   // Snap 0.0333333 to exactly 30 fps: files print the frame time with few digits.
-  double fps = 1.0 / frame_time;
+  double fps = 1.0 / state.frame_time;
   if (std::abs(fps - std::round(fps)) < 1e-4 * fps) fps = std::round(fps);
   clip.fps = fps;
   clip.root_positions.resize(frames);
   clip.rotations.resize(static_cast<size_t>(frames) * joints);
-  if (has_non_root_positions) clip.translations.resize(static_cast<size_t>(frames) * joints);
+  if (state.has_non_root_positions) clip.translations.resize(static_cast<size_t>(frames) * joints);
   values_.resize(value_count);
 
   // The first frame line starts after the Frame Time line.
-  const char* p = text.data() + in.position();
-  const char* const text_end = text.data() + text.size();
+  const char* p = state.text.data() + in.position();
+  const char* const text_end = state.text.data() + state.text.size();
   while (p < text_end && *p != '\n') {
     if (!IsLineSpace(*p)) {
       return in.Error("expected the end of the Frame Time line, found " +
@@ -493,19 +557,15 @@ Result<ImportedMotion> BvhReader::Parse(std::string_view text, std::string_view 
     }
     ++p;
   }
-  int line = in.line();
-  auto line_error = [&](const std::string& message) {
-    return Status::InvalidArgument(std::string(label) + ":" + std::to_string(line) + ": " +
-                                   message);
-  };
-  float* const values = values_.data();
+  state.line = in.line();
   for (int64_t f = 0; f < frames;) {
     if (p >= text_end) {
-      return line_error("expected frame " + std::to_string(f + 1) + " of " +
-                        std::to_string(frames) + ", found end of file (truncated MOTION section)");
+      return state.LineError("expected frame " + std::to_string(f + 1) + " of " +
+                             std::to_string(frames) +
+                             ", found end of file (truncated MOTION section)");
     }
     ++p;  // the '\n' that ended the previous line
-    ++line;
+    ++state.line;
     const char* line_end = static_cast<const char*>(std::memchr(p, '\n', text_end - p));
     if (line_end == nullptr) line_end = text_end;
     const char* q = p;
@@ -514,78 +574,92 @@ Result<ImportedMotion> BvhReader::Parse(std::string_view text, std::string_view 
       p = line_end;
       continue;
     }
-    for (int v = 0; v < value_count; ++v) {
-      while (q < line_end && IsLineSpace(*q)) ++q;
-      if (q == line_end) {
-        return line_error("expected " + std::to_string(value_count) + " values on frame " +
-                          std::to_string(f + 1) + ", found " + std::to_string(v));
-      }
-      const char* start = q;
-      const char* next = ParseFloat(q, line_end, &values[v]);
-      if (next == nullptr || (next < line_end && !IsLineSpace(*next)) ||
-          !std::isfinite(values[v])) {
-        const char* token_end = std::find_if(start, line_end, IsLineSpace);
-        return line_error("expected a number for value " + std::to_string(v + 1) + " of frame " +
-                          std::to_string(f + 1) + ", found " +
-                          Quote(std::string_view(start, token_end - start)));
-      }
-      q = next;
-    }
-    while (q < line_end && IsLineSpace(*q)) ++q;
-    if (q != line_end) {
-      int extra = 0;
-      while (q < line_end) {
-        ++extra;
-        while (q < line_end && !IsLineSpace(*q)) ++q;
-        while (q < line_end && IsLineSpace(*q)) ++q;
-      }
-      return line_error("expected " + std::to_string(value_count) + " values on frame " +
-                        std::to_string(f + 1) + ", found " + std::to_string(value_count + extra));
-    }
-
-    // Channel values to the local pose of each joint.
-    glm::quat* rotations = clip.rotations.data() + static_cast<size_t>(f) * joints;
-    glm::vec3* translations = has_non_root_positions
-                                  ? clip.translations.data() + static_cast<size_t>(f) * joints
-                                  : nullptr;
-    for (int j = 0; j < joints; ++j) {
-      const JointChannels& ch = channels_[j];
-      glm::quat q_joint(1.0f, 0.0f, 0.0f, 0.0f);
-      for (int r = 0; r < ch.rotation_count; ++r) {
-        const float half = values[ch.rotation_value[r]] * (0.5f * kDegreesToRadians);
-        glm::quat axis_rotation(std::cos(half), 0.0f, 0.0f, 0.0f);
-        axis_rotation[ch.rotation_axis[r]] = std::sin(half);
-        q_joint = q_joint * axis_rotation;
-      }
-      rotations[j] = q_joint;
-      glm::vec3 t = skeleton.joints[j].offset;
-      for (int a = 0; a < 3; ++a) {
-        if (ch.position[a] >= 0) t[a] = values[ch.position[a]] * scale;
-      }
-      if (j == 0) {
-        clip.root_positions[f] = t;
-      } else if (translations != nullptr) {
-        translations[j] = t;
-      }
-    }
-    if (translations != nullptr) translations[0] = glm::vec3(0.0f);
+    MOTIONKB_RETURN_IF_ERROR(ReadFrameValues(state, f, q, line_end));
+    PoseFrame(state, f);
     p = line_end;
     ++f;
   }
   // Only white space may follow the last frame.
   while (p < text_end) {
     if (*p == '\n') {
-      ++line;
+      ++state.line;
     } else if (!IsLineSpace(*p)) {
-      return line_error("expected the end of the file after " + std::to_string(frames) +
-                        " frames (Frames: " + std::to_string(frames) + "), found more data " +
-                        Quote(std::string_view(p, std::find_if(p, text_end, IsSpace) - p)));
+      return state.LineError("expected the end of the file after " + std::to_string(frames) +
+                             " frames (Frames: " + std::to_string(frames) + "), found more data " +
+                             Quote(std::string_view(p, std::find_if(p, text_end, IsSpace) - p)));
     }
     ++p;
   }
+  return Status::Ok();
+}
 
-  if (options.up == UpAxis::kZ) ConvertZUpToYUp(motion);
-  return motion;
+// The values of frame `f`'s line [q, line_end) into values_: exactly value_count numbers.
+Status BvhReader::ReadFrameValues(const ParseState& state, int64_t f, const char* q,
+                                  const char* line_end) {
+  const int value_count = state.value_count;
+  float* const values = values_.data();
+  for (int v = 0; v < value_count; ++v) {
+    while (q < line_end && IsLineSpace(*q)) ++q;
+    if (q == line_end) {
+      return state.LineError("expected " + std::to_string(value_count) + " values on frame " +
+                             std::to_string(f + 1) + ", found " + std::to_string(v));
+    }
+    const char* start = q;
+    const char* next = ParseFloat(q, line_end, &values[v]);
+    if (next == nullptr || (next < line_end && !IsLineSpace(*next)) || !std::isfinite(values[v])) {
+      const char* token_end = std::find_if(start, line_end, IsLineSpace);
+      return state.LineError("expected a number for value " + std::to_string(v + 1) + " of frame " +
+                             std::to_string(f + 1) + ", found " +
+                             Quote(std::string_view(start, token_end - start)));
+    }
+    q = next;
+  }
+  while (q < line_end && IsLineSpace(*q)) ++q;
+  if (q != line_end) {
+    int extra = 0;
+    while (q < line_end) {
+      ++extra;
+      while (q < line_end && !IsLineSpace(*q)) ++q;
+      while (q < line_end && IsLineSpace(*q)) ++q;
+    }
+    return state.LineError("expected " + std::to_string(value_count) + " values on frame " +
+                           std::to_string(f + 1) + ", found " +
+                           std::to_string(value_count + extra));
+  }
+  return Status::Ok();
+}
+
+// Channel values (values_) to the local pose of each joint in frame `f`.
+void BvhReader::PoseFrame(ParseState& state, int64_t f) {
+  const Skeleton& skeleton = state.motion.skeleton;
+  Clip& clip = state.motion.clip;
+  const int joints = skeleton.joint_count();
+  const float* const values = values_.data();
+  glm::quat* rotations = clip.rotations.data() + static_cast<size_t>(f) * joints;
+  glm::vec3* translations = state.has_non_root_positions
+                                ? clip.translations.data() + static_cast<size_t>(f) * joints
+                                : nullptr;
+  for (int j = 0; j < joints; ++j) {
+    const JointChannels& ch = channels_[j];
+    glm::quat q_joint(1.0f, 0.0f, 0.0f, 0.0f);
+    for (int r = 0; r < ch.rotation_count; ++r) {
+      const float half = values[ch.rotation_value[r]] * (0.5f * kDegreesToRadians);
+      glm::quat axis_rotation(std::cos(half), 0.0f, 0.0f, 0.0f);
+      axis_rotation[ch.rotation_axis[r]] = std::sin(half);
+      q_joint = q_joint * axis_rotation;
+    }
+    rotations[j] = q_joint;
+    glm::vec3 t = skeleton.joints[j].offset;
+    for (int a = 0; a < 3; ++a) {
+      if (ch.position[a] >= 0) t[a] = values[ch.position[a]] * state.scale;
+    }
+    if (j == 0) {
+      clip.root_positions[f] = t;
+    } else if (translations != nullptr) {
+      translations[j] = t;
+    }
+  }
+  if (translations != nullptr) translations[0] = glm::vec3(0.0f);
 }
 
 }  // namespace motionkb

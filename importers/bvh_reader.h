@@ -76,6 +76,17 @@ class BvhReader {
     int rotation_value[3] = {0, 0, 0};  // value index of each listed rotation
   };
 
+  // Parse's steps, in order (bvh_reader.cpp).
+  struct ParseState;
+  Status ReadHierarchy(ParseState& state, const WorkLimits& limits);
+  Status ReadJoint(ParseState& state, const WorkLimits& limits);  // ROOT or JOINT name {
+  Status ReadChannels(ParseState& state);                         // CHANNELS n name...
+  Status ReadMotionHeader(ParseState& state, const WorkLimits& limits);
+  Status ApplyUnits(ParseState& state, float requested_scale);
+  Status ReadFrames(ParseState& state);
+  Status ReadFrameValues(const ParseState& state, int64_t f, const char* q, const char* line_end);
+  void PoseFrame(ParseState& state, int64_t f);
+
   std::string file_bytes_;
   std::vector<JointChannels> channels_;
   std::vector<float> values_;
