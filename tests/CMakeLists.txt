@@ -35,6 +35,7 @@ endfunction()
 
 # db/: model, math, store.
 motionkb_test(db_tests
+  clip_index_test.cpp
   euler_test.cpp
   forward_kinematics_test.cpp
   frame_blob_test.cpp
@@ -80,6 +81,7 @@ motionkb_test(formats_tests
   csv_table_test.cpp
   gltf_analysis_test.cpp
   gltf_cli_test.cpp
+  gltf_extras_test.cpp
   gltf_reader_test.cpp
   gltf_test_fixtures.cpp
   gltf_writer_test.cpp
