@@ -7,6 +7,7 @@ add_library(motionkb_query
   phase.cpp
   retime.cpp
   search.cpp
+  start_stop.cpp
   step_control.cpp
   synthesis.cpp
   transition.cpp

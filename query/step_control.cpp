@@ -31,34 +31,32 @@ std::string Fitting(int first, int last) {
   return std::to_string(first) + ".." + std::to_string(last) + " steps fit";
 }
 
-// What the pelvis's floor path over frames [0, last] does: the start-to-end distance and the
-// largest distance of any frame from the straight line through both ends.
-struct PathMeasure {
-  double travelled = 0.0;
-  double lateral = 0.0;
-};
+}  // namespace
 
-Result<PathMeasure> MeasurePath(const Skeleton& skeleton, const Clip& clip, int pelvis, int last) {
+Result<FloorPath> MeasureFloorPath(const Skeleton& skeleton, const Clip& clip, int pelvis,
+                                   int last) {
+  if (last < 0 || last >= clip.frame_count() || pelvis < 0 || pelvis >= clip.joint_count) {
+    return Status::InvalidArgument("the floor path's last frame or pelvis is outside the clip");
+  }
   const int joints = clip.joint_count;
   std::vector<JointTransform> world(static_cast<size_t>(clip.frame_count()) * joints);
   MOTIONKB_RETURN_IF_ERROR(ComputeWorldPoses(skeleton, clip, world));
-  auto floor_at = [&](int f) {
+  FloorPath out;
+  out.points.resize(static_cast<size_t>(last) + 1);
+  for (int f = 0; f <= last; ++f) {
     const glm::vec3& p = world[static_cast<size_t>(f) * joints + pelvis].position;
-    return glm::dvec2(p.x, p.z);
-  };
-  const glm::dvec2 start = floor_at(0), end = floor_at(last);
+    out.points[f] = glm::dvec2(p.x, p.z);
+  }
+  const glm::dvec2 start = out.points.front(), end = out.points.back();
   const glm::dvec2 chord = end - start;
-  PathMeasure out;
   out.travelled = std::hypot(chord.x, chord.y);
   const glm::dvec2 along = out.travelled > 1e-9 ? chord / out.travelled : glm::dvec2(0.0, 1.0);
-  for (int f = 0; f <= last; ++f) {
-    const glm::dvec2 d = floor_at(f) - start;
+  for (const glm::dvec2& p : out.points) {
+    const glm::dvec2 d = p - start;
     out.lateral = std::max(out.lateral, std::abs(d.x * along.y - d.y * along.x));
   }
   return out;
 }
-
-}  // namespace
 
 Result<StepResult> FitSteps(const PreparedCycle& cycle, const StepRequest& request) {
   const double distance = request.distance;
@@ -168,15 +166,15 @@ Result<StepResult> FitSteps(const PreparedCycle& cycle, const StepRequest& reque
   options.duration = frames / fps;
   options.travel_scale = out.step_length / out.cycle_step;
   const float weight = 1.0f;
-  PathMeasure path;
+  FloorPath path;
   for (int round = 0; round < 4; ++round) {
     auto clip = BlendCycles(std::span(&cycle, 1), std::span(&weight, 1), options, &out.info);
     if (!clip.ok()) return clip.status();
     auto measured =
-        MeasurePath(*cycle.skeleton, *clip, cycle.feet.pelvis, out.info.moving_frames - 1);
+        MeasureFloorPath(*cycle.skeleton, *clip, cycle.feet.pelvis, out.info.moving_frames - 1);
     if (!measured.ok()) return measured.status();
     out.clip = std::move(clip).value();
-    path = *measured;
+    path = std::move(measured).value();
     out.end_error = std::abs(path.travelled - distance);
     if (out.end_error < 0.002 || !(path.travelled > 0.0)) break;
     options.travel_scale *= distance / path.travelled;

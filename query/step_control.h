@@ -11,6 +11,9 @@
 // result really does (step, stride, cadence, scales, its distance from the straight line) is
 // reported; a result whose real step would leave the step range is refused, never returned.
 
+#include <glm/vec2.hpp>
+#include <vector>
+
 #include "base/work_limits.h"
 #include "query/locomotion_blend.h"
 
@@ -53,6 +56,16 @@ struct StepResult {
   double lateral = 0.0;    // m, the path's largest distance from the start-to-end line
   BlendInfo info;
 };
+
+// What the pelvis's floor path over frames [0, last] of a clip does, from forward kinematics.
+struct FloorPath {
+  std::vector<glm::dvec2> points;  // (x, z) per frame 0..last
+  double travelled = 0.0;          // m, start-to-end distance
+  double lateral = 0.0;            // m, the largest distance of a frame from the start-to-end line
+};
+// kInvalidArgument when `last` or `pelvis` is outside the clip, or the clip does not fit.
+Result<FloorPath> MeasureFloorPath(const Skeleton& skeleton, const Clip& clip, int pelvis,
+                                   int last);
 
 // kInvalidArgument when D is not positive, N is negative, T is negative, a range is empty, or
 // no whole number of steps (or the given N) fits D in the step range and, with T, the cadence

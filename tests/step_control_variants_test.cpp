@@ -19,6 +19,8 @@
 #include "motion/clip_analysis.h"
 #include "motion/feet.h"
 #include "motion/forward_kinematics.h"
+#include "query/motion_quality.h"
+#include "query/start_stop.h"
 #include "query/step_control.h"
 #include "tests/clip_variants.h"
 #include "tests/synthetic_gait.h"
@@ -312,6 +314,266 @@ TEST(StepControlVariants, ATakeTurnedAndMovedGivesTheSameMotion) {
       EXPECT_LE(RigidDifference(*a, *ra, *b, *rb), 0.01);
     }
   }
+}
+
+// Starting from standing and stopping to standing (query/start_stop.h), judged from the frames
+// as a viewer would: at rest at both ends with both feet down, no joint stepping more per frame
+// than in the source take + 5 deg, no pelvis jump or jerk, no more skate than the even-paced
+// fit, the distance and the step count exact.
+struct StartStopSeen {
+  double start_speed = 0.0, end_speed = 0.0;  // m/s: pelvis floor speed, mean over 0.5 s
+  double travelled = 0.0;                     // m, pelvis floor, first to last frame
+  double step_excess = 0.0;                   // rad: the worst joint's step over the source's
+  std::string worst_joint;
+  double pelvis_step = 0.0;   // m, the largest pelvis floor move between two frames
+  double pelvis_jerk = 0.0;   // m/s, the largest change of pelvis floor velocity in a frame
+  double foot_rise = 0.0;     // m: at the two rests, each foot's lower point (ankle or toe)
+                              // above its lowest over the clip, the larger
+  double skate_max_cm = 0.0;  // worst contact
+  int steps = 0;              // counted by the analysis of the frames
+  ClipAnalysis analysis;
+};
+
+// The largest change of the pelvis's floor velocity between two frames, m/s.
+double PelvisJerk(const Take& t, const Clip& clip) {
+  const int joints = clip.joint_count, n = clip.frame_count();
+  std::vector<JointTransform> world(static_cast<size_t>(n) * joints);
+  EXPECT_TRUE(ComputeWorldPoses(t.skeleton, clip, world).ok());
+  auto floor = [&](int f) {
+    const glm::vec3 p = world[static_cast<size_t>(f) * joints + t.feet.pelvis].position;
+    return glm::dvec2(p.x, p.z);
+  };
+  double jerk = 0.0;
+  for (int f = 2; f < n; ++f) {
+    jerk = std::max(jerk, glm::length(floor(f) - 2.0 * floor(f - 1) + floor(f - 2)) * clip.fps);
+  }
+  return jerk;
+}
+
+StartStopSeen LookAtStartStop(const Take& t, const StartStopResult& r) {
+  StartStopSeen seen;
+  const Clip& clip = r.clip;
+  const int joints = clip.joint_count, n = clip.frame_count();
+  const double fps = clip.fps;
+  std::vector<JointTransform> world(static_cast<size_t>(n) * joints);
+  EXPECT_TRUE(ComputeWorldPoses(t.skeleton, clip, world).ok());
+  auto at = [&](int f, int joint) { return world[static_cast<size_t>(f) * joints + joint].position; };
+  auto floor = [&](int f) {
+    const glm::vec3 p = at(f, t.feet.pelvis);
+    return glm::dvec2(p.x, p.z);
+  };
+  const int window = static_cast<int>(std::lround(0.5 * fps));
+  auto mean_speed = [&](int a) {
+    double sum = 0.0;
+    for (int f = a + 1; f <= a + window; ++f) sum += glm::length(floor(f) - floor(f - 1));
+    return sum * fps / window;
+  };
+  seen.start_speed = mean_speed(0);
+  seen.end_speed = mean_speed(n - 1 - window);
+  seen.travelled = glm::length(floor(n - 1) - floor(0));
+  for (int f = 1; f < n; ++f) {
+    seen.pelvis_step = std::max(seen.pelvis_step, glm::length(floor(f) - floor(f - 1)));
+  }
+  seen.pelvis_jerk = PelvisJerk(t, clip);
+  // A foot is down when its heel (the ankle) or its ball (the toe) is at its lowest.
+  const int points[4] = {t.feet.left.foot, t.feet.left.toe, t.feet.right.foot, t.feet.right.toe};
+  float lowest[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
+  for (int f = 0; f < n; ++f) {
+    for (int k = 0; k < 4; ++k) lowest[k] = std::min(lowest[k], at(f, points[k]).y);
+  }
+  for (const int f : {0, n - 1}) {
+    for (int k = 0; k < 4; k += 2) {
+      const float rise =
+          std::min(at(f, points[k]).y - lowest[k], at(f, points[k + 1]).y - lowest[k + 1]);
+      seen.foot_rise = std::max(seen.foot_rise, static_cast<double>(rise));
+    }
+  }
+  // Joint steps against the source take's own (its whole clip), at the result's rate, or the
+  // even-paced fit's where its planting already steps more (the synthetic walks' knees are
+  // straight in the take and bent by IK in the fit).
+  auto out = MeasureBodyMotion(t.skeleton, clip, t.feet);
+  auto source = MeasureBodyMotion(t.skeleton, t.clip, t.feet);
+  const std::vector<double> fit_steps = MaxJointSteps(r.walk.clip);
+  EXPECT_TRUE(out.ok() && source.ok());
+  if (out.ok() && source.ok()) {
+    seen.step_excess = -1e9;
+    for (int j = 0; j < joints; ++j) {
+      const double excess =
+          out->joint_steps[j] - std::max(source->joint_steps[j] * t.clip.fps / fps, fit_steps[j]);
+      if (excess > seen.step_excess) {
+        seen.step_excess = excess;
+        seen.worst_joint = t.skeleton.joints[j].name;
+      }
+    }
+  }
+  EXPECT_TRUE(AnalyzeClip(t.skeleton, clip, t.feet, {}, &seen.analysis).ok());
+  seen.steps = seen.analysis.step_count;
+  auto skate = MeasureFootSkate(t.skeleton, clip, t.feet, seen.analysis);
+  EXPECT_TRUE(skate.ok());
+  if (skate.ok()) seen.skate_max_cm = skate->max_cm;
+  return seen;
+}
+
+// The worst skate of the even-paced fit's contacts, for comparison.
+double FitSkateMaxCm(const Take& t, const StepResult& fit) {
+  ClipAnalysis a;
+  EXPECT_TRUE(AnalyzeClip(t.skeleton, fit.clip, t.feet, {}, &a).ok());
+  auto skate = MeasureFootSkate(t.skeleton, fit.clip, t.feet, a);
+  EXPECT_TRUE(skate.ok());
+  return skate.ok() ? skate->max_cm : 0.0;
+}
+
+void ExpectStandingToStanding(const Take& t, const StartStopResult& r, double distance,
+                              const std::string& label) {
+  SCOPED_TRACE(label);
+  const StartStopSeen seen = LookAtStartStop(t, r);
+  const double fit_jerk = PelvisJerk(t, r.walk.clip);
+  std::printf(
+      "%s: %d steps over %.3f m (asked %.2f), %d frames; speed first/last 0.5 s %.3f/%.3f m/s, "
+      "peak %.2f; worst joint %s %+.1f deg over the source's; pelvis step %.3f m, velocity "
+      "change %.3f m/s per frame (the even fit %.3f); feet at rest %.3f m above their lowest; "
+      "skate max %.2f cm (the even fit %.2f)\n",
+      label.c_str(), seen.steps, seen.travelled, distance, r.clip.frame_count(),
+      seen.start_speed, seen.end_speed, r.peak_speed, seen.worst_joint.c_str(),
+      seen.step_excess * 180.0 / kPi, seen.pelvis_step, seen.pelvis_jerk, fit_jerk,
+      seen.foot_rise, seen.skate_max_cm, FitSkateMaxCm(t, r.walk));
+  EXPECT_LT(seen.start_speed, 0.1);
+  EXPECT_LT(seen.end_speed, 0.1);
+  EXPECT_NEAR(r.start_speed, seen.start_speed, 1e-3);
+  EXPECT_NEAR(r.end_speed, seen.end_speed, 1e-3);
+  EXPECT_NEAR(seen.travelled, distance, 0.1);
+  EXPECT_NEAR(r.travelled, seen.travelled, 1e-4);
+  EXPECT_EQ(seen.steps, r.walk.steps) << ContactsText(seen.analysis);
+  EXPECT_LE(seen.step_excess, 5.0 * kPi / 180.0) << "joint " << seen.worst_joint;
+  // No pop: the pelvis never moves more in a frame than an eighth of a step, and its velocity
+  // changes per frame no more than in the even-paced walk (its own sway; a pop of 1 cm in one
+  // frame at 30 fps would add 0.3 m/s).
+  EXPECT_LE(seen.pelvis_step, r.walk.step / 8.0) << "pelvis jump";
+  EXPECT_LE(seen.pelvis_jerk, fit_jerk + 0.02) << "pelvis velocity jump";
+  EXPECT_GE(MinConsecutiveDot(r.clip), 0.0f);
+  // Feet down at both rests, planted throughout: no contact skates more than the fit's worst.
+  EXPECT_LE(seen.foot_rise, 0.04);  // a Bandai trailing foot stands on its ball, 3.5 cm up
+  EXPECT_LE(seen.skate_max_cm, FitSkateMaxCm(t, r.walk) + 1.0);
+}
+
+TEST(StartStop, SyntheticWalkStartsAndStopsStanding) {
+  const auto t = Synthetic(0.05);
+  ASSERT_NE(t, nullptr);
+  for (const double distance : {3.0, 8.0}) {
+    {
+      StartStopJob job;
+      job.cycle = &t->cycle;
+      job.steps.distance = distance;
+      auto r = job.Run();
+      ASSERT_TRUE(r.ok()) << r.status().ToString();
+      // The rests hold the fit's end poses; the walk between them is warped, not changed.
+      EXPECT_EQ(r->rest_frames_before, std::lround(0.5 * t->clip.fps));
+      EXPECT_EQ(r->rest_frames_after, std::lround(0.5 * t->clip.fps));
+      EXPECT_NEAR(r->cruise_rate, 1.0, 0.02);
+      EXPECT_GT(r->peak_speed, 0.8 * r->walk.stride / r->walk.info.cycle_duration);
+      ExpectStandingToStanding(*t, *r, distance, "synthetic walk over " + std::to_string(distance));
+    }
+  }
+}
+
+TEST(StartStop, OneEndAtRestKeepsTheOtherAsTheFitHasIt) {
+  const auto t = Synthetic(0.0);
+  ASSERT_NE(t, nullptr);
+  StartStopJob job;
+  job.cycle = &t->cycle;
+  job.steps.distance = 5.0;
+  job.to_standing = false;
+  job.rest_after = 0.0;
+  auto r = job.Run();
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  const StartStopSeen seen = LookAtStartStop(*t, *r);
+  EXPECT_LT(seen.start_speed, 0.1);
+  EXPECT_GT(seen.end_speed, 0.5) << "arrives walking";
+  EXPECT_EQ(r->stop_seconds, 0.0);
+  EXPECT_NEAR(seen.travelled, 5.0, 0.1);
+}
+
+TEST(StartStop, RotatedTakeAndBandaiWalksStartAndStopStanding) {
+  std::vector<std::unique_ptr<Take>> takes;
+  std::vector<std::string> labels;
+  {
+    testing::GaitSpec spec;
+    spec.seconds = 5.0;
+    testing::SyntheticGait gait = testing::MakeGait(spec);
+    const testing::ClipVariant turned = testing::RotatedAboutVertical(
+        gait.skeleton, gait.clip, 2.1, glm::vec3(-4.0f, 0.0f, 1.5f));
+    takes.push_back(Prepare(turned.skeleton, turned.clip));
+    labels.push_back("synthetic turned 2.1 rad");
+    const testing::ClipVariant rooted = testing::WithStaticRoot(gait.skeleton, gait.clip);
+    takes.push_back(Prepare(rooted.skeleton, rooted.clip));
+    labels.push_back("synthetic with a static root");
+  }
+  if (auto dir = testing::BandaiDir()) {
+    for (const char* stem : {"dataset-1_walk_normal_001", "dataset-1_walk_tired_001"}) {
+      takes.push_back(Bandai(*dir, stem));
+      labels.push_back(stem);
+    }
+  } else {
+    std::printf("Bandai part skipped: %s\n", testing::MocapSkipMessage().c_str());
+  }
+  for (size_t i = 0; i < takes.size(); ++i) {
+    ASSERT_NE(takes[i], nullptr) << labels[i];
+    StartStopJob job;
+    job.cycle = &takes[i]->cycle;
+    job.steps.distance = 6.0;
+    auto r = job.Run();
+    ASSERT_TRUE(r.ok()) << labels[i] << ": " << r.status().ToString();
+    ExpectStandingToStanding(*takes[i], *r, 6.0, labels[i]);
+  }
+}
+
+TEST(StartStop, RefusesWhatCannotStartOrStop) {
+  const auto t = Synthetic(0.0);
+  ASSERT_NE(t, nullptr);
+  StartStopJob job;
+  job.cycle = &t->cycle;
+  job.steps.distance = 1.4;
+  job.steps.steps = 1;
+  job.steps.min_step = 0.5;
+  job.steps.max_step = 2.0;
+  auto one = job.Run();
+  ASSERT_FALSE(one.ok());
+  EXPECT_EQ(one.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(one.status().message().find("1 step is too few to start from standing and stop"),
+            std::string::npos)
+      << one.status().message();
+  // Chosen by the fit: 0.7 m is one of the cycle's steps.
+  job.steps.steps = 0;
+  job.steps.distance = 0.7;
+  auto chosen = job.Run();
+  ASSERT_FALSE(chosen.ok());
+  EXPECT_NE(chosen.status().message().find("0.70 m is 1 step, too few"), std::string::npos)
+      << chosen.status().message();
+  job.steps.distance = 3.0;
+  job.rest_before = -1.0;
+  EXPECT_FALSE(job.Validate().ok());
+  job.rest_before = 0.5;
+  job.from_standing = job.to_standing = false;
+  EXPECT_FALSE(job.Validate().ok());
+  StartStopJob none;
+  EXPECT_FALSE(none.Validate().ok());
+  // A run has no double-support pose to stand in.
+  testing::GaitSpec spec;
+  spec.run = true;
+  spec.speed = 3.2;
+  spec.cadence = 165.0;
+  spec.seconds = 4.0;
+  testing::SyntheticGait gait = testing::MakeGait(spec);
+  const auto run = Prepare(std::move(gait.skeleton), std::move(gait.clip));
+  ASSERT_NE(run, nullptr);
+  StartStopJob from_run;
+  from_run.cycle = &run->cycle;
+  from_run.steps.distance = 6.0;
+  auto refused = from_run.Run();
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(refused.status().message().find("no double-support pose"), std::string::npos)
+      << refused.status().message();
 }
 
 }  // namespace
