@@ -215,7 +215,25 @@ Result<FitStepsOutcome> FitStepsOfClip(Library& library, const ClipIndex& index,
       out.cadence_range_source = source;
     }
   }
-  auto result = FitSteps(*prepared, request);
+  // From and to standing: the same fit, eased from and to rest (query/start_stop.h).
+  std::optional<StartStopResult> eased;
+  if (settings.from_standing || settings.to_standing) {
+    StartStopJob job;
+    job.cycle = &*prepared;
+    job.steps = request;
+    job.from_standing = settings.from_standing;
+    job.to_standing = settings.to_standing;
+    job.rest_after = settings.hold_seconds;
+    auto ran = job.Run();
+    if (!ran.ok()) {
+      if (bad != nullptr && ran.status().code() == StatusCode::kInvalidArgument) {
+        *bad = settings.steps > 0 ? "steps" : settings.time > 0.0 ? "time" : "distance";
+      }
+      return ran.status();
+    }
+    eased = std::move(ran).value();
+  }
+  auto result = eased ? Result<StepResult>(eased->walk) : FitSteps(*prepared, request);
   if (!result.ok()) {
     if (bad != nullptr) {
       *bad = settings.steps > 0 ? "steps" : settings.time > 0.0 ? "time" : "distance";
@@ -223,6 +241,14 @@ Result<FitStepsOutcome> FitStepsOfClip(Library& library, const ClipIndex& index,
     return result.status();
   }
   out.result = std::move(result).value();
+  if (eased) {
+    out.result.clip = eased->clip;
+    out.result.time = eased->arrival_time;
+    out.result.travelled = eased->travelled;
+    out.result.end_error = eased->end_error;
+    out.result.lateral = eased->lateral;
+    out.start_stop = std::move(eased);
+  }
   out.min_step = out.result.min_step;
   out.max_step = out.result.max_step;
   out.min_cadence = out.result.min_cadence;
@@ -268,7 +294,16 @@ json FitStepsFactsJson(const FitStepsOutcome& o) {
            {{"stride", Number(o.measured_stride)},
             {"cadence", Number(o.measured_cadence)},
             {"turn_rate_deg_per_s", Number(o.measured_turn_rate * kDegPerRad)}}},
-          {"frames", r.clip.frame_count()}};
+          {"frames", r.clip.frame_count()},
+          {"from_standing", o.start_stop && o.start_stop->start_seconds > 0.0},
+          {"to_standing", o.start_stop && o.start_stop->stop_seconds > 0.0},
+          {"start_stop", o.start_stop ? json{{"start_s", o.start_stop->start_seconds},
+                                             {"stop_s", o.start_stop->stop_seconds},
+                                             {"cruise_rate", o.start_stop->cruise_rate},
+                                             {"peak_speed", o.start_stop->peak_speed},
+                                             {"start_speed", o.start_stop->start_speed},
+                                             {"end_speed", o.start_stop->end_speed}}
+                                      : json(nullptr)}};
 }
 
 }  // namespace motionkb

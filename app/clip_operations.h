@@ -6,12 +6,14 @@
 
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <string_view>
 
 #include "db/clip_index.h"
 #include "db/library.h"
 #include "query/motion_quality.h"
+#include "query/start_stop.h"
 #include "query/step_control.h"
 #include "query/transition.h"
 
@@ -59,6 +61,9 @@ struct FitStepsSettings {
   // in the clip's group (else, as one 0 alone, the cycle's cadence +-20%)
   double min_cadence = 0.0, max_cadence = 0.0;
   double hold_seconds = 0.25;  // s, >= 0
+  // Start at rest / stop to rest (query/start_stop.h): the walk accelerates over its first step
+  // from 0.5 s standing, slows over its last, and stands hold_seconds at the end.
+  bool from_standing = false, to_standing = false;
 };
 
 // What FitStepsOfClip made.
@@ -72,6 +77,9 @@ struct FitStepsOutcome {
   std::string range_source;                     // where the step range came from, for people
   std::string cadence_range_source;             // where the cadence range came from
   StepResult result;                            // result.clip is named "<clip>-steps"
+  // With from_standing or to_standing: the eased motion; result is then its fit with the clip,
+  // time (arrival: the final rest's first frame), travelled, end_error and lateral of it.
+  std::optional<StartStopResult> start_stop;
   // The analysis of the result (its frames): steps it counts, and its stride (m), cadence
   // (steps/min) and turn rate (rad/s; NaN when not measured).
   int steps_counted = 0;
@@ -92,7 +100,10 @@ Result<FitStepsOutcome> FitStepsOfClip(Library& library, const ClipIndex& index,
 // step, stride, cadence (the result's), cycle_step, cycle_cadence, step_range,
 // step_range_source, cadence_range, cadence_range_source, travel_scale, time_scale,
 // removed_turn_rate_deg_per_s, arrival_time, travelled, end_error_cm, lateral_m,
-// measured {stride, cadence, turn_rate_deg_per_s} (the analysis of the frames), frames.
+// measured {stride, cadence, turn_rate_deg_per_s} (the analysis of the frames), frames;
+// from_standing, to_standing, and with either start_stop {start_s, stop_s, cruise_rate,
+// peak_speed, start_speed, end_speed} (speeds in m/s, the pelvis's, mean over the first and
+// last 0.5 s), null without.
 nlohmann::json FitStepsFactsJson(const FitStepsOutcome& outcome);
 
 }  // namespace motionkb

@@ -156,6 +156,33 @@ TEST_F(LocomotionCliTest, FitStepsWithATimeReportsTheRealStrideAndCadence) {
               0.03 * j["stride"].get<double>());
 }
 
+// From standing to standing: the flags reach the job (query/start_stop.h) and the report says
+// what it did; too few steps are refused naming the count.
+TEST_F(LocomotionCliTest, FitStepsFromStandingToStanding) {
+  Process json_run = Motionkb({"fit-steps", "walk-1", "--distance", "4", "--from-standing",
+                               "--to-standing", "-o", temp_.File("st.bvh"), "--json"});
+  ASSERT_EQ(json_run.exit_code, 0) << json_run.err;
+  const auto j = nlohmann::json::parse(json_run.out);
+  EXPECT_TRUE(j["from_standing"].get<bool>());
+  EXPECT_TRUE(j["to_standing"].get<bool>());
+  ASSERT_TRUE(j["start_stop"].is_object()) << json_run.out;
+  EXPECT_LT(j["start_stop"]["start_speed"].get<double>(), 0.1);
+  EXPECT_LT(j["start_stop"]["end_speed"].get<double>(), 0.1);
+  EXPECT_GT(j["start_stop"]["start_s"].get<double>(), 0.0);
+  EXPECT_LT(j["end_error_cm"].get<double>(), 10.0);
+  EXPECT_EQ(j["steps_counted"].get<int>(), j["steps"].get<int>());
+  Process text = Motionkb(
+      {"fit-steps", "walk-1", "--distance", "4", "--to-standing", "-o", temp_.File("st2.bvh")});
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("from standing: no, to standing: yes"), std::string::npos) << text.out;
+  Process one = Motionkb({"fit-steps", "walk-1", "--distance", "0.7", "--steps", "1", "--min-step",
+                          "0.3", "--max-step", "0.9", "--from-standing", "--to-standing", "-o",
+                          temp_.File("st3.bvh")});
+  EXPECT_EQ(one.exit_code, 1);
+  EXPECT_NE(one.err.find("1 step is too few to start from standing"), std::string::npos) << one.err;
+  EXPECT_FALSE(std::filesystem::exists(temp_.File("st3.bvh")));
+}
+
 TEST_F(LocomotionCliTest, BenchSynthPrintsSweepErrorsAndTimings) {
   Process run = Motionkb({"bench", "synth", "--type", "walk", "--targets", "4", "--repeat", "3"});
   ASSERT_EQ(run.exit_code, 0) << run.err;

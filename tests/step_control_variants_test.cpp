@@ -357,7 +357,9 @@ StartStopSeen LookAtStartStop(const Take& t, const StartStopResult& r) {
   const double fps = clip.fps;
   std::vector<JointTransform> world(static_cast<size_t>(n) * joints);
   EXPECT_TRUE(ComputeWorldPoses(t.skeleton, clip, world).ok());
-  auto at = [&](int f, int joint) { return world[static_cast<size_t>(f) * joints + joint].position; };
+  auto at = [&](int f, int joint) {
+    return world[static_cast<size_t>(f) * joints + joint].position;
+  };
   auto floor = [&](int f) {
     const glm::vec3 p = at(f, t.feet.pelvis);
     return glm::dvec2(p.x, p.z);
@@ -433,10 +435,10 @@ void ExpectStandingToStanding(const Take& t, const StartStopResult& r, double di
       "peak %.2f; worst joint %s %+.1f deg over the source's; pelvis step %.3f m, velocity "
       "change %.3f m/s per frame (the even fit %.3f); feet at rest %.3f m above their lowest; "
       "skate max %.2f cm (the even fit %.2f)\n",
-      label.c_str(), seen.steps, seen.travelled, distance, r.clip.frame_count(),
-      seen.start_speed, seen.end_speed, r.peak_speed, seen.worst_joint.c_str(),
-      seen.step_excess * 180.0 / kPi, seen.pelvis_step, seen.pelvis_jerk, fit_jerk,
-      seen.foot_rise, seen.skate_max_cm, FitSkateMaxCm(t, r.walk));
+      label.c_str(), seen.steps, seen.travelled, distance, r.clip.frame_count(), seen.start_speed,
+      seen.end_speed, r.peak_speed, seen.worst_joint.c_str(), seen.step_excess * 180.0 / kPi,
+      seen.pelvis_step, seen.pelvis_jerk, fit_jerk, seen.foot_rise, seen.skate_max_cm,
+      FitSkateMaxCm(t, r.walk));
   EXPECT_LT(seen.start_speed, 0.1);
   EXPECT_LT(seen.end_speed, 0.1);
   EXPECT_NEAR(r.start_speed, seen.start_speed, 1e-3);
@@ -500,8 +502,8 @@ TEST(StartStop, RotatedTakeAndBandaiWalksStartAndStopStanding) {
     testing::GaitSpec spec;
     spec.seconds = 5.0;
     testing::SyntheticGait gait = testing::MakeGait(spec);
-    const testing::ClipVariant turned = testing::RotatedAboutVertical(
-        gait.skeleton, gait.clip, 2.1, glm::vec3(-4.0f, 0.0f, 1.5f));
+    const testing::ClipVariant turned =
+        testing::RotatedAboutVertical(gait.skeleton, gait.clip, 2.1, glm::vec3(-4.0f, 0.0f, 1.5f));
     takes.push_back(Prepare(turned.skeleton, turned.clip));
     labels.push_back("synthetic turned 2.1 rad");
     const testing::ClipVariant rooted = testing::WithStaticRoot(gait.skeleton, gait.clip);

@@ -342,8 +342,11 @@ TEST_F(VariantSynthesisTest, BandaiBackwardAndSidewaysWalks) {
   MOTIONKB_REQUIRE_VARIANTS_OF_BANDAI();
   // Known gap, not of the character frame: the backward walks' left knee (LowerLeg_L) steps
   // 8.3 deg per frame over its sources', the same whether the sources were turned or not and
-  // 0 without foot planting: planting backward contacts (toe first) is not solved yet. The
-  // summary warns about it (checked in ExpectLikeItsSources); the bound here is 10 deg.
+  // 0 without foot planting. The cause is the IK's hard clamp at the leg's full reach (the leg
+  // reaches back straight as the toe lands): a soft reach over its last 1% / 0.5% / 0.2% gives
+  // +1.5 / +4.3 / +6.7 deg but misses the planting and transition tests' bounds, so it is not in
+  // yet (docs/locomotion.md, Limits). Planting the toe before a toe-first landing's heel comes
+  // down gives only 7.8. The summary warns (checked in ExpectLikeItsSources); the bound is 10.
   const Judged as_recorded = Run("bandai/walk-back", 0.8);
   ExpectLikeItsSources(as_recorded, "walk-back as recorded", 10.0);
   for (const char* group : {"turned/walk-back", "flipped/walk-back"}) {

@@ -38,6 +38,7 @@ struct LocomotionCommands {
   int cycle = -1;
   double min_step = 0.0, max_step = 0.0, hold = 0.25;
   double time = 0.0, min_cadence = 0.0, max_cadence = 0.0;
+  bool from_standing = false, to_standing = false;
   ClipOutput steps_output;
   // bench synth
   BenchSynthArgs bench;
@@ -168,6 +169,8 @@ int CmdFitSteps(const std::string& library_path, bool as_json, const LocomotionC
   settings.min_cadence = a.min_cadence;
   settings.max_cadence = a.max_cadence;
   settings.hold_seconds = a.hold;
+  settings.from_standing = a.from_standing;
+  settings.to_standing = a.to_standing;
   auto outcome = FitStepsOfClip(**library, *index, *info, settings, [](std::string_view setting) {
     if (setting == "hold_seconds") return std::string("--hold");
     std::string flag = "--" + std::string(setting);
@@ -210,6 +213,14 @@ int CmdFitSteps(const std::string& library_path, bool as_json, const LocomotionC
       "stride %.3f m, %.1f steps/min, turn %.2f deg/s; %d frames\n",
       100.0 * r.end_error, r.travelled, o.steps_counted, o.measured_stride, o.measured_cadence,
       o.measured_turn_rate / kDeg, r.clip.frame_count());
+  if (o.start_stop) {
+    const StartStopResult& e = *o.start_stop;
+    std::printf(
+        "from standing: %s, to standing: %s; starting over %.2f s, stopping over %.2f s, walking "
+        "x%.3f between; pelvis %.3f m/s over the first 0.5 s, %.3f over the last, peak %.2f\n",
+        e.start_seconds > 0.0 ? "yes" : "no", e.stop_seconds > 0.0 ? "yes" : "no", e.start_seconds,
+        e.stop_seconds, e.cruise_rate, e.start_speed, e.end_speed, e.peak_speed);
+  }
   if (!a.steps_output.path.empty()) std::printf("wrote %s\n", a.steps_output.path.c_str());
   if (*saved != 0) std::printf("saved as clip #%lld\n", static_cast<long long>(*saved));
   return 0;
@@ -270,6 +281,10 @@ std::shared_ptr<LocomotionCommands> AddLocomotionCommands(CLI::App& app, CLI::Ap
       ->check(CLI::PositiveNumber);
   fit->add_option("--hold", a.hold, "seconds the final pose is held (default 0.25)")
       ->check(CLI::NonNegativeNumber);
+  fit->add_flag("--from-standing", a.from_standing,
+                "start at rest (0.5 s standing), accelerating over the first step");
+  fit->add_flag("--to-standing", a.to_standing,
+                "stop to rest, slowing over the last step, both feet down");
   AddClipOutputOptions(*fit, a.steps_output);
   fit->add_flag("--json", json, "print JSON");
   fit->callback(

@@ -1145,10 +1145,11 @@ Problem FindCycle(const ClipIndex& index, const json& body, int64_t& clip_id, in
 // POST /v1/blend operation fit_steps: a clip's gait over a distance in whole steps
 // (query/step_control.h), as `motionkb fit-steps` makes it.
 Problem BlendFitSteps(Service::Impl& impl, Service::Impl::Call& call, const json& body) {
-  if (Problem p = CheckObject(
-          body, "",
-          {"operation", "clip", "search", "cycle", "distance", "steps", "min_step", "max_step",
-           "time", "min_cadence", "max_cadence", "hold_seconds", "format", "save_as"})) {
+  if (Problem p =
+          CheckObject(body, "",
+                      {"operation", "clip", "search", "cycle", "distance", "steps", "min_step",
+                       "max_step", "time", "min_cadence", "max_cadence", "hold_seconds", "format",
+                       "save_as", "from_standing", "to_standing"})) {
     return p;
   }
   std::optional<SaveAs> save;
@@ -1192,6 +1193,8 @@ Problem BlendFitSteps(Service::Impl& impl, Service::Impl::Call& call, const json
   if (body.contains("cycle") && settings.cycle < 0) {
     return BadRequest("field 'cycle': must be a gait cycle's number >= 0", "cycle");
   }
+  if (Problem p = ReadBoolField(body, "from_standing", settings.from_standing)) return p;
+  if (Problem p = ReadBoolField(body, "to_standing", settings.to_standing)) return p;
   const std::shared_ptr<const ClipIndex> index = impl.Index();
   std::optional<FitStepsOutcome> outcome;
   {
