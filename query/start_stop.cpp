@@ -75,8 +75,8 @@ Status StartStopJob::Validate() const {
   if (!from_standing && !to_standing) {
     return Status::InvalidArgument("neither from standing nor to standing: use FitSteps");
   }
-  for (const auto& [name, value] : {std::pair{"rest_before", rest_before},
-                                    std::pair{"rest_after", rest_after}}) {
+  for (const auto& [name, value] :
+       {std::pair{"rest_before", rest_before}, std::pair{"rest_after", rest_after}}) {
     if (!(value >= 0.0) || !std::isfinite(value)) {
       return Status::InvalidArgument(std::string(name) + " must be a number of seconds >= 0");
     }
@@ -142,9 +142,8 @@ Result<StartStopResult> StartStopJob::Run() const {
   out.moving_frames = last + 1;
   out.rest_frames_after = static_cast<int>(std::lround(rest_after * fps));
   const int total = out.rest_frames_before + out.moving_frames + out.rest_frames_after;
-  MOTIONKB_RETURN_IF_ERROR(
-      steps.limits.CheckFrames(total, walk.joint_count,
-                               "starting and stopping over " + Fixed(steps.distance, 2) + " m"));
+  MOTIONKB_RETURN_IF_ERROR(steps.limits.CheckFrames(
+      total, walk.joint_count, "starting and stopping over " + Fixed(steps.distance, 2) + " m"));
   out.cruise_rate = warp.cruise;
   out.start_seconds = warp.ramp_in;
   out.stop_seconds = warp.ramp_out;
@@ -190,7 +189,8 @@ Result<StartStopResult> StartStopJob::Run() const {
   out.end_error = std::abs(path->travelled - steps.distance);
   out.lateral = path->lateral;
   for (int f = 1; f < total; ++f) {
-    out.peak_speed = std::max(out.peak_speed, glm::length(path->points[f] - path->points[f - 1]) * fps);
+    out.peak_speed =
+        std::max(out.peak_speed, glm::length(path->points[f] - path->points[f - 1]) * fps);
   }
   const int window = std::min(total - 1, static_cast<int>(std::lround(0.5 * fps)));
   if (window > 0) {

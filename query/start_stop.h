@@ -56,8 +56,9 @@ struct StartStopJob {
   double rest_after = 0.5;    // s standing after the stop (>= 0)
 
   // kInvalidArgument when there is no cycle, neither end is at rest, a rest is negative or not
-  // finite, or the given number of steps is fewer than the start and the stop take (one each); kFailedPrecondition when the cycle has no
-  // double-support pose to stand in (a run: each foot is down for less than half its cycle).
+  // finite, or the given number of steps is fewer than the start and the stop take (one each);
+  // kFailedPrecondition when the cycle has no double-support pose to stand in (a run: each foot is
+  // down for less than half its cycle).
   Status Validate() const;
   // Validate(), then FitSteps (its errors as it gives them; kInvalidArgument when the steps it
   // chose are fewer than the start and the stop take), then the warp.
