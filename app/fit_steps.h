@@ -5,11 +5,13 @@
 // spells the settings its own way in messages (app/setting_spelling.h).
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "app/setting_spelling.h"
 #include "db/clip_index.h"
 #include "db/library.h"
+#include "query/start_stop.h"
 #include "query/step_control.h"
 
 namespace motionkb {
@@ -27,6 +29,9 @@ struct FitStepsSettings {
   // in the clip's group (else, as one 0 alone, the cycle's cadence +-20%)
   double min_cadence = 0.0, max_cadence = 0.0;
   double hold_seconds = 0.25;  // s, >= 0
+  // Start at rest / stop to rest (query/start_stop.h): the walk accelerates over its first step
+  // from 0.5 s standing, slows over its last, and stands hold_seconds at the end.
+  bool from_standing = false, to_standing = false;
 
   // kInvalidArgument naming the first setting out of range as `spell` does; `bad` (optional)
   // gets its name: distance, steps, cycle, min_step, max_step, time, min_cadence, max_cadence
@@ -45,6 +50,9 @@ struct FitStepsOutcome {
   std::string range_source;                     // where the step range came from, for people
   std::string cadence_range_source;             // where the cadence range came from
   StepResult result;                            // result.clip is named "<clip>-steps"
+  // With from_standing or to_standing: the eased motion; result is then its fit with the clip,
+  // time (arrival: the final rest's first frame), travelled, end_error and lateral of it.
+  std::optional<StartStopResult> start_stop;
   // The analysis of the result (its frames): steps it counts, and its stride (m), cadence
   // (steps/min) and turn rate (rad/s; NaN when not measured).
   int steps_counted = 0;
