@@ -34,7 +34,7 @@ struct OpenOptions {
   // say) before failing with "database is locked" (SQLite's busy timeout).
   std::chrono::milliseconds busy_timeout{5000};
   // The SQLite VFS to open the file through, by its registered name; "" for SQLite's default.
-  // Tests register a VFS that fails chosen writes (tests/fault_vfs.h).
+  // Tests register a VFS that fails chosen writes (tests/support/fault_vfs.h).
   std::string vfs{};
 };
 

@@ -37,8 +37,8 @@ enum class TimeWrap {
 // Shortest-arc spherical interpolation of unit quaternions, a -> b as alpha goes 0 -> 1,
 // without acos: nlerp with a cubic time correction (Zeux Kapoulkine's "onlerp" fit) when the
 // two are less than 120 degrees apart, an exact slerp beyond. Within 1e-4 rad of exact slerp
-// for every pair (tests/pose_test.cpp measures it); alpha 0 gives a and 1 gives b (possibly
-// negated to b's shortest-arc sign).
+// for every pair (tests/unit/query/pose_test.cpp measures it); alpha 0 gives a and 1 gives b
+// (possibly negated to b's shortest-arc sign).
 glm::quat FastSlerp(const glm::quat& a, const glm::quat& b, float alpha);
 
 // The pose at time t seconds: rotations slerped (shortest arc, FastSlerp) between the two

@@ -6,12 +6,18 @@ if(NOT MOTIONKB_NODE)
   set(MOTIONKB_NODE "")
 endif()
 
-# One test binary per layer keeps rebuilds small; all share test_support.
-add_library(motionkb_test_support STATIC test_support.cpp synthetic_gait.cpp)
-target_link_libraries(motionkb_test_support PUBLIC motionkb_db GTest::gtest)
+# The layout (tests/README.md): unit/<layer>/ holds the unit tests of one layer and builds one
+# binary that links only that layer's library (and, through it, the layers below);
+# integration/ runs the real binary, the service or whole data sets; support/ holds the helpers
+# every binary may use. All share test_support and its precompiled headers.
+add_library(motionkb_test_support STATIC support/test_support.cpp support/synthetic_gait.cpp
+  support/three_joint_bvh.cpp)
+# test_support and synthetic_gait need only the motion model: the base and motion unit tests
+# link nothing above their layer.
+target_link_libraries(motionkb_test_support PUBLIC motionkb_motion GTest::gtest)
 # On the one source that needs them, not the target: the shared PCH below is built with the
 # target's flags, and GCC uses a PCH only where every macro it was built with is defined.
-set_source_files_properties(test_support.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(support/test_support.cpp PROPERTIES COMPILE_DEFINITIONS
   "MOTIONKB_BINARY=\"$<TARGET_FILE:motionkb>\";MOTIONKB_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\";MOTIONKB_NODE=\"${MOTIONKB_NODE}\"")
 add_dependencies(motionkb_test_support motionkb)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
@@ -33,148 +39,169 @@ function(motionkb_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-# db/: model, math, store.
+
+# Data nobody tuned for: variants of takes (turned, moved, re-rigged with a static root, other
+# units and names, other performers) as BVH text (BvhText needs the BVH writer).
+add_library(motionkb_test_variants STATIC support/clip_variants.cpp)
+target_link_libraries(motionkb_test_variants PUBLIC motionkb_test_support motionkb_exporters)
+target_precompile_headers(motionkb_test_variants REUSE_FROM motionkb_test_support)
+
+# ---- Unit tests: one binary per layer, linking that layer's library only. ----
+
+# base/: float and JSON text.
+motionkb_test(base_tests
+  unit/base/float_text_test.cpp
+  unit/base/json_text_test.cpp
+)
+target_link_libraries(base_tests PRIVATE motionkb_base)
+
+# motion/: the model and its math.
+motionkb_test(motion_tests
+  unit/motion/bspline_test.cpp
+  unit/motion/euler_test.cpp
+  unit/motion/feet_test.cpp
+  unit/motion/forward_kinematics_test.cpp
+  unit/motion/group_path_test.cpp
+  unit/motion/joint_limits_test.cpp
+  unit/motion/keyframe_clip_test.cpp
+  unit/motion/skeleton_test.cpp
+)
+target_link_libraries(motion_tests PRIVATE motionkb_motion)
+
+# db/: the store.
 motionkb_test(db_tests
-  euler_test.cpp
-  forward_kinematics_test.cpp
-  frame_blob_test.cpp
-  group_path_test.cpp
-  library_test.cpp
-  skeleton_test.cpp
-  text_rules_test.cpp
+  unit/db/frame_blob_test.cpp
+  unit/db/library_feet_test.cpp
+  unit/db/library_keys_test.cpp
+  unit/db/library_test.cpp
+  unit/db/text_rules_test.cpp
 )
+target_link_libraries(db_tests PRIVATE motionkb_db)
 
-# importers/: BVH in and out, file-name patterns.
+# importers/: BVH and JSON clips in, file-name patterns.
 motionkb_test(importers_tests
-  bvh_reader_test.cpp
-  bvh_writer_test.cpp
-  float_text_test.cpp
-  json_text_test.cpp
-  name_pattern_test.cpp
+  unit/importers/bvh_reader_test.cpp
+  unit/importers/json_clip_test.cpp
+  unit/importers/name_pattern_test.cpp
 )
-target_link_libraries(importers_tests PRIVATE motionkb_exporters)
+target_link_libraries(importers_tests PRIVATE motionkb_importers)
 
-# api/: bearer tokens, folder import and the command line (runs the real binary); disk full
-# and I/O errors at every write of an import, a clip save and a token change (fault_vfs).
+# exporters/: BVH out (read back with the BVH reader, the layer below).
+motionkb_test(exporters_tests
+  unit/exporters/bvh_writer_test.cpp
+)
+target_link_libraries(exporters_tests PRIVATE motionkb_exporters)
+
+# query/: search, pose blending, phase, step control, foot planting, facing measures (synthetic
+# clips and clip_variants). Transitions, retiming and quality read Bandai takes with the BVH
+# reader, so their tests are in data_tests.
+motionkb_test(query_tests
+  support/search_library.cpp
+  unit/query/clip_analysis_test.cpp
+  unit/query/facing_measures_test.cpp
+  unit/query/foot_planting_test.cpp
+  unit/query/phase_test.cpp
+  unit/query/pose_test.cpp
+  unit/query/search_test.cpp
+  unit/query/step_control_test.cpp
+)
+target_link_libraries(query_tests PRIVATE motionkb_query motionkb_test_variants)
+
+# app/: the shared use cases (import, export, output) and the units whose tests go through
+# them: CSV and glTF reading, synthesis over an imported library; disk full and I/O errors at
+# every write of an import and a clip save (fault_vfs).
+motionkb_test(app_tests
+  support/fault_vfs.cpp
+  support/gltf_test_fixtures.cpp
+  unit/app/csv_table_test.cpp
+  unit/app/fault_injection_test.cpp
+  unit/app/gltf_analysis_test.cpp
+  unit/app/gltf_reader_test.cpp
+  unit/app/library_import_test.cpp
+  unit/app/synthesis_test.cpp
+  unit/app/synthesis_variants_test.cpp
+)
+target_link_libraries(app_tests PRIVATE motionkb_app motionkb_test_variants)
+
+# api/: bearer tokens and HTTP framing, without a running service.
 motionkb_test(api_tests
-  auth_test.cpp
-  cli_test.cpp
-  fault_injection_test.cpp
-  fault_vfs.cpp
-  http_framing_test.cpp
-  import_naming_test.cpp
-  library_import_test.cpp
+  unit/api/auth_test.cpp
+  unit/api/http_framing_test.cpp
 )
 target_link_libraries(api_tests PRIVATE motionkb_api)
 
-# Real motion capture and external readers (Assimp, three.js).
-motionkb_test(mocap_tests
-  assimp_reference.cpp
-  bandai_test.cpp
-  reference_readers_test.cpp
-)
-target_link_libraries(mocap_tests PRIVATE motionkb_api assimp::assimp)
+# ---- Integration tests: the real binary, the service, whole data sets, reference readers. ----
 
-# glTF, meshes and CSV in and out, with the Khronos validator and three.js as references.
-motionkb_test(formats_tests
-  csv_table_test.cpp
-  gltf_analysis_test.cpp
-  gltf_cli_test.cpp
-  gltf_reader_test.cpp
-  gltf_test_fixtures.cpp
-  gltf_writer_test.cpp
+# The command line through the real binary: import, export, search, sample, transition,
+# quality, glTF, JSON clips, limits, naming, and the sample library as `./run demo` imports it.
+motionkb_test(cli_tests
+  support/search_library.cpp
+  support/gltf_test_fixtures.cpp
+  integration/blend_cli_test.cpp
+  integration/cli_test.cpp
+  integration/gltf_cli_test.cpp
+  integration/import_naming_test.cpp
+  integration/json_cli_test.cpp
+  integration/locomotion_cli_test.cpp
+  integration/sample_library_test.cpp
+  integration/search_cli_test.cpp
+  integration/work_limits_test.cpp
 )
-target_link_libraries(formats_tests PRIVATE motionkb_api)
-
-# Gait and orientation analysis, indices and search (synthetic gaits and the Bandai set).
-motionkb_test(analysis_tests
-  bandai_analysis_test.cpp
-  clip_analysis_test.cpp
-  feet_test.cpp
-  search_test.cpp
-)
-target_link_libraries(analysis_tests PRIVATE motionkb_api)
+target_link_libraries(cli_tests PRIVATE motionkb_api)
 
 # The HTTP service: the real `motionkb serve` on a free loopback port (routes, roles, ETags,
-# bad input, limits, concurrency, shutdown).
+# bad input, limits, concurrency, shutdown), a file per resource.
 motionkb_test(service_tests
-  service_front_test.cpp
-  service_library_test.cpp
-  service_naming_test.cpp
-  service_support.cpp
-  service_test.cpp
-  service_views_test.cpp
+  support/service_fixture.cpp
+  support/service_support.cpp
+  integration/service_auth_test.cpp
+  integration/service_blend_test.cpp
+  integration/service_clips_test.cpp
+  integration/service_export_test.cpp
+  integration/service_front_test.cpp
+  integration/service_groups_test.cpp
+  integration/service_import_test.cpp
+  integration/service_joint_limits_test.cpp
+  integration/service_library_test.cpp
+  integration/service_limits_test.cpp
+  integration/service_naming_test.cpp
+  integration/service_routes_test.cpp
+  integration/service_search_test.cpp
+  integration/service_transition_test.cpp
+  integration/service_views_test.cpp
 )
 target_link_libraries(service_tests PRIVATE motionkb_api)
 
-# Sampling, pose blending, transitions and motion quality (synthetic clips and the Bandai set);
-# the `sample`, `transition` and `quality` commands through the real binary.
-motionkb_test(blend_tests
-  blend_cli_test.cpp
-  foot_planting_test.cpp
-  motion_quality_test.cpp
-  pose_test.cpp
-  transition_test.cpp
+# Real motion capture (the Bandai set: whole-set checks, and the transition, retiming and quality
+# tests that also run on Bandai takes) and external references (Assimp, three.js, the Khronos
+# glTF validator, ajv for the JSON clip schema).
+motionkb_test(data_tests
+  support/assimp_reference.cpp
+  support/gltf_test_fixtures.cpp
+  integration/bandai_analysis_test.cpp
+  integration/bandai_test.cpp
+  integration/gltf_writer_test.cpp
+  integration/json_schema_test.cpp
+  integration/motion_quality_test.cpp
+  integration/reference_readers_test.cpp
+  integration/retime_test.cpp
+  integration/transition_test.cpp
 )
-target_link_libraries(blend_tests PRIVATE motionkb_api)
-
-# Authoring: B-splines, keyframe clips, joint limits, stored keys and retiming.
-motionkb_test(authoring_tests
-  bspline_test.cpp
-  joint_limits_test.cpp
-  keyframe_clip_test.cpp
-  library_keys_test.cpp
-  retime_test.cpp
-)
-target_link_libraries(authoring_tests PRIVATE motionkb_query motionkb_exporters)
-
-# Locomotion synthesis: gait phase, phase-aligned blending, speed-parametric synthesis, step
-# control and their commands (synthetic gaits and the Bandai set).
-motionkb_test(locomotion_tests
-  locomotion_cli_test.cpp
-  phase_test.cpp
-  step_control_test.cpp
-  synthesis_test.cpp
-)
-target_link_libraries(locomotion_tests PRIVATE motionkb_api)
-
-# JSON clip interchange: the reader and writer, its JSON Schema checked by ajv (tests/js), and
-# `import`/`export` of .json, `import --limits` and `limits` through the real binary.
-motionkb_test(json_tests
-  json_cli_test.cpp
-  json_clip_test.cpp
-  json_schema_test.cpp
-  work_limits_test.cpp
-)
-target_link_libraries(json_tests PRIVATE motionkb_api)
-
-# The sample library (data/*.json): read, baked and analysed as what each clip is; joint
-# limits, foot skate, loops; and `motionkb import` of the files as `./run demo` does it.
-motionkb_test(samples_tests
-  sample_library_test.cpp
-)
-target_link_libraries(samples_tests PRIVATE motionkb_exporters)
-target_link_libraries(samples_tests PRIVATE motionkb_query)
+target_link_libraries(data_tests PRIVATE motionkb_api assimp::assimp)
 
 # Crash tests: the real `motionkb import` and `motionkb serve` killed with SIGKILL at random
 # points (MOTIONKB_CRASH_TRIALS, MOTIONKB_CRASH_SEED; `./run crash-test [TRIALS]` runs more).
 motionkb_test(crash_tests
-  crash_test.cpp
-  service_support.cpp
+  integration/crash_test.cpp
+  support/service_support.cpp
 )
 target_link_libraries(crash_tests PRIVATE motionkb_api)
 
-# Data nobody tuned for: variants of takes (turned, moved, re-rigged with a static root, other
-# units and names, other performers) and the motion jobs judged on them from the frames.
-add_library(motionkb_test_variants STATIC clip_variants.cpp)
-target_link_libraries(motionkb_test_variants PUBLIC motionkb_test_support motionkb_exporters)
-target_precompile_headers(motionkb_test_variants REUSE_FROM motionkb_test_support)
+# The motion jobs judged on variants of takes from the frames, the Bandai takes among them.
 motionkb_test(variants_tests
-  clip_variants_test.cpp
-  motion_carrier_test.cpp
-  step_control_variants_test.cpp
-  facing_measures_test.cpp
-  synthesis_variants_test.cpp
-  compat_test.cpp
+  integration/clip_variants_test.cpp
+  integration/compat_test.cpp
+  integration/motion_carrier_test.cpp
+  integration/step_control_variants_test.cpp
 )
 target_link_libraries(variants_tests PRIVATE motionkb_test_variants motionkb_api)

@@ -9,7 +9,7 @@ The motions are functions of time (clips.py); this samples them at the clips' ke
 writes every joint's local rotation as Euler angles in its limits' order. The preview bakes
 the keys with an interpolating C2 cubic spline (like motion/bspline.h, on quaternion components),
 runs forward kinematics at the clip's fps and reports joint limits, foot skate, ground
-clearance and speed. The C++ tests (tests/sample_library_test.cpp) are the real check.
+clearance and speed. The C++ tests (tests/integration/sample_library_test.cpp) are the real check.
 Standard library only.
 """
 
