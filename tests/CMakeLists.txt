@@ -46,6 +46,18 @@ add_library(motionkb_test_variants STATIC support/clip_variants.cpp)
 target_link_libraries(motionkb_test_variants PUBLIC motionkb_test_support motionkb_exporters)
 target_precompile_headers(motionkb_test_variants REUSE_FROM motionkb_test_support)
 
+# Helpers more than one binary uses, compiled once: glTF fixtures (app, cli and data tests), the
+# search tests' library (query and cli tests), the service process (service and crash tests).
+add_library(motionkb_test_gltf STATIC support/gltf_test_fixtures.cpp)
+target_link_libraries(motionkb_test_gltf PUBLIC motionkb_test_support motionkb_importers)
+target_precompile_headers(motionkb_test_gltf REUSE_FROM motionkb_test_support)
+add_library(motionkb_test_search STATIC support/search_library.cpp)
+target_link_libraries(motionkb_test_search PUBLIC motionkb_test_support motionkb_db)
+target_precompile_headers(motionkb_test_search REUSE_FROM motionkb_test_support)
+add_library(motionkb_test_service STATIC support/service_support.cpp)
+target_link_libraries(motionkb_test_service PUBLIC motionkb_test_support motionkb_api)
+target_precompile_headers(motionkb_test_service REUSE_FROM motionkb_test_support)
+
 # ---- Unit tests: one binary per layer, linking that layer's library only. ----
 
 # base/: float and JSON text.
@@ -96,7 +108,6 @@ target_link_libraries(exporters_tests PRIVATE motionkb_exporters)
 # clips and clip_variants). Transitions, retiming and quality read Bandai takes with the BVH
 # reader, so their tests are in data_tests.
 motionkb_test(query_tests
-  support/search_library.cpp
   unit/query/clip_analysis_test.cpp
   unit/query/facing_measures_test.cpp
   unit/query/foot_planting_test.cpp
@@ -105,14 +116,13 @@ motionkb_test(query_tests
   unit/query/search_test.cpp
   unit/query/step_control_test.cpp
 )
-target_link_libraries(query_tests PRIVATE motionkb_query motionkb_test_variants)
+target_link_libraries(query_tests PRIVATE motionkb_query motionkb_test_search motionkb_test_variants)
 
 # app/: the shared use cases (import, export, output) and the units whose tests go through
 # them: CSV and glTF reading, synthesis over an imported library; disk full and I/O errors at
 # every write of an import and a clip save (fault_vfs).
 motionkb_test(app_tests
   support/fault_vfs.cpp
-  support/gltf_test_fixtures.cpp
   unit/app/csv_table_test.cpp
   unit/app/fault_injection_test.cpp
   unit/app/gltf_analysis_test.cpp
@@ -121,7 +131,7 @@ motionkb_test(app_tests
   unit/app/synthesis_test.cpp
   unit/app/synthesis_variants_test.cpp
 )
-target_link_libraries(app_tests PRIVATE motionkb_app motionkb_test_variants)
+target_link_libraries(app_tests PRIVATE motionkb_app motionkb_test_gltf motionkb_test_variants)
 
 # api/: bearer tokens and HTTP framing, without a running service.
 motionkb_test(api_tests
@@ -135,8 +145,6 @@ target_link_libraries(api_tests PRIVATE motionkb_api)
 # The command line through the real binary: import, export, search, sample, transition,
 # quality, glTF, JSON clips, limits, naming, and the sample library as `./run demo` imports it.
 motionkb_test(cli_tests
-  support/search_library.cpp
-  support/gltf_test_fixtures.cpp
   integration/blend_cli_test.cpp
   integration/cli_test.cpp
   integration/gltf_cli_test.cpp
@@ -147,13 +155,12 @@ motionkb_test(cli_tests
   integration/search_cli_test.cpp
   integration/work_limits_test.cpp
 )
-target_link_libraries(cli_tests PRIVATE motionkb_api)
+target_link_libraries(cli_tests PRIVATE motionkb_api motionkb_test_gltf motionkb_test_search)
 
 # The HTTP service: the real `motionkb serve` on a free loopback port (routes, roles, ETags,
 # bad input, limits, concurrency, shutdown), a file per resource.
 motionkb_test(service_tests
   support/service_fixture.cpp
-  support/service_support.cpp
   integration/service_auth_test.cpp
   integration/service_blend_test.cpp
   integration/service_clips_test.cpp
@@ -170,14 +177,13 @@ motionkb_test(service_tests
   integration/service_transition_test.cpp
   integration/service_views_test.cpp
 )
-target_link_libraries(service_tests PRIVATE motionkb_api)
+target_link_libraries(service_tests PRIVATE motionkb_test_service)
 
 # Real motion capture (the Bandai set: whole-set checks, and the transition, retiming and quality
 # tests that also run on Bandai takes) and external references (Assimp, three.js, the Khronos
 # glTF validator, ajv for the JSON clip schema).
 motionkb_test(data_tests
   support/assimp_reference.cpp
-  support/gltf_test_fixtures.cpp
   integration/bandai_analysis_test.cpp
   integration/bandai_test.cpp
   integration/gltf_writer_test.cpp
@@ -187,15 +193,14 @@ motionkb_test(data_tests
   integration/retime_test.cpp
   integration/transition_test.cpp
 )
-target_link_libraries(data_tests PRIVATE motionkb_api assimp::assimp)
+target_link_libraries(data_tests PRIVATE motionkb_api motionkb_test_gltf assimp::assimp)
 
 # Crash tests: the real `motionkb import` and `motionkb serve` killed with SIGKILL at random
 # points (MOTIONKB_CRASH_TRIALS, MOTIONKB_CRASH_SEED; `./run crash-test [TRIALS]` runs more).
 motionkb_test(crash_tests
   integration/crash_test.cpp
-  support/service_support.cpp
 )
-target_link_libraries(crash_tests PRIVATE motionkb_api)
+target_link_libraries(crash_tests PRIVATE motionkb_test_service)
 
 # The motion jobs judged on variants of takes from the frames, the Bandai takes among them.
 motionkb_test(variants_tests
