@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "api/service/server.h"
 #include "tests/support/service_fixture.h"
 #include "tests/support/service_support.h"
 

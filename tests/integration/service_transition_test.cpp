@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "api/service/auth.h"
+#include "app/fit_steps.h"
 #include "db/clip_index.h"
 #include "db/library.h"
 #include "importers/bvh_reader.h"

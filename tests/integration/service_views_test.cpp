@@ -298,16 +298,10 @@ TEST_F(ServiceViewsTest, ShowAndGetClipAnswerTheSameClip) {
     EXPECT_FALSE(cli["analysis"]["segments"].empty()) << cli["analysis"];
     EXPECT_TRUE(cli["analysis"]["facts"]["speed"].is_number()) << cli["analysis"];
     EXPECT_EQ(cli["id"], http["id"]);
-    // Whatever the service answers, the CLI answers the same (angles may differ in their last
-    // digits while the service writes them with its own copy of the degree conversion).
+    // Whatever the service answers, the CLI answers the same, and (below) nothing more.
     ExpectPartOf(http, cli, 1e-6, {"etag", "links"});
-    if (!http.contains("skeleton")) {
-      GTEST_SKIP() << "GET /v1/clips/{id} still answers from the service's own copy of the "
-                      "clip views (api/service/routes.cpp ClipJson, AnalysisJson), without "
-                      "frames, seconds, skeleton, feet and the analysis' gait_class, "
-                      "ground_height, max_flight_seconds, contact_spans and flat facts; the "
-                      "lead's merge of i13-views points it at app/clip_views.h ClipDetailJson";
-    }
+    ASSERT_TRUE(http.contains("skeleton")) << "GET /v1/clips/{id} answers app/clip_views.h "
+                                              "ClipDetailJson, skeleton and feet included";
     ExpectSameView(cli, http, {}, {"etag", "links"});
   }
   // An unknown clip fails both ways.
