@@ -1,0 +1,69 @@
+#pragma once
+// The timing half of planning (docs/scene.md): what the library's motions of each type reach
+// (speed, step, cadence ranges), each character's schedule along its path (when it leaves and
+// reaches each point, at what speed), and the synchronization controller that adjusts the
+// schedules so that the scene's constraints hold (arrive together, meet, start after) and no
+// two characters collide. Schedules are pure data over the drawn polylines; query/plan.h bakes
+// them into frames. Deterministic: the same inputs give the same schedule.
+
+#include <glm/vec2.hpp>
+#include <string>
+#include <vector>
+
+#include "base/status.h"
+#include "db/clip_index.h"
+#include "query/scene.h"
+
+namespace motionkb {
+
+// What the library's cycles of one motion type (with a character's tag filter) reach.
+struct MotionRange {
+  std::string motion;                           // the type as the scene names it
+  size_t cycles = 0;                            // gait cycles found
+  double min_speed = 0.0, max_speed = 0.0;      // m/s
+  double typical_speed = 0.0;                   // m/s, the median cycle's
+  double min_step = 0.0, max_step = 0.0;        // m
+  double min_cadence = 0.0, max_cadence = 0.0;  // steps/min
+  double max_turn_rate = 0.0;                   // rad/s, the largest |turn rate| of a cycle
+};
+// kNotFound naming the type and the nearest existing groups when the library has no cycle of
+// it with those tags.
+Result<MotionRange> FindMotionRange(const ClipIndex& index, const std::string& motion,
+                                    const std::vector<TagFilter>& tags);
+
+// One stretch of a schedule. Times are scene seconds.
+struct StretchSchedule {
+  double depart = 0.0;  // leaves the previous point
+  double arrive = 0.0;  // passes (or reaches) `to`
+  double leave = 0.0;   // leaves `to` (arrive + wait, + any wait the sync added)
+  double speed = 0.0;   // m/s along the stretch (its length / (arrive - depart))
+  double length = 0.0;  // m, along the (corner-cut) path
+  bool stops = false;   // comes to rest at `to` (a wait, the end, or a sync wait)
+};
+struct CharacterSchedule {
+  std::string name;
+  std::vector<glm::dvec2> points;          // start, then each stretch's `to`
+  std::vector<StretchSchedule> stretches;  // one per path stretch
+  double start_moving = 0.0;               // s: before it the start pose is held
+  std::vector<std::string> adjustments;    // what the sync changed and why, for the report
+};
+
+// Per character and stretch: speed from `speed`, or from the `arrive_at` times, or the type's
+// typical speed; kInvalidArgument naming the character, the waypoint, the asked time and the
+// feasible range when a timing is outside what `ranges` reach. `ranges[c][s]` is stretch s of
+// character c.
+Result<std::vector<CharacterSchedule>> ScheduleScene(
+    const Scene& scene, const std::vector<std::vector<MotionRange>>& ranges);
+
+// The synchronization controller: applies scene.sync and resolves conflicts (no two pelvises
+// closer than 0.5 m unless a meet asks it; the lower priority yields by slowing, waiting or
+// stepping aside by at most 0.5 m; the higher keeps its timing within 0.1 s). Changes
+// *schedules in place; kInvalidArgument when the constraints cannot all hold, naming them.
+Status SynchronizeSchedules(const Scene& scene, const std::vector<std::vector<MotionRange>>& ranges,
+                            std::vector<CharacterSchedule>* schedules);
+
+// Where a schedule puts the character at scene time t (on its polyline; before start_moving at
+// the start, after the end at the end), for conflict search and tests.
+glm::dvec2 ScheduledPosition(const CharacterSchedule& schedule, double t);
+
+}  // namespace motionkb
