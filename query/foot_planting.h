@@ -41,6 +41,13 @@ struct PlantOptions {
                              // and out over as many after it, linearly
   float heel_lift = 0.012f;  // x leg length (hip to ankle): how far the ankle rises above its
                              // lowest point in the contact before the heel counts as lifted
+  // How much faster than the clip's own knee a planted knee may bend or straighten: per frame,
+  // the corrected knee angle moves by at most the source knee's step plus this (radians; 0:
+  // unlimited). Near full extension a few millimetres of target straighten the knee by
+  // degrees in one frame (the two-bone IK's singular point: a leg reaching back straight as
+  // the toe lands); held to this pace, the planted point falls short by what the limit holds
+  // back, on those frames only. 5 degrees: the bound docs/locomotion.md judges joint steps by.
+  float max_knee_step = 0.0873f;
 };
 
 // The first of frames first..last at which the heel has lifted: after the frame where the ankle

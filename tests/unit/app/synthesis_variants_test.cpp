@@ -275,12 +275,11 @@ class VariantSynthesisTest : public ::testing::Test {
     return j;
   }
 
-  // `step_margin_deg` is the 5 except where a known gap is named at the call.
-  static void ExpectLikeItsSources(const Judged& j, const std::string& what,
-                                   double step_margin_deg = 5.0) {
+  // The bounds.
+  static void ExpectLikeItsSources(const Judged& j, const std::string& what) {
     EXPECT_NEAR(j.facing_median, j.sources_facing_median, 10.0 * kDeg) << what;
     EXPECT_LE(j.facing_p95, j.sources_facing_max + 10.0 * kDeg) << what;
-    EXPECT_LE(j.worst_step_excess, step_margin_deg * kDeg) << what << ": joint " << j.worst_joint;
+    EXPECT_LE(j.worst_step_excess, 5.0 * kDeg) << what << ": joint " << j.worst_joint;
     EXPECT_LE(j.floor_step, j.sources_floor_step + 0.02) << what;
     // The synthesis's own summary judges as this test does: it warns exactly when a joint is
     // more than 5 degrees over (the facing being within bounds, checked above).
@@ -340,18 +339,15 @@ TEST_F(VariantSynthesisTest, BandaiTurnedByAnyAngleAtEitherJoint) {
 
 TEST_F(VariantSynthesisTest, BandaiBackwardAndSidewaysWalks) {
   MOTIONKB_REQUIRE_VARIANTS_OF_BANDAI();
-  // Known gap, not of the character frame: the backward walks' left knee (LowerLeg_L) steps
-  // 8.3 deg per frame over its sources', the same whether the sources were turned or not and
-  // 0 without foot planting. The cause is the IK's hard clamp at the leg's full reach (the leg
-  // reaches back straight as the toe lands): a soft reach over its last 1% / 0.5% / 0.2% gives
-  // +1.5 / +4.3 / +6.7 deg but misses the planting and transition tests' bounds, so it is not in
-  // yet (docs/locomotion.md, Limits). Planting the toe before a toe-first landing's heel comes
-  // down gives only 7.8. The summary warns (checked in ExpectLikeItsSources); the bound is 10.
+  // The backward walks' leg reaches back straight as the toe lands, where the IK's knee is
+  // most sensitive to its target: without PlantOptions::max_knee_step the left knee
+  // (LowerLeg_L) stepped 8.3 deg per frame over its sources' (0 without foot planting); held to
+  // its own pace plus 5 deg, +1.2 (docs/locomotion.md, Limits).
   const Judged as_recorded = Run("bandai/walk-back", 0.8);
-  ExpectLikeItsSources(as_recorded, "walk-back as recorded", 10.0);
+  ExpectLikeItsSources(as_recorded, "walk-back as recorded");
   for (const char* group : {"turned/walk-back", "flipped/walk-back"}) {
     const Judged j = Run(group, 0.8);
-    ExpectLikeItsSources(j, group, 10.0);
+    ExpectLikeItsSources(j, group);
     // Turning the sources changes nothing a viewer sees.
     EXPECT_NEAR(j.facing_median, as_recorded.facing_median, 1.0 * kDeg) << group;
     EXPECT_NEAR(j.worst_step_excess, as_recorded.worst_step_excess, 1.0 * kDeg) << group;

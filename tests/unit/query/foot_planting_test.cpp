@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -207,6 +208,80 @@ TEST(FootPlantingTest, RejectsBadContactsNamingThem) {
   EXPECT_FALSE(PlantFeet(skeleton, SkeletonFeet{}, Contacts(s.analysis), {}, &clip).ok());
   clip.rotations.pop_back();
   EXPECT_FALSE(PlantFeet(skeleton, s.feet, Contacts(s.analysis), {}, &clip).ok());
+}
+
+// The knee's pace (PlantOptions::max_knee_step). Targets 10 cm further from the hip from the
+// middle of a contact on take the leg out of reach as it trails behind the body, and without
+// the limit its knee straightens at once (the IK's singular point, as a backward walk's leg
+// reaching back straight as its toe lands); with it the knee's angle moves no faster than the
+// clip's own plus the limit, and the frames the limit leaves alone are planted as before.
+TEST(FootPlantingTest, AKneeStraightensNoFasterThanItsOwnPaceAndTheLimit) {
+  Sliding s = MakeSliding();
+  const Skeleton& skeleton = s.gait.skeleton;
+  const int joints = skeleton.joint_count();
+  const int hip = s.feet.left.hip, ankle = s.feet.left.foot;
+  const int knee = skeleton.joints[ankle].parent;
+  FootContact chosen;
+  for (const FootContact& c : s.analysis.contacts) {
+    if (c.foot == Side::kLeft && c.first > 10 && c.last - c.first >= 16) {
+      chosen = c;
+      break;
+    }
+  }
+  ASSERT_GE(chosen.last - chosen.first, 16);
+  const int jump = (chosen.first + chosen.last) / 2;
+  const auto w0 = World(skeleton, s.clip);
+  auto at = [&](const std::vector<JointTransform>& w, int f, int joint) {
+    return w[static_cast<size_t>(f) * joints + joint].position;
+  };
+  PlantContact contact = Contact(Side::kLeft, chosen.first, chosen.last, chosen.last + 1);
+  for (int f = chosen.first; f <= chosen.last; ++f) {
+    const glm::vec3 a = at(w0, f, ankle);
+    glm::vec2 away(a.x - at(w0, f, hip).x, a.z - at(w0, f, hip).z);
+    away = glm::length(away) > 1e-6f ? glm::normalize(away) : glm::vec2(0.0f, 1.0f);
+    contact.targets.push_back(glm::vec2(a.x, a.z) + (f >= jump ? 0.1f : 0.0f) * away);
+  }
+  // The angle at the knee between thigh and shin (pi: straight), from the posed joints: the
+  // synthetic legs bend by their bones' animated translations as well as by rotations.
+  auto knee_angle = [&](const std::vector<JointTransform>& w, int f) {
+    const glm::dvec3 u = glm::dvec3(at(w, f, hip) - at(w, f, knee));
+    const glm::dvec3 v = glm::dvec3(at(w, f, ankle) - at(w, f, knee));
+    return std::acos(std::clamp(glm::dot(glm::normalize(u), glm::normalize(v)), -1.0, 1.0));
+  };
+  const std::vector<PlantContact> contacts{contact};
+  PlantOptions unlimited;
+  unlimited.max_knee_step = 0.0f;
+  Clip snapped = s.clip, paced = s.clip;
+  ASSERT_TRUE(PlantFeet(skeleton, s.feet, contacts, unlimited, &snapped).ok());
+  const PlantOptions options;
+  ASSERT_TRUE(PlantFeet(skeleton, s.feet, contacts, options, &paced).ok());
+  const auto w1 = World(skeleton, snapped), w2 = World(skeleton, paced);
+  double snapped_excess = 0.0;
+  int touched = 0;
+  for (int f = chosen.first - options.ramp_frames; f <= chosen.last + options.ramp_frames; ++f) {
+    const double own = std::abs(knee_angle(w0, f) - knee_angle(w0, f - 1));
+    snapped_excess =
+        std::max(snapped_excess, std::abs(knee_angle(w1, f) - knee_angle(w1, f - 1)) - own);
+    EXPECT_LE(std::abs(knee_angle(w2, f) - knee_angle(w2, f - 1)),
+              own + options.max_knee_step + 1e-3)
+        << "frame " << f;
+    if (std::abs(knee_angle(w2, f) - knee_angle(w1, f)) > 1e-4) {
+      ++touched;
+      // Held back, the ankle falls short of where the unlimited IK put it, by centimetres.
+      EXPECT_LT(glm::distance(at(w2, f, ankle), at(w1, f, ankle)), 0.05f) << "frame " << f;
+    } else {
+      EXPECT_LT(glm::distance(at(w2, f, ankle), at(w1, f, ankle)), 1e-4f) << "frame " << f;
+    }
+  }
+  EXPECT_GT(snapped_excess, 1.5 * options.max_knee_step) << "the leg should snap straight";
+  EXPECT_GE(touched, 1);
+  EXPECT_LE(touched, 8) << "the limit should touch only the frames around the snap";
+  // A negative limit is refused.
+  PlantOptions negative;
+  negative.max_knee_step = -0.1f;
+  Clip clip = s.clip;
+  EXPECT_EQ(PlantFeet(skeleton, s.feet, contacts, negative, &clip).code(),
+            StatusCode::kInvalidArgument);
 }
 
 TEST(HeelLiftFrameTest, TheFirstFrameAfterTheLowestThatRisesMoreThanTheLift) {
