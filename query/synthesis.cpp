@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "base/angles.h"
+#include "motion/retarget.h"
 
 namespace motionkb {
 namespace {
@@ -365,12 +366,40 @@ Result<LoadedCycles> LoadCycles(Library& library, const std::vector<WeightedSegm
     auto analysis = library.GetClipAnalysis(s.clip_id);
     if (!analysis.ok()) return analysis.status();
     item->analysis = std::move(analysis).value();
-    auto feet = library.FeetOf(item->skeleton);
+    out.sources.push_back(std::move(item));
+    out.weights.push_back(static_cast<float>(s.weight));
+  }
+  // Sources of other performers of the heaviest source's rig (the same joints, other rest
+  // offsets) are carried onto its skeleton first (motion/retarget.h: its offsets win, the root
+  // path scaled to its legs), as a transition carries B onto A: blended as they were, their
+  // poses would mix two sets of bone lengths and their root paths two leg lengths.
+  size_t heavy = 0;
+  for (size_t i = 0; i < out.weights.size(); ++i) {
+    if (out.weights[i] > out.weights[heavy]) heavy = i;
+  }
+  const Skeleton* target = out.sources.empty() ? nullptr : &out.sources[heavy]->skeleton;
+  for (size_t i = 0; i < out.sources.size(); ++i) {
+    LoadedCycles::Source& item = *out.sources[i];
+    const WeightedSegment& s = segments[i];
+    // The source's own skate, as recorded.
+    auto feet = library.FeetOf(item.skeleton);
     if (!feet.ok()) return feet.status();
+    auto skate = MeasureFootSkate(item.skeleton, item.clip, *feet, item.analysis);
+    if (!skate.ok()) return skate.status();
+    out.worst_source_skate_cm = std::max(out.worst_source_skate_cm, skate->mean_cm);
+    if (i != heavy && item.skeleton.id != target->id && item.skeleton.SameJoints(*target)) {
+      auto carried = CarryClipOnto(item.clip, item.skeleton, *target);
+      if (!carried.ok()) return carried.status();
+      item.clip = std::move(carried).value();
+      item.skeleton = *target;
+      feet = library.FeetOf(item.skeleton);
+      if (!feet.ok()) return feet.status();
+      out.carried += 1;
+    }
     int cycle = -1;
-    for (size_t c = 0; c < item->analysis.cycles.size(); ++c) {
-      if (item->analysis.cycles[c].first == s.first_frame &&
-          item->analysis.cycles[c].last == s.last_frame) {
+    for (size_t c = 0; c < item.analysis.cycles.size(); ++c) {
+      if (item.analysis.cycles[c].first == s.first_frame &&
+          item.analysis.cycles[c].last == s.last_frame) {
         cycle = static_cast<int>(c);
       }
     }
@@ -380,14 +409,9 @@ Result<LoadedCycles> LoadCycles(Library& library, const std::vector<WeightedSegm
                                 "; re-run motionkb analyze");
     }
     auto prepared =
-        PrepareCycle(CycleSource{&item->clip, &item->skeleton, &item->analysis, cycle, *feet});
+        PrepareCycle(CycleSource{&item.clip, &item.skeleton, &item.analysis, cycle, *feet});
     if (!prepared.ok()) return prepared.status();
-    auto skate = MeasureFootSkate(item->skeleton, item->clip, *feet, item->analysis);
-    if (!skate.ok()) return skate.status();
-    out.worst_source_skate_cm = std::max(out.worst_source_skate_cm, skate->mean_cm);
     out.cycles.push_back(std::move(prepared).value());
-    out.weights.push_back(static_cast<float>(s.weight));
-    out.sources.push_back(std::move(item));
   }
   return out;
 }

@@ -101,8 +101,14 @@ struct LoadedCycles {
   std::vector<PreparedCycle> cycles;
   std::vector<float> weights;
   double worst_source_skate_cm = 0.0;  // mean per contact over each source clip, the worst
+  int carried = 0;  // sources carried onto the heaviest source's skeleton (below)
 };
-// kCorruption when a segment's cycle is not in its clip's stored analysis.
+// Reads each segment's clip, skeleton and analysis and prepares its cycle. A source of another
+// skeleton record with the same joints as the heaviest source's (Skeleton::SameJoints: another
+// performer of the rig) is carried onto that skeleton first (CarryClipOnto, motion/retarget.h),
+// so that every prepared cycle plays on the skeleton the result is made on; its skate is
+// measured as recorded. Sources of other joints are left as they are (BlendCycles refuses
+// them). kCorruption when a segment's cycle is not in its clip's stored analysis.
 Result<LoadedCycles> LoadCycles(Library& library, const std::vector<WeightedSegment>& segments);
 
 // The whole request: choose, load the clips and their analyses from the library, blend,

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -87,6 +88,7 @@ class VariantSynthesisTest : public ::testing::Test {
     ASSERT_TRUE(library.ok());
     library_ = library->release();
     AddSynthetic();
+    AddPerformers();
     if (auto dir = testing::BandaiDir()) AddBandai(*dir);
     auto index = ClipIndex::Load(*library_);
     ASSERT_TRUE(index.ok());
@@ -147,6 +149,34 @@ class VariantSynthesisTest : public ::testing::Test {
         Put(testing::RotatedAtCarrier(r.skeleton, r.clip, angle, shift, 1).clip, *rooted,
             group + "-rooted", name + "-rooted-turned");
       }
+    }
+  }
+
+  // Two performers of one rig (issue 11, item 4 for synthesis): the synthetic humanoid and a
+  // second skeleton record of the same joints 12% longer in every bone, walking at speeds
+  // between each other's (group synthetic/performers).
+  static void AddPerformers() {
+    testing::GaitSpec spec;
+    spec.scale = 1.12;
+    auto tall = library_->PutSkeleton(testing::SyntheticHumanoid(spec));
+    ASSERT_TRUE(tall.ok());
+    spec.scale = 1.0;
+    auto plain = library_->PutSkeleton(testing::SyntheticHumanoid(spec));
+    ASSERT_TRUE(plain.ok());
+    ASSERT_NE(*tall, *plain) << "two skeleton records";
+    struct Walk {
+      double speed, scale;
+      int64_t skeleton;
+    };
+    int n = 0;
+    for (const Walk w : {Walk{0.9, 1.0, *plain}, Walk{1.2, 1.12, *tall}, Walk{1.35, 1.12, *tall},
+                         Walk{1.5, 1.0, *plain}}) {
+      spec.speed = w.speed;
+      spec.cadence = 80.0 + 30.0 * w.speed;
+      spec.scale = w.scale;
+      spec.initial_heading = 0.4 * n;
+      Put(testing::MakeGait(spec).clip, w.skeleton, "synthetic/performers",
+          "performer-" + std::to_string(n++));
     }
   }
 
@@ -309,6 +339,87 @@ TEST_F(VariantSynthesisTest, SyntheticTakesTurnedAndFacingAwayFromTravel) {
         ExpectLikeItsSources(Run(type, speed), type + " at " + std::to_string(speed));
       }
     }
+  }
+}
+
+// The largest |bone length / rest length - 1| over frames first..last and the joints with a
+// rest length, from forward kinematics; but the thighs and shins (the knees and ankles): the
+// synthetic legs bend by their translations' directions, and a blend of two directions is
+// shorter than either (cos of half the angle between them: 2% on a performers' blend).
+double WorstBoneStretch(const Skeleton& skeleton, const Clip& clip, int first, int last) {
+  const SkeletonFeet feet = DetectFeet(skeleton);
+  std::set<int> legs;
+  for (const LegJoints* leg : {&feet.left, &feet.right}) {
+    legs.insert(leg->foot);
+    legs.insert(skeleton.joints[leg->foot].parent);
+  }
+  const int joints = skeleton.joint_count();
+  std::vector<JointTransform> world(joints);
+  double worst = 0.0;
+  for (int f = first; f <= last; ++f) {
+    EXPECT_TRUE(ComputeWorldPose(skeleton, clip, f, world).ok());
+    for (int j = 1; j < joints; ++j) {
+      const double rest = glm::length(skeleton.joints[j].offset);
+      if (rest < 1e-3 || legs.count(j) != 0) continue;
+      const double bone =
+          glm::distance(world[j].position, world[skeleton.joints[j].parent].position);
+      worst = std::max(worst, std::abs(bone / rest - 1.0));
+    }
+  }
+  return worst;
+}
+
+// Sources of two performers of one rig: every source is carried onto the heaviest's skeleton
+// before blending (query/synthesis.h LoadCycles), so the output's bones have that skeleton's
+// lengths in every frame (mixed, they would be a blend of two performers' and the root path of
+// two leg lengths), the pelvis does not jump and the speed is the one asked.
+TEST_F(VariantSynthesisTest, PerformersOfOneRigAreCarriedOntoTheHeaviestSkeleton) {
+  // Between a plain and a tall walk, the tall one heavier at 1.15 and the plain at 1.45.
+  for (double speed : {1.05, 1.15, 1.45}) {
+    const std::string what = "performers at " + std::to_string(speed);
+    SynthesisRequest request;
+    request.types = {"synthetic/performers"};
+    request.speed = speed;
+    request.duration = 4.0;
+    request.max_sources = 3;
+    auto r = Synthesize(*library_, *index_, request);
+    ASSERT_TRUE(r.ok()) << what << ": " << r.status().ToString();
+    // Both performers among the sources, or this proves nothing.
+    std::set<int64_t> skeletons;
+    for (const WeightedSegment& s : r->sources) {
+      auto clip = library_->ReadClip(s.clip_id);
+      ASSERT_TRUE(clip.ok());
+      skeletons.insert(clip->skeleton_id);
+      if (&s == &r->sources.front()) {
+        EXPECT_EQ(r->skeleton.id, clip->skeleton_id) << what << ": the heaviest source's";
+      }
+    }
+    ASSERT_EQ(skeletons.size(), 2u) << what;
+    auto chosen = ChooseSources(*index_, request);
+    ASSERT_TRUE(chosen.ok());
+    auto loaded = LoadCycles(*library_, *chosen);
+    ASSERT_TRUE(loaded.ok());
+    EXPECT_GE(loaded->carried, 1) << what;
+    for (const PreparedCycle& c : loaded->cycles) {
+      EXPECT_EQ(c.skeleton->id, r->skeleton.id) << what;
+    }
+    // Every bone (but the legs', above), every frame, as long as the result's skeleton says
+    // (mixed, 12% x the other performer's weight off), as the sources' are as long as theirs.
+    double sources_worst = 0.0;
+    for (const WeightedSegment& s : r->sources) {
+      auto clip = library_->ReadClip(s.clip_id);
+      ASSERT_TRUE(clip.ok());
+      auto own = library_->GetSkeleton(clip->skeleton_id);
+      ASSERT_TRUE(own.ok());
+      sources_worst =
+          std::max(sources_worst, WorstBoneStretch(*own, *clip, s.first_frame, s.last_frame));
+    }
+    const double worst = WorstBoneStretch(r->skeleton, r->clip, 0, r->clip.frame_count() - 1);
+    EXPECT_LT(worst, sources_worst + 1e-3) << what << ": a bone's length is off its skeleton's by "
+                                           << worst << " (sources " << sources_worst << ")";
+    EXPECT_NEAR(r->measured_speed, speed, 0.01 * speed) << what;
+    // The pelvis's path, facing, joint steps and the summary, as for every variant.
+    ExpectLikeItsSources(Run("synthetic/performers", speed), what);
   }
 }
 
