@@ -74,7 +74,8 @@ constexpr FactField kFactFields[] = {
     {"stride", Fact::kStride, false},
     {"cadence", Fact::kCadence, false},
     {"turn_rate_deg", Fact::kTurnRate, true},
-    {"heading_deg", Fact::kTravelHeading, true},
+    {"travel_heading_deg", Fact::kTravelHeading, true},
+    {"heading_deg", Fact::kTravelHeading, true},  // travel_heading_deg's older spelling
     {"travel_direction_deg", Fact::kTravelDirection, true},
     {"duration", Fact::kDuration, false},
 };
@@ -107,6 +108,13 @@ Problem ReadSearchQuery(const json& body, int64_t max_limit, SearchQuery& query)
                                 return {};
                               })) {
     return p;
+  }
+  // One fact, one field: the name and its alias together would query it twice.
+  if (body.contains("travel_heading_deg") && body.contains("heading_deg")) {
+    return BadRequest(
+        "fields 'travel_heading_deg' and 'heading_deg' are one fact (heading_deg is its older "
+        "spelling): give one",
+        "heading_deg");
   }
   for (const FactField& f : kFactFields) {
     if (Problem p = ReadFactQuery(body, f.query, f.fact, f.angle, query)) return p;
@@ -144,10 +152,10 @@ Problem Service::Impl::SearchClips(Call& call) {
   Problem problem;
   auto body = ParseJsonBody(call.body, problem);
   if (!body) return problem;
-  if (Problem p = CheckObject(
-          *body, "",
-          {"types", "tags", "without_tags", "gaits", "speed", "stride", "cadence", "turn_rate_deg",
-           "heading_deg", "travel_direction_deg", "duration", "text", "level", "limit"})) {
+  if (Problem p = CheckObject(*body, "",
+                              {"types", "tags", "without_tags", "gaits", "speed", "stride",
+                               "cadence", "turn_rate_deg", "travel_heading_deg", "heading_deg",
+                               "travel_direction_deg", "duration", "text", "level", "limit"})) {
     return p;
   }
   SearchQuery query;

@@ -314,15 +314,40 @@ TEST_F(ServiceViewsTest, ShowAndGetClipAnswerTheSameClip) {
 // A search ranked by travel heading: the request's flag and field, the answer's member.
 TEST_F(ServiceViewsTest, ASearchByTravelHeadingAnswersTheSameHits) {
   Start();
+  auto search = [&](const char* field, const json& heading, int* status) {
+    return Post(
+        "/v1/search",
+        {{"types", {"locomotion/walk"}}, {field, heading}, {"level", "segments"}, {"limit", 6}},
+        status);
+  };
+  // The request field is named as the answer's member, travel_heading_deg; heading_deg is its
+  // older spelling and asks the same, as a target and as a filter.
+  const std::set<std::string> kTimes = {"index_seconds", "search_seconds"};
   int status = 0;
-  const json http = Post("/v1/search",
-                         {{"types", {"locomotion/walk"}},
-                          {"heading_deg", {{"target", 10}}},
-                          {"level", "segments"},
-                          {"limit", 6}},
-                         &status);
+  const json http = search("travel_heading_deg", {{"target", 10}}, &status);
   ASSERT_EQ(status, 200) << http;
   ASSERT_EQ(http["hits"].size(), 6u) << http;
+  const json alias = search("heading_deg", {{"target", 10}}, &status);
+  ASSERT_EQ(status, 200) << alias;
+  ExpectSameView(alias, http, kTimes, kTimes);
+  const json ranged = search("travel_heading_deg", {{"min", -20}, {"max", 40}}, &status);
+  ASSERT_EQ(status, 200) << ranged;
+  const json ranged_alias = search("heading_deg", {{"min", -20}, {"max", 40}}, &status);
+  ASSERT_EQ(status, 200) << ranged_alias;
+  ExpectSameView(ranged_alias, ranged, kTimes, kTimes);
+  // A filter that keeps a part of the hits, or the check above proves little.
+  const json everything = Post(
+      "/v1/search", {{"types", {"locomotion/walk"}}, {"level", "segments"}, {"limit", 6}}, &status);
+  EXPECT_NE(ranged["hits"], everything["hits"]);
+  EXPECT_NE(http["hits"], everything["hits"]);
+  // Both spellings at once would ask the fact twice: refused, naming both.
+  const json both = Post("/v1/search",
+                         {{"types", {"locomotion/walk"}},
+                          {"travel_heading_deg", {{"target", 10}}},
+                          {"heading_deg", {{"target", 20}}}},
+                         &status);
+  EXPECT_EQ(status, 400) << both;
+  EXPECT_NE(both.dump().find("'travel_heading_deg' and 'heading_deg'"), std::string::npos) << both;
   // --travel-heading-deg names the fact the hits carry (travel_heading_deg); --heading-deg is
   // its older spelling and asks the same.
   for (const char* flag : {"--travel-heading-deg", "--heading-deg"}) {
