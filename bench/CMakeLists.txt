@@ -5,6 +5,7 @@
 add_library(motionkb_bench
   bench_authoring.cpp
   bench_blend.cpp
+  bench_data_version.cpp
   bench_front.cpp
   bench_gltf.cpp
   bench_import.cpp

@@ -7,6 +7,7 @@
 
 #include "bench/bench_authoring.h"
 #include "bench/bench_blend.h"
+#include "bench/bench_data_version.h"
 #include "bench/bench_front.h"
 #include "bench/bench_gltf.h"
 #include "bench/bench_import.h"
@@ -27,6 +28,7 @@ struct BenchArgs {
   BenchBakeArgs bake;
   BenchSlowClientsArgs slow_clients;
   BenchUploadArgs upload;
+  BenchDataVersionArgs data_version;
   BenchSearchArgs search;
   BenchAnalyzeArgs analyze;
   BenchBlendArgs blend;
@@ -80,6 +82,22 @@ void AddServiceBenchmarks(CLI::App& app, BenchArgs& a, std::function<int()>& run
   bench_upload->add_option("--frames", a.upload.frames, "frames per upload (default 120)")
       ->check(CLI::Range(2, 1'000'000));
   bench_upload->callback([&] { run = [&] { return RunUploadBenchmark(a.upload); }; });
+
+  auto* bench_version = app.add_subcommand(
+      "data-version",
+      "the per-request PRAGMA data_version check against sqlite3_exec and whole requests, as JSON");
+  bench_version
+      ->add_option("--segments", a.data_version.segments,
+                   "gait cycles of the synthetic library (default 2000)")
+      ->check(CLI::Range(10, 10'000'000));
+  bench_version
+      ->add_option("--repeat", a.data_version.repeat, "calls per measurement (default 2000)")
+      ->check(CLI::Range(50, 10'000'000));
+  bench_version
+      ->add_option("--requests", a.data_version.requests,
+                   "requests of each kind to the service (default 300)")
+      ->check(CLI::Range(1, 1'000'000));
+  bench_version->callback([&] { run = [&] { return RunDataVersionBenchmark(a.data_version); }; });
 }
 
 // search, analyze: the index and the gait analysis.

@@ -36,8 +36,8 @@ TEST(BenchFrontDoorTest, HelpIsTheBenchProgramsOwn) {
   Process help = RunMotionkb({"bench", "--help"}, temp);
   ASSERT_EQ(help.exit_code, 0) << help.err;
   EXPECT_NE(help.out.find("motionkb-bench"), std::string::npos) << help.out;
-  for (const char* name : {"import", "gltf", "bake", "slow-clients", "upload", "search", "analyze",
-                           "blend", "synth"}) {
+  for (const char* name : {"import", "gltf", "bake", "slow-clients", "upload", "data-version",
+                           "search", "analyze", "blend", "synth"}) {
     EXPECT_NE(help.out.find(name), std::string::npos) << name << " missing from\n" << help.out;
   }
   // motionkb's own help still lists the subcommand.
@@ -59,6 +59,27 @@ TEST(BenchFrontDoorTest, PrintsWhatTheProgramPrintsForTheSameArguments) {
   EXPECT_EQ(a["runs"], 1);
   EXPECT_EQ(Keys(a), Keys(b));
   EXPECT_EQ(a["input"], b["input"]);  // everything but the timings is the same
+}
+
+// bench data-version on a tiny input: every measure and its baselines are there (a benchmark
+// is not a test: no figure is judged), and its options are checked.
+TEST(BenchFrontDoorTest, DataVersionPrintsTheCheckBesideItsBaselines) {
+  TempDir temp;
+  Process run = RunMotionkb(
+      {"bench", "data-version", "--segments", "20", "--repeat", "50", "--requests", "3"}, temp);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json out = nlohmann::json::parse(run.out);
+  EXPECT_EQ(out["benchmark"], "data-version");
+  EXPECT_EQ(out["segments"], 20);
+  EXPECT_EQ(out["requests"], 3);
+  EXPECT_GT(out["clips"].get<int>(), 0);
+  for (const char* key :
+       {"data_version_us", "data_version_after_commit_us", "bare_data_version_exec_us",
+        "select_1_exec_us", "search_request_us", "health_request_us"}) {
+    ASSERT_TRUE(out.contains(key)) << key << " missing from " << out;
+    EXPECT_GT(out[key].get<double>(), 0.0) << key;
+  }
+  EXPECT_EQ(RunMotionkb({"bench", "data-version", "--repeat", "10"}, temp).exit_code, 2);
 }
 
 TEST(BenchFrontDoorTest, TheLibraryReachesTheProgramFromEitherSideOfBench) {
