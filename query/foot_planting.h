@@ -2,8 +2,9 @@
 // Foot planting (docs/blending.md): during each contact the foot's planted point — the ankle
 // while the heel is down, the toe (ball) once the heel has lifted, the points whose travel
 // query/motion_quality.h measures as skate — is moved to a floor-plane target by two-bone IK
-// (hip, knee, ankle), keeping the ankle's world rotation and every height; the correction fades
-// in and out over a few frames around the contact. Phase-aligned blending
+// (hip, knee, ankle), keeping the ankle's world rotation and every height, the knee no faster
+// than the clip's own plus a limit (PlantOptions::max_knee_step); the correction fades in and
+// out over a few frames around the contact. Phase-aligned blending
 // (query/locomotion_blend.h), transitions (query/transition.h) and retiming (query/retime.h)
 // all plant feet with this one job.
 
@@ -66,8 +67,8 @@ int ContactHeelLift(const Skeleton& skeleton, const LegJoints& leg,
 // stays); nothing else. A leg whose ankle's parent (the knee) is not a child of its hip is left
 // alone. kInvalidArgument naming the contact when its frames are outside the clip, its toe_from
 // is before its first frame, or its targets or weights are not one per frame (or the weights
-// are negative or sum to 0); when the feet are not found
-// or the clip does not fit the skeleton.
+// are negative or sum to 0); when the feet are not found, the clip does not fit the skeleton,
+// or an option is negative.
 Status PlantFeet(const Skeleton& skeleton, const SkeletonFeet& feet,
                  std::span<const PlantContact> contacts, const PlantOptions& options, Clip* clip);
 
