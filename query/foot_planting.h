@@ -2,8 +2,9 @@
 // Foot planting (docs/blending.md): during each contact the foot's planted point — the ankle
 // while the heel is down, the toe (ball) once the heel has lifted, the points whose travel
 // query/motion_quality.h measures as skate — is moved to a floor-plane target by two-bone IK
-// (hip, knee, ankle), keeping the ankle's world rotation and every height; the correction fades
-// in and out over a few frames around the contact. Phase-aligned blending
+// (hip, knee, ankle), keeping the ankle's world rotation and every height, the knee no faster
+// than the clip's own plus a limit (PlantOptions::max_knee_step); the correction fades in and
+// out over a few frames around the contact. Phase-aligned blending
 // (query/locomotion_blend.h), transitions (query/transition.h) and retiming (query/retime.h)
 // all plant feet with this one job.
 
@@ -41,6 +42,13 @@ struct PlantOptions {
                              // and out over as many after it, linearly
   float heel_lift = 0.012f;  // x leg length (hip to ankle): how far the ankle rises above its
                              // lowest point in the contact before the heel counts as lifted
+  // How much faster than the clip's own knee a planted knee may bend or straighten: per frame,
+  // the corrected knee angle moves by at most the source knee's step plus this (radians; 0:
+  // unlimited). Near full extension a few millimetres of target straighten the knee by
+  // degrees in one frame (the two-bone IK's singular point: a leg reaching back straight as
+  // the toe lands); held to this pace, the planted point falls short by what the limit holds
+  // back, on those frames only. 5 degrees: the bound docs/locomotion.md judges joint steps by.
+  float max_knee_step = 0.0873f;
 };
 
 // The first of frames first..last at which the heel has lifted: after the frame where the ankle
@@ -59,8 +67,8 @@ int ContactHeelLift(const Skeleton& skeleton, const LegJoints& leg,
 // stays); nothing else. A leg whose ankle's parent (the knee) is not a child of its hip is left
 // alone. kInvalidArgument naming the contact when its frames are outside the clip, its toe_from
 // is before its first frame, or its targets or weights are not one per frame (or the weights
-// are negative or sum to 0); when the feet are not found
-// or the clip does not fit the skeleton.
+// are negative or sum to 0); when the feet are not found, the clip does not fit the skeleton,
+// or an option is negative.
 Status PlantFeet(const Skeleton& skeleton, const SkeletonFeet& feet,
                  std::span<const PlantContact> contacts, const PlantOptions& options, Clip* clip);
 
