@@ -13,6 +13,7 @@ add_library(motionkb_app
   retime_clip.cpp
   sample_clip.cpp
   setting_spelling.cpp
+  skeleton_reference.cpp
   stored_clip.cpp
   synthesize_locomotion.cpp
 )

@@ -1,11 +1,11 @@
 #include "app/library_import.h"
 
 #include <algorithm>
-#include <charconv>
 #include <chrono>
 #include <filesystem>
 #include <system_error>
 
+#include "app/skeleton_reference.h"
 #include "base/file_bytes.h"
 #include "base/utf8.h"
 #include "importers/json_clip.h"
@@ -88,86 +88,13 @@ FileMotions OneClip(Skeleton skeleton, Clip clip) {
   return out;
 }
 
-}  // namespace
-
-Result<Skeleton> ResolveSkeletonReference(Library& library, const std::string& clip_path,
-                                          const std::string& reference,
-                                          const std::string& skeleton_dir) {
-  const bool digits =
-      !reference.empty() && std::all_of(reference.begin(), reference.end(),
-                                        [](unsigned char c) { return std::isdigit(c) != 0; });
-  if (digits || (reference.size() > 1 && reference[0] == '#')) {
-    const std::string number = digits ? reference : reference.substr(1);
-    int64_t id = 0;
-    const auto [end, ec] = std::from_chars(number.data(), number.data() + number.size(), id);
-    if (ec != std::errc() || end != number.data() + number.size() || id <= 0) {
-      return Status::InvalidArgument("'" + reference + "' is not a skeleton id (#12)");
-    }
-    auto skeleton = library.GetSkeleton(id);
-    if (!skeleton.ok() && skeleton.status().code() == StatusCode::kNotFound) {
-      return Status::NotFound("no stored skeleton #" + std::to_string(id));
-    }
-    return skeleton;
-  }
-  const fs::path relative(reference);
-  bool climbs = false;
-  for (const fs::path& part : relative) climbs = climbs || part == "..";
-  if (relative.is_absolute() || climbs) {
-    return Status::InvalidArgument("skeleton reference '" + reference +
-                                   "': a file reference is a path below the clip's folder" +
-                                   (skeleton_dir.empty() ? "" : " or " + skeleton_dir) +
-                                   " (no absolute paths, no '..')");
-  }
-  fs::path folder = fs::path(clip_path).parent_path();
-  if (folder.empty()) folder = ".";
-  std::vector<fs::path> roots = {folder};
-  if (!skeleton_dir.empty()) roots.emplace_back(skeleton_dir);
-  for (const fs::path& root : roots) {
-    std::error_code ec;
-    const fs::path candidate = root / relative;
-    if (!fs::exists(candidate, ec)) continue;
-    // Symbolic links may not lead out of the folder either.
-    const fs::path real = fs::weakly_canonical(candidate, ec);
-    const fs::path real_root = fs::weakly_canonical(root, ec);
-    if (ec) continue;
-    const auto [root_end, real_it] =
-        std::mismatch(real_root.begin(), real_root.end(), real.begin(), real.end());
-    if (root_end != real_root.end()) {
-      return Status::InvalidArgument("skeleton reference '" + reference + "' leads to " +
-                                     real.string() + ", outside " + real_root.string());
-    }
-    if (!fs::is_regular_file(real, ec)) {
-      return Status::InvalidArgument("skeleton reference '" + reference + "': " + real.string() +
-                                     " is not a regular file");
-    }
-    return ReadJsonSkeletonFile(real.string());
-  }
-  const fs::path beside = folder / relative;
-  auto skeletons = library.ListSkeletons();
-  if (!skeletons.ok()) return skeletons.status();
-  std::vector<int64_t> named;
-  for (const SkeletonInfo& info : *skeletons) {
-    if (info.name == reference) named.push_back(info.id);
-  }
-  if (named.size() == 1) return library.GetSkeleton(named.front());
-  if (named.empty()) {
-    return Status::NotFound("no file '" + beside.string() + "' and no stored skeleton named '" +
-                            reference + "'");
-  }
-  std::string ids;
-  for (int64_t id : named) ids += (ids.empty() ? "#" : ", #") + std::to_string(id);
-  return Status::FailedPrecondition(std::to_string(named.size()) + " stored skeletons (" + ids +
-                                    ") are named '" + reference + "'; refer to one by its id");
-}
-
-namespace {
-
 Result<FileMotions> ReadJsonFile(Library& library, const std::string& path,
                                  const ImportOptions& options) {
   auto document = ReadJsonClipFile(
       path,
       [&](const std::string& reference) {
-        return ResolveSkeletonReference(library, path, reference, options.skeleton_dir);
+        return ResolveSkeletonReference(library, reference,
+                                        SkeletonFileRoots{path, options.skeleton_dir});
       },
       options.work);
   if (!document.ok()) return document.status();

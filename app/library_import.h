@@ -162,15 +162,6 @@ std::vector<std::string> CollectMotionFiles(const std::vector<std::string>& path
 // with the reason.
 MotionFileList FindMotionFiles(const std::vector<std::string>& paths);
 
-// The skeleton a JSON clip's reference names (docs/json-clip.md): "#12" (or "12") is stored
-// record 12; otherwise a skeleton document of that name beside `clip_path`, else the one
-// stored skeleton of that name. A file reference is relative, and the regular file it names
-// (symbolic links followed) lies below the clip's folder or below `skeleton_dir` (when not
-// ""); anything else (an absolute path, "..", a device, /proc) is refused naming the reference.
-Result<Skeleton> ResolveSkeletonReference(Library& library, const std::string& clip_path,
-                                          const std::string& reference,
-                                          const std::string& skeleton_dir = "");
-
 // Imports `files` (a *.skeleton.json among them is skipped with a note: not a clip).
 ImportReport ImportMotionFiles(Library& library, const std::vector<std::string>& files,
                                const ImportOptions& options,

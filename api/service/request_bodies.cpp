@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "api/service/request_params.h"
+#include "app/skeleton_reference.h"
 #include "base/content_hash.h"
 #include "base/json_text.h"
 #include "importers/bvh_reader.h"
@@ -33,38 +34,6 @@ std::string SafeFileName(std::string_view name) {
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return "";
   }
   return base;
-}
-
-Result<Skeleton> ResolveStoredSkeleton(Library& library, const std::string& reference) {
-  if (reference.size() > 1 && reference[0] == '#') {
-    const std::optional<int64_t> id = ParseId(std::string_view(reference).substr(1));
-    if (!id) return Status::InvalidArgument("'" + reference + "' is not a skeleton id (#12)");
-    auto skeleton = library.GetSkeleton(*id);
-    if (!skeleton.ok() && skeleton.status().code() == StatusCode::kNotFound) {
-      return Status::NotFound("no stored skeleton " + reference);
-    }
-    return skeleton;
-  }
-  const bool file_like =
-      reference.find_first_of("/\\") != std::string::npos || reference.ends_with(".json");
-  auto skeletons = library.ListSkeletons();
-  if (!skeletons.ok()) return skeletons.status();
-  std::vector<int64_t> named;
-  for (const SkeletonInfo& info : *skeletons) {
-    if (info.name == reference) named.push_back(info.id);
-  }
-  if (named.size() == 1) return library.GetSkeleton(named.front());
-  if (named.empty()) {
-    return Status::InvalidArgument(
-        "'" + reference + "' is no stored skeleton's name" +
-        (file_like ? " (the service reads no skeleton files: send the skeleton inline, or "
-                     "refer to a stored one as \"#id\" or by name)"
-                   : ""));
-  }
-  std::string ids;
-  for (int64_t id : named) ids += (ids.empty() ? "#" : ", #") + std::to_string(id);
-  return Status::FailedPrecondition(std::to_string(named.size()) + " stored skeletons (" + ids +
-                                    ") are named '" + reference + "'; refer to one by its id");
 }
 
 Problem CheckEmbeddedBuffers(std::string_view body, const std::string& file_name) {
@@ -108,7 +77,10 @@ Problem ParseMotionBody(const Service::Impl::Call& call, const std::string& stem
   if (json_clip) {
     auto document = ParseJsonClip(
         call.body, file_name,
-        [&](const std::string& reference) { return ResolveStoredSkeleton(library, reference); },
+        // The service reads no files: a reference is a stored skeleton's id or name.
+        [&](const std::string& reference) {
+          return ResolveSkeletonReference(library, reference, std::nullopt);
+        },
         work);
     if (!document.ok()) return FromStatus(document.status());
     out.skeleton = std::move(document->skeleton);

@@ -38,18 +38,15 @@ struct ParsedMotion {
   std::string file_name;  // as messages name the upload (?filename= or NAME.bvh)
 };
 
-// A JSON clip's skeleton reference resolved in `library`: "#12" or a stored skeleton's name.
-// File references (docs/json-clip.md's second rule) are refused: the service reads no files.
-Result<Skeleton> ResolveStoredSkeleton(Library& library, const std::string& reference);
-
 // A .gltf body's buffers must be embedded (data: URIs): a service cannot fetch the files a
 // buffer names beside the upload. GLB bytes, and JSON that does not parse (the glTF reader
 // names its error), pass.
 Problem CheckEmbeddedBuffers(std::string_view body, const std::string& file_name);
 
 // The body of POST or PUT /v1/clips: a glTF file or a JSON clip (docs/json-clip.md, its
-// skeleton reference resolved in `library`) by content type, else BVH (with ?scale= and ?up=),
-// named by ?filename= or else by `stem` and its type's extension.
+// skeleton reference resolved in `library` by app/skeleton_reference.h, no files read) by
+// content type, else BVH (with ?scale= and ?up=), named by ?filename= or else by `stem` and its
+// type's extension.
 Problem ParseMotionBody(const Service::Impl::Call& call, const std::string& stem,
                         const WorkLimits& work, Library& library, ParsedMotion& out);
 
