@@ -8,7 +8,6 @@
 #include "api/cli/cli_support.h"
 #include "api/service/auth.h"
 #include "api/service/server.h"
-#include "base/json_text.h"
 #include "db/library.h"
 
 namespace motionkb {
@@ -90,7 +89,7 @@ int CmdTokenLs(const std::string& library_path, const ServiceCommands& args) {
                      {"hash_prefix", r.token_hash.substr(0, 19)},
                      {"created_at", r.created_at}});
     }
-    std::printf("%s\n", JsonText(out, 2).c_str());
+    PrintJson(out);
     return 0;
   }
   std::printf("%-5s %-7s %-20s %-24s %s\n", "ID", "ROLE", "HASH", "CREATED", "NAME");
@@ -205,7 +204,7 @@ std::shared_ptr<ServiceCommands> AddServiceCommands(CLI::App& app, const std::st
       [&run, &library, args] { run = [&library, args] { return CmdTokenAdd(library, *args); }; });
   auto* ls = token->add_subcommand("ls", "list tokens (names, roles, hash prefixes)");
   ls->add_option("--tokens", a.tokens_file, "list this tokens file instead of the library");
-  ls->add_flag("--json", a.json, "print JSON");
+  AddJsonFlag(*ls, a.json);
   ls->callback(
       [&run, &library, args] { run = [&library, args] { return CmdTokenLs(library, *args); }; });
   auto* rm = token->add_subcommand("rm", "remove a token from the library");

@@ -3,7 +3,6 @@
 #include <CLI/CLI.hpp>
 #include <charconv>
 #include <cstdio>
-#include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "api/cli/cli_support.h"
@@ -14,7 +13,6 @@
 #include "app/sample_clip.h"
 #include "app/setting_spelling.h"
 #include "base/angles.h"
-#include "base/json_text.h"
 #include "db/library.h"
 #include "motion/joint_limits.h"
 
@@ -122,7 +120,7 @@ int CmdSample(const std::string& library_path, bool as_json, const BlendCommands
   if (!sampled.ok()) return Fail(sampled.status());
   const SampleOutcome& o = *sampled;
   if (as_json) {
-    std::cout << JsonText(SampleJson(o), 2) << '\n';
+    PrintJson(SampleJson(o));
     return 0;
   }
   const Clip& clip = o.stored.clip;
@@ -172,7 +170,7 @@ int CmdTransition(const std::string& library_path, bool as_json, const BlendComm
   if (as_json) {
     json out = TransitionJson(o);
     AddWritten(a.output, *saved, out);
-    std::cout << JsonText(out, 2) << '\n';
+    PrintJson(out);
     return 0;
   }
   const TransitionInfo& info = o.info;
@@ -204,7 +202,7 @@ int CmdRetime(const std::string& library_path, bool as_json, const BlendCommands
   if (as_json) {
     json out = RetimeJson(o);
     AddWritten(a.retime_output, *saved, out);
-    std::cout << JsonText(out, 2) << '\n';
+    PrintJson(out);
     return 0;
   }
   std::printf("%s: %.3f s -> %.3f s, %d frames\n", o.source.info.name.c_str(),
@@ -223,7 +221,7 @@ int CmdQuality(const std::string& library_path, bool as_json,
   auto measured = MeasureQuality(**library, QualityRequest{.clips = names});
   if (!measured.ok()) return Fail(measured.status());
   if (as_json) {
-    std::cout << JsonText(QualityJson(*measured), 2) << '\n';
+    PrintJson(QualityJson(*measured));
     return 0;
   }
   for (const ClipQuality& m : *measured) {
@@ -246,7 +244,7 @@ std::shared_ptr<BlendCommands> AddBlendCommands(CLI::App& app, const std::string
   sample->add_option("--time", a.time, "seconds from the clip's first frame")->required();
   sample->add_flag("--loop", a.loop, "wrap the time around the clip (default: clamp to its ends)");
   sample->add_option("--euler-order", a.euler_order, "order of the printed Euler angles (ZXY)");
-  sample->add_flag("--json", json, "print JSON");
+  AddJsonFlag(*sample, json);
   sample->callback(
       [&run, &library, &json, &a] { run = [&] { return CmdSample(library, json, a); }; });
 
@@ -265,7 +263,7 @@ std::shared_ptr<BlendCommands> AddBlendCommands(CLI::App& app, const std::string
   transition->add_option("--tail-frames", a.tail_frames,
                          "frames of B kept after the transition (default: all B has left)");
   AddClipOutputOptions(*transition, a.output);
-  transition->add_flag("--json", json, "print JSON");
+  AddJsonFlag(*transition, json);
   transition->callback(
       [&run, &library, &json, &a] { run = [&] { return CmdTransition(library, json, a); }; });
 
@@ -274,14 +272,14 @@ std::shared_ptr<BlendCommands> AddBlendCommands(CLI::App& app, const std::string
   retime->add_option("clip", a.retime_clip, "clip name or #id")->required();
   retime->add_option("--duration", a.retime_duration, "seconds the result lasts")->required();
   AddClipOutputOptions(*retime, a.retime_output);
-  retime->add_flag("--json", json, "print JSON");
+  AddJsonFlag(*retime, json);
   retime->callback(
       [&run, &library, &json, &a] { run = [&] { return CmdRetime(library, json, a); }; });
 
   auto* quality = app.add_subcommand(
       "quality", "foot skate, continuity and joint limits of clips (docs/blending.md)");
   quality->add_option("clips", a.quality_clips, "clip names or #ids")->required();
-  quality->add_flag("--json", json, "print JSON");
+  AddJsonFlag(*quality, json);
   quality->callback([&run, &library, &json, &a] {
     run = [&] { return CmdQuality(library, json, a.quality_clips); };
   });

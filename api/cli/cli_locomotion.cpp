@@ -2,7 +2,6 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "api/cli/cli_support.h"
@@ -11,7 +10,6 @@
 #include "app/setting_spelling.h"
 #include "app/synthesize_locomotion.h"
 #include "base/angles.h"
-#include "base/json_text.h"
 #include "db/clip_index.h"
 #include "db/library.h"
 
@@ -57,7 +55,7 @@ Result<TagFilter> ParseTag(const std::string& text) {
 void PrintMadeJson(json out, const ClipOutput& output, int64_t saved) {
   out["output"] = output.path;
   if (saved != 0) out["clip_id"] = saved;
-  std::cout << JsonText(out, 2) << '\n';
+  PrintJson(out);
 }
 
 // The lines a made clip's text answer ends with: where it was written and saved.
@@ -240,7 +238,7 @@ std::shared_ptr<LocomotionCommands> AddLocomotionCommands(CLI::App& app, const s
       ->check(CLI::Range(1, 3));
   synth->add_flag("--raw", a.raw, "skip the measure-and-correct step");
   AddClipOutputOptions(*synth, a.synth_output);
-  synth->add_flag("--json", json, "print JSON");
+  AddJsonFlag(*synth, json);
   synth->callback(
       [&run, &library, &json, &a] { run = [&] { return CmdSynth(library, json, a); }; });
 
@@ -276,7 +274,7 @@ std::shared_ptr<LocomotionCommands> AddLocomotionCommands(CLI::App& app, const s
   fit->add_flag("--to-standing", a.to_standing,
                 "stop to rest, slowing over the last step, both feet down");
   AddClipOutputOptions(*fit, a.steps_output);
-  fit->add_flag("--json", json, "print JSON");
+  AddJsonFlag(*fit, json);
   fit->callback(
       [&run, &library, &json, &a] { run = [&] { return CmdFitSteps(library, json, a); }; });
 

@@ -24,6 +24,10 @@ Result<std::unique_ptr<Library>> OpenExisting(const std::string& path, bool read
 
 void PrintJson(const nlohmann::json& value) { std::cout << JsonText(value, 2) << '\n'; }
 
+void AddJsonFlag(CLI::App& command, bool& json, const std::string& help) {
+  command.add_flag("--json", json, help);
+}
+
 void AddClipOutputOptions(CLI::App& command, ClipOutput& output) {
   command.add_option("-o,--output", output.path,
                      "write the clip to FILE; the extension picks the format (.bvh, .json, "

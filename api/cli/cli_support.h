@@ -1,6 +1,6 @@
 #pragma once
-// The helpers every `motionkb` subcommand shares: the error exit, opening the library, printing
-// JSON, and the option blocks several commands take (where a computed clip goes). Written once
+// The helpers every `motionkb` subcommand shares: the error exit, opening the library, the
+// --json flag and printing JSON, and the option blocks several commands take (where a computed clip goes). Written once
 // here so that every command fails, opens and prints the same way.
 
 #include <memory>
@@ -30,6 +30,10 @@ Result<std::unique_ptr<Library>> OpenExisting(const std::string& path, bool read
 
 // Prints `value` as indented JSON (base/json_text.h) and a newline on standard output.
 void PrintJson(const nlohmann::json& value);
+
+// Adds --json ("print JSON", or `help`) to a subcommand, into `json`: the one global switch
+// every command that prints JSON reads (and prints with PrintJson).
+void AddJsonFlag(CLI::App& command, bool& json, const std::string& help = "print JSON");
 
 // Adds -o/--output, --save-as, --group and --replace to a subcommand.
 void AddClipOutputOptions(CLI::App& command, ClipOutput& output);
