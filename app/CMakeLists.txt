@@ -9,13 +9,17 @@ add_library(motionkb_app
   library_export.cpp
   library_import.cpp
   make_transition.cpp
+  manage_groups.cpp
+  manage_skeletons.cpp
   measure_quality.cpp
   retime_clip.cpp
   sample_clip.cpp
+  search_library.cpp
   setting_spelling.cpp
   skeleton_reference.cpp
   stored_clip.cpp
   synthesize_locomotion.cpp
+  tag_clips.cpp
 )
 target_link_libraries(motionkb_app PUBLIC motionkb_query motionkb_exporters motionkb_importers
                       motionkb_db)

@@ -62,8 +62,8 @@ std::optional<Result<Skeleton>> FromFile(const std::string& reference,
         std::mismatch(real_root.begin(), real_root.end(), real.begin(), real.end());
     if (root_end != real_root.end()) {
       return Result<Skeleton>(Status::InvalidArgument("skeleton reference '" + reference +
-                                                      "' leads to " + real.string() +
-                                                      ", outside " + real_root.string()));
+                                                      "' leads to " + real.string() + ", outside " +
+                                                      real_root.string()));
     }
     if (!fs::is_regular_file(real, ec)) {
       return Result<Skeleton>(Status::InvalidArgument(

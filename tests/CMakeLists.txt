@@ -123,9 +123,10 @@ motionkb_test(query_tests
 )
 target_link_libraries(query_tests PRIVATE motionkb_query motionkb_test_search motionkb_test_variants)
 
-# app/: the shared use cases (import, export, output) and the units whose tests go through
-# them: CSV and glTF reading, synthesis over an imported library; disk full and I/O errors at
-# every write of an import and a clip save (fault_vfs).
+# app/: the shared use cases (import, export, output, groups, tags, skeletons and their limits,
+# skeleton references, search) and the units whose tests go through them: CSV and glTF reading,
+# synthesis over an imported library; disk full and I/O errors at every write of an import and
+# a clip save (fault_vfs).
 motionkb_test(app_tests
   support/fault_vfs.cpp
   unit/app/clip_operations_test.cpp
@@ -134,9 +135,13 @@ motionkb_test(app_tests
   unit/app/gltf_analysis_test.cpp
   unit/app/gltf_reader_test.cpp
   unit/app/library_import_test.cpp
+  unit/app/manage_groups_test.cpp
+  unit/app/manage_skeletons_test.cpp
+  unit/app/search_library_test.cpp
   unit/app/skeleton_reference_test.cpp
   unit/app/synthesis_test.cpp
   unit/app/synthesis_variants_test.cpp
+  unit/app/tag_clips_test.cpp
 )
 target_link_libraries(app_tests PRIVATE motionkb_app motionkb_test_gltf motionkb_test_variants)
 

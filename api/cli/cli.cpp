@@ -9,7 +9,6 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
 
@@ -25,8 +24,9 @@
 #include "app/json_views.h"
 #include "app/library_export.h"
 #include "app/library_import.h"
+#include "app/manage_groups.h"
+#include "app/tag_clips.h"
 #include "base/format.h"
-#include "base/json_text.h"
 #include "db/library.h"
 #include "exporters/bvh_writer.h"
 #include "motion/group_path.h"
@@ -47,15 +47,6 @@ Result<std::unique_ptr<Library>> OpenLibrary(const Globals& globals, bool create
   options.create_if_missing = create;
   options.read_only = read_only;
   return Library::Open(globals.library, options);
-}
-
-// "k=v" or "k" to a tag.
-Result<std::pair<std::string, std::string>> ParseTag(const std::string& text) {
-  const size_t eq = text.find('=');
-  std::string key = text.substr(0, eq);
-  std::string value = eq == std::string::npos ? "" : text.substr(eq + 1);
-  if (key.empty()) return Status::InvalidArgument("tag '" + text + "' has no key (use key=value)");
-  return std::make_pair(std::move(key), std::move(value));
 }
 
 std::string TagsText(const std::map<std::string, std::string>& tags) {
@@ -139,11 +130,9 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
     if (!pattern.ok()) return Fail(pattern.status());
     options.name_pattern = std::move(pattern).value();
   }
-  for (const std::string& text : args.tags) {
-    auto tag = ParseTag(text);
-    if (!tag.ok()) return Fail(tag.status());
-    options.tags[tag->first] = tag->second;
-  }
+  auto tags = ParseTags(args.tags);
+  if (!tags.ok()) return Fail(tags.status());
+  options.tags = std::move(tags).value();
   options.bvh.scale = args.scale;
   options.bvh.up = args.up == "z" ? UpAxis::kZ : UpAxis::kY;
   options.stop_on_error = args.stop_on_error;
@@ -157,9 +146,9 @@ int CmdImport(const Globals& g, const ImportArgs& args) {
   options.name = args.name;
   options.prefix = args.prefix;
   options.group_from_path = args.group_from_path;
-  options.limits = args.limits == "clamp"    ? LimitPolicy::kClamp
-                   : args.limits == "reject" ? LimitPolicy::kReject
-                                             : LimitPolicy::kReport;
+  auto policy = ParseLimitPolicy(args.limits);  // (CLI::IsMember has checked the word)
+  if (!policy.ok()) return Fail(policy.status());
+  options.limits = *policy;
 
   const MotionFileList files = FindMotionFiles(args.paths);
   if (files.files.empty()) {
@@ -266,35 +255,22 @@ void PrintGroup(const GroupNode& node, int depth, const std::vector<ClipInfo>* c
 int CmdLs(const Globals& g, const std::string& group, bool with_clips) {
   auto library = OpenLibrary(g, false, true);
   if (!library.ok()) return Fail(library.status());
-  auto tree = (*library)->GroupTree(group);
-  if (!tree.ok()) return Fail(tree.status());
-  auto skeletons = (*library)->ListSkeletons();
-  if (!skeletons.ok()) return Fail(skeletons.status());
+  auto listing = ListLibrary(**library, group, with_clips || g.json);
+  if (!listing.ok()) return Fail(listing.status());
   std::error_code ec;
   const auto file_bytes = static_cast<int64_t>(std::filesystem::file_size(g.library, ec));
-  std::vector<ClipInfo> clips;
-  if (with_clips || g.json) {
-    auto listed = (*library)->ListClips(group);
-    if (!listed.ok()) return Fail(listed.status());
-    clips = std::move(listed).value();
-  }
   if (g.json) {
-    json out = GroupJson(*tree);
-    json clip_list = json::array();
-    for (const ClipInfo& clip : clips) {
-      clip_list.push_back(ClipSummaryJson(clip));
-    }
-    out["clip_list"] = std::move(clip_list);
-    out["skeletons"] = skeletons->size();
+    json out = LibraryListingJson(*listing);
     out["library_bytes"] = ec ? 0 : file_bytes;
     PrintJson(out);
     return 0;
   }
+  const GroupNode& tree = listing->tree;
   std::printf("%-40s %7s %9s %12s\n", "GROUP", "CLIPS", "FRAMES", "DURATION");
-  PrintGroup(*tree, 0, with_clips ? &clips : nullptr);
+  PrintGroup(tree, 0, with_clips ? &listing->clips : nullptr);
   std::printf("\n%lld clips, %lld frames, %s; %zu skeletons; library %s\n",
-              static_cast<long long>(tree->clips), static_cast<long long>(tree->frames),
-              FormatDuration(tree->seconds).c_str(), skeletons->size(),
+              static_cast<long long>(tree.clips), static_cast<long long>(tree.frames),
+              FormatDuration(tree.seconds).c_str(), listing->skeletons,
               FormatBytes(ec ? 0 : file_bytes).c_str());
   return 0;
 }
@@ -413,21 +389,12 @@ int CmdMv(const Globals& g, const std::string& name, const std::string& group,
           const std::string& new_name) {
   auto library = OpenLibrary(g, false);
   if (!library.ok()) return Fail(library.status());
-  auto info = (*library)->FindClip(name);
-  if (!info.ok()) return Fail(info.status());
-  auto transaction = (*library)->BeginTransaction();
-  if (!transaction.ok()) return Fail(transaction.status());
-  Status moved = (*library)->MoveClip(info->id, group);
-  if (!moved.ok()) return Fail(moved);
-  if (!new_name.empty()) {
-    Status renamed = (*library)->RenameClip(info->id, new_name);
-    if (!renamed.ok()) return Fail(renamed);
-  }
-  Status committed = transaction->Commit();
-  if (!committed.ok()) return Fail(committed);
-  auto normalized = NormalizeGroupPath(group);
-  std::printf("moved %s to %s/%s\n", info->name.c_str(), normalized->c_str(),
-              new_name.empty() ? info->name.c_str() : new_name.c_str());
+  auto before = (*library)->FindClip(name);
+  if (!before.ok()) return Fail(before.status());
+  auto moved = MoveClip(**library, name, group, new_name);
+  if (!moved.ok()) return Fail(moved.status());
+  std::printf("moved %s to %s/%s\n", before->name.c_str(), moved->group.c_str(),
+              moved->name.c_str());
   return 0;
 }
 
@@ -436,41 +403,24 @@ int CmdRm(const Globals& g, const std::vector<std::string>& names, const std::st
   auto library = OpenLibrary(g, false);
   if (!library.ok()) return Fail(library.status());
   if (!group.empty()) {
-    Status removed = (*library)->RemoveGroup(group);
+    Status removed = RemoveGroup(**library, group);
     if (!removed.ok()) return Fail(removed);
     std::printf("removed group %s\n", group.c_str());
     return 0;
   }
-  // All named clips or none.
-  auto transaction = (*library)->BeginTransaction();
-  if (!transaction.ok()) return Fail(transaction.status());
-  for (const std::string& name : names) {
-    auto info = (*library)->FindClip(name);
-    if (!info.ok()) return Fail(info.status().message() + "; nothing was removed");
-    Status removed = (*library)->RemoveClip(info->id);
-    if (!removed.ok()) return Fail(removed);
-  }
-  Status committed = transaction->Commit();
-  if (!committed.ok()) return Fail(committed);
+  Status removed = RemoveClips(**library, names);
+  if (!removed.ok()) return Fail(removed);
   std::printf("removed %zu clip%s\n", names.size(), names.size() == 1 ? "" : "s");
   return 0;
 }
 
 int CmdTag(const Globals& g, const std::string& name, const std::vector<std::string>& set_tags,
            const std::vector<std::string>& remove) {
-  std::map<std::string, std::string> set;
-  for (const std::string& text : set_tags) {
-    auto tag = ParseTag(text);
-    if (!tag.ok()) return Fail(tag.status());
-    set[tag->first] = tag->second;
-  }
+  auto set = ParseTags(set_tags);
+  if (!set.ok()) return Fail(set.status());
   auto library = OpenLibrary(g, false);
   if (!library.ok()) return Fail(library.status());
-  auto info = (*library)->FindClip(name);
-  if (!info.ok()) return Fail(info.status());
-  Status updated = (*library)->UpdateTags(info->id, set, remove);
-  if (!updated.ok()) return Fail(updated);
-  auto after = (*library)->GetClipInfo(info->id);
+  auto after = TagClip(**library, name, *set, remove);
   if (!after.ok()) return Fail(after.status());
   std::printf("%s: %s\n", after->name.c_str(), TagsText(after->tags).c_str());
   return 0;
@@ -548,65 +498,63 @@ void AddStoreCommands(CLI::App& app, Globals& g, CoreArgs& args, std::function<i
   auto* init = app.add_subcommand("init", "create an empty library");
   init->callback([&] { run = [&] { return CmdInit(g); }; });
 
-  auto* import = app.add_subcommand(
+  auto* import_cmd = app.add_subcommand(
       "import",
       "import BVH, glTF/GLB, CSV or JSON clip files, or folders (recursively: .bvh .gltf .glb)");
-  import->add_option("paths", args.import.paths, "files and folders")->required();
-  import->add_option("--group", args.import.group, "group for the clips (a/b/c)");
-  import->add_option("--group-from-name", args.import.pattern,
-                     "file-name pattern, e.g. 'dataset-1_{group}_{style}_{_}': {group} is the "
-                     "group (below --group), {name} the clip name, {_} ignored, any other "
-                     "{key} the tag key=value");
-  import->add_option("--tag", args.import.tags, "tag every clip key=value (repeatable)");
-  import->add_option("--name", args.import.name,
-                     "the clip name of the one file imported (default: the file's stem)");
-  import->add_option("--prefix", args.import.prefix,
-                     "put this before every clip name (cmu_: walk.bvh becomes cmu_walk)");
-  import->add_flag("--group-from-path", args.import.group_from_path,
-                   "folders: a file's sub-folder (a/b) becomes its group, below --group");
-  import
+  import_cmd->add_option("paths", args.import.paths, "files and folders")->required();
+  import_cmd->add_option("--group", args.import.group, "group for the clips (a/b/c)");
+  import_cmd->add_option("--group-from-name", args.import.pattern,
+                         "file-name pattern, e.g. 'dataset-1_{group}_{style}_{_}': {group} is the "
+                         "group (below --group), {name} the clip name, {_} ignored, any other "
+                         "{key} the tag key=value");
+  import_cmd->add_option("--tag", args.import.tags, "tag every clip key=value (repeatable)");
+  import_cmd->add_option("--name", args.import.name,
+                         "the clip name of the one file imported (default: the file's stem)");
+  import_cmd->add_option("--prefix", args.import.prefix,
+                         "put this before every clip name (cmu_: walk.bvh becomes cmu_walk)");
+  import_cmd->add_flag("--group-from-path", args.import.group_from_path,
+                       "folders: a file's sub-folder (a/b) becomes its group, below --group");
+  import_cmd
       ->add_option("--scale", args.import.scale,
                    "metres per file unit (default: detect from the rest pose)")
       ->check(CLI::PositiveNumber);
-  import->add_option("--up", args.import.up, "the files' up axis")
+  import_cmd->add_option("--up", args.import.up, "the files' up axis")
       ->check(CLI::IsMember({"y", "z"}));
-  import->add_flag("--stop-on-error", args.import.stop_on_error,
-                   "stop at the first failed file (earlier files are kept)");
-  import->add_flag("--replace", args.import.replace, "replace clips that have the same name");
-  import->add_option("--skin", args.import.skin,
-                     "glTF: the skin (character) to import, by name (default: the first)");
-  import
+  import_cmd->add_flag("--stop-on-error", args.import.stop_on_error,
+                       "stop at the first failed file (earlier files are kept)");
+  import_cmd->add_flag("--replace", args.import.replace, "replace clips that have the same name");
+  import_cmd->add_option("--skin", args.import.skin,
+                         "glTF: the skin (character) to import, by name (default: the first)");
+  import_cmd
       ->add_option("--fps", args.import.fps,
                    "glTF: resample animations at this rate (default: extras.fps, else 30); "
                    "CSV: the table's rate (default: from its time column)")
       ->check(CLI::PositiveNumber);
-  import->add_option("--skeleton", args.import.skeleton,
-                     "CSV: the table animates this clip's skeleton (default: the one stored "
-                     "skeleton with the table's joints)");
-  AddImportLimitsOption(*import, args.import.limits);
-  AddWorkLimitOptions(*import, args.import.work);
-  import->add_option("--skeleton-dir", args.import.skeleton_dir,
-                     "JSON clips: a folder skeleton references may name files in, besides the "
-                     "clip's own folder");
-  import->add_flag("--json", g.json, "print the report as JSON");
-  import->callback([&] { run = [&] { return CmdImport(g, args.import);
-};
-}  // namespace
-);
-
-}  // namespace motionkb
+  import_cmd->add_option("--skeleton", args.import.skeleton,
+                         "CSV: the table animates this clip's skeleton (default: the one stored "
+                         "skeleton with the table's joints)");
+  AddImportLimitsOption(*import_cmd, args.import.limits);
+  AddWorkLimitOptions(*import_cmd, args.import.work);
+  import_cmd->add_option("--skeleton-dir", args.import.skeleton_dir,
+                         "JSON clips: a folder skeleton references may name files in, besides the "
+                         "clip's own folder");
+  AddJsonFlag(*import_cmd, g.json, "print the report as JSON");
+  // (Not named `import`: clang-format reads that C++20 keyword as a module import and breaks
+  // the braces after it.)
+  import_cmd->callback([&] { run = [&] { return CmdImport(g, args.import); }; });
+}
 
 // ls, show and export.
 void AddReadCommands(CLI::App& app, Globals& g, CoreArgs& args, std::function<int()>& run) {
   auto* ls = app.add_subcommand("ls", "show the group tree with clip counts, frames, duration");
   ls->add_option("group", args.ls_group, "show only this group and below");
   ls->add_flag("--clips", args.ls_clips, "list the clips in each group too");
-  ls->add_flag("--json", g.json, "print JSON");
+  AddJsonFlag(*ls, g.json);
   ls->callback([&] { run = [&] { return CmdLs(g, args.ls_group, args.ls_clips); }; });
 
   auto* show = app.add_subcommand("show", "show one clip: skeleton, frames, group, tags, source");
   show->add_option("clip", args.show_name, "clip name or #id")->required();
-  show->add_flag("--json", g.json, "print JSON");
+  AddJsonFlag(*show, g.json);
   show->callback([&] { run = [&] { return CmdShow(g, args.show_name); }; });
 
   auto* exp = app.add_subcommand("export", "write clips to a file (BVH, glTF/GLB, CSV or JSON)");
@@ -666,12 +614,12 @@ void AddEditCommands(CLI::App& app, Globals& g, CoreArgs& args, std::function<in
 // check and repair.
 void AddCheckCommands(CLI::App& app, Globals& g, std::function<int()>& run) {
   auto* check = app.add_subcommand("check", "check SQLite integrity and the library's invariants");
-  check->add_flag("--json", g.json, "print JSON");
+  AddJsonFlag(*check, g.json);
   check->callback([&] { run = [&] { return CmdCheck(g); }; });
 
   auto* repair = app.add_subcommand(
       "repair", "make stored text that is not valid UTF-8 valid (its bytes read as Latin-1)");
-  repair->add_flag("--json", g.json, "print JSON");
+  AddJsonFlag(*repair, g.json);
   repair->callback([&] { run = [&] { return CmdRepair(g); }; });
 }
 

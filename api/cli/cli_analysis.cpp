@@ -5,14 +5,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <iostream>
 
 #include "api/cli/cli_support.h"
 #include "app/clip_views.h"
 #include "app/json_views.h"
+#include "app/manage_skeletons.h"
+#include "app/search_library.h"
 #include "base/angles.h"
 #include "base/format.h"
-#include "base/json_text.h"
 #include "db/clip_index.h"
 
 namespace motionkb {
@@ -63,10 +63,10 @@ std::vector<std::string> SplitCommas(const std::vector<std::string>& values) {
   return out;
 }
 
-// One numeric flag's values into a target and/or a range of `fact`; `scale` turns the typed
-// unit into the index's (degrees to radians).
+// One numeric flag's values into a target and/or a range of `fact`, in the flag's units (the
+// answer's: app/search_library.h turns degrees into the index's radians).
 Status ParseFactFlag(const std::string& flag, const std::vector<std::string>& values, Fact fact,
-                     double scale, SearchQuery& query) {
+                     FactSettings& setting) {
   bool have_target = false, have_range = false;
   for (const std::string& value : values) {
     const std::string label = flag + " '" + value + "'";
@@ -76,37 +76,36 @@ Status ParseFactFlag(const std::string& flag, const std::vector<std::string>& va
       if (!number) return Status::InvalidArgument(label + ": not a number (or a range LO..HI)");
       if (have_target) return Status::InvalidArgument(flag + " has two targets; give one");
       have_target = true;
-      query.targets.push_back({fact, *number * scale, 1.0});
+      setting.target = *number;
       continue;
     }
     const std::string lo_text = value.substr(0, dots), hi_text = value.substr(dots + 2);
     if (lo_text.empty() && hi_text.empty()) {
       return Status::InvalidArgument(label + ": give a number on at least one side of '..'");
     }
-    FactRange range;
+    std::optional<double> lo, hi;
     if (!lo_text.empty()) {
-      auto lo = ParseNumber(lo_text);
+      lo = ParseNumber(lo_text);
       if (!lo) return Status::InvalidArgument(label + ": '" + lo_text + "' is not a number");
-      range.lo = *lo * scale;
     }
     if (!hi_text.empty()) {
-      auto hi = ParseNumber(hi_text);
+      hi = ParseNumber(hi_text);
       if (!hi) return Status::InvalidArgument(label + ": '" + hi_text + "' is not a number");
-      range.hi = *hi * scale;
     }
     if (FactIsAngle(fact) && (lo_text.empty() || hi_text.empty())) {
       return Status::InvalidArgument(label +
                                      ": an angle range needs both ends (FROM..TO, "
                                      "counter-clockwise)");
     }
-    if (!FactIsAngle(fact) && range.lo > range.hi) {
+    if (!FactIsAngle(fact) && lo && hi && *lo > *hi) {
       return Status::InvalidArgument(label +
                                      ": the range is empty (its low end is above its "
                                      "high end)");
     }
     if (have_range) return Status::InvalidArgument(flag + " has two ranges; give one");
     have_range = true;
-    query.ranges[static_cast<int>(fact)] = range;
+    setting.min = lo;
+    setting.max = hi;
   }
   return Status::Ok();
 }
@@ -116,7 +115,6 @@ struct FactFlag {
   const char* weight;        // the name --weight uses
   const char* weight_alias;  // an older name --weight also takes, or nullptr
   Fact fact;
-  double scale;
   std::vector<std::string> SearchFlags::*values;
 };
 
@@ -124,15 +122,15 @@ struct FactFlag {
 // answer's travel_heading_deg names it; --heading-deg (weight name heading) is its older
 // spelling, still taken.
 const FactFlag kFactFlags[] = {
-    {"--speed", "speed", nullptr, Fact::kSpeed, 1.0, &SearchFlags::speed},
-    {"--stride", "stride", nullptr, Fact::kStride, 1.0, &SearchFlags::stride},
-    {"--cadence", "cadence", nullptr, Fact::kCadence, 1.0, &SearchFlags::cadence},
-    {"--turn-rate-deg", "turn-rate", nullptr, Fact::kTurnRate, kDeg, &SearchFlags::turn_rate_deg},
-    {"--travel-heading-deg", "travel-heading", "heading", Fact::kTravelHeading, kDeg,
+    {"--speed", "speed", nullptr, Fact::kSpeed, &SearchFlags::speed},
+    {"--stride", "stride", nullptr, Fact::kStride, &SearchFlags::stride},
+    {"--cadence", "cadence", nullptr, Fact::kCadence, &SearchFlags::cadence},
+    {"--turn-rate-deg", "turn-rate", nullptr, Fact::kTurnRate, &SearchFlags::turn_rate_deg},
+    {"--travel-heading-deg", "travel-heading", "heading", Fact::kTravelHeading,
      &SearchFlags::heading_deg},
-    {"--travel-dir-deg", "travel-dir", nullptr, Fact::kTravelDirection, kDeg,
+    {"--travel-dir-deg", "travel-dir", nullptr, Fact::kTravelDirection,
      &SearchFlags::travel_dir_deg},
-    {"--duration", "duration", nullptr, Fact::kDuration, 1.0, &SearchFlags::duration},
+    {"--duration", "duration", nullptr, Fact::kDuration, &SearchFlags::duration},
 };
 
 Result<TagFilter> ParseTagFilter(const std::string& flag, const std::string& text) {
@@ -159,22 +157,21 @@ int CmdSearch(const std::string& library_path, bool as_json, const SearchFlags& 
   auto index = ClipIndex::Load(**library);
   if (!index.ok()) return Fail(index.status());
   const auto loaded = std::chrono::steady_clock::now();
-  auto result = Search(**library, *index, *query);
-  if (!result.ok()) return Fail(result.status());
+  auto answer = SearchLibrary(library->get(), *index, *query);
+  if (!answer.ok()) return Fail(answer.status());
   const auto searched = std::chrono::steady_clock::now();
+  const SearchResult* result = &answer->result;
   // A type no group has is a mistake (a typo, a group named otherwise): say which groups come
   // nearest, and fail when no type of the query exists, since nothing can then match.
   for (const UnknownType& unknown : result->unknown_types) {
     std::fprintf(stderr, "motionkb: %s\n", UnknownTypeMessage(unknown).c_str());
   }
-  const int exit_code =
-      !query->types.empty() && result->unknown_types.size() == query->types.size() ? 1 : 0;
+  const int exit_code = answer->no_type_known ? 1 : 0;
   if (as_json) {
-    json out = SearchResultJson(*result);
-    out["entries"] = index->entry_count();
+    json out = SearchAnswerJson(*answer);
     out["index_seconds"] = std::chrono::duration<double>(loaded - start).count();
     out["search_seconds"] = std::chrono::duration<double>(searched - loaded).count();
-    std::cout << JsonText(out, 2) << '\n';
+    PrintJson(out);
     return exit_code;
   }
   std::printf("%3s %7s %-7s %-36s %-9s %-10s %5s %6s %7s %7s %6s %6s %6s\n", "#", "SCORE", "KIND",
@@ -246,8 +243,7 @@ int CmdAnalyze(const std::string& library_path, bool as_json,
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (as_json) {
-    std::cout << JsonText(json{{"clips", rows}, {"frames", frames}, {"seconds", seconds}}, 2)
-              << '\n';
+    PrintJson(json{{"clips", rows}, {"frames", frames}, {"seconds", seconds}});
   } else {
     std::printf("analysed %zu clips (%lld frames) in %.3f s, stored\n", clips.size(),
                 static_cast<long long>(frames), seconds);
@@ -310,7 +306,7 @@ int CmdFeet(const std::string& library_path, bool as_json, const std::string& ta
     json out = FeetJson(*skeleton, *feet);
     out["skeleton"] = *id;
     out["reanalysed_clips"] = reanalysed;
-    std::cout << JsonText(out, 2) << '\n';
+    PrintJson(out);
   } else {
     std::printf("skeleton #%lld %s: feet %s\n", static_cast<long long>(*id), skeleton->name.c_str(),
                 FeetText(*skeleton, *feet).c_str());
@@ -343,53 +339,27 @@ std::string Timeline(const ClipAnalysis& a, Side side, int width) {
 
 }  // namespace
 
-Result<int64_t> FindSkeleton(Library& library, const std::string& target) {
-  std::string_view digits = target;
-  if (!digits.empty() && digits.front() == '#') digits.remove_prefix(1);
-  int64_t id = 0;
-  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), id);
-  auto skeletons = library.ListSkeletons();
-  if (!skeletons.ok()) return skeletons.status();
-  if (ec == std::errc() && end == digits.data() + digits.size()) {
-    for (const SkeletonInfo& s : *skeletons) {
-      if (s.id == id) return id;
-    }
-    return Status::NotFound("skeleton #" + std::to_string(id) + " does not exist");
-  }
-  std::vector<int64_t> named;
-  for (const SkeletonInfo& s : *skeletons) {
-    if (s.name == target) named.push_back(s.id);
-  }
-  if (named.size() == 1) return named.front();
-  if (named.size() > 1) {
-    return Status::InvalidArgument("several skeletons are named '" + target +
-                                   "'; name one by #id (motionkb show CLIP gives it)");
-  }
-  auto clip = library.FindClip(target);
-  if (clip.ok()) return clip->skeleton_id;
-  return Status::NotFound("no skeleton or clip is named '" + target + "'");
-}
-
 Result<SearchQuery> QueryFromFlags(const SearchFlags& flags) {
-  SearchQuery query;
-  for (const std::string& type : SplitCommas(flags.types)) query.types.push_back(type);
+  SearchSettings settings;
+  settings.types = SplitCommas(flags.types);
   for (const std::string& text : flags.tags) {
     auto tag = ParseTagFilter("--tag", text);
     if (!tag.ok()) return tag.status();
-    query.with_tags.push_back(std::move(tag).value());
+    settings.with_tags.push_back(std::move(tag).value());
   }
   for (const std::string& text : flags.without_tags) {
     auto tag = ParseTagFilter("--without-tag", text);
     if (!tag.ok()) return tag.status();
-    query.without_tags.push_back(std::move(tag).value());
+    settings.without_tags.push_back(std::move(tag).value());
   }
   for (const std::string& name : SplitCommas(flags.gaits)) {
     auto gait = ParseGaitClass(name);
     if (!gait.ok()) return Status::InvalidArgument("--gait: " + gait.status().message());
-    query.gaits.push_back(*gait);
+    settings.gaits.push_back(*gait);
   }
   for (const FactFlag& f : kFactFlags) {
-    MOTIONKB_RETURN_IF_ERROR(ParseFactFlag(f.flag, flags.*(f.values), f.fact, f.scale, query));
+    MOTIONKB_RETURN_IF_ERROR(ParseFactFlag(f.flag, flags.*(f.values), f.fact,
+                                           settings.facts[static_cast<size_t>(f.fact)]));
   }
   for (const std::string& text : flags.weights) {
     const size_t eq = text.find('=');
@@ -407,31 +377,21 @@ Result<SearchQuery> QueryFromFlags(const SearchFlags& flags) {
     if (!weight || *weight < 0) {
       return Status::InvalidArgument("--weight '" + text + "': give FACT=W with W a number >= 0");
     }
-    bool found = false;
-    for (FactTarget& t : query.targets) {
-      if (t.fact == flag->fact) {
-        t.weight = *weight;
-        found = true;
-      }
-    }
-    if (!found) {
+    FactSettings& fact = settings.facts[static_cast<size_t>(flag->fact)];
+    if (!fact.target) {
       return Status::InvalidArgument("--weight '" + text + "': there is no " + flag->flag +
                                      " target to weigh");
     }
+    fact.weight = *weight;
   }
-  query.text = flags.text;
-  if (flags.level == "clips") {
-    query.level = SearchLevel::kClips;
-  } else if (flags.level == "segments") {
-    query.level = SearchLevel::kSegments;
-  } else if (flags.level == "all") {
-    query.level = SearchLevel::kAll;
-  } else {
+  settings.text = flags.text;
+  auto level = SearchLevelFromName(flags.level);
+  if (!level) {
     return Status::InvalidArgument("--level '" + flags.level + "': use clips, segments or all");
   }
-  query.limit = flags.limit;
-  MOTIONKB_RETURN_IF_ERROR(ValidateQuery(query));
-  return query;
+  settings.level = *level;
+  settings.limit = flags.limit;
+  return BuildSearchQuery(settings);
 }
 
 void PrintClipAnalysis(Library& library, const ClipInfo& info, const Skeleton& skeleton) {
@@ -499,7 +459,7 @@ std::shared_ptr<AnalysisCommands> AddAnalysisCommands(CLI::App& app, const std::
   auto* analyze = app.add_subcommand(
       "analyze", "recompute the gait and orientation analysis of clips (all when none named)");
   analyze->add_option("clips", a.analyze_clips, "clip names or #ids");
-  analyze->add_flag("--json", json, "print JSON");
+  AddJsonFlag(*analyze, json);
   analyze->callback([&run, &library, &json, &a] {
     run = [&] { return CmdAnalyze(library, json, a.analyze_clips); };
   });
@@ -513,7 +473,7 @@ std::shared_ptr<AnalysisCommands> AddAnalysisCommands(CLI::App& app, const std::
   feet->add_option("--right-foot", a.feet.right_foot, "the right ankle joint");
   feet->add_option("--right-toe", a.feet.right_toe, "the right toe joint (optional)");
   feet->add_flag("--clear", a.feet_clear, "remove the override (find feet from names again)");
-  feet->add_flag("--json", json, "print JSON");
+  AddJsonFlag(*feet, json);
   feet->callback([&run, &library, &json, &a] {
     run = [&] { return CmdFeet(library, json, a.feet_target, a.feet, a.feet_clear); };
   });
@@ -547,7 +507,7 @@ std::shared_ptr<AnalysisCommands> AddAnalysisCommands(CLI::App& app, const std::
   search->add_option("--level", s.level, "clips (default), segments (gait cycles) or all");
   search->add_option("--limit", s.limit, "at most this many results (default 10)")
       ->check(CLI::Range(1, 100000));
-  search->add_flag("--json", json, "print JSON");
+  AddJsonFlag(*search, json);
   search->callback(
       [&run, &library, &json, &a] { run = [&] { return CmdSearch(library, json, a.search); }; });
 

@@ -25,10 +25,6 @@ struct AnalysisCommands;  // the parsed arguments; keep it alive until `run` has
 std::shared_ptr<AnalysisCommands> AddAnalysisCommands(CLI::App& app, const std::string& library,
                                                       bool& json, std::function<int()>& run);
 
-// A skeleton named by #id, id, its name (when one record has it) or the name of a clip that
-// uses it; kNotFound or kInvalidArgument (several records of that name) naming the target.
-Result<int64_t> FindSkeleton(Library& library, const std::string& target);
-
 // `show`'s gait and orientation lines for a clip (text); its JSON is app/clip_views.h
 // ClipDetailJson's analysis and feet.
 void PrintClipAnalysis(Library& library, const ClipInfo& info, const Skeleton& skeleton);

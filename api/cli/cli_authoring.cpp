@@ -6,14 +6,12 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <iostream>
 #include <map>
 #include <numbers>
 #include <optional>
 
 #include "api/cli/cli_support.h"
-#include "app/clip_views.h"
-#include "base/json_text.h"
+#include "app/manage_skeletons.h"
 #include "importers/json_clip.h"
 
 namespace motionkb {
@@ -27,8 +25,6 @@ struct AuthoringCommands {
 };
 
 namespace {
-
-using nlohmann::json;
 
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
@@ -47,26 +43,6 @@ std::string Degrees(float radians) {
   char text[32];
   std::snprintf(text, sizeof text, "%.6g", static_cast<double>(radians) * kDegPerRad);
   return text;
-}
-
-// A skeleton named by #id or id, else by a clip that uses it.
-Result<int64_t> FindSkeleton(Library& library, const std::string& target) {
-  std::string_view digits = target;
-  const bool hash = !digits.empty() && digits.front() == '#';
-  if (hash) digits.remove_prefix(1);
-  int64_t id = 0;
-  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), id);
-  if (ec == std::errc() && end == digits.data() + digits.size() && !digits.empty()) {
-    auto skeleton = library.GetSkeleton(id);
-    if (skeleton.ok()) return id;
-    if (skeleton.status().code() != StatusCode::kNotFound) return skeleton.status();
-    if (hash) return Status::NotFound("skeleton #" + std::to_string(id) + " does not exist");
-  }
-  auto clip = library.FindClip(target);
-  if (clip.ok()) return clip->skeleton_id;
-  if (clip.status().code() != StatusCode::kNotFound) return clip.status();
-  return Status::NotFound("no skeleton #" + std::string(digits) + " and no clip named '" + target +
-                          "'");
 }
 
 void PrintLimits(const Skeleton& skeleton) {
@@ -120,10 +96,7 @@ int CmdLimits(const std::string& library_path, bool as_json, const AuthoringComm
     document = std::move(read).value();
   }
 
-  OpenOptions open;
-  open.create_if_missing = false;
-  open.read_only = !changing;
-  auto library = Library::Open(library_path, open);
+  auto library = OpenExisting(library_path, !changing);
   if (!library.ok()) return Fail(library.status());
   auto id = FindSkeleton(**library, a.limits_target);
   if (!id.ok()) return Fail(id.status());
@@ -131,8 +104,9 @@ int CmdLimits(const std::string& library_path, bool as_json, const AuthoringComm
   if (!skeleton.ok()) return Fail(skeleton.status());
 
   if (changing) {
-    // The new limits of every joint touched, starting from what is stored.
-    std::map<std::string, std::optional<JointLimits>> changes;
+    // The new limits of every joint touched, starting from what is stored; the flags are
+    // checked here so that an error names the flag (app/manage_skeletons.h stores them).
+    JointLimitChanges changes;
     const std::string label = "skeleton #" + std::to_string(*id);
     if (document) {
       for (const Joint& joint : document->joints) {
@@ -161,30 +135,19 @@ int CmdLimits(const std::string& library_path, bool as_json, const AuthoringComm
         return Fail("joint '" + setting.joint + "' is both --set and --clear");
       }
       auto found = changes.find(setting.joint);
-      std::optional<JointLimits> current =
-          found != changes.end() ? found->second
-                                 : skeleton->joints[static_cast<size_t>(joint)].limits;
-      if (current && order && current->order != *order) {
-        return Fail("--set " + a.limits_set[i] + ": joint '" + setting.joint +
-                    "' has limits in order " + std::string(EulerOrderName(current->order)) +
-                    ", not " + a.limits_order + "; --clear it first to change the order");
+      auto limits = WithAxisRange(found != changes.end()
+                                      ? found->second
+                                      : skeleton->joints[static_cast<size_t>(joint)].limits,
+                                  setting.axis, setting.min, setting.max, order);
+      if (!limits.ok()) {
+        return Fail("--set " + a.limits_set[i] + ": joint '" + setting.joint + "' " +
+                    limits.status().message() + "; --clear it first to change the order");
       }
-      if (!current) {
-        const auto pi = static_cast<float>(std::numbers::pi);
-        current = JointLimits{order.value_or(EulerOrder::kZXY), glm::vec3(-pi), glm::vec3(pi)};
-      }
-      int slot = -1;
-      for (int k = 0; k < 3; ++k) {
-        if (EulerAxis(current->order, k) == setting.axis) slot = k;
-      }
-      current->min[slot] = setting.min;
-      current->max[slot] = setting.max;
-      changes[setting.joint] = current;
+      changes[setting.joint] = *limits;
     }
-    Status set = (*library)->SetJointLimits(*id, changes);
-    if (!set.ok()) return Fail(set);
-    skeleton = (*library)->GetSkeleton(*id);
-    if (!skeleton.ok()) return Fail(skeleton.status());
+    auto after = SetJointLimits(**library, *id, changes);
+    if (!after.ok()) return Fail(after.status());
+    skeleton = std::move(after->skeleton);
     if (!as_json) {
       std::printf("changed the limits of %zu joint%s\n", changes.size(),
                   changes.size() == 1 ? "" : "s");
@@ -192,14 +155,7 @@ int CmdLimits(const std::string& library_path, bool as_json, const AuthoringComm
   }
 
   if (as_json) {
-    json joints = json::array();
-    for (const Joint& joint : skeleton->joints) {
-      joints.push_back({{"name", joint.name}, {"limits", LimitsJson(joint.limits)}});
-    }
-    std::cout << JsonText(json({{"skeleton", {{"id", skeleton->id}, {"name", skeleton->name}}},
-                                {"joints", std::move(joints)}}),
-                          2)
-              << '\n';
+    PrintJson(JointLimitsJson(*skeleton));
     return 0;
   }
   PrintLimits(*skeleton);
@@ -255,7 +211,7 @@ std::shared_ptr<AuthoringCommands> AddAuthoringCommands(CLI::App& app, const std
   limits->add_option("--clear", a.limits_clear, "remove a joint's limits (repeatable)");
   limits->add_option("--from", a.limits_from,
                      "a skeleton document (.skeleton.json): the limits of every joint it lists");
-  limits->add_flag("--json", json, "print JSON");
+  AddJsonFlag(*limits, json);
   limits->callback(
       [&run, &library, &json, &a] { run = [&] { return CmdLimits(library, json, a); }; });
   return args;

@@ -2,13 +2,9 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <iostream>
-#include <nlohmann/json.hpp>
 
-#include "api/cli/cli_analysis.h"
 #include "api/cli/cli_support.h"
-#include "app/clip_views.h"
-#include "base/json_text.h"
+#include "app/manage_skeletons.h"
 #include "db/library.h"
 
 namespace motionkb {
@@ -20,17 +16,13 @@ struct SkeletonCommands {
 
 namespace {
 
-using nlohmann::json;
-
 int CmdSkeletonLs(const std::string& library_path, bool as_json) {
   auto library = OpenExisting(library_path, true);
   if (!library.ok()) return Fail(library.status());
   auto skeletons = (*library)->ListSkeletons();
   if (!skeletons.ok()) return Fail(skeletons.status());
   if (as_json) {
-    json out = json::array();
-    for (const SkeletonInfo& info : *skeletons) out.push_back(SkeletonSummaryJson(info));
-    std::cout << JsonText(out, 2) << '\n';
+    PrintJson(SkeletonListJson(*skeletons));
     return 0;
   }
   std::printf("%6s  %-32s %6s %10s %7s\n", "id", "name", "joints", "unit (m)", "clips");
@@ -48,15 +40,13 @@ int CmdSkeletonRename(const std::string& library_path, bool as_json, const std::
   if (!library.ok()) return Fail(library.status());
   auto id = FindSkeleton(**library, target);
   if (!id.ok()) return Fail(id.status());
-  auto before = (*library)->GetSkeleton(*id);
-  if (!before.ok()) return Fail(before.status());
-  if (Status renamed = (*library)->RenameSkeleton(*id, name); !renamed.ok()) return Fail(renamed);
+  auto renamed = RenameSkeleton(**library, *id, name);
+  if (!renamed.ok()) return Fail(renamed.status());
   if (as_json) {
-    std::cout << JsonText(json{{"id", *id}, {"name", name}, {"previous_name", before->name}}, 2)
-              << '\n';
+    PrintJson(SkeletonRenamedJson(*renamed));
   } else {
     std::printf("skeleton #%lld '%s' renamed '%s'\n", static_cast<long long>(*id),
-                before->name.c_str(), name.c_str());
+                renamed->previous_name.c_str(), name.c_str());
   }
   return 0;
 }
@@ -69,7 +59,7 @@ std::shared_ptr<SkeletonCommands> AddSkeletonCommands(CLI::App& app, const std::
   auto* skeleton = app.add_subcommand("skeleton", "list and rename the stored skeletons");
   skeleton->require_subcommand(1);
   auto* ls = skeleton->add_subcommand("ls", "the stored skeletons: id, name, joints, unit, clips");
-  ls->add_flag("--json", json, "print JSON");
+  AddJsonFlag(*ls, json);
   ls->callback([&run, &library, &json] {
     run = [&library, &json] { return CmdSkeletonLs(library, json); };
   });
@@ -78,7 +68,7 @@ std::shared_ptr<SkeletonCommands> AddSkeletonCommands(CLI::App& app, const std::
   rename->add_option("skeleton", a->target, "skeleton #id or name, or a clip that uses it")
       ->required();
   rename->add_option("name", a->name, "the new name")->required();
-  rename->add_flag("--json", json, "print JSON");
+  AddJsonFlag(*rename, json);
   rename->callback([&run, &library, &json, a = a.get()] {
     run = [&library, &json, a] { return CmdSkeletonRename(library, json, a->target, a->name); };
   });

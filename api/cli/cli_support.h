@@ -1,7 +1,7 @@
 #pragma once
 // The helpers every `motionkb` subcommand shares: the error exit, opening the library, the
-// --json flag and printing JSON, and the option blocks several commands take (where a computed clip goes). Written once
-// here so that every command fails, opens and prints the same way.
+// --json flag and printing JSON, and the option blocks several commands take (where a computed clip
+// goes). Written once here so that every command fails, opens and prints the same way.
 
 #include <memory>
 #include <nlohmann/json.hpp>

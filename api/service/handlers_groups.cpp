@@ -12,6 +12,8 @@
 #include "api/service/server_internal.h"
 #include "app/clip_views.h"
 #include "app/json_views.h"
+#include "app/manage_groups.h"
+#include "app/manage_skeletons.h"
 #include "base/angles.h"
 #include "motion/euler.h"
 #include "motion/group_path.h"
@@ -58,29 +60,18 @@ Problem Service::Impl::PutGroup(Call& call) {
   }
   std::unique_lock<std::timed_mutex> lock;
   if (Problem p = LockWriter(lock, call.res)) return p;
-  auto transaction = writer_->BeginTransaction();
-  if (!transaction.ok()) return FromStatus(transaction.status());
-  auto before = writer_->GroupTree(*path);
-  const bool existed = before.ok();
-  if (!existed && before.status().code() != StatusCode::kNotFound) {
-    return FromStatus(before.status());
-  }
-  if (Status s = writer_->CreateGroup(*path); !s.ok()) return FromStatus(s);
-  if (description) {
-    if (Status s = writer_->SetGroupDescription(*path, *description); !s.ok()) return FromStatus(s);
-  }
-  auto tree = writer_->GroupTree(*path);
-  if (!tree.ok()) return FromStatus(tree.status());
-  if (Problem p = CommitAndReload(*transaction)) return p;
-  if (!existed) call.res.set_header("Location", "/v1/groups/" + *path);
-  SendJson(call.res, GroupJson(*tree), existed ? 200 : 201);
+  auto put = motionkb::PutGroup(*writer_, *path, description);  // (this member's namesake)
+  if (!put.ok()) return FromStatus(put.status());
+  if (Status s = ReloadIndex(); !s.ok()) return FromStatus(s);
+  if (put->created) call.res.set_header("Location", "/v1/groups/" + *path);
+  SendJson(call.res, GroupJson(put->tree), put->created ? 201 : 200);
   return {};
 }
 
 Problem Service::Impl::DeleteGroup(Call& call) {
   std::unique_lock<std::timed_mutex> lock;
   if (Problem p = LockWriter(lock, call.res)) return p;
-  if (Status s = writer_->RemoveGroup(call.params[0]); !s.ok()) return FromStatus(s);
+  if (Status s = RemoveGroup(*writer_, call.params[0]); !s.ok()) return FromStatus(s);
   if (Status s = ReloadIndex(); !s.ok()) return FromStatus(s);
   call.res.status = 204;
   return {};
@@ -93,14 +84,9 @@ Problem Service::Impl::ListSkeletons(Call& call) {
   if (Problem p = ReadSnapshot(snapshot)) return p;
   auto list = snapshot->ListSkeletons();
   if (!list.ok()) return FromStatus(list.status());
-  json out = json::array();
-  for (const SkeletonInfo& info : *list) {
-    out.push_back({{"id", info.id},
-                   {"name", info.name},
-                   {"joint_count", info.joint_count},
-                   {"unit_scale", info.unit_scale},
-                   {"clip_count", info.clip_count},
-                   {"links", {{"self", "/v1/skeletons/" + std::to_string(info.id)}}}});
+  json out = SkeletonListJson(*list);  // as `skeleton ls --json` prints it, with links
+  for (json& entry : out) {
+    entry["links"] = {{"self", "/v1/skeletons/" + std::to_string(entry["id"].get<int64_t>())}};
   }
   SendJson(call.res, {{"skeletons", std::move(out)}});
   return {};
@@ -111,15 +97,9 @@ Problem Service::Impl::GetSkeleton(Call& call) {
   if (!id) return MakeProblem(404, "skeleton '" + call.params[0] + "' does not exist");
   Snapshot snapshot;
   if (Problem p = ReadSnapshot(snapshot)) return p;
-  auto skeleton = snapshot->GetSkeleton(*id);
-  if (!skeleton.ok()) return FromStatus(skeleton.status());
-  int64_t clip_count = 0;
-  auto list = snapshot->ListSkeletons();
-  if (!list.ok()) return FromStatus(list.status());
-  for (const SkeletonInfo& info : *list) {
-    if (info.id == *id) clip_count = info.clip_count;
-  }
-  SendJson(call.res, SkeletonJson(*skeleton, clip_count));
+  auto record = GetSkeletonRecord(*snapshot, *id);
+  if (!record.ok()) return FromStatus(record.status());
+  SendJson(call.res, SkeletonJson(record->skeleton, record->clip_count));
   return {};
 }
 
@@ -137,20 +117,14 @@ Problem Service::Impl::PatchSkeleton(Call& call) {
   if (Problem p = ReadString((*body)["name"], "name", kMaxNameBytes * 4, name)) return p;
   std::unique_lock<std::timed_mutex> lock;
   if (Problem p = LockWriter(lock, call.res)) return p;
-  if (Status s = writer_->RenameSkeleton(*id, name); !s.ok()) {
-    Problem p = FromStatus(s);
-    if (s.code() == StatusCode::kInvalidArgument) p.extra["field"] = "name";
+  auto renamed = RenameSkeleton(*writer_, *id, name);
+  if (!renamed.ok()) {
+    Problem p = FromStatus(renamed.status());
+    if (renamed.status().code() == StatusCode::kInvalidArgument) p.extra["field"] = "name";
     return p;
   }
-  auto after = writer_->GetSkeleton(*id);
-  if (!after.ok()) return FromStatus(after.status());
-  auto list = writer_->ListSkeletons();
-  if (!list.ok()) return FromStatus(list.status());
-  int64_t clip_count = 0;
-  for (const SkeletonInfo& info : *list) {
-    if (info.id == *id) clip_count = info.clip_count;
-  }
-  SendJson(call.res, SkeletonJson(*after, clip_count));
+  // A PATCH answers with the resource it changed (the CLI prints what the rename did).
+  SendJson(call.res, SkeletonJson(renamed->after.skeleton, renamed->after.clip_count));
   return {};
 }
 
@@ -214,20 +188,15 @@ Problem Service::Impl::PutLimits(Call& call) {
   }
   std::unique_lock<std::timed_mutex> lock;
   if (Problem p = LockWriter(lock, call.res)) return p;
-  auto skeleton = writer_->GetSkeleton(*id);
-  if (!skeleton.ok()) return FromStatus(skeleton.status());
-  for (const auto& [name, limit] : limits) {
-    if (skeleton->FindJoint(name) < 0) {
-      Problem p = BadRequest("skeleton " + std::to_string(*id) + " has no joint '" + name + "'",
-                             FieldPath("joints", name));
-      p.extra["joint"] = name;
-      return p;
-    }
+  std::string unknown;
+  auto after = SetJointLimits(*writer_, *id, limits, &unknown);
+  if (!after.ok()) {
+    if (unknown.empty()) return FromStatus(after.status());
+    Problem p = BadRequest(after.status().message(), FieldPath("joints", unknown));
+    p.extra["joint"] = unknown;
+    return p;
   }
-  if (Status s = writer_->SetJointLimits(*id, limits); !s.ok()) return FromStatus(s);
-  auto after = writer_->GetSkeleton(*id);
-  if (!after.ok()) return FromStatus(after.status());
-  SendJson(call.res, SkeletonJson(*after, 0));
+  SendJson(call.res, SkeletonJson(after->skeleton, after->clip_count));
   return {};
 }
 

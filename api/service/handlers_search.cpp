@@ -1,13 +1,15 @@
-// POST /v1/search: clips or gait cycles by type, tags, gait and facts (query/search.h).
+// POST /v1/search: clips or gait cycles by type, tags, gait and facts. This reads the body
+// into app/search_library.h's settings; the query, the search and the answer are the use case's
+// (as for `motionkb query search`).
 
 #include <memory>
+#include <optional>
 
 #include "api/service/request_bodies.h"
 #include "api/service/request_params.h"
 #include "api/service/responses.h"
 #include "api/service/server_internal.h"
-#include "app/json_views.h"
-#include "base/angles.h"
+#include "app/search_library.h"
 #include "motion/clip_analysis.h"
 #include "motion/group_path.h"
 #include "query/search.h"
@@ -19,45 +21,34 @@ using nlohmann::json;
 namespace {
 
 // One fact of a search request: {"min", "max"} filter (an arc for angles), {"target",
-// "weight"} ranking, or both. Angles come in degrees.
-Problem ReadFactQuery(const json& body, const char* key, Fact fact, bool angle,
-                      SearchQuery& query) {
+// "weight"} ranking, or both, in the answer's units (degrees for angles: app/search_library.h
+// turns them into the index's).
+Problem ReadFactQuery(const json& body, const char* key, bool angle, FactSettings& setting) {
   if (!body.contains(key)) return {};
   const json& v = body[key];
   if (Problem p = CheckObject(v, key, {"min", "max", "target", "weight"})) return p;
   const double limit = angle ? 3600.0 : 1e9;
-  auto read = [&](const char* name, double& out) -> Problem {
+  auto read = [&](const char* name, std::optional<double>& out) -> Problem {
+    if (!v.contains(name)) return {};
     double value = 0.0;
     if (Problem p = ReadNumber(v[name], FieldPath(key, name), -limit, limit, value)) return p;
-    out = angle ? Radians(value) : value;
+    out = value;
     return {};
   };
-  if (v.contains("min") || v.contains("max")) {
-    FactRange range;
-    if (v.contains("min")) {
-      if (Problem p = read("min", range.lo)) return p;
-    }
-    if (v.contains("max")) {
-      if (Problem p = read("max", range.hi)) return p;
-    }
-    if (!angle && range.lo > range.hi) {
-      return BadRequest("field '" + std::string(key) + "': min is greater than max", key);
-    }
-    query.ranges[static_cast<int>(fact)] = range;
+  if (Problem p = read("min", setting.min)) return p;
+  if (Problem p = read("max", setting.max)) return p;
+  if (!angle && setting.min && setting.max && *setting.min > *setting.max) {
+    return BadRequest("field '" + std::string(key) + "': min is greater than max", key);
   }
-  if (v.contains("target")) {
-    FactTarget target;
-    target.fact = fact;
-    if (Problem p = read("target", target.value)) return p;
-    if (v.contains("weight")) {
-      if (Problem p = ReadNumber(v["weight"], FieldPath(key, "weight"), 0.0, 1e6, target.weight)) {
-        return p;
-      }
+  if (Problem p = read("target", setting.target)) return p;
+  if (v.contains("weight")) {
+    if (!setting.target) {
+      return BadRequest("field '" + FieldPath(key, "weight") + "' needs a target",
+                        FieldPath(key, "weight"));
     }
-    query.targets.push_back(target);
-  } else if (v.contains("weight")) {
-    return BadRequest("field '" + FieldPath(key, "weight") + "' needs a target",
-                      FieldPath(key, "weight"));
+    if (Problem p = ReadNumber(v["weight"], FieldPath(key, "weight"), 0.0, 1e6, setting.weight)) {
+      return p;
+    }
   }
   return {};
 }
@@ -79,9 +70,17 @@ constexpr FactField kFactFields[] = {
     {"duration", Fact::kDuration, false},
 };
 
-// The fields of a search body (docs/search.md) into `query`: types, tags, gaits, the facts
-// (filters and targets), text, level and a limit of at most `max_limit`.
-Problem ReadSearchQuery(const json& body, int64_t max_limit, SearchQuery& query) {
+// The fields of a search body (docs/search.md) into `settings`, the one reader of the request:
+// types, tags, gaits, the facts (filters and targets, kFactFields), text, level and a limit of
+// at most `max_limit`; any other field is a 400 naming it.
+Problem ReadSearchSettings(const json& body, int64_t max_limit, SearchSettings& settings) {
+  // (A fact's field in kFactFields is listed here too.)
+  if (Problem p = CheckObject(
+          body, "",
+          {"types", "tags", "without_tags", "gaits", "speed", "stride", "cadence", "turn_rate_deg",
+           "heading_deg", "travel_direction_deg", "duration", "text", "level", "limit"})) {
+    return p;
+  }
   if (Problem p = ReadStrings(
           body, "types", 1024, "an array of group paths",
           [&](const std::string& text, const std::string& field) -> Problem {
@@ -89,13 +88,13 @@ Problem ReadSearchQuery(const json& body, int64_t max_limit, SearchQuery& query)
             if (!normalized.ok()) {
               return BadRequest("field '" + field + "': " + normalized.status().message(), field);
             }
-            query.types.push_back(std::move(normalized).value());
+            settings.types.push_back(std::move(normalized).value());
             return {};
           })) {
     return p;
   }
-  if (Problem p = ReadTags(body, "tags", query.with_tags)) return p;
-  if (Problem p = ReadTags(body, "without_tags", query.without_tags)) return p;
+  if (Problem p = ReadTags(body, "tags", settings.with_tags)) return p;
+  if (Problem p = ReadTags(body, "without_tags", settings.without_tags)) return p;
   if (Problem p = ReadStrings(body, "gaits", 64, "an array of gait names",
                               [&](const std::string& text, const std::string& field) -> Problem {
                                 auto gait = ParseGaitClass(text);
@@ -103,37 +102,32 @@ Problem ReadSearchQuery(const json& body, int64_t max_limit, SearchQuery& query)
                                   return BadRequest(
                                       "field '" + field + "': " + gait.status().message(), field);
                                 }
-                                query.gaits.push_back(*gait);
+                                settings.gaits.push_back(*gait);
                                 return {};
                               })) {
     return p;
   }
   for (const FactField& f : kFactFields) {
-    if (Problem p = ReadFactQuery(body, f.query, f.fact, f.angle, query)) return p;
+    FactSettings& setting = settings.facts[static_cast<size_t>(f.fact)];
+    if (Problem p = ReadFactQuery(body, f.query, f.angle, setting)) return p;
   }
   if (body.contains("text")) {
-    if (Problem p = ReadString(body["text"], "text", 1024, query.text)) return p;
+    if (Problem p = ReadString(body["text"], "text", 1024, settings.text)) return p;
   }
   if (body.contains("level")) {
     std::string level;
     if (Problem p = ReadString(body["level"], "level", 16, level)) return p;
-    if (level == "clips") {
-      query.level = SearchLevel::kClips;
-    } else if (level == "segments") {
-      query.level = SearchLevel::kSegments;
-    } else if (level == "all") {
-      query.level = SearchLevel::kAll;
-    } else {
+    const std::optional<SearchLevel> parsed = SearchLevelFromName(level);
+    if (!parsed) {
       return BadRequest("field 'level': expected clips, segments or all, found '" + level + "'",
                         "level");
     }
+    settings.level = *parsed;
   }
   if (body.contains("limit")) {
     int64_t limit = 0;
-    if (Problem p = ReadInteger(body["limit"], "limit", 1, max_limit, limit)) {
-      return p;
-    }
-    query.limit = static_cast<int>(limit);
+    if (Problem p = ReadInteger(body["limit"], "limit", 1, max_limit, limit)) return p;
+    settings.limit = static_cast<int>(limit);
   }
   return {};
 }
@@ -144,26 +138,18 @@ Problem Service::Impl::SearchClips(Call& call) {
   Problem problem;
   auto body = ParseJsonBody(call.body, problem);
   if (!body) return problem;
-  if (Problem p = CheckObject(
-          *body, "",
-          {"types", "tags", "without_tags", "gaits", "speed", "stride", "cadence", "turn_rate_deg",
-           "heading_deg", "travel_direction_deg", "duration", "text", "level", "limit"})) {
-    return p;
-  }
-  SearchQuery query;
-  if (Problem p = ReadSearchQuery(*body, options_.limits.max_page_size, query)) return p;
-  if (Status s = ValidateQuery(query); !s.ok()) return FromStatus(s);
+  SearchSettings settings;
+  if (Problem p = ReadSearchSettings(*body, options_.limits.max_page_size, settings)) return p;
+  auto query = BuildSearchQuery(settings);
+  if (!query.ok()) return FromStatus(query.status());
   const std::shared_ptr<const ClipIndex> index = Index();
-  Result<SearchResult> result = Status::Internal("not searched");
-  if (query.text.empty()) {
-    result = Search(*index, query);  // the index alone: no library read
-  } else {
-    Snapshot snapshot;
+  Snapshot snapshot;  // read only for a query with text: the index alone answers the others
+  if (!query->text.empty()) {
     if (Problem p = ReadSnapshot(snapshot)) return p;
-    result = Search(*snapshot, *index, query);
   }
-  if (!result.ok()) return FromStatus(result.status());
-  json out = SearchResultJson(*result);  // as `motionkb query search --json` prints it
+  auto answer = SearchLibrary(query->text.empty() ? nullptr : &*snapshot, *index, *query);
+  if (!answer.ok()) return FromStatus(answer.status());
+  json out = SearchAnswerJson(*answer);  // as `motionkb query search --json` prints it
   for (json& hit : out["hits"]) {
     hit["links"] = {{"clip", "/v1/clips/" + std::to_string(hit["clip_id"].get<int64_t>())}};
   }

@@ -104,9 +104,9 @@ TEST_F(SkeletonReferenceTest, TwoRecordsOfOneNameAskForTheId) {
 TEST_F(SkeletonReferenceTest, AnUnknownNameSaysWhereItLooked) {
   auto from_import = FromImport("nobody");
   EXPECT_EQ(from_import.status().code(), StatusCode::kNotFound);
-  EXPECT_EQ(from_import.status().message(),
-            "no file '" + (temp_.path() / "clips" / "nobody").string() +
-                "' and no stored skeleton named 'nobody'");
+  EXPECT_EQ(from_import.status().message(), "no file '" +
+                                                (temp_.path() / "clips" / "nobody").string() +
+                                                "' and no stored skeleton named 'nobody'");
   auto from_service = FromService("nobody");
   EXPECT_EQ(from_service.status().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(from_service.status().message(), "'nobody' is no stored skeleton's name");
