@@ -56,11 +56,6 @@ Result<TransitionOptions> TransitionSettings::Validate(const SettingSpelling& sp
   return options;
 }
 
-Result<TransitionOptions> MakeTransitionOptions(const TransitionSettings& settings,
-                                                const SettingSpelling& spell, std::string* bad) {
-  return settings.Validate(spell, bad);
-}
-
 Result<TransitionOutcome> MakeTransition(StoredClip from, int from_frame, StoredClip to,
                                          int to_frame, const TransitionOptions& options) {
   TransitionOutcome out;

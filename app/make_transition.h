@@ -30,11 +30,6 @@ struct TransitionSettings {
                                      std::string* bad = nullptr) const;
 };
 
-// TransitionSettings::Validate, as the service calls it today.
-Result<TransitionOptions> MakeTransitionOptions(const TransitionSettings& settings,
-                                                const SettingSpelling& spell,
-                                                std::string* bad = nullptr);
-
 // What a caller asks: stored clip `from_clip` (a name or "#id") left at `from_frame`, clip
 // `to_clip` joined at `to_frame`.
 struct TransitionRequest {

@@ -5,7 +5,10 @@
 namespace motionkb {
 
 std::string FlagSpelling(std::string_view setting) {
+  setting = setting.substr(0, setting.find('['));
   if (setting == "hold_seconds") return "--hold";
+  if (setting == "max_sources") return "--sources";
+  if (setting == "types") return "--type";
   std::string flag = "--" + std::string(setting);
   std::replace(flag.begin(), flag.end(), '_', '-');
   return flag;

@@ -12,8 +12,10 @@ namespace motionkb {
 // "half_life" -> the caller's spelling of it.
 using SettingSpelling = std::function<std::string(std::string_view setting)>;
 
-// The command line's: "half_life" -> "--half-life" (underscores become dashes), but
-// "hold_seconds" -> "--hold" (the one flag not named after its setting).
+// The command line's: "half_life" -> "--half-life" (underscores become dashes), but the flags
+// not named after their settings: "hold_seconds" -> "--hold", "max_sources" -> "--sources",
+// "types" -> "--type". An item of a list setting is its flag ("types[1]" -> "--type": the
+// command line repeats the flag, it does not number it).
 std::string FlagSpelling(std::string_view setting);
 
 // The service's: "half_life" -> "field 'half_life'".

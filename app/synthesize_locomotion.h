@@ -18,7 +18,7 @@ namespace motionkb {
 
 // What a caller asks, in the flags' and the fields' words and units.
 struct LocomotionRequest {
-  std::vector<std::string> types;  // motion types (group paths)
+  std::vector<std::string> types;  // motion types: group paths as given (Validate normalises)
   std::vector<TagFilter> tags;     // every source carries these
   std::string gait;                // walk, run, ...; "": the nearest cycle's
   double speed = 0.0;              // m/s, > 0
@@ -29,9 +29,11 @@ struct LocomotionRequest {
   WorkLimits limits;               // the output's frames
   std::string name = "synth";      // the made clip's name
 
-  // The query layer's request, or kInvalidArgument naming the setting as `spell` does:
-  // gait (not a gait class), speed, turn_rate_deg, duration or max_sources.
-  Result<SynthesisRequest> Validate(const SettingSpelling& spell) const;
+  // The query layer's request, its types normalised (motion/group_path.h, as every group path
+  // is stored: "walk/" and "walk" are one type), or kInvalidArgument naming the setting as
+  // `spell` does: types[i] (not a group path), gait (not a gait class), speed, turn_rate_deg,
+  // duration or max_sources. `bad` (optional) gets the setting's own name ("types[1]").
+  Result<SynthesisRequest> Validate(const SettingSpelling& spell, std::string* bad = nullptr) const;
 };
 
 // What SynthesizeLocomotion made: the request as the query layer took it and its result,
@@ -42,11 +44,13 @@ struct LocomotionOutcome {
   SynthesisResult result;
 };
 
-// The request validated and synthesized from `library` as `index` finds its cycles. Errors as
-// Synthesize's: kNotFound or kFailedPrecondition when no stored cycle covers the request.
+// The request validated (Validate, with `spell` and `bad`) and synthesized from `library` as
+// `index` finds its cycles. Errors as Synthesize's: kNotFound or kFailedPrecondition when no
+// stored cycle covers the request.
 Result<LocomotionOutcome> SynthesizeLocomotion(Library& library, const ClipIndex& index,
                                                const LocomotionRequest& request,
-                                               const SettingSpelling& spell);
+                                               const SettingSpelling& spell,
+                                               std::string* bad = nullptr);
 
 // SynthesisJson(outcome.request, outcome.result).
 nlohmann::json LocomotionJson(const LocomotionOutcome& outcome);

@@ -14,7 +14,10 @@
 #include "api/service/resource_views.h"
 #include "api/service/responses.h"
 #include "api/service/server_internal.h"
-#include "app/clip_operations.h"
+#include "app/fit_steps.h"
+#include "app/make_transition.h"
+#include "app/setting_spelling.h"
+#include "app/synthesize_locomotion.h"
 #include "app/clip_views.h"
 #include "app/json_views.h"
 #include "base/angles.h"
@@ -33,13 +36,8 @@ using nlohmann::json;
 
 namespace {
 
-// How the service names a setting in messages.
-std::string FieldSpelling(std::string_view setting) {
-  return "field '" + std::string(setting) + "'";
-}
-
 // body[key] {"clip", "frame"}: the clip loaded from `library` and the frame checked against it.
-Problem ReadClipAtFrame(Library& library, const json& body, const char* key, LoadedClip& clip,
+Problem ReadClipAtFrame(Library& library, const json& body, const char* key, StoredClip& clip,
                         int& frame) {
   if (!body.contains(key)) {
     return BadRequest("field '" + std::string(key) + "': missing (it is required)", key);
@@ -105,10 +103,12 @@ Problem BlendTransition(Service::Impl& impl, Service::Impl::Call& call, const js
     *out = static_cast<int>(value);
   }
   std::string bad;
-  auto options = MakeTransitionOptions(settings, FieldSpelling, &bad);
+  auto options = settings.Validate(FieldSpelling, &bad);
   if (!options.ok()) return BadRequest(options.status().message(), bad);
 
-  LoadedClip a, b;
+  // The shell reads the clips itself (not MakeTransition's request form), so that a missing
+  // clip or a frame outside one is a 400 or 404 naming its field.
+  StoredClip a, b;
   int frame_a = 0, frame_b = 0;
   {
     Service::Impl::Snapshot snapshot;
@@ -124,27 +124,18 @@ Problem BlendTransition(Service::Impl& impl, Service::Impl::Call& call, const js
                           "joints",
                       "to.clip");
   }
-  TransitionInfo info;
-  auto clip =
-      TransitionAcross(a.clip, frame_a, a.skeleton, b.clip, frame_b, b.skeleton, *options, &info);
-  if (!clip.ok()) return FromStatus(clip.status());
-  auto quality = MeasureMotionQuality(a.skeleton, *clip);
-  if (!quality.ok()) return FromStatus(quality.status());
-  json facts = TransitionFactsJson(*options, info, clip->frame_count());
+  auto outcome = MakeTransition(std::move(a), frame_a, std::move(b), frame_b, *options);
+  if (!outcome.ok()) return FromStatus(outcome.status());
+  TransitionOutcome& o = *outcome;
+  json facts = TransitionJson(o);  // before the clip moves: it counts its frames
   MadeClip made{.operation = "transition",
-                .skeleton = &a.skeleton,
-                .clip = std::move(clip).value(),
+                .skeleton = &o.from.skeleton,
+                .clip = std::move(o.clip),
                 .facts = std::move(facts),
-                .file_headers = {},
+                .file_headers = {{"Motionkb-Switch-Frame", std::to_string(o.info.switch_frame)},
+                                 {"Motionkb-Transition-Frames",
+                                  std::to_string(o.info.transition_frames)}},
                 .long_field = "tail_frames"};
-  made.clip.description = "transition: " + a.info.name + "@" + std::to_string(frame_a) + " -> " +
-                          b.info.name + "@" + std::to_string(frame_b) + " by " +
-                          TransitionMethodName(options->method);
-  made.facts["from"] = {{"clip", a.info.name}, {"clip_id", a.info.id}, {"frame", frame_a}};
-  made.facts["to"] = {{"clip", b.info.name}, {"clip_id", b.info.id}, {"frame", frame_b}};
-  made.facts["quality"] = MotionQualityJson(a.skeleton, *quality);
-  made.file_headers["Motionkb-Switch-Frame"] = std::to_string(info.switch_frame);
-  made.file_headers["Motionkb-Transition-Frames"] = std::to_string(info.transition_frames);
   return AnswerMadeClip(impl, call, save, format, std::move(made));
 }
 
@@ -299,13 +290,7 @@ Problem BlendFitSteps(Service::Impl& impl, Service::Impl::Call& call, const json
     outcome = std::move(fitted).value();
   }
   FitStepsOutcome& o = *outcome;
-  json facts = FitStepsFactsJson(o);
-  facts.erase("clip");  // "clip" is the result; the source clip and cycle go in "source"
-  facts.erase("cycle");
-  facts["source"] = {{"clip", o.info.name}, {"clip_id", o.info.id}, {"cycle", o.cycle}};
-  facts["end_error"] = facts["end_error_cm"].is_number()
-                           ? json(facts["end_error_cm"].get<double>() / 100.0)
-                           : json(nullptr);
+  json facts = FitStepsFactsJson(o);  // before the clip moves: it counts its frames
   MadeClip made{
       .operation = "fit_steps",
       .skeleton = &o.skeleton,
@@ -320,7 +305,7 @@ Problem BlendFitSteps(Service::Impl& impl, Service::Impl::Call& call, const json
 // The sources of a pose blend read from `library`: each distinct clip once (carried onto the
 // first one's skeleton when another performer of its rig), and per source its clip, time and
 // weight.
-Problem LoadBlendSources(Library& library, const json& sources, std::vector<LoadedClip>& clips,
+Problem LoadBlendSources(Library& library, const json& sources, std::vector<StoredClip>& clips,
                          std::vector<size_t>& clip_of, std::vector<double>& times,
                          std::vector<float>& weights) {
   const size_t n = sources.size();
@@ -349,7 +334,7 @@ Problem LoadBlendSources(Library& library, const json& sources, std::vector<Load
     const std::string key = source["clip"].is_string() ? source["clip"].get<std::string>() : "";
     auto found = by_name.find(key);
     if (found == by_name.end() || key.empty()) {
-      LoadedClip loaded;
+      StoredClip loaded;
       if (Problem p = LoadClip(library, source["clip"], FieldPath(at, "clip"), loaded)) {
         return p;
       }
@@ -394,7 +379,7 @@ Problem BlendPoseSources(Service::Impl& impl, Service::Impl::Call& call, const j
                       "sources");
   }
   const size_t n = sources_it->size();
-  std::vector<LoadedClip> clips;  // one per distinct clip name
+  std::vector<StoredClip> clips;  // one per distinct clip name
   std::vector<size_t> clip_of(n);
   std::vector<double> times(n);
   std::vector<float> weights(n);
@@ -418,7 +403,7 @@ Problem BlendPoseSources(Service::Impl& impl, Service::Impl::Call& call, const j
   std::vector<PoseView> views;
   views.reserve(n);
   for (size_t i = 0; i < n; ++i) {
-    const LoadedClip& loaded = clips[clip_of[i]];
+    const StoredClip& loaded = clips[clip_of[i]];
     sampled.emplace_back(joints);
     if (Status s = SamplePose(loaded.clip, loaded.skeleton, times[i], wrap, sampled.back().Span());
         !s.ok()) {
@@ -477,36 +462,26 @@ Problem Service::Impl::Synth(Call& call, const json& body) {
   }
   std::optional<SaveAs> save;
   if (Problem p = ReadSaveAs(body, save)) return p;
-  SynthesisRequest request;
-  if (Problem p = ReadStrings(
-          body, "types", 1024, "an array of group paths",
-          [&](const std::string& text, const std::string& field) -> Problem {
-            auto normalized = NormalizeGroupPath(text);
-            if (!normalized.ok()) {
-              return BadRequest("field '" + field + "': " + normalized.status().message(), field);
-            }
-            request.types.push_back(std::move(normalized).value());
-            return {};
-          })) {
+  LocomotionRequest request;
+  if (Problem p = ReadStrings(body, "types", 1024, "an array of group paths",
+                              [&](const std::string& text, const std::string&) -> Problem {
+                                request.types.push_back(text);
+                                return {};
+                              })) {
     return p;
   }
   if (Problem p = ReadTags(body, "tags", request.tags)) return p;
   if (body.contains("gait")) {
-    std::string text;
-    if (Problem p = ReadString(body["gait"], "gait", 64, text)) return p;
-    auto gait = ParseGaitClass(text);
-    if (!gait.ok()) return BadRequest("field 'gait': " + gait.status().message(), "gait");
-    request.gait = *gait;
+    if (Problem p = ReadString(body["gait"], "gait", 64, request.gait)) return p;
   }
   if (!body.contains("speed"))
     return BadRequest("field 'speed': missing (it is required)", "speed");
   if (Problem p = ReadNumber(body["speed"], "speed", 1e-3, 100.0, request.speed)) return p;
   if (body.contains("turn_rate_deg")) {
-    double degrees = 0.0;
-    if (Problem p = ReadNumber(body["turn_rate_deg"], "turn_rate_deg", -3600.0, 3600.0, degrees)) {
+    if (Problem p = ReadNumber(body["turn_rate_deg"], "turn_rate_deg", -3600.0, 3600.0,
+                               request.turn_rate_deg)) {
       return p;
     }
-    request.turn_rate = Radians(degrees);
   }
   if (body.contains("duration")) {
     if (Problem p = ReadNumber(body["duration"], "duration", 0.0, 600.0, request.duration)) {
@@ -519,33 +494,35 @@ Problem Service::Impl::Synth(Call& call, const json& body) {
     request.max_sources = static_cast<int>(sources);
   }
   if (Problem p = ReadBoolField(body, "correct", request.correct)) return p;
+  // The service bounds the output by its own work limits (serve's --max-frames ...).
   request.limits = options_.limits.work;
   ExportFormat format = ExportFormat::kJson;
   if (Problem p = ReadClipFormat(body, format)) return p;
 
-  std::optional<SynthesisResult> result;
+  std::optional<LocomotionOutcome> outcome;
   {
     // A reader connection without a transaction of ours: Synthesize reads in its own.
     auto lease = readers_.Acquire();
     if (!lease.ok()) return FromStatus(lease.status());
     const std::shared_ptr<const ClipIndex> index = Index();
-    auto synthesized = Synthesize(**lease, *index, request);
-    if (!synthesized.ok()) {
-      const Status& s = synthesized.status();
+    std::string bad;
+    auto made = SynthesizeLocomotion(**lease, *index, request, FieldSpelling, &bad);
+    if (!made.ok()) {
+      const Status& s = made.status();
+      if (s.code() == StatusCode::kInvalidArgument && !bad.empty()) {
+        return BadRequest(s.message(), bad);
+      }
       // The request names what no stored cycle covers: a 422 rather than a server error.
       if (s.code() == StatusCode::kNotFound || s.code() == StatusCode::kFailedPrecondition) {
         return MakeProblem(422, s.message());
       }
       return FromStatus(s);
     }
-    result = std::move(synthesized).value();
+    outcome = std::move(made).value();
   }
-  SynthesisResult& r = *result;
-  r.clip.name = "synth";
-  r.clip.tags["synthesized"] = "speed";
-  r.clip.description = "synthesized: " + DescribeRequest(request, r.sources.front().gait);
+  json facts = LocomotionJson(*outcome);  // before the clip moves: it counts its frames
+  SynthesisResult& r = outcome->result;
   const auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  json facts = SynthesisJson(request, r);  // as `motionkb synth --json` prints it
   MadeClip made{.operation = "synth",
                 .skeleton = &r.skeleton,
                 .clip = std::move(r.clip),

@@ -265,7 +265,7 @@ Problem Service::Impl::SamplePoses(Call& call) {
       return p;
     }
   }
-  LoadedClip loaded;
+  StoredClip loaded;
   {
     Snapshot snapshot;
     if (Problem p = ReadSnapshot(snapshot)) return p;

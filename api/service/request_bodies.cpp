@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <utility>
 
 #include "api/service/request_params.h"
 #include "base/content_hash.h"
@@ -188,26 +189,19 @@ Problem ReadWrap(const json& body, TimeWrap& out) {
   return {};
 }
 
-Problem LoadClip(Library& library, const json& value, const std::string& field, LoadedClip& out) {
+Problem LoadClip(Library& library, const json& value, const std::string& field, StoredClip& out) {
   std::string id;
   if (Problem p = ReadString(value, field, 1024, id)) return p;
-  auto info = library.FindClip(id);
-  if (!info.ok()) {
-    Problem p = FromStatus(info.status());
-    if (info.status().code() == StatusCode::kNotFound) {
-      Problem missing = MakeProblem(404, "field '" + field + "': " + info.status().message());
+  auto stored = LoadStoredClip(library, id);
+  if (!stored.ok()) {
+    if (stored.status().code() == StatusCode::kNotFound) {
+      Problem missing = MakeProblem(404, "field '" + field + "': " + stored.status().message());
       missing.extra["field"] = field;
       return missing;
     }
-    return p;
+    return FromStatus(stored.status());
   }
-  auto clip = library.ReadClip(info->id);
-  if (!clip.ok()) return FromStatus(clip.status());
-  auto skeleton = library.GetSkeleton(info->skeleton_id);
-  if (!skeleton.ok()) return FromStatus(skeleton.status());
-  out.info = std::move(info).value();
-  out.clip = std::move(clip).value();
-  out.skeleton = std::move(skeleton).value();
+  out = std::move(stored).value();
   return {};
 }
 

@@ -15,6 +15,7 @@
 #include "api/service/problem.h"
 #include "api/service/server_internal.h"
 #include "app/library_export.h"
+#include "app/stored_clip.h"
 #include "base/work_limits.h"
 #include "db/library.h"
 #include "motion/keyframe_clip.h"
@@ -79,16 +80,10 @@ Problem ReadBoolField(const nlohmann::json& body, const char* key, bool& out);
 // body["wrap"]: "clamp" (the default) or "loop".
 Problem ReadWrap(const nlohmann::json& body, TimeWrap& out);
 
-// A clip and its skeleton read from one snapshot, for sampling.
-struct LoadedClip {
-  ClipInfo info;
-  Clip clip;
-  Skeleton skeleton;
-};
-
-// The clip named by body field `field` (a name or #id), read with its skeleton.
+// The clip named by body field `field` (a name or #id), read with its skeleton
+// (app/stored_clip.h); a 404 naming the field when there is no such clip.
 Problem LoadClip(Library& library, const nlohmann::json& value, const std::string& field,
-                 LoadedClip& out);
+                 StoredClip& out);
 
 // How many times POST /v1/sample takes, and how many sources a pose blend; and how far from
 // zero a time may be.

@@ -97,6 +97,26 @@ TEST_F(LocomotionCliTest, SynthWritesAClipAndReportsSourcesAndMeasuredSpeed) {
   EXPECT_TRUE(std::filesystem::exists(temp_.File("fit.glb")));
 }
 
+// --type takes a group path as the service's types do: normalised ("/walk/" is walk), and a
+// path that is none is refused naming the flag.
+TEST_F(LocomotionCliTest, SynthTypesAreGroupPathsAsOverHttp) {
+  Process slashed = Motionkb({"synth", "--type", "/walk/", "--speed", "1.1", "--duration", "1",
+                              "-o", temp_.File("slashed.json"), "--json"});
+  ASSERT_EQ(slashed.exit_code, 0) << slashed.err;
+  const auto j = nlohmann::json::parse(slashed.out);
+  ASSERT_FALSE(j["sources"].empty()) << j;
+  for (const auto& s : j["sources"]) {
+    EXPECT_EQ(s["clip"].get<std::string>().rfind("walk-", 0), 0u) << s;
+  }
+  Process bad = Motionkb({"synth", "--type", "walk/../run", "--speed", "1.1", "-o",
+                          temp_.File("bad.json")});
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("--type: group path 'walk/../run' has a '..' segment"),
+            std::string::npos)
+      << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(temp_.File("bad.json")));
+}
+
 TEST_F(LocomotionCliTest, ErrorsNameTheRangeAndTheMissingOutput) {
   Process fast = Motionkb({"synth", "--type", "walk", "--speed", "3.0", "-o", temp_.File("x.bvh")});
   EXPECT_EQ(fast.exit_code, 1);

@@ -33,6 +33,9 @@ TEST(SettingSpelling, FlagsAndFieldsNameASettingAsTheirUsersKnowIt) {
   EXPECT_EQ(FlagSpelling("half_life"), "--half-life");
   EXPECT_EQ(FlagSpelling("hold_seconds"), "--hold");
   EXPECT_EQ(FlagSpelling("distance"), "--distance");
+  EXPECT_EQ(FlagSpelling("max_sources"), "--sources");
+  EXPECT_EQ(FlagSpelling("types[1]"), "--type");  // the flag repeats; it is not numbered
+  EXPECT_EQ(FieldSpelling("types[1]"), "field 'types[1]'");
   EXPECT_EQ(FieldSpelling("half_life"), "field 'half_life'");
 }
 
@@ -89,6 +92,28 @@ TEST(ClipOperationRequests, BadSettingsAreNamedInTheCallersSpelling) {
   auto request = synth.Validate(FieldSpelling);
   ASSERT_TRUE(request.ok()) << request.status().ToString();
   EXPECT_NEAR(request->turn_rate, std::acos(-1.0) / 2.0, 1e-12);  // deg/s in, rad/s out
+}
+
+// Both shells hand synth the types as their users typed them; the use case normalises them as
+// stored group paths are, and names a bad one in the caller's spelling.
+TEST(ClipOperationRequests, SynthTypesAreNormalisedGroupPaths) {
+  LocomotionRequest synth;
+  synth.speed = 1.2;
+  synth.types = {" /locomotion/walk/ ", "run"};
+  std::string bad = "unset";
+  auto request = synth.Validate(FlagSpelling, &bad);
+  ASSERT_TRUE(request.ok()) << request.status().ToString();
+  EXPECT_EQ(request->types, (std::vector<std::string>{"locomotion/walk", "run"}));
+  EXPECT_EQ(bad, "unset");
+  synth.types = {"walk", "walk/../run"};
+  request = synth.Validate(FieldSpelling, &bad);
+  ASSERT_FALSE(request.ok());
+  EXPECT_EQ(bad, "types[1]");
+  EXPECT_EQ(request.status().message(),
+            "field 'types[1]': group path 'walk/../run' has a '..' segment");
+  request = synth.Validate(FlagSpelling, &bad);
+  ASSERT_FALSE(request.ok());
+  EXPECT_EQ(request.status().message(), "--type: group path 'walk/../run' has a '..' segment");
 }
 
 class ClipOperationsTest : public ::testing::Test {
