@@ -5,6 +5,7 @@
 
 #include "base/angles.h"
 #include "motion/clip_analysis.h"
+#include "motion/group_path.h"
 #include "query/search.h"
 
 namespace motionkb {
@@ -196,6 +197,45 @@ Result<FitStepsOutcome> FitStepsOfClip(Library& library, const ClipIndex& index,
   out.result.clip.description =
       "fit-steps: " + info.name + " over " + std::to_string(settings.distance) + " m";
   return out;
+}
+
+Result<FoundCycle> FindGaitCycle(const ClipIndex& index, const CycleSearch& search,
+                                 const SettingSpelling& spell, std::string* bad) {
+  SearchQuery query;
+  query.level = SearchLevel::kSegments;
+  query.limit = 1;
+  for (size_t i = 0; i < search.types.size(); ++i) {
+    auto normalized = NormalizeGroupPath(search.types[i]);
+    if (!normalized.ok()) {
+      const std::string setting = "types[" + std::to_string(i) + "]";
+      if (bad != nullptr) *bad = setting;
+      return Status::InvalidArgument(spell(setting) + ": " + normalized.status().message());
+    }
+    query.types.push_back(std::move(normalized).value());
+  }
+  query.with_tags = search.tags;
+  query.gaits = {GaitClass::kWalk, GaitClass::kRun};
+  if (!search.gait.empty()) {
+    auto gait = ParseGaitClass(search.gait);
+    if (!gait.ok() || (*gait != GaitClass::kWalk && *gait != GaitClass::kRun)) {
+      if (bad != nullptr) *bad = "gait";
+      return Status::InvalidArgument(spell("gait") + ": expected walk or run, found '" +
+                                     search.gait + "'");
+    }
+    query.gaits = {*gait};
+  }
+  if (!(search.speed > 0.0) || !std::isfinite(search.speed)) {
+    return Bad(spell, "speed", "must be a positive number of m/s", bad);
+  }
+  FactTarget target;
+  target.fact = Fact::kSpeed;
+  target.value = search.speed;
+  query.targets.push_back(target);
+  MOTIONKB_RETURN_IF_ERROR(ValidateQuery(query));
+  auto found = Search(index, query);
+  if (!found.ok()) return found.status();
+  if (found->hits.empty()) return Status::NotFound("no stored walk or run cycle matches");
+  return FoundCycle{found->hits.front().clip_id, found->hits.front().segment};
 }
 
 json FitStepsFactsJson(const FitStepsOutcome& o) {

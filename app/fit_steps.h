@@ -7,10 +7,12 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "app/setting_spelling.h"
 #include "db/clip_index.h"
 #include "db/library.h"
+#include "query/search.h"
 #include "query/start_stop.h"
 #include "query/step_control.h"
 
@@ -68,6 +70,28 @@ struct FitStepsOutcome {
 Result<FitStepsOutcome> FitStepsOfClip(Library& library, const ClipIndex& index,
                                        const ClipInfo& info, const FitStepsSettings& settings,
                                        const SettingSpelling& spell, std::string* bad = nullptr);
+
+// What fit_steps takes instead of a clip (POST /v1/blend's "search"): the stored walk or run
+// cycle nearest a speed among those of the types, tags and gait named.
+struct CycleSearch {
+  std::vector<std::string> types;  // group paths as given (normalised here); none: every group
+  std::vector<TagFilter> tags;     // the cycle's clip carries these
+  std::string gait;                // walk or run; "": either
+  double speed = 0.0;              // m/s, > 0
+};
+
+// The cycle found: its clip and its number within the clip (FitStepsSettings::cycle).
+struct FoundCycle {
+  int64_t clip_id = 0;
+  int cycle = 0;
+};
+
+// The nearest cycle by speed in `index`. kInvalidArgument naming the setting as `spell` does,
+// `bad` (optional) getting its name: types[i] (not a group path), gait (not walk or run) or
+// speed; ValidateQuery's errors (query/search.h); kNotFound when no stored walk or run cycle
+// matches.
+Result<FoundCycle> FindGaitCycle(const ClipIndex& index, const CycleSearch& search,
+                                 const SettingSpelling& spell, std::string* bad = nullptr);
 
 // source {clip, clip_id, cycle} (the clip and gait cycle fit), distance, time (asked; null
 // when not), steps, steps_counted, step_length, step, stride, cadence (the result's),

@@ -140,60 +140,50 @@ Problem BlendTransition(Service::Impl& impl, Service::Impl::Call& call, const js
 }
 
 // body.search for fit_steps: the gait cycle nearest a speed among those of the types, tags and
-// gait named; its clip and cycle number into `clip_id` and `cycle`.
+// gait named (app/fit_steps.h FindGaitCycle); its clip and cycle number into `clip_id` and
+// `cycle`. Problems name the fields under "search.".
 Problem FindCycle(const ClipIndex& index, const json& body, int64_t& clip_id, int& cycle) {
   const json& v = body["search"];
   if (Problem p = CheckObject(v, "search", {"types", "tags", "gait", "speed"})) return p;
-  SearchQuery query;
-  query.level = SearchLevel::kSegments;
-  query.limit = 1;
+  CycleSearch search;
   if (Problem p = ReadStrings(v, "types", 1024, "an array of group paths",
-                              [&](const std::string& text, const std::string& field) -> Problem {
-                                auto normalized = NormalizeGroupPath(text);
-                                if (!normalized.ok()) {
-                                  return BadRequest("field 'search." + field +
-                                                        "': " + normalized.status().message(),
-                                                    "search." + field);
-                                }
-                                query.types.push_back(std::move(normalized).value());
+                              [&](const std::string& text, const std::string&) -> Problem {
+                                search.types.push_back(text);
                                 return {};
                               })) {
     return p;
   }
-  if (Problem p = ReadTags(v, "tags", query.with_tags)) {
+  if (Problem p = ReadTags(v, "tags", search.tags)) {
     p.detail = "field 'search." + p.detail.substr(std::strlen("field '"));
     p.extra["field"] = "search." + p.extra.value("field", std::string("tags"));
     return p;
   }
   if (v.contains("gait")) {
-    std::string text;
-    if (Problem p = ReadString(v["gait"], "search.gait", 64, text)) return p;
-    auto gait = ParseGaitClass(text);
-    if (!gait.ok() || (*gait != GaitClass::kWalk && *gait != GaitClass::kRun)) {
-      return BadRequest("field 'search.gait': expected walk or run, found '" + text + "'",
-                        "search.gait");
-    }
-    query.gaits = {*gait};
-  } else {
-    query.gaits = {GaitClass::kWalk, GaitClass::kRun};
+    if (Problem p = ReadString(v["gait"], "search.gait", 64, search.gait)) return p;
   }
   if (!v.contains("speed")) {
     return BadRequest("field 'search.speed': missing (it is required)", "search.speed");
   }
-  FactTarget target;
-  target.fact = Fact::kSpeed;
-  if (Problem p = ReadNumber(v["speed"], "search.speed", 1e-3, 100.0, target.value)) return p;
-  query.targets.push_back(target);
-  if (Status s = ValidateQuery(query); !s.ok()) return FromStatus(s);
-  auto found = Search(index, query);
-  if (!found.ok()) return FromStatus(found.status());
-  if (found->hits.empty()) {
-    Problem p = MakeProblem(422, "field 'search': no stored walk or run cycle matches");
-    p.extra["field"] = "search";
-    return p;
+  if (Problem p = ReadNumber(v["speed"], "search.speed", 1e-3, 100.0, search.speed)) return p;
+  std::string bad;
+  const auto spell = [](std::string_view setting) {
+    return "field 'search." + std::string(setting) + "'";
+  };
+  auto found = FindGaitCycle(index, search, spell, &bad);
+  if (!found.ok()) {
+    const Status& s = found.status();
+    if (s.code() == StatusCode::kInvalidArgument && !bad.empty()) {
+      return BadRequest(s.message(), "search." + bad);
+    }
+    if (s.code() == StatusCode::kNotFound) {  // the request is well formed; nothing matches
+      Problem p = MakeProblem(422, "field 'search': " + s.message());
+      p.extra["field"] = "search";
+      return p;
+    }
+    return FromStatus(s);
   }
-  clip_id = found->hits.front().clip_id;
-  cycle = found->hits.front().segment;
+  clip_id = found->clip_id;
+  cycle = found->cycle;
   return {};
 }
 

@@ -187,6 +187,46 @@ TEST_F(ClipOperationsTest, EachOperationMakesItsClipAndItsFacts) {
   EXPECT_EQ(LocomotionJson(*locomotion)["target"]["speed"], 1.2);
 }
 
+// fit_steps by search (POST /v1/blend's "search"): the walk cycle nearest the speed, among the
+// types asked as group paths; a search that matches nothing is kNotFound, a bad setting is
+// named.
+TEST_F(ClipOperationsTest, FindGaitCycleTakesTheNearestWalkOrRunCycle) {
+  auto index = ClipIndex::Load(*library_);
+  ASSERT_TRUE(index.ok()) << index.status().ToString();
+  auto fast = library_->FindClip("fast");
+  ASSERT_TRUE(fast.ok());
+  CycleSearch search{.types = {"/walk/"}, .tags = {}, .gait = "walk", .speed = 1.35};
+  std::string bad;
+  auto found = FindGaitCycle(*index, search, FieldSpelling, &bad);
+  ASSERT_TRUE(found.ok()) << found.status().ToString();
+  EXPECT_EQ(found->clip_id, fast->id);
+  EXPECT_GE(found->cycle, 0);
+  search.speed = 0.9;
+  found = FindGaitCycle(*index, search, FieldSpelling, &bad);
+  ASSERT_TRUE(found.ok()) << found.status().ToString();
+  EXPECT_NE(found->clip_id, fast->id);  // the slow walk is nearer
+
+  search.gait = "run";  // no stored run
+  found = FindGaitCycle(*index, search, FieldSpelling, &bad);
+  EXPECT_EQ(found.status().code(), StatusCode::kNotFound);
+  search.gait = "";
+  search.types = {"walk", "walk//slow"};
+  found = FindGaitCycle(*index, search, FieldSpelling, &bad);
+  EXPECT_EQ(found.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(bad, "types[1]");
+  EXPECT_EQ(found.status().message().rfind("field 'types[1]': group path", 0), 0u)
+      << found.status().message();
+  search.types = {};
+  search.gait = "stationary";  // a gait class, but no gait fit_steps can step
+  found = FindGaitCycle(*index, search, FlagSpelling, &bad);
+  EXPECT_EQ(bad, "gait");
+  EXPECT_EQ(found.status().message(), "--gait: expected walk or run, found 'stationary'");
+  search.gait = "walk";
+  search.speed = 0.0;
+  found = FindGaitCycle(*index, search, FieldSpelling, &bad);
+  EXPECT_EQ(bad, "speed");
+}
+
 TEST_F(ClipOperationsTest, MissingClipsAndBadFramesAreRefused) {
   TransitionRequest transition{
       .from_clip = "slow", .from_frame = 40, .to_clip = "nope", .to_frame = 0, .settings = {}};
