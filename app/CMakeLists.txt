@@ -1,6 +1,7 @@
 # app: the use cases the CLI and the service share (import, export, the clip operations) and
 # the JSON views of every object. Over query/, db/, importers/ and exporters/.
 add_library(motionkb_app
+  blend_poses.cpp
   clip_output.cpp
   clip_show.cpp
   clip_views.cpp

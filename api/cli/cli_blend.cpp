@@ -127,15 +127,15 @@ int CmdSample(const std::string& library_path, bool as_json, const BlendCommands
   }
   const Clip& clip = o.stored.clip;
   std::printf("%s at %.4f s (frame %.3f of %d, %s); root at %.4f %.4f %.4f m\n", clip.name.c_str(),
-              o.time, o.time * clip.fps, clip.frame_count(), a.loop ? "loop" : "clamp", o.root.x,
-              o.root.y, o.root.z);
+              o.time, o.time * clip.fps, clip.frame_count(), a.loop ? "loop" : "clamp", o.pose.root.x,
+              o.pose.root.y, o.pose.root.z);
   std::printf("%-20s %-40s %-26s %s\n", "JOINT", "ROTATION x y z w",
               ("EULER " + std::string(EulerOrderName(o.order)) + " deg").c_str(), "WORLD m");
   constexpr auto kDegreesPerRadian = static_cast<float>(Degrees(1.0));
-  for (size_t j = 0; j < o.rotations.size(); ++j) {
-    const glm::quat& q = o.rotations[j];
+  for (size_t j = 0; j < o.pose.rotations.size(); ++j) {
+    const glm::quat& q = o.pose.rotations[j];
     const glm::vec3 e = EulerFromQuat(o.order, q) * kDegreesPerRadian;
-    const glm::vec3& p = o.world[j].position;
+    const glm::vec3& p = o.pose.world[j].position;
     std::printf("%-20s %9.6f %9.6f %9.6f %9.6f  %8.3f %8.3f %8.3f  %8.4f %8.4f %8.4f\n",
                 o.stored.skeleton.joints[j].name.c_str(), q.x, q.y, q.z, q.w, e.x, e.y, e.z, p.x,
                 p.y, p.z);

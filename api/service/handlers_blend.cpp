@@ -4,31 +4,24 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <map>
 #include <memory>
+#include <optional>
+#include <string>
 #include <tuple>
+#include <utility>
 
 #include "api/service/made_clip.h"
 #include "api/service/request_bodies.h"
 #include "api/service/request_params.h"
-#include "api/service/resource_views.h"
 #include "api/service/responses.h"
 #include "api/service/server_internal.h"
+#include "app/blend_poses.h"
 #include "app/fit_steps.h"
 #include "app/make_transition.h"
 #include "app/setting_spelling.h"
 #include "app/synthesize_locomotion.h"
-#include "app/clip_views.h"
-#include "app/json_views.h"
 #include "base/angles.h"
 #include "base/json_text.h"
-#include "motion/clip_analysis.h"
-#include "motion/group_path.h"
-#include "motion/retarget.h"
-#include "query/motion_quality.h"
-#include "query/pose.h"
-#include "query/search.h"
-#include "query/synthesis.h"
 
 namespace motionkb {
 
@@ -292,71 +285,13 @@ Problem BlendFitSteps(Service::Impl& impl, Service::Impl::Call& call, const json
   return AnswerMadeClip(impl, call, save, format, std::move(made));
 }
 
-// The sources of a pose blend read from `library`: each distinct clip once (carried onto the
-// first one's skeleton when another performer of its rig), and per source its clip, time and
-// weight.
-Problem LoadBlendSources(Library& library, const json& sources, std::vector<StoredClip>& clips,
-                         std::vector<size_t>& clip_of, std::vector<double>& times,
-                         std::vector<float>& weights) {
-  const size_t n = sources.size();
-  std::map<std::string, size_t> by_name;
-  for (size_t i = 0; i < n; ++i) {
-    const json& source = sources[i];
-    const std::string at = "sources[" + std::to_string(i) + "]";
-    if (Problem p = CheckObject(source, at, {"clip", "time", "weight"})) return p;
-    for (const char* required : {"clip", "time"}) {
-      if (!source.contains(required)) {
-        return BadRequest("field '" + FieldPath(at, required) + "': missing (it is required)",
-                          FieldPath(at, required));
-      }
-    }
-    if (Problem p = ReadNumber(source["time"], FieldPath(at, "time"), -kMaxSampleTime,
-                               kMaxSampleTime, times[i])) {
-      return p;
-    }
-    double weight = 1.0;
-    if (source.contains("weight")) {
-      if (Problem p = ReadNumber(source["weight"], FieldPath(at, "weight"), 0.0, 1e6, weight)) {
-        return p;
-      }
-    }
-    weights[i] = static_cast<float>(weight);
-    const std::string key = source["clip"].is_string() ? source["clip"].get<std::string>() : "";
-    auto found = by_name.find(key);
-    if (found == by_name.end() || key.empty()) {
-      StoredClip loaded;
-      if (Problem p = LoadClip(library, source["clip"], FieldPath(at, "clip"), loaded)) {
-        return p;
-      }
-      if (!clips.empty() && !clips.front().skeleton.SameJoints(loaded.skeleton)) {
-        return BadRequest("field '" + FieldPath(at, "clip") + "': clip '" + loaded.info.name +
-                              "' has a skeleton of other joints than '" + clips.front().info.name +
-                              "' (joint names or parents differ; blended poses need the same "
-                              "joints)",
-                          FieldPath(at, "clip"));
-      }
-      // Another performer of the same rig: the first clip's skeleton (offsets) wins.
-      if (!clips.empty() && loaded.info.skeleton_id != clips.front().info.skeleton_id) {
-        auto carried = CarryClipOnto(loaded.clip, loaded.skeleton, clips.front().skeleton);
-        if (!carried.ok()) return FromStatus(carried.status());
-        loaded.clip = std::move(carried).value();
-        loaded.skeleton = clips.front().skeleton;
-      }
-      found = by_name.emplace(key, clips.size()).first;
-      clips.push_back(std::move(loaded));
-    }
-    clip_of[i] = found->second;
-  }
-  return {};
-}
-
-// POST /v1/blend operation poses: the sources sampled at their times and blended by weight.
+// POST /v1/blend operation poses: the sources sampled at their times and blended by weight
+// (app/blend_poses.h).
 Problem BlendPoseSources(Service::Impl& impl, Service::Impl::Call& call, const json& body) {
   if (Problem p = CheckObject(body, "", {"operation", "sources", "wrap", "world"})) return p;
-  TimeWrap wrap = TimeWrap::kClamp;
-  if (Problem p = ReadWrap(body, wrap)) return p;
-  bool world = false;
-  if (Problem p = ReadBoolField(body, "world", world)) return p;
+  PoseBlendRequest request;
+  if (Problem p = ReadWrap(body, request.wrap)) return p;
+  if (Problem p = ReadBoolField(body, "world", request.world)) return p;
   const auto sources_it = body.find("sources");
   if (sources_it == body.end() || !sources_it->is_array() || sources_it->empty()) {
     return BadRequest(
@@ -368,52 +303,46 @@ Problem BlendPoseSources(Service::Impl& impl, Service::Impl::Call& call, const j
                           " sources; at most " + std::to_string(kMaxBlendSources),
                       "sources");
   }
-  const size_t n = sources_it->size();
-  std::vector<StoredClip> clips;  // one per distinct clip name
-  std::vector<size_t> clip_of(n);
-  std::vector<double> times(n);
-  std::vector<float> weights(n);
+  for (size_t i = 0; i < sources_it->size(); ++i) {
+    const json& source = (*sources_it)[i];
+    const std::string at = "sources[" + std::to_string(i) + "]";
+    if (Problem p = CheckObject(source, at, {"clip", "time", "weight"})) return p;
+    for (const char* required : {"clip", "time"}) {
+      if (!source.contains(required)) {
+        return BadRequest("field '" + FieldPath(at, required) + "': missing (it is required)",
+                          FieldPath(at, required));
+      }
+    }
+    PoseSource& read = request.sources.emplace_back();
+    if (Problem p = ReadString(source["clip"], FieldPath(at, "clip"), 1024, read.clip)) return p;
+    if (Problem p = ReadNumber(source["time"], FieldPath(at, "time"), -kMaxSampleTime,
+                               kMaxSampleTime, read.time)) {
+      return p;
+    }
+    if (source.contains("weight")) {
+      if (Problem p =
+              ReadNumber(source["weight"], FieldPath(at, "weight"), 0.0, 1e6, read.weight)) {
+        return p;
+      }
+    }
+  }
+  std::optional<PoseBlendOutcome> outcome;
   {
     Service::Impl::Snapshot snapshot;
     if (Problem p = impl.ReadSnapshot(snapshot)) return p;
-    if (Problem p = LoadBlendSources(*snapshot, *sources_it, clips, clip_of, times, weights)) {
+    std::string bad;
+    auto blended = BlendStoredPoses(*snapshot, request, FieldSpelling, &bad);
+    if (!blended.ok()) {
+      const Status& s = blended.status();
+      if (bad.empty()) return FromStatus(s);
+      Problem p = s.code() == StatusCode::kNotFound ? MakeProblem(404, s.message())
+                                                    : BadRequest(s.message(), bad);
+      p.extra["field"] = bad;
       return p;
     }
+    outcome = std::move(blended).value();
   }
-  double total = 0.0;
-  for (const float w : weights) total += w;
-  if (!(total > 0.0)) {
-    return BadRequest("field 'sources': the weights sum to 0; at least one must be positive",
-                      "sources");
-  }
-  const Skeleton& skeleton = clips.front().skeleton;
-  const size_t joints = skeleton.joints.size();
-  std::vector<PoseBuffers> sampled;
-  sampled.reserve(n);
-  std::vector<PoseView> views;
-  views.reserve(n);
-  for (size_t i = 0; i < n; ++i) {
-    const StoredClip& loaded = clips[clip_of[i]];
-    sampled.emplace_back(joints);
-    if (Status s = SamplePose(loaded.clip, loaded.skeleton, times[i], wrap, sampled.back().Span());
-        !s.ok()) {
-      return FromStatus(s);
-    }
-    views.push_back({sampled.back().root, sampled.back().rotations, sampled.back().translations});
-  }
-  PoseBuffers blended(joints);
-  if (Status s = BlendPoses(views, weights, {}, blended.Span()); !s.ok()) return FromStatus(s);
-  json used = json::array();
-  for (size_t i = 0; i < n; ++i) {
-    used.push_back({{"clip_id", clips[clip_of[i]].info.id},
-                    {"clip", clips[clip_of[i]].info.name},
-                    {"time", times[i]},
-                    {"weight", weights[i] / total}});
-  }
-  SendJson(call.res, {{"operation", "poses"},
-                      {"joints", JointNamesJson(skeleton)},
-                      {"sources", std::move(used)},
-                      {"pose", PoseJson(skeleton, blended, world)}});
+  SendJson(call.res, PoseBlendJson(*outcome));
   return {};
 }
 

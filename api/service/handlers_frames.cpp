@@ -3,6 +3,7 @@
 
 #include <cstring>
 #include <optional>
+#include <utility>
 
 #include "api/service/request_bodies.h"
 #include "api/service/request_params.h"
@@ -11,10 +12,11 @@
 #include "api/service/server_internal.h"
 #include "app/clip_views.h"
 #include "app/library_export.h"
+#include "app/sample_clip.h"
+#include "app/setting_spelling.h"
 #include "base/json_text.h"
 #include "db/frame_blob.h"
 #include "motion/euler.h"
-#include "query/pose.h"
 
 namespace motionkb {
 
@@ -258,34 +260,24 @@ Problem Service::Impl::SamplePoses(Call& call) {
                           std::to_string(kMaxSampleTimes),
                       "times");
   }
-  std::vector<double> times(times_it->size());
-  for (size_t i = 0; i < times.size(); ++i) {
+  SampleTimesRequest request{.times = std::vector<double>(times_it->size()), .wrap = wrap,
+                             .world = world};
+  for (size_t i = 0; i < request.times.size(); ++i) {
     const std::string field = "times[" + std::to_string(i) + "]";
-    if (Problem p = ReadNumber((*times_it)[i], field, -kMaxSampleTime, kMaxSampleTime, times[i])) {
+    if (Problem p = ReadNumber((*times_it)[i], field, -kMaxSampleTime, kMaxSampleTime,
+                               request.times[i])) {
       return p;
     }
   }
-  StoredClip loaded;
+  StoredClip stored;
   {
     Snapshot snapshot;
     if (Problem p = ReadSnapshot(snapshot)) return p;
-    if (Problem p = LoadClip(*snapshot, (*body)["clip"], "clip", loaded)) return p;
+    if (Problem p = LoadClip(*snapshot, (*body)["clip"], "clip", stored)) return p;
   }
-  PoseBuffers pose(loaded.skeleton.joints.size());
-  json poses = json::array();
-  for (const double t : times) {
-    if (Status s = SamplePose(loaded.clip, loaded.skeleton, t, wrap, pose.Span()); !s.ok()) {
-      return FromStatus(s);
-    }
-    json entry = PoseJson(loaded.skeleton, pose, world);
-    entry["time"] = t;
-    poses.push_back(std::move(entry));
-  }
-  SendJson(call.res, {{"clip_id", loaded.info.id},
-                      {"clip", loaded.info.name},
-                      {"duration_seconds", loaded.info.duration_seconds()},
-                      {"joints", JointNamesJson(loaded.skeleton)},
-                      {"poses", std::move(poses)}});
+  auto sampled = SampleTimes(std::move(stored), request, FieldSpelling);
+  if (!sampled.ok()) return FromStatus(sampled.status());
+  SendJson(call.res, SampledTimesJson(*sampled));
   return {};
 }
 

@@ -1,13 +1,15 @@
-// The clip-making use cases of app/ (sample_clip, make_transition, retime_clip,
+// The clip-making use cases of app/ (sample_clip, blend_poses, make_transition, retime_clip,
 // measure_quality, synthesize_locomotion, fit_steps) over a small library of synthetic walks:
 // what they make, and the bad requests each refuses naming the setting as the caller spells it.
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <glm/glm.hpp>
 #include <limits>
 #include <string>
 
+#include "app/blend_poses.h"
 #include "app/fit_steps.h"
 #include "app/make_transition.h"
 #include "app/measure_quality.h"
@@ -225,6 +227,72 @@ TEST_F(ClipOperationsTest, FindGaitCycleTakesTheNearestWalkOrRunCycle) {
   search.speed = 0.0;
   found = FindGaitCycle(*index, search, FieldSpelling, &bad);
   EXPECT_EQ(bad, "speed");
+}
+
+// POST /v1/sample and the pose blend: the same sampler as `motionkb sample`, at several times
+// and over several sources.
+TEST_F(ClipOperationsTest, SampleTimesAndPoseBlendsSampleAsTheSampleCommandDoes) {
+  auto one = SampleStoredClip(*library_, SampleRequest{.clip = "fast", .time = 1.0}, FlagSpelling);
+  ASSERT_TRUE(one.ok()) << one.status().ToString();
+  auto stored = LoadStoredClip(*library_, "fast");
+  ASSERT_TRUE(stored.ok());
+  auto sampled = SampleTimes(*stored, {.times = {0.0, 1.0}, .wrap = TimeWrap::kClamp, .world = true},
+                             FieldSpelling);
+  ASSERT_TRUE(sampled.ok()) << sampled.status().ToString();
+  ASSERT_EQ(sampled->poses.size(), 2u);
+  EXPECT_EQ(PoseJson(sampled->poses[1]), PoseJson(one->pose));  // world positions included
+  const json times = SampledTimesJson(*sampled);
+  EXPECT_EQ(times["clip"], "fast");
+  EXPECT_EQ(times["poses"][1]["time"], 1.0);
+  EXPECT_EQ(times["poses"][0]["world_positions"].size(), one->pose.world.size());
+  auto local = SampleTimes(*stored, {.times = {1.0}, .wrap = TimeWrap::kClamp, .world = false},
+                           FieldSpelling);
+  ASSERT_TRUE(local.ok());
+  EXPECT_FALSE(SampledTimesJson(*local)["poses"][0].contains("world_positions"));
+  auto nan = SampleTimes(*stored,
+                         {.times = {0.0, std::numeric_limits<double>::quiet_NaN()},
+                          .wrap = TimeWrap::kClamp,
+                          .world = false},
+                         FieldSpelling);
+  EXPECT_EQ(nan.status().message(), "field 'times[1]' must be a finite number of seconds");
+
+  // Two sources of one clip at one time: the clip is read once, the weights normalised, and
+  // the blend of a pose with itself is that pose.
+  PoseBlendRequest blend{.sources = {{.clip = "fast", .time = 1.0, .weight = 1.0},
+                                     {.clip = "fast", .time = 1.0, .weight = 3.0}},
+                         .wrap = TimeWrap::kClamp,
+                         .world = true};
+  std::string bad;
+  auto blended = BlendStoredPoses(*library_, blend, FieldSpelling, &bad);
+  ASSERT_TRUE(blended.ok()) << blended.status().ToString();
+  EXPECT_EQ(blended->clips.size(), 1u);
+  EXPECT_EQ(blended->weights, (std::vector<double>{0.25, 0.75}));
+  for (size_t j = 0; j < one->pose.world.size(); ++j) {
+    EXPECT_LT(glm::length(blended->pose.world[j].position - one->pose.world[j].position), 1e-5)
+        << j;
+  }
+  const json view = PoseBlendJson(*blended);
+  EXPECT_EQ(view["operation"], "poses");
+  EXPECT_EQ(view["sources"][1]["weight"], 0.75);
+
+  blend.sources[1].clip = "nope";
+  blended = BlendStoredPoses(*library_, blend, FieldSpelling, &bad);
+  EXPECT_EQ(blended.status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(bad, "sources[1].clip");
+  EXPECT_EQ(blended.status().message().rfind("field 'sources[1].clip': ", 0), 0u)
+      << blended.status().message();
+  blend.sources[1] = {.clip = "slow", .time = 0.5, .weight = 0.0};
+  blend.sources[0].weight = 0.0;
+  blended = BlendStoredPoses(*library_, blend, FieldSpelling, &bad);
+  EXPECT_EQ(bad, "sources");
+  EXPECT_EQ(blended.status().message(),
+            "field 'sources': the weights sum to 0; at least one must be positive");
+  blend.sources[0].weight = -1.0;
+  EXPECT_FALSE(blend.Validate(FieldSpelling, &bad).ok());
+  EXPECT_EQ(bad, "sources[0].weight");
+  blend.sources.clear();
+  EXPECT_FALSE(blend.Validate(FieldSpelling, &bad).ok());
+  EXPECT_EQ(bad, "sources");
 }
 
 TEST_F(ClipOperationsTest, MissingClipsAndBadFramesAreRefused) {
