@@ -6,12 +6,17 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
 #include <utility>
 #include <vector>
 
 #include "base/angles.h"
 #include "base/json_text.h"
+#include "motion/clip.h"
+#include "motion/skeleton.h"
 #include "importers/bvh_reader.h"
 #include "motion/forward_kinematics.h"
 #include "query/motion_quality.h"
@@ -25,9 +30,26 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 
-std::vector<std::pair<std::string, BlendBenchSection>>& Sections() {
-  static std::vector<std::pair<std::string, BlendBenchSection>> sections;
-  return sections;
+// What the pose figures measure on: the Bandai walk (dataset-1_walk_normal_001.bvh) when the
+// folder holds it, else a synthetic 24-joint walking clip.
+struct BlendBenchInput {
+  std::string name;  // the file or "synthetic 24-joint walk"
+  Skeleton skeleton;
+  Clip clip;
+};
+
+// Nanoseconds per call of `op`: `batch` calls per batch, `repeat` batches, the median batch.
+double MedianNsPerOp(const std::function<void()>& op, int batch, int repeat) {
+  std::vector<double> ns;
+  ns.reserve(static_cast<size_t>(repeat));
+  for (int i = 0; i < batch; ++i) op();  // warm up
+  for (int r = 0; r < repeat; ++r) {
+    const auto start = Clock::now();
+    for (int i = 0; i < batch; ++i) op();
+    ns.push_back(std::chrono::duration<double, std::nano>(Clock::now() - start).count() / batch);
+  }
+  std::sort(ns.begin(), ns.end());
+  return ns[ns.size() / 2];
 }
 
 // Keeps a value alive so that the compiler cannot drop the work that made it.
@@ -300,23 +322,6 @@ json TransitionQuality(const fs::path& dir) {
 
 }  // namespace
 
-double MedianNsPerOp(const std::function<void()>& op, int batch, int repeat) {
-  std::vector<double> ns;
-  ns.reserve(static_cast<size_t>(repeat));
-  for (int i = 0; i < batch; ++i) op();  // warm up
-  for (int r = 0; r < repeat; ++r) {
-    const auto start = Clock::now();
-    for (int i = 0; i < batch; ++i) op();
-    ns.push_back(std::chrono::duration<double, std::nano>(Clock::now() - start).count() / batch);
-  }
-  std::sort(ns.begin(), ns.end());
-  return ns[ns.size() / 2];
-}
-
-void AddBlendBenchSection(std::string name, BlendBenchSection section) {
-  Sections().emplace_back(std::move(name), std::move(section));
-}
-
 int RunBlendBenchmark(const BenchBlendArgs& args) {
   const fs::path dir = BandaiDir(args);
   BlendBenchInput bandai;
@@ -340,9 +345,6 @@ int RunBlendBenchmark(const BenchBlendArgs& args) {
   } else {
     report["transition_quality"] =
         "skipped: no Bandai folder (give --dir or set MOTIONKB_MOCAP_DIR)";
-  }
-  for (const auto& [name, section] : Sections()) {
-    report[name] = section(have_bandai ? bandai : synthetic, args.repeat);
   }
   std::cout << JsonText(report, 2) << '\n';
   return 0;

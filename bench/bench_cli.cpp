@@ -1,10 +1,10 @@
 #include "bench/bench_cli.h"
 
 #include <CLI/CLI.hpp>
-#include <cstdlib>
 #include <functional>
 #include <string>
 
+#include "api/cli/cli_support.h"
 #include "bench/bench_authoring.h"
 #include "bench/bench_blend.h"
 #include "bench/bench_front.h"
@@ -17,11 +17,9 @@
 namespace motionkb {
 namespace {
 
-constexpr int kExitUsage = 2;
-
 // The parsed arguments of every subcommand; alive until the chosen one has run.
 struct BenchArgs {
-  std::string library = "library.mkb";  // --library, as motionkb's
+  std::string library;  // --library (api/cli/cli_support.h AddLibraryOption)
   BenchImportArgs import;
   BenchGltfArgs gltf;
   BenchBakeArgs bake;
@@ -150,11 +148,7 @@ int RunBenchCli(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough();
   BenchArgs a;
-  if (const char* env = std::getenv("MOTIONKB_LIBRARY"); env != nullptr && *env != '\0') {
-    a.library = env;
-  }
-  app.add_option("--library", a.library,
-                 "library file (default: $MOTIONKB_LIBRARY, else ./library.mkb)");
+  AddLibraryOption(app, a.library);  // as motionkb's
   std::function<int()> run;
   AddFormatBenchmarks(app, a, run);
   AddServiceBenchmarks(app, a, run);

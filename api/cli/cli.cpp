@@ -534,15 +534,6 @@ struct CoreArgs {
   std::vector<std::string> tag_set, tag_remove;
 };
 
-// --library, defaulting to $MOTIONKB_LIBRARY.
-void AddLibraryOption(CLI::App& app, Globals& g) {
-  if (const char* env = std::getenv("MOTIONKB_LIBRARY"); env != nullptr && *env != '\0') {
-    g.library = env;
-  }
-  app.add_option("--library", g.library,
-                 "library file (default: $MOTIONKB_LIBRARY, else ./library.mkb)");
-}
-
 // init and import.
 void AddStoreCommands(CLI::App& app, Globals& g, CoreArgs& args, std::function<int()>& run) {
   auto* init = app.add_subcommand("init", "create an empty library");
@@ -683,7 +674,7 @@ int RunCli(int argc, char** argv, const std::vector<CommandGroup>& more) {
   app.require_subcommand(1);
   app.fallthrough();
   Globals g;
-  AddLibraryOption(app, g);
+  AddLibraryOption(app, g.library);
   std::function<int()> run;
   CoreArgs core;
   AddStoreCommands(app, g, core, run);

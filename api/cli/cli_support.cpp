@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 
 #include "base/json_text.h"
@@ -20,6 +21,15 @@ Result<std::unique_ptr<Library>> OpenExisting(const std::string& path, bool read
   options.create_if_missing = false;
   options.read_only = read_only;
   return Library::Open(path, options);
+}
+
+void AddLibraryOption(CLI::App& app, std::string& library) {
+  library = "library.mkb";
+  if (const char* env = std::getenv("MOTIONKB_LIBRARY"); env != nullptr && *env != '\0') {
+    library = env;
+  }
+  app.add_option("--library", library,
+                 "library file (default: $MOTIONKB_LIBRARY, else ./library.mkb)");
 }
 
 void PrintJson(const nlohmann::json& value) { std::cout << JsonText(value, 2) << '\n'; }

@@ -28,6 +28,11 @@ int Fail(const Status& status);
 // Opens the library at `path` that must exist (kNotFound naming the file otherwise).
 Result<std::unique_ptr<Library>> OpenExisting(const std::string& path, bool read_only);
 
+// Adds the global --library option to `app`, read into `library`: $MOTIONKB_LIBRARY when set
+// and not empty, else ./library.mkb, unless the command line names one. motionkb and
+// motionkb-bench (bench/bench_cli.cpp) share it, so that both find a library alike.
+void AddLibraryOption(CLI::App& app, std::string& library);
+
 // Prints `value` as indented JSON (base/json_text.h) and a newline on standard output.
 void PrintJson(const nlohmann::json& value);
 
