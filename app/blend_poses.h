@@ -48,8 +48,7 @@ struct PoseBlendOutcome {
 // not exist, kInvalidArgument naming sources[i].clip when its skeleton has other joints than
 // the first clip's, or sources when the weights sum to 0.
 Result<PoseBlendOutcome> BlendStoredPoses(Library& library, const PoseBlendRequest& request,
-                                          const SettingSpelling& spell,
-                                          std::string* bad = nullptr);
+                                          const SettingSpelling& spell, std::string* bad = nullptr);
 
 // operation ("poses"), joints (names), sources [{clip_id, clip, time, weight (normalised)}],
 // pose (PoseJson, app/sample_clip.h).

@@ -15,10 +15,10 @@
 
 #include "base/angles.h"
 #include "base/json_text.h"
-#include "motion/clip.h"
-#include "motion/skeleton.h"
 #include "importers/bvh_reader.h"
+#include "motion/clip.h"
 #include "motion/forward_kinematics.h"
+#include "motion/skeleton.h"
 #include "query/motion_quality.h"
 #include "query/pose.h"
 #include "query/transition.h"

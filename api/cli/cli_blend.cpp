@@ -127,8 +127,8 @@ int CmdSample(const std::string& library_path, bool as_json, const BlendCommands
   }
   const Clip& clip = o.stored.clip;
   std::printf("%s at %.4f s (frame %.3f of %d, %s); root at %.4f %.4f %.4f m\n", clip.name.c_str(),
-              o.time, o.time * clip.fps, clip.frame_count(), a.loop ? "loop" : "clamp", o.pose.root.x,
-              o.pose.root.y, o.pose.root.z);
+              o.time, o.time * clip.fps, clip.frame_count(), a.loop ? "loop" : "clamp",
+              o.pose.root.x, o.pose.root.y, o.pose.root.z);
   std::printf("%-20s %-40s %-26s %s\n", "JOINT", "ROTATION x y z w",
               ("EULER " + std::string(EulerOrderName(o.order)) + " deg").c_str(), "WORLD m");
   constexpr auto kDegreesPerRadian = static_cast<float>(Degrees(1.0));

@@ -121,14 +121,14 @@ Problem BlendTransition(Service::Impl& impl, Service::Impl::Call& call, const js
   if (!outcome.ok()) return FromStatus(outcome.status());
   TransitionOutcome& o = *outcome;
   json facts = TransitionJson(o);  // before the clip moves: it counts its frames
-  MadeClip made{.operation = "transition",
-                .skeleton = &o.from.skeleton,
-                .clip = std::move(o.clip),
-                .facts = std::move(facts),
-                .file_headers = {{"Motionkb-Switch-Frame", std::to_string(o.info.switch_frame)},
-                                 {"Motionkb-Transition-Frames",
-                                  std::to_string(o.info.transition_frames)}},
-                .long_field = "tail_frames"};
+  MadeClip made{
+      .operation = "transition",
+      .skeleton = &o.from.skeleton,
+      .clip = std::move(o.clip),
+      .facts = std::move(facts),
+      .file_headers = {{"Motionkb-Switch-Frame", std::to_string(o.info.switch_frame)},
+                       {"Motionkb-Transition-Frames", std::to_string(o.info.transition_frames)}},
+      .long_field = "tail_frames"};
   return AnswerMadeClip(impl, call, save, format, std::move(made));
 }
 

@@ -260,12 +260,12 @@ Problem Service::Impl::SamplePoses(Call& call) {
                           std::to_string(kMaxSampleTimes),
                       "times");
   }
-  SampleTimesRequest request{.times = std::vector<double>(times_it->size()), .wrap = wrap,
-                             .world = world};
+  SampleTimesRequest request{
+      .times = std::vector<double>(times_it->size()), .wrap = wrap, .world = world};
   for (size_t i = 0; i < request.times.size(); ++i) {
     const std::string field = "times[" + std::to_string(i) + "]";
-    if (Problem p = ReadNumber((*times_it)[i], field, -kMaxSampleTime, kMaxSampleTime,
-                               request.times[i])) {
+    if (Problem p =
+            ReadNumber((*times_it)[i], field, -kMaxSampleTime, kMaxSampleTime, request.times[i])) {
       return p;
     }
   }

@@ -108,11 +108,10 @@ TEST_F(LocomotionCliTest, SynthTypesAreGroupPathsAsOverHttp) {
   for (const auto& s : j["sources"]) {
     EXPECT_EQ(s["clip"].get<std::string>().rfind("walk-", 0), 0u) << s;
   }
-  Process bad = Motionkb({"synth", "--type", "walk/../run", "--speed", "1.1", "-o",
-                          temp_.File("bad.json")});
+  Process bad =
+      Motionkb({"synth", "--type", "walk/../run", "--speed", "1.1", "-o", temp_.File("bad.json")});
   EXPECT_EQ(bad.exit_code, 1);
-  EXPECT_NE(bad.err.find("--type: group path 'walk/../run' has a '..' segment"),
-            std::string::npos)
+  EXPECT_NE(bad.err.find("--type: group path 'walk/../run' has a '..' segment"), std::string::npos)
       << bad.err;
   EXPECT_FALSE(std::filesystem::exists(temp_.File("bad.json")));
 }

@@ -236,8 +236,8 @@ TEST_F(ClipOperationsTest, SampleTimesAndPoseBlendsSampleAsTheSampleCommandDoes)
   ASSERT_TRUE(one.ok()) << one.status().ToString();
   auto stored = LoadStoredClip(*library_, "fast");
   ASSERT_TRUE(stored.ok());
-  auto sampled = SampleTimes(*stored, {.times = {0.0, 1.0}, .wrap = TimeWrap::kClamp, .world = true},
-                             FieldSpelling);
+  auto sampled = SampleTimes(
+      *stored, {.times = {0.0, 1.0}, .wrap = TimeWrap::kClamp, .world = true}, FieldSpelling);
   ASSERT_TRUE(sampled.ok()) << sampled.status().ToString();
   ASSERT_EQ(sampled->poses.size(), 2u);
   EXPECT_EQ(PoseJson(sampled->poses[1]), PoseJson(one->pose));  // world positions included
