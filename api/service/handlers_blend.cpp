@@ -1,5 +1,8 @@
-// POST /v1/blend: blended poses, and the clips it computes: synth (query/synthesis.h),
-// transition (query/transition.h) and fit_steps (query/step_control.h).
+// POST /v1/blend: blended poses, and the clips it computes: synth, transition and fit_steps.
+// Each operation reads its fields into its use case's request (app/blend_poses.h,
+// app/synthesize_locomotion.h, app/make_transition.h, app/fit_steps.h), calls it and answers
+// its view; what stays here is the service's own: problems naming the fields, its work limits,
+// the author role and save_as (api/service/made_clip.h), the file headers.
 
 #include <cmath>
 #include <cstring>

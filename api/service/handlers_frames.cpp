@@ -241,6 +241,7 @@ Problem Service::Impl::ExportClip(Call& call) {
   return {};
 }
 
+// POST /v1/sample: the body read into app/sample_clip.h SampleTimes, its view answered.
 Problem Service::Impl::SamplePoses(Call& call) {
   Problem problem;
   auto body = ParseJsonBody(call.body, problem);
