@@ -1,31 +1,30 @@
-// POST /v1/blend: blended poses, and the clips it computes: synth (query/synthesis.h),
-// transition (query/transition.h) and fit_steps (query/step_control.h).
+// POST /v1/blend: blended poses, and the clips it computes: synth, transition and fit_steps.
+// Each operation reads its fields into its use case's request (app/blend_poses.h,
+// app/synthesize_locomotion.h, app/make_transition.h, app/fit_steps.h), calls it and answers
+// its view; what stays here is the service's own: problems naming the fields, its work limits,
+// the author role and save_as (api/service/made_clip.h), the file headers.
 
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <map>
 #include <memory>
+#include <optional>
+#include <string>
 #include <tuple>
+#include <utility>
 
 #include "api/service/made_clip.h"
 #include "api/service/request_bodies.h"
 #include "api/service/request_params.h"
-#include "api/service/resource_views.h"
 #include "api/service/responses.h"
 #include "api/service/server_internal.h"
-#include "app/clip_operations.h"
-#include "app/clip_views.h"
-#include "app/json_views.h"
+#include "app/blend_poses.h"
+#include "app/fit_steps.h"
+#include "app/make_transition.h"
+#include "app/setting_spelling.h"
+#include "app/synthesize_locomotion.h"
 #include "base/angles.h"
 #include "base/json_text.h"
-#include "motion/clip_analysis.h"
-#include "motion/group_path.h"
-#include "motion/retarget.h"
-#include "query/motion_quality.h"
-#include "query/pose.h"
-#include "query/search.h"
-#include "query/synthesis.h"
 
 namespace motionkb {
 
@@ -33,13 +32,8 @@ using nlohmann::json;
 
 namespace {
 
-// How the service names a setting in messages.
-std::string FieldSpelling(std::string_view setting) {
-  return "field '" + std::string(setting) + "'";
-}
-
 // body[key] {"clip", "frame"}: the clip loaded from `library` and the frame checked against it.
-Problem ReadClipAtFrame(Library& library, const json& body, const char* key, LoadedClip& clip,
+Problem ReadClipAtFrame(Library& library, const json& body, const char* key, StoredClip& clip,
                         int& frame) {
   if (!body.contains(key)) {
     return BadRequest("field '" + std::string(key) + "': missing (it is required)", key);
@@ -105,10 +99,12 @@ Problem BlendTransition(Service::Impl& impl, Service::Impl::Call& call, const js
     *out = static_cast<int>(value);
   }
   std::string bad;
-  auto options = MakeTransitionOptions(settings, FieldSpelling, &bad);
+  auto options = settings.Validate(FieldSpelling, &bad);
   if (!options.ok()) return BadRequest(options.status().message(), bad);
 
-  LoadedClip a, b;
+  // The shell reads the clips itself (not MakeTransition's request form), so that a missing
+  // clip or a frame outside one is a 400 or 404 naming its field.
+  StoredClip a, b;
   int frame_a = 0, frame_b = 0;
   {
     Service::Impl::Snapshot snapshot;
@@ -124,85 +120,66 @@ Problem BlendTransition(Service::Impl& impl, Service::Impl::Call& call, const js
                           "joints",
                       "to.clip");
   }
-  TransitionInfo info;
-  auto clip =
-      TransitionAcross(a.clip, frame_a, a.skeleton, b.clip, frame_b, b.skeleton, *options, &info);
-  if (!clip.ok()) return FromStatus(clip.status());
-  auto quality = MeasureMotionQuality(a.skeleton, *clip);
-  if (!quality.ok()) return FromStatus(quality.status());
-  json facts = TransitionFactsJson(*options, info, clip->frame_count());
-  MadeClip made{.operation = "transition",
-                .skeleton = &a.skeleton,
-                .clip = std::move(clip).value(),
-                .facts = std::move(facts),
-                .file_headers = {},
-                .long_field = "tail_frames"};
-  made.clip.description = "transition: " + a.info.name + "@" + std::to_string(frame_a) + " -> " +
-                          b.info.name + "@" + std::to_string(frame_b) + " by " +
-                          TransitionMethodName(options->method);
-  made.facts["from"] = {{"clip", a.info.name}, {"clip_id", a.info.id}, {"frame", frame_a}};
-  made.facts["to"] = {{"clip", b.info.name}, {"clip_id", b.info.id}, {"frame", frame_b}};
-  made.facts["quality"] = MotionQualityJson(a.skeleton, *quality);
-  made.file_headers["Motionkb-Switch-Frame"] = std::to_string(info.switch_frame);
-  made.file_headers["Motionkb-Transition-Frames"] = std::to_string(info.transition_frames);
+  auto outcome = MakeTransition(std::move(a), frame_a, std::move(b), frame_b, *options);
+  if (!outcome.ok()) return FromStatus(outcome.status());
+  TransitionOutcome& o = *outcome;
+  json facts = TransitionJson(o);  // before the clip moves: it counts its frames
+  MadeClip made{
+      .operation = "transition",
+      .skeleton = &o.from.skeleton,
+      .clip = std::move(o.clip),
+      .facts = std::move(facts),
+      .file_headers = {{"Motionkb-Switch-Frame", std::to_string(o.info.switch_frame)},
+                       {"Motionkb-Transition-Frames", std::to_string(o.info.transition_frames)}},
+      .long_field = "tail_frames"};
   return AnswerMadeClip(impl, call, save, format, std::move(made));
 }
 
 // body.search for fit_steps: the gait cycle nearest a speed among those of the types, tags and
-// gait named; its clip and cycle number into `clip_id` and `cycle`.
+// gait named (app/fit_steps.h FindGaitCycle); its clip and cycle number into `clip_id` and
+// `cycle`. Problems name the fields under "search.".
 Problem FindCycle(const ClipIndex& index, const json& body, int64_t& clip_id, int& cycle) {
   const json& v = body["search"];
   if (Problem p = CheckObject(v, "search", {"types", "tags", "gait", "speed"})) return p;
-  SearchQuery query;
-  query.level = SearchLevel::kSegments;
-  query.limit = 1;
+  CycleSearch search;
   if (Problem p = ReadStrings(v, "types", 1024, "an array of group paths",
-                              [&](const std::string& text, const std::string& field) -> Problem {
-                                auto normalized = NormalizeGroupPath(text);
-                                if (!normalized.ok()) {
-                                  return BadRequest("field 'search." + field +
-                                                        "': " + normalized.status().message(),
-                                                    "search." + field);
-                                }
-                                query.types.push_back(std::move(normalized).value());
+                              [&](const std::string& text, const std::string&) -> Problem {
+                                search.types.push_back(text);
                                 return {};
                               })) {
     return p;
   }
-  if (Problem p = ReadTags(v, "tags", query.with_tags)) {
+  if (Problem p = ReadTags(v, "tags", search.tags)) {
     p.detail = "field 'search." + p.detail.substr(std::strlen("field '"));
     p.extra["field"] = "search." + p.extra.value("field", std::string("tags"));
     return p;
   }
   if (v.contains("gait")) {
-    std::string text;
-    if (Problem p = ReadString(v["gait"], "search.gait", 64, text)) return p;
-    auto gait = ParseGaitClass(text);
-    if (!gait.ok() || (*gait != GaitClass::kWalk && *gait != GaitClass::kRun)) {
-      return BadRequest("field 'search.gait': expected walk or run, found '" + text + "'",
-                        "search.gait");
-    }
-    query.gaits = {*gait};
-  } else {
-    query.gaits = {GaitClass::kWalk, GaitClass::kRun};
+    if (Problem p = ReadString(v["gait"], "search.gait", 64, search.gait)) return p;
   }
   if (!v.contains("speed")) {
     return BadRequest("field 'search.speed': missing (it is required)", "search.speed");
   }
-  FactTarget target;
-  target.fact = Fact::kSpeed;
-  if (Problem p = ReadNumber(v["speed"], "search.speed", 1e-3, 100.0, target.value)) return p;
-  query.targets.push_back(target);
-  if (Status s = ValidateQuery(query); !s.ok()) return FromStatus(s);
-  auto found = Search(index, query);
-  if (!found.ok()) return FromStatus(found.status());
-  if (found->hits.empty()) {
-    Problem p = MakeProblem(422, "field 'search': no stored walk or run cycle matches");
-    p.extra["field"] = "search";
-    return p;
+  if (Problem p = ReadNumber(v["speed"], "search.speed", 1e-3, 100.0, search.speed)) return p;
+  std::string bad;
+  const auto spell = [](std::string_view setting) {
+    return "field 'search." + std::string(setting) + "'";
+  };
+  auto found = FindGaitCycle(index, search, spell, &bad);
+  if (!found.ok()) {
+    const Status& s = found.status();
+    if (s.code() == StatusCode::kInvalidArgument && !bad.empty()) {
+      return BadRequest(s.message(), "search." + bad);
+    }
+    if (s.code() == StatusCode::kNotFound) {  // the request is well formed; nothing matches
+      Problem p = MakeProblem(422, "field 'search': " + s.message());
+      p.extra["field"] = "search";
+      return p;
+    }
+    return FromStatus(s);
   }
-  clip_id = found->hits.front().clip_id;
-  cycle = found->hits.front().segment;
+  clip_id = found->clip_id;
+  cycle = found->cycle;
   return {};
 }
 
@@ -299,13 +276,7 @@ Problem BlendFitSteps(Service::Impl& impl, Service::Impl::Call& call, const json
     outcome = std::move(fitted).value();
   }
   FitStepsOutcome& o = *outcome;
-  json facts = FitStepsFactsJson(o);
-  facts.erase("clip");  // "clip" is the result; the source clip and cycle go in "source"
-  facts.erase("cycle");
-  facts["source"] = {{"clip", o.info.name}, {"clip_id", o.info.id}, {"cycle", o.cycle}};
-  facts["end_error"] = facts["end_error_cm"].is_number()
-                           ? json(facts["end_error_cm"].get<double>() / 100.0)
-                           : json(nullptr);
+  json facts = FitStepsFactsJson(o);  // before the clip moves: it counts its frames
   MadeClip made{
       .operation = "fit_steps",
       .skeleton = &o.skeleton,
@@ -317,71 +288,13 @@ Problem BlendFitSteps(Service::Impl& impl, Service::Impl::Call& call, const json
   return AnswerMadeClip(impl, call, save, format, std::move(made));
 }
 
-// The sources of a pose blend read from `library`: each distinct clip once (carried onto the
-// first one's skeleton when another performer of its rig), and per source its clip, time and
-// weight.
-Problem LoadBlendSources(Library& library, const json& sources, std::vector<LoadedClip>& clips,
-                         std::vector<size_t>& clip_of, std::vector<double>& times,
-                         std::vector<float>& weights) {
-  const size_t n = sources.size();
-  std::map<std::string, size_t> by_name;
-  for (size_t i = 0; i < n; ++i) {
-    const json& source = sources[i];
-    const std::string at = "sources[" + std::to_string(i) + "]";
-    if (Problem p = CheckObject(source, at, {"clip", "time", "weight"})) return p;
-    for (const char* required : {"clip", "time"}) {
-      if (!source.contains(required)) {
-        return BadRequest("field '" + FieldPath(at, required) + "': missing (it is required)",
-                          FieldPath(at, required));
-      }
-    }
-    if (Problem p = ReadNumber(source["time"], FieldPath(at, "time"), -kMaxSampleTime,
-                               kMaxSampleTime, times[i])) {
-      return p;
-    }
-    double weight = 1.0;
-    if (source.contains("weight")) {
-      if (Problem p = ReadNumber(source["weight"], FieldPath(at, "weight"), 0.0, 1e6, weight)) {
-        return p;
-      }
-    }
-    weights[i] = static_cast<float>(weight);
-    const std::string key = source["clip"].is_string() ? source["clip"].get<std::string>() : "";
-    auto found = by_name.find(key);
-    if (found == by_name.end() || key.empty()) {
-      LoadedClip loaded;
-      if (Problem p = LoadClip(library, source["clip"], FieldPath(at, "clip"), loaded)) {
-        return p;
-      }
-      if (!clips.empty() && !clips.front().skeleton.SameJoints(loaded.skeleton)) {
-        return BadRequest("field '" + FieldPath(at, "clip") + "': clip '" + loaded.info.name +
-                              "' has a skeleton of other joints than '" + clips.front().info.name +
-                              "' (joint names or parents differ; blended poses need the same "
-                              "joints)",
-                          FieldPath(at, "clip"));
-      }
-      // Another performer of the same rig: the first clip's skeleton (offsets) wins.
-      if (!clips.empty() && loaded.info.skeleton_id != clips.front().info.skeleton_id) {
-        auto carried = CarryClipOnto(loaded.clip, loaded.skeleton, clips.front().skeleton);
-        if (!carried.ok()) return FromStatus(carried.status());
-        loaded.clip = std::move(carried).value();
-        loaded.skeleton = clips.front().skeleton;
-      }
-      found = by_name.emplace(key, clips.size()).first;
-      clips.push_back(std::move(loaded));
-    }
-    clip_of[i] = found->second;
-  }
-  return {};
-}
-
-// POST /v1/blend operation poses: the sources sampled at their times and blended by weight.
+// POST /v1/blend operation poses: the sources sampled at their times and blended by weight
+// (app/blend_poses.h).
 Problem BlendPoseSources(Service::Impl& impl, Service::Impl::Call& call, const json& body) {
   if (Problem p = CheckObject(body, "", {"operation", "sources", "wrap", "world"})) return p;
-  TimeWrap wrap = TimeWrap::kClamp;
-  if (Problem p = ReadWrap(body, wrap)) return p;
-  bool world = false;
-  if (Problem p = ReadBoolField(body, "world", world)) return p;
+  PoseBlendRequest request;
+  if (Problem p = ReadWrap(body, request.wrap)) return p;
+  if (Problem p = ReadBoolField(body, "world", request.world)) return p;
   const auto sources_it = body.find("sources");
   if (sources_it == body.end() || !sources_it->is_array() || sources_it->empty()) {
     return BadRequest(
@@ -393,52 +306,46 @@ Problem BlendPoseSources(Service::Impl& impl, Service::Impl::Call& call, const j
                           " sources; at most " + std::to_string(kMaxBlendSources),
                       "sources");
   }
-  const size_t n = sources_it->size();
-  std::vector<LoadedClip> clips;  // one per distinct clip name
-  std::vector<size_t> clip_of(n);
-  std::vector<double> times(n);
-  std::vector<float> weights(n);
+  for (size_t i = 0; i < sources_it->size(); ++i) {
+    const json& source = (*sources_it)[i];
+    const std::string at = "sources[" + std::to_string(i) + "]";
+    if (Problem p = CheckObject(source, at, {"clip", "time", "weight"})) return p;
+    for (const char* required : {"clip", "time"}) {
+      if (!source.contains(required)) {
+        return BadRequest("field '" + FieldPath(at, required) + "': missing (it is required)",
+                          FieldPath(at, required));
+      }
+    }
+    PoseSource& read = request.sources.emplace_back();
+    if (Problem p = ReadString(source["clip"], FieldPath(at, "clip"), 1024, read.clip)) return p;
+    if (Problem p = ReadNumber(source["time"], FieldPath(at, "time"), -kMaxSampleTime,
+                               kMaxSampleTime, read.time)) {
+      return p;
+    }
+    if (source.contains("weight")) {
+      if (Problem p =
+              ReadNumber(source["weight"], FieldPath(at, "weight"), 0.0, 1e6, read.weight)) {
+        return p;
+      }
+    }
+  }
+  std::optional<PoseBlendOutcome> outcome;
   {
     Service::Impl::Snapshot snapshot;
     if (Problem p = impl.ReadSnapshot(snapshot)) return p;
-    if (Problem p = LoadBlendSources(*snapshot, *sources_it, clips, clip_of, times, weights)) {
+    std::string bad;
+    auto blended = BlendStoredPoses(*snapshot, request, FieldSpelling, &bad);
+    if (!blended.ok()) {
+      const Status& s = blended.status();
+      if (bad.empty()) return FromStatus(s);
+      Problem p = s.code() == StatusCode::kNotFound ? MakeProblem(404, s.message())
+                                                    : BadRequest(s.message(), bad);
+      p.extra["field"] = bad;
       return p;
     }
+    outcome = std::move(blended).value();
   }
-  double total = 0.0;
-  for (const float w : weights) total += w;
-  if (!(total > 0.0)) {
-    return BadRequest("field 'sources': the weights sum to 0; at least one must be positive",
-                      "sources");
-  }
-  const Skeleton& skeleton = clips.front().skeleton;
-  const size_t joints = skeleton.joints.size();
-  std::vector<PoseBuffers> sampled;
-  sampled.reserve(n);
-  std::vector<PoseView> views;
-  views.reserve(n);
-  for (size_t i = 0; i < n; ++i) {
-    const LoadedClip& loaded = clips[clip_of[i]];
-    sampled.emplace_back(joints);
-    if (Status s = SamplePose(loaded.clip, loaded.skeleton, times[i], wrap, sampled.back().Span());
-        !s.ok()) {
-      return FromStatus(s);
-    }
-    views.push_back({sampled.back().root, sampled.back().rotations, sampled.back().translations});
-  }
-  PoseBuffers blended(joints);
-  if (Status s = BlendPoses(views, weights, {}, blended.Span()); !s.ok()) return FromStatus(s);
-  json used = json::array();
-  for (size_t i = 0; i < n; ++i) {
-    used.push_back({{"clip_id", clips[clip_of[i]].info.id},
-                    {"clip", clips[clip_of[i]].info.name},
-                    {"time", times[i]},
-                    {"weight", weights[i] / total}});
-  }
-  SendJson(call.res, {{"operation", "poses"},
-                      {"joints", JointNamesJson(skeleton)},
-                      {"sources", std::move(used)},
-                      {"pose", PoseJson(skeleton, blended, world)}});
+  SendJson(call.res, PoseBlendJson(*outcome));
   return {};
 }
 
@@ -477,36 +384,26 @@ Problem Service::Impl::Synth(Call& call, const json& body) {
   }
   std::optional<SaveAs> save;
   if (Problem p = ReadSaveAs(body, save)) return p;
-  SynthesisRequest request;
-  if (Problem p = ReadStrings(
-          body, "types", 1024, "an array of group paths",
-          [&](const std::string& text, const std::string& field) -> Problem {
-            auto normalized = NormalizeGroupPath(text);
-            if (!normalized.ok()) {
-              return BadRequest("field '" + field + "': " + normalized.status().message(), field);
-            }
-            request.types.push_back(std::move(normalized).value());
-            return {};
-          })) {
+  LocomotionRequest request;
+  if (Problem p = ReadStrings(body, "types", 1024, "an array of group paths",
+                              [&](const std::string& text, const std::string&) -> Problem {
+                                request.types.push_back(text);
+                                return {};
+                              })) {
     return p;
   }
   if (Problem p = ReadTags(body, "tags", request.tags)) return p;
   if (body.contains("gait")) {
-    std::string text;
-    if (Problem p = ReadString(body["gait"], "gait", 64, text)) return p;
-    auto gait = ParseGaitClass(text);
-    if (!gait.ok()) return BadRequest("field 'gait': " + gait.status().message(), "gait");
-    request.gait = *gait;
+    if (Problem p = ReadString(body["gait"], "gait", 64, request.gait)) return p;
   }
   if (!body.contains("speed"))
     return BadRequest("field 'speed': missing (it is required)", "speed");
   if (Problem p = ReadNumber(body["speed"], "speed", 1e-3, 100.0, request.speed)) return p;
   if (body.contains("turn_rate_deg")) {
-    double degrees = 0.0;
-    if (Problem p = ReadNumber(body["turn_rate_deg"], "turn_rate_deg", -3600.0, 3600.0, degrees)) {
+    if (Problem p = ReadNumber(body["turn_rate_deg"], "turn_rate_deg", -3600.0, 3600.0,
+                               request.turn_rate_deg)) {
       return p;
     }
-    request.turn_rate = Radians(degrees);
   }
   if (body.contains("duration")) {
     if (Problem p = ReadNumber(body["duration"], "duration", 0.0, 600.0, request.duration)) {
@@ -519,33 +416,35 @@ Problem Service::Impl::Synth(Call& call, const json& body) {
     request.max_sources = static_cast<int>(sources);
   }
   if (Problem p = ReadBoolField(body, "correct", request.correct)) return p;
+  // The service bounds the output by its own work limits (serve's --max-frames ...).
   request.limits = options_.limits.work;
   ExportFormat format = ExportFormat::kJson;
   if (Problem p = ReadClipFormat(body, format)) return p;
 
-  std::optional<SynthesisResult> result;
+  std::optional<LocomotionOutcome> outcome;
   {
     // A reader connection without a transaction of ours: Synthesize reads in its own.
     auto lease = readers_.Acquire();
     if (!lease.ok()) return FromStatus(lease.status());
     const std::shared_ptr<const ClipIndex> index = Index();
-    auto synthesized = Synthesize(**lease, *index, request);
-    if (!synthesized.ok()) {
-      const Status& s = synthesized.status();
+    std::string bad;
+    auto made = SynthesizeLocomotion(**lease, *index, request, FieldSpelling, &bad);
+    if (!made.ok()) {
+      const Status& s = made.status();
+      if (s.code() == StatusCode::kInvalidArgument && !bad.empty()) {
+        return BadRequest(s.message(), bad);
+      }
       // The request names what no stored cycle covers: a 422 rather than a server error.
       if (s.code() == StatusCode::kNotFound || s.code() == StatusCode::kFailedPrecondition) {
         return MakeProblem(422, s.message());
       }
       return FromStatus(s);
     }
-    result = std::move(synthesized).value();
+    outcome = std::move(made).value();
   }
-  SynthesisResult& r = *result;
-  r.clip.name = "synth";
-  r.clip.tags["synthesized"] = "speed";
-  r.clip.description = "synthesized: " + DescribeRequest(request, r.sources.front().gait);
+  json facts = LocomotionJson(*outcome);  // before the clip moves: it counts its frames
+  SynthesisResult& r = outcome->result;
   const auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  json facts = SynthesisJson(request, r);  // as `motionkb synth --json` prints it
   MadeClip made{.operation = "synth",
                 .skeleton = &r.skeleton,
                 .clip = std::move(r.clip),

@@ -1,13 +1,15 @@
-// The clip-making use cases of app/ (sample_clip, make_transition, retime_clip,
+// The clip-making use cases of app/ (sample_clip, blend_poses, make_transition, retime_clip,
 // measure_quality, synthesize_locomotion, fit_steps) over a small library of synthetic walks:
 // what they make, and the bad requests each refuses naming the setting as the caller spells it.
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <glm/glm.hpp>
 #include <limits>
 #include <string>
 
+#include "app/blend_poses.h"
 #include "app/fit_steps.h"
 #include "app/make_transition.h"
 #include "app/measure_quality.h"
@@ -33,6 +35,9 @@ TEST(SettingSpelling, FlagsAndFieldsNameASettingAsTheirUsersKnowIt) {
   EXPECT_EQ(FlagSpelling("half_life"), "--half-life");
   EXPECT_EQ(FlagSpelling("hold_seconds"), "--hold");
   EXPECT_EQ(FlagSpelling("distance"), "--distance");
+  EXPECT_EQ(FlagSpelling("max_sources"), "--sources");
+  EXPECT_EQ(FlagSpelling("types[1]"), "--type");  // the flag repeats; it is not numbered
+  EXPECT_EQ(FieldSpelling("types[1]"), "field 'types[1]'");
   EXPECT_EQ(FieldSpelling("half_life"), "field 'half_life'");
 }
 
@@ -89,6 +94,28 @@ TEST(ClipOperationRequests, BadSettingsAreNamedInTheCallersSpelling) {
   auto request = synth.Validate(FieldSpelling);
   ASSERT_TRUE(request.ok()) << request.status().ToString();
   EXPECT_NEAR(request->turn_rate, std::acos(-1.0) / 2.0, 1e-12);  // deg/s in, rad/s out
+}
+
+// Both shells hand synth the types as their users typed them; the use case normalises them as
+// stored group paths are, and names a bad one in the caller's spelling.
+TEST(ClipOperationRequests, SynthTypesAreNormalisedGroupPaths) {
+  LocomotionRequest synth;
+  synth.speed = 1.2;
+  synth.types = {" /locomotion/walk/ ", "run"};
+  std::string bad = "unset";
+  auto request = synth.Validate(FlagSpelling, &bad);
+  ASSERT_TRUE(request.ok()) << request.status().ToString();
+  EXPECT_EQ(request->types, (std::vector<std::string>{"locomotion/walk", "run"}));
+  EXPECT_EQ(bad, "unset");
+  synth.types = {"walk", "walk/../run"};
+  request = synth.Validate(FieldSpelling, &bad);
+  ASSERT_FALSE(request.ok());
+  EXPECT_EQ(bad, "types[1]");
+  EXPECT_EQ(request.status().message(),
+            "field 'types[1]': group path 'walk/../run' has a '..' segment");
+  request = synth.Validate(FlagSpelling, &bad);
+  ASSERT_FALSE(request.ok());
+  EXPECT_EQ(request.status().message(), "--type: group path 'walk/../run' has a '..' segment");
 }
 
 class ClipOperationsTest : public ::testing::Test {
@@ -160,6 +187,112 @@ TEST_F(ClipOperationsTest, EachOperationMakesItsClipAndItsFacts) {
   EXPECT_EQ(locomotion->result.clip.name, "made");
   EXPECT_EQ(locomotion->result.clip.tags.at("synthesized"), "speed");
   EXPECT_EQ(LocomotionJson(*locomotion)["target"]["speed"], 1.2);
+}
+
+// fit_steps by search (POST /v1/blend's "search"): the walk cycle nearest the speed, among the
+// types asked as group paths; a search that matches nothing is kNotFound, a bad setting is
+// named.
+TEST_F(ClipOperationsTest, FindGaitCycleTakesTheNearestWalkOrRunCycle) {
+  auto index = ClipIndex::Load(*library_);
+  ASSERT_TRUE(index.ok()) << index.status().ToString();
+  auto fast = library_->FindClip("fast");
+  ASSERT_TRUE(fast.ok());
+  CycleSearch search{.types = {"/walk/"}, .tags = {}, .gait = "walk", .speed = 1.35};
+  std::string bad;
+  auto found = FindGaitCycle(*index, search, FieldSpelling, &bad);
+  ASSERT_TRUE(found.ok()) << found.status().ToString();
+  EXPECT_EQ(found->clip_id, fast->id);
+  EXPECT_GE(found->cycle, 0);
+  search.speed = 0.9;
+  found = FindGaitCycle(*index, search, FieldSpelling, &bad);
+  ASSERT_TRUE(found.ok()) << found.status().ToString();
+  EXPECT_NE(found->clip_id, fast->id);  // the slow walk is nearer
+
+  search.gait = "run";  // no stored run
+  found = FindGaitCycle(*index, search, FieldSpelling, &bad);
+  EXPECT_EQ(found.status().code(), StatusCode::kNotFound);
+  search.gait = "";
+  search.types = {"walk", "walk//slow"};
+  found = FindGaitCycle(*index, search, FieldSpelling, &bad);
+  EXPECT_EQ(found.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(bad, "types[1]");
+  EXPECT_EQ(found.status().message().rfind("field 'types[1]': group path", 0), 0u)
+      << found.status().message();
+  search.types = {};
+  search.gait = "stationary";  // a gait class, but no gait fit_steps can step
+  found = FindGaitCycle(*index, search, FlagSpelling, &bad);
+  EXPECT_EQ(bad, "gait");
+  EXPECT_EQ(found.status().message(), "--gait: expected walk or run, found 'stationary'");
+  search.gait = "walk";
+  search.speed = 0.0;
+  found = FindGaitCycle(*index, search, FieldSpelling, &bad);
+  EXPECT_EQ(bad, "speed");
+}
+
+// POST /v1/sample and the pose blend: the same sampler as `motionkb sample`, at several times
+// and over several sources.
+TEST_F(ClipOperationsTest, SampleTimesAndPoseBlendsSampleAsTheSampleCommandDoes) {
+  auto one = SampleStoredClip(*library_, SampleRequest{.clip = "fast", .time = 1.0}, FlagSpelling);
+  ASSERT_TRUE(one.ok()) << one.status().ToString();
+  auto stored = LoadStoredClip(*library_, "fast");
+  ASSERT_TRUE(stored.ok());
+  auto sampled = SampleTimes(
+      *stored, {.times = {0.0, 1.0}, .wrap = TimeWrap::kClamp, .world = true}, FieldSpelling);
+  ASSERT_TRUE(sampled.ok()) << sampled.status().ToString();
+  ASSERT_EQ(sampled->poses.size(), 2u);
+  EXPECT_EQ(PoseJson(sampled->poses[1]), PoseJson(one->pose));  // world positions included
+  const json times = SampledTimesJson(*sampled);
+  EXPECT_EQ(times["clip"], "fast");
+  EXPECT_EQ(times["poses"][1]["time"], 1.0);
+  EXPECT_EQ(times["poses"][0]["world_positions"].size(), one->pose.world.size());
+  auto local = SampleTimes(*stored, {.times = {1.0}, .wrap = TimeWrap::kClamp, .world = false},
+                           FieldSpelling);
+  ASSERT_TRUE(local.ok());
+  EXPECT_FALSE(SampledTimesJson(*local)["poses"][0].contains("world_positions"));
+  auto nan = SampleTimes(*stored,
+                         {.times = {0.0, std::numeric_limits<double>::quiet_NaN()},
+                          .wrap = TimeWrap::kClamp,
+                          .world = false},
+                         FieldSpelling);
+  EXPECT_EQ(nan.status().message(), "field 'times[1]' must be a finite number of seconds");
+
+  // Two sources of one clip at one time: the clip is read once, the weights normalised, and
+  // the blend of a pose with itself is that pose.
+  PoseBlendRequest blend{.sources = {{.clip = "fast", .time = 1.0, .weight = 1.0},
+                                     {.clip = "fast", .time = 1.0, .weight = 3.0}},
+                         .wrap = TimeWrap::kClamp,
+                         .world = true};
+  std::string bad;
+  auto blended = BlendStoredPoses(*library_, blend, FieldSpelling, &bad);
+  ASSERT_TRUE(blended.ok()) << blended.status().ToString();
+  EXPECT_EQ(blended->clips.size(), 1u);
+  EXPECT_EQ(blended->weights, (std::vector<double>{0.25, 0.75}));
+  for (size_t j = 0; j < one->pose.world.size(); ++j) {
+    EXPECT_LT(glm::length(blended->pose.world[j].position - one->pose.world[j].position), 1e-5)
+        << j;
+  }
+  const json view = PoseBlendJson(*blended);
+  EXPECT_EQ(view["operation"], "poses");
+  EXPECT_EQ(view["sources"][1]["weight"], 0.75);
+
+  blend.sources[1].clip = "nope";
+  blended = BlendStoredPoses(*library_, blend, FieldSpelling, &bad);
+  EXPECT_EQ(blended.status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(bad, "sources[1].clip");
+  EXPECT_EQ(blended.status().message().rfind("field 'sources[1].clip': ", 0), 0u)
+      << blended.status().message();
+  blend.sources[1] = {.clip = "slow", .time = 0.5, .weight = 0.0};
+  blend.sources[0].weight = 0.0;
+  blended = BlendStoredPoses(*library_, blend, FieldSpelling, &bad);
+  EXPECT_EQ(bad, "sources");
+  EXPECT_EQ(blended.status().message(),
+            "field 'sources': the weights sum to 0; at least one must be positive");
+  blend.sources[0].weight = -1.0;
+  EXPECT_FALSE(blend.Validate(FieldSpelling, &bad).ok());
+  EXPECT_EQ(bad, "sources[0].weight");
+  blend.sources.clear();
+  EXPECT_FALSE(blend.Validate(FieldSpelling, &bad).ok());
+  EXPECT_EQ(bad, "sources");
 }
 
 TEST_F(ClipOperationsTest, MissingClipsAndBadFramesAreRefused) {
