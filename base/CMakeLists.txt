@@ -7,6 +7,7 @@ add_library(motionkb_base
   file_bytes.cpp
   float_text.cpp
   format.cpp
+  json_document.cpp
   json_text.cpp
   statistics.cpp
   status.cpp

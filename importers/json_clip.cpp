@@ -14,6 +14,7 @@
 
 #include "base/content_hash.h"
 #include "base/file_bytes.h"
+#include "base/json_document.h"
 #include "base/json_text.h"
 #include "importers/csv_table.h"
 #include "motion/group_path.h"
@@ -23,126 +24,19 @@ namespace {
 
 using nlohmann::json;
 
-// A JSON path built lazily: a chain of keys and indices on the stack, made into text only
-// when an error names it ("keys.joints.LeftLeg.keys[3].t").
-struct Path {
-  const Path* parent = nullptr;
-  std::string_view key;  // a field name, or "" with index >= 0
-  int index = -1;
+using Path = JsonPath;
 
-  Path Field(std::string_view name) const { return {this, name, -1}; }
-  Path At(size_t i) const { return {this, {}, static_cast<int>(i)}; }
-
-  std::string Text() const {
-    std::vector<const Path*> chain;
-    for (const Path* p = this; p != nullptr; p = p->parent) chain.push_back(p);
-    std::string out;
-    for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
-      const Path& p = **it;
-      if (p.index >= 0) {
-        out += '[' + std::to_string(p.index) + ']';
-      } else if (!p.key.empty()) {
-        const bool plain = std::all_of(p.key.begin(), p.key.end(), [](unsigned char c) {
-          return std::isalnum(c) != 0 || c == '_' || c == '-' || c == ':';
-        });
-        if (plain) {
-          if (!out.empty()) out += '.';
-          out += p.key;
-        } else {
-          out += "[" + JsonText(json(std::string(p.key))) + "]";
-        }
-      }
-    }
-    return out;
-  }
-};
-
-const char* TypeName(const json& value) {
-  switch (value.type()) {
-    case json::value_t::null:
-      return "null";
-    case json::value_t::boolean:
-      return "a boolean";
-    case json::value_t::string:
-      return "a string";
-    case json::value_t::array:
-      return "an array";
-    case json::value_t::object:
-      return "an object";
-    case json::value_t::number_integer:
-    case json::value_t::number_unsigned:
-    case json::value_t::number_float:
-      return "a number";
-    default:
-      return "something else";
-  }
-}
-
-std::string JoinNames(const std::vector<std::string_view>& names) {
-  std::string out;
-  for (size_t i = 0; i < names.size(); ++i) {
-    if (i > 0) out += i + 1 == names.size() ? " or " : ", ";
-    out += names[i];
-  }
-  return out;
-}
-
-std::string Number(double value) {
-  char buffer[32];
-  auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return ec == std::errc() ? std::string(buffer, end) : std::string("?");
-}
-
-// Field checks of one document; every error is "label: path: what".
-class DocumentReader {
+// Field checks of one document; every error is "label: path: what" (the generic ones are
+// JsonFieldReader's).
+class DocumentReader : public JsonFieldReader {
  public:
-  explicit DocumentReader(std::string label) : label_(std::move(label)) {}
+  using JsonFieldReader::JsonFieldReader;
 
-  Status Error(const Path& path, const std::string& what) const {
-    const std::string where = path.Text();
-    return Status::InvalidArgument(label_ + ": " + (where.empty() ? "" : where + ": ") + what);
-  }
-  Status Expected(const Path& path, const char* expected, const json& found) const {
-    return Error(path, std::string("expected ") + expected + ", found " + TypeName(found));
-  }
-
-  // `value` is an object with only `allowed` fields and every `required` one.
-  Status CheckObject(const json& value, const Path& path,
-                     const std::vector<std::string_view>& allowed,
-                     const std::vector<std::string_view>& required) const {
-    if (!value.is_object()) return Expected(path, "an object", value);
-    for (const auto& item : value.items()) {
-      if (std::find(allowed.begin(), allowed.end(), item.key()) == allowed.end()) {
-        return Error(path.Field(item.key()), "unknown field (expected " + JoinNames(allowed) + ")");
-      }
-    }
-    for (std::string_view name : required) {
-      if (!value.contains(name)) return Error(path.Field(name), "missing (it is required)");
-    }
-    return Status::Ok();
-  }
-
-  Status GetString(const json& value, const Path& path, std::string* out) const {
-    if (!value.is_string()) return Expected(path, "a string", value);
-    *out = value.get<std::string>();
-    return Status::Ok();
-  }
-  Status GetDouble(const json& value, const Path& path, double* out) const {
-    if (!value.is_number()) return Expected(path, "a number", value);
-    *out = value.get<double>();
-    if (!std::isfinite(*out)) return Error(path, "expected a finite number");
-    return Status::Ok();
-  }
-  Status GetPositive(const json& value, const Path& path, double* out) const {
-    MOTIONKB_RETURN_IF_ERROR(GetDouble(value, path, out));
-    if (!(*out > 0.0)) return Error(path, "expected a number above 0, found " + Number(*out));
-    return Status::Ok();
-  }
   Status GetFloat(const json& value, const Path& path, float* out) const {
     double d = 0.0;
     MOTIONKB_RETURN_IF_ERROR(GetDouble(value, path, &d));
     *out = static_cast<float>(d);
-    if (!std::isfinite(*out)) return Error(path, Number(d) + " does not fit a float");
+    if (!std::isfinite(*out)) return Error(path, NumberText(d) + " does not fit a float");
     return Status::Ok();
   }
   // An array of exactly `n` numbers.
@@ -171,7 +65,7 @@ class DocumentReader {
     const glm::quat q(v[3], v[0], v[1], v[2]);
     const float norm2 = glm::dot(q, q);
     if (std::abs(norm2 - 1.0f) > 1e-3f) {
-      return Error(path, "not a unit quaternion (length " + Number(std::sqrt(norm2)) + ")");
+      return Error(path, "not a unit quaternion (length " + NumberText(std::sqrt(norm2)) + ")");
     }
     *out = q;
     return Status::Ok();
@@ -205,7 +99,7 @@ class DocumentReader {
     const json& version = root["version"];
     if (!version.is_number()) return Expected(Path{}.Field("version"), "the number 1", version);
     if (version.get<double>() != kJsonFormatVersion) {  // 1.0 is 1, as JSON Schema has it
-      return Error(Path{}.Field("version"), "version " + Number(version.get<double>()) +
+      return Error(Path{}.Field("version"), "version " + NumberText(version.get<double>()) +
                                                 " is not supported (this build reads version 1)");
     }
     return Status::Ok();
@@ -237,8 +131,8 @@ class DocumentReader {
     }
     for (int i = 0; i < 3; ++i) {
       if (lo[i] > hi[i]) {
-        return Error(path, "min_deg[" + std::to_string(i) + "] " + Number(lo[i]) +
-                               " is above max_deg[" + std::to_string(i) + "] " + Number(hi[i]));
+        return Error(path, "min_deg[" + std::to_string(i) + "] " + NumberText(lo[i]) +
+                               " is above max_deg[" + std::to_string(i) + "] " + NumberText(hi[i]));
       }
       limits.min[i] = static_cast<float>(lo[i] / kJsonDegreesPerRadian);
       limits.max[i] = static_cast<float>(hi[i] / kJsonDegreesPerRadian);
@@ -411,11 +305,12 @@ class DocumentReader {
                     double* out) const {
     MOTIONKB_RETURN_IF_ERROR(GetDouble(value, path, out));
     if (*out < 0.0 || *out > duration) {
-      return Error(path, Number(*out) + " is outside the clip [0, " + Number(duration) + "]");
+      return Error(path,
+                   NumberText(*out) + " is outside the clip [0, " + NumberText(duration) + "]");
     }
     if (!std::isnan(previous) && !(*out > previous)) {
-      return Error(path, Number(*out) + " is not after the previous key's " + Number(previous) +
-                             " (key times ascend)");
+      return Error(path, NumberText(*out) + " is not after the previous key's " +
+                             NumberText(previous) + " (key times ascend)");
     }
     return Status::Ok();
   }
@@ -517,50 +412,7 @@ class DocumentReader {
     }
     return Status::Ok();
   }
-
-  const std::string& label() const { return label_; }
-
- private:
-  std::string label_;
 };
-
-// 1-based line and column of byte `offset` of `text`.
-std::pair<size_t, size_t> LineColumn(std::string_view text, size_t offset) {
-  offset = std::min(offset, text.size());
-  size_t line = 1;
-  size_t line_start = 0;
-  for (size_t i = 0; i < offset; ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      line_start = i + 1;
-    }
-  }
-  return {line, offset - line_start + 1};
-}
-
-// The document, or "label:line:column: JSON syntax error: ...".
-Result<json> ParseDocument(std::string_view text, const std::string& label) {
-  try {
-    return json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
-    // e.byte is 1-based: the byte the parser had read when it failed.
-    const size_t offset = e.byte > 0 ? e.byte - 1 : 0;
-    const auto [line, column] = LineColumn(text, offset);
-    std::string reason = e.what();
-    const size_t cut = reason.find(": ", reason.find("column"));
-    if (reason.find("column") != std::string::npos && cut != std::string::npos) {
-      reason = reason.substr(cut + 2);
-    }
-    return Status::InvalidArgument(label + ":" + std::to_string(line) + ":" +
-                                   std::to_string(column) + ": JSON syntax error: " + reason);
-  } catch (const json::exception& e) {
-    // out_of_range 406, a number beyond double's range ("fps": 1e309): no position is given.
-    std::string reason = e.what();
-    const size_t bracket = reason.find("] ");
-    if (bracket != std::string::npos) reason = reason.substr(bracket + 2);
-    return Status::InvalidArgument(label + ": JSON number error: " + reason);
-  }
-}
 
 std::string FileName(const std::string& label) {
   return std::filesystem::path(label).filename().string();
@@ -570,7 +422,7 @@ std::string FileName(const std::string& label) {
 
 Result<JsonClip> ParseJsonClip(std::string_view text, const std::string& label,
                                const SkeletonResolver& resolver, const WorkLimits& limits) {
-  auto parsed = ParseDocument(text, label);
+  auto parsed = ParseJsonDocument(text, label);
   if (!parsed.ok()) return parsed.status();
   const json& root = *parsed;
   const DocumentReader reader(label);
@@ -703,7 +555,7 @@ Result<JsonClip> ReadJsonClipFile(const std::string& path, const SkeletonResolve
 }
 
 Result<Skeleton> ParseJsonSkeleton(std::string_view text, const std::string& label) {
-  auto parsed = ParseDocument(text, label);
+  auto parsed = ParseJsonDocument(text, label);
   if (!parsed.ok()) return parsed.status();
   const DocumentReader reader(label);
   Skeleton skeleton;

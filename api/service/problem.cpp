@@ -181,27 +181,6 @@ std::string FieldPath(std::string_view parent, std::string_view child) {
   return std::string(parent) + "." + std::string(child);
 }
 
-std::string JsonTypeName(const json& value) {
-  switch (value.type()) {
-    case json::value_t::null:
-      return "null";
-    case json::value_t::object:
-      return "an object";
-    case json::value_t::array:
-      return "an array";
-    case json::value_t::string:
-      return "a string";
-    case json::value_t::boolean:
-      return "a boolean";
-    case json::value_t::number_integer:
-    case json::value_t::number_unsigned:
-    case json::value_t::number_float:
-      return "a number";
-    default:
-      return "an unsupported value";
-  }
-}
-
 Problem CheckObject(const json& value, std::string_view path,
                     std::initializer_list<std::string_view> allowed) {
   const std::string where = path.empty() ? "the request body" : "field '" + std::string(path) + "'";

@@ -9,6 +9,7 @@
 #include <string>
 #include <string_view>
 
+#include "base/json_document.h"  // JsonTypeName, for the readers of bodies
 #include "base/status.h"
 
 namespace httplib {
@@ -60,7 +61,5 @@ Problem ReadString(const nlohmann::json& value, std::string_view path, size_t ma
                    std::string& out);
 // "joints.LeftKnee" + "min_deg" -> "joints.LeftKnee.min_deg".
 std::string FieldPath(std::string_view parent, std::string_view child);
-// The JSON type's name for error messages ("a string", "an array").
-std::string JsonTypeName(const nlohmann::json& value);
 
 }  // namespace motionkb
