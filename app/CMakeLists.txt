@@ -11,6 +11,7 @@ add_library(motionkb_app
   make_transition.cpp
   measure_quality.cpp
   retime_clip.cpp
+  scene_document.cpp
   sample_clip.cpp
   setting_spelling.cpp
   stored_clip.cpp
