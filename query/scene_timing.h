@@ -7,6 +7,7 @@
 // them into frames. Deterministic: the same inputs give the same schedule.
 
 #include <glm/vec2.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,13 +40,25 @@ struct StretchSchedule {
   double speed = 0.0;   // m/s along the stretch (its length / (arrive - depart))
   double length = 0.0;  // m, along the (corner-cut) path
   bool stops = false;   // comes to rest at `to` (a wait, the end, or a sync wait)
+  // The corner at `to` (docs/scene.md, "Corners"): the route rounds it with an arc of this
+  // radius that passes `cut` m from the point; 0 and 0 when the route goes through the point
+  // (the last point, a stop, a straight continuation).
+  double corner_radius = 0.0;  // m
+  double cut = 0.0;            // m, <= 0.3 (<= 0.1 at a timed waypoint)
 };
 struct CharacterSchedule {
   std::string name;
   std::vector<glm::dvec2> points;          // start, then each stretch's `to`
   std::vector<StretchSchedule> stretches;  // one per path stretch
   double start_moving = 0.0;               // s: before it the start pose is held
-  std::vector<std::string> adjustments;    // what the sync changed and why, for the report
+  // The floor path the character walks: the points with their corners rounded (an arc is a
+  // run of points 5 deg apart; stretch s ends at its arc's middle) and any step aside the sync
+  // added. route_distance[i] is the distance along it from route[0] to route[i]; the stretches'
+  // lengths add up to route_distance.back().
+  std::vector<glm::dvec2> route;
+  std::vector<double> route_distance;
+  std::optional<double> end_face;        // rad: the heading to turn to at rest at the end (meet)
+  std::vector<std::string> adjustments;  // what the sync changed and why, for the report
 };
 
 // Per character and stretch: speed from `speed`, or from the `arrive_at` times, or the type's

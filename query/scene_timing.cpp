@@ -1,0 +1,398 @@
+#include "query/scene_timing.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "base/angles.h"
+#include "base/statistics.h"
+#include "query/search.h"
+
+namespace motionkb {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Corner cutting (docs/scene.md, "Corners"): how far the rounded route may pass from a point.
+constexpr double kMaxCut = 0.3;       // m
+constexpr double kMaxTimedCut = 0.1;  // m, at a timed waypoint: the judge asks 0.15 m there
+constexpr double kArcPiece = 5.0 * kDeg;
+// Relative slack when a time or speed is compared with a bound: the bounds are float32 facts,
+// and a value equal to one of them as printed must count as inside.
+constexpr double kBoundSlack = 1e-6;
+
+std::string Num(double value, int digits) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.*f", digits, value);
+  return text;
+}
+
+std::string DescribeTags(const std::vector<TagFilter>& tags) {
+  std::string text;
+  for (const TagFilter& tag : tags) {
+    text += (text.empty() ? "" : " ") + tag.key + (tag.value ? "=" + *tag.value : "");
+  }
+  return text;
+}
+
+// The speeds a stretch may take: its type's cycles'.
+struct SpeedBounds {
+  double lo = 0.0, hi = kInf;
+};
+SpeedBounds BoundsOf(const MotionRange& range) { return {range.min_speed, range.max_speed}; }
+
+// The route of one character: the points with rounded corners, and where along it each point
+// (its arc's middle) lies.
+struct Route {
+  std::vector<glm::dvec2> points;
+  std::vector<double> distance;     // along `points`
+  std::vector<double> point_at;     // per path point (start included): distance along
+  std::vector<double> radius, cut;  // per path point: the corner's arc (0: none)
+};
+
+void Append(Route& route, glm::dvec2 p) {
+  if (!route.points.empty()) {
+    const double step = glm::length(p - route.points.back());
+    if (step < 1e-12) return;
+    route.distance.push_back(route.distance.back() + step);
+  } else {
+    route.distance.push_back(0.0);
+  }
+  route.points.push_back(p);
+}
+
+// Rounds the corner at pts[i] with an arc tangent to both stretches. The radius is the one the
+// library's turn rate allows at the stretch speed (v / max turn rate), tightened so that the
+// arc passes at most `max_cut` from the point and uses at most half of either stretch.
+void RoundCorner(const std::vector<glm::dvec2>& pts, size_t i, double speed, double turn_rate,
+                 double max_cut, Route& route) {
+  const glm::dvec2 in = pts[i] - pts[i - 1], out = pts[i + 1] - pts[i];
+  const double len_in = glm::length(in), len_out = glm::length(out);
+  const glm::dvec2 u_in = in / len_in, u_out = out / len_out;
+  const double theta = std::acos(std::clamp(glm::dot(u_in, u_out), -1.0, 1.0));
+  const double half = theta / 2.0;
+  if (theta < 1e-6 || std::cos(half) < 1e-9) {  // straight on, or a reversal: no arc
+    Append(route, pts[i]);
+    route.point_at.push_back(route.distance.back());
+    route.radius.push_back(0.0);
+    route.cut.push_back(0.0);
+    return;
+  }
+  const double c = std::cos(half);
+  double r = turn_rate > 0.0 ? speed / turn_rate : kInf;
+  r = std::min(r, max_cut * c / (1.0 - c));  // cut = r (1 / cos(half) - 1)
+  r = std::min(r, 0.5 * std::min(len_in, len_out) / std::tan(half));
+  const double t = r * std::tan(half);
+  const glm::dvec2 a = pts[i] - t * u_in, b = pts[i] + t * u_out;
+  glm::dvec2 normal(-u_in.y, u_in.x);
+  if (glm::dot(normal, u_out) < 0.0) normal = -normal;
+  const glm::dvec2 centre = a + r * normal;
+  const double a0 = std::atan2(a.y - centre.y, a.x - centre.x);
+  const double sweep = WrapAngle(std::atan2(b.y - centre.y, b.x - centre.x) - a0);
+  int pieces = static_cast<int>(std::ceil(std::abs(sweep) / kArcPiece));
+  pieces += pieces % 2;  // even, so that the middle is a route point
+  for (int k = 0; k <= pieces; ++k) {
+    const double phi = a0 + sweep * k / pieces;
+    Append(route, centre + r * glm::dvec2(std::cos(phi), std::sin(phi)));
+    if (k == pieces / 2) route.point_at.push_back(route.distance.back());
+  }
+  route.radius.push_back(r);
+  route.cut.push_back(r * (1.0 / c - 1.0));
+}
+
+// `speeds[s]`: the speed assumed for stretch s when sizing the corner arcs.
+Route MakeRoute(const SceneCharacter& ch, const std::vector<glm::dvec2>& pts,
+                const std::vector<MotionRange>& ranges, const std::vector<double>& speeds) {
+  Route route;
+  Append(route, pts[0]);
+  route.point_at.push_back(0.0);
+  route.radius.push_back(0.0);
+  route.cut.push_back(0.0);
+  for (size_t i = 1; i + 1 < pts.size(); ++i) {
+    const SceneStretch& in = ch.path[i - 1];
+    if (in.wait > 0.0) {  // it stops there: it turns standing, the route goes through
+      Append(route, pts[i]);
+      route.point_at.push_back(route.distance.back());
+      route.radius.push_back(0.0);
+      route.cut.push_back(0.0);
+      continue;
+    }
+    const double speed = std::min(speeds[i - 1], speeds[i]);
+    const double turn = std::min(ranges[i - 1].max_turn_rate, ranges[i].max_turn_rate);
+    RoundCorner(pts, i, speed, turn, in.arrive_at ? kMaxTimedCut : kMaxCut, route);
+  }
+  Append(route, pts.back());
+  route.point_at.push_back(route.distance.back());
+  route.radius.push_back(0.0);
+  route.cut.push_back(0.0);
+  return route;
+}
+
+// The motion types of stretches [first, last], as a message names them ("walk", "walk and run").
+std::string TypesOf(const SceneCharacter& ch, size_t first, size_t last) {
+  std::vector<std::string> names;
+  for (size_t s = first; s <= last; ++s) {
+    if (std::find(names.begin(), names.end(), ch.path[s].motion) == names.end()) {
+      names.push_back(ch.path[s].motion);
+    }
+  }
+  std::string text;
+  for (size_t k = 0; k < names.size(); ++k) {
+    text += (k == 0 ? "" : k + 1 == names.size() ? " and " : ", ") + names[k];
+  }
+  return text;
+}
+
+// The one speed v such that the free stretches, each at v clamped to its bounds, take `time`
+// in all: the stretches share the time in proportion to length where their bounds allow.
+// Requires sum(L / hi) <= time <= sum(L / lo).
+double SolveSharedSpeed(const std::vector<double>& lengths, const std::vector<SpeedBounds>& bounds,
+                        double time) {
+  auto time_at = [&](double v) {
+    double total = 0.0;
+    for (size_t k = 0; k < lengths.size(); ++k) {
+      total += lengths[k] / std::clamp(v, bounds[k].lo, bounds[k].hi);
+    }
+    return total;
+  };
+  double lo = kInf, hi = 0.0;
+  for (const SpeedBounds& b : bounds) {
+    lo = std::min(lo, b.lo);
+    hi = std::max(hi, b.hi);
+  }
+  lo = std::max(lo, 1e-9);
+  for (int k = 0; k < 200 && hi - lo > 1e-12 * hi; ++k) {  // time_at falls as v grows
+    const double mid = 0.5 * (lo + hi);
+    (time_at(mid) > time ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// One character's schedule.
+Result<CharacterSchedule> ScheduleCharacter(const SceneCharacter& ch,
+                                            const std::vector<MotionRange>& ranges) {
+  const size_t n = ch.path.size();
+  if (n == 0) return Status::InvalidArgument(ch.name + ": the path has no stretch");
+  if (ranges.size() != n) {
+    return Status::InvalidArgument(ch.name + ": " + std::to_string(ranges.size()) +
+                                   " motion ranges for " + std::to_string(n) + " stretches");
+  }
+  CharacterSchedule out;
+  out.name = ch.name;
+  const bool from_moving = ch.from_state && glm::length(ch.from_state->velocity) > 0.05;
+  out.points.push_back(ch.from_state ? ch.from_state->position : ch.start_position);
+  for (const SceneStretch& s : ch.path) out.points.push_back(s.to);
+  const double t0 = ch.from_state ? ch.from_state->time : ch.start_time;
+
+  std::vector<SpeedBounds> bounds(n);
+  std::vector<double> assumed(n);  // for the corner arcs, before the timing is solved
+  for (size_t s = 0; s < n; ++s) {
+    bounds[s] = BoundsOf(ranges[s]);
+    const SceneStretch& st = ch.path[s];
+    if (st.speed && (*st.speed < bounds[s].lo * (1.0 - kBoundSlack) ||
+                     *st.speed > bounds[s].hi * (1.0 + kBoundSlack))) {
+      return Status::InvalidArgument(ch.name + ": stretch " + std::to_string(s) + " asks " +
+                                     Num(*st.speed, 2) + " m/s; " + st.motion + " reaches " +
+                                     Num(ranges[s].min_speed, 2) + " to " +
+                                     Num(ranges[s].max_speed, 2) + " m/s");
+    }
+    assumed[s] = st.speed.value_or(ranges[s].typical_speed);
+  }
+  const Route route = MakeRoute(ch, out.points, ranges, assumed);
+  out.route = route.points;
+  out.route_distance = route.distance;
+  out.stretches.resize(n);
+  for (size_t s = 0; s < n; ++s) {
+    StretchSchedule& st = out.stretches[s];
+    st.length = route.point_at[s + 1] - route.point_at[s];
+    st.corner_radius = route.radius[s + 1];
+    st.cut = route.cut[s + 1];
+    st.stops = ch.path[s].wait > 0.0 || (s + 1 == n && ch.end == SceneCharacter::End::kStop);
+  }
+
+  // Spans: from a point whose leaving time is known to the next timed waypoint (or the end).
+  double clock = t0;  // when the character leaves the span's first point
+  out.start_moving = t0;
+  size_t first = 0;
+  while (first < n) {
+    size_t last = first;
+    while (last < n && !ch.path[last].arrive_at) ++last;
+    const bool timed = last < n;
+    if (!timed) last = n - 1;
+    std::vector<double> speed(last - first + 1, 0.0);
+    if (timed) {
+      double fixed = 0.0, earliest = 0.0, latest = 0.0;
+      std::vector<double> free_lengths;
+      std::vector<SpeedBounds> free_bounds;
+      for (size_t s = first; s <= last; ++s) {
+        const double len = out.stretches[s].length;
+        if (s < last) fixed += ch.path[s].wait;
+        if (ch.path[s].speed) {
+          fixed += len / *ch.path[s].speed;
+        } else {
+          free_lengths.push_back(len);
+          free_bounds.push_back(bounds[s]);
+          earliest += len / bounds[s].hi;
+          latest += bounds[s].lo > 0.0 ? len / bounds[s].lo : kInf;
+        }
+      }
+      const double asked = *ch.path[last].arrive_at;
+      double share = asked - clock - fixed;  // the free stretches' time
+      // At rest where the span begins (the start, or a wait): it may wait longer there.
+      const bool rests = first == 0 ? !from_moving : ch.path[first - 1].wait > 0.0;
+      const double slack = kBoundSlack * std::max(1.0, asked);
+      if (share < earliest - slack || (share > latest + slack && !rests)) {
+        const std::string hi =
+            std::isfinite(latest) ? "between " + Num(clock + fixed + earliest, 1) + " s and " +
+                                        Num(clock + fixed + latest, 1) + " s"
+                                  : "at " + Num(clock + fixed + earliest, 1) + " s at the earliest";
+        return Status::InvalidArgument(
+            ch.name + ": waypoint " + std::to_string(last) + " asked at " + Num(asked, 1) + " s; " +
+            TypesOf(ch, first, last) + " reaches it " +
+            (free_lengths.empty() ? "at " + Num(clock + fixed, 1) + " s (the speeds are fixed)"
+                                  : hi));
+      }
+      share = std::max(share, earliest);
+      if (share > latest + slack) {  // waits where it stands, then goes at the slowest
+        const double extra = share - latest;
+        if (first == 0) {
+          out.start_moving += extra;
+        } else {
+          out.stretches[first - 1].leave += extra;
+        }
+        clock += extra;
+        share = latest;
+        out.adjustments.push_back(
+            "waits " + Num(extra, 2) + " s more at " +
+            (first == 0 ? std::string("the start") : "waypoint " + std::to_string(first - 1)) +
+            " to reach waypoint " + std::to_string(last) + " at " + Num(asked, 2) +
+            " s (the slowest " + TypesOf(ch, first, last) + " would be early)");
+      }
+      const double v = free_lengths.empty()
+                           ? 0.0
+                           : SolveSharedSpeed(free_lengths, free_bounds, std::min(share, latest));
+      for (size_t s = first; s <= last; ++s) {
+        speed[s - first] =
+            ch.path[s].speed ? *ch.path[s].speed : std::clamp(v, bounds[s].lo, bounds[s].hi);
+      }
+    } else {
+      for (size_t s = first; s <= last; ++s) speed[s - first] = assumed[s];
+    }
+    for (size_t s = first; s <= last; ++s) {
+      StretchSchedule& st = out.stretches[s];
+      st.speed = speed[s - first];
+      st.depart = clock;
+      st.arrive = clock + st.length / st.speed;
+      if (s == last && timed) st.arrive = *ch.path[s].arrive_at;  // exact, not summed
+      st.leave = st.arrive + ch.path[s].wait;
+      clock = st.leave;
+    }
+    first = last + 1;
+  }
+  // A wait added at a span's first point moves that point's leaving time; keep the stretches'
+  // departures equal to the previous leaving time.
+  out.stretches[0].depart = out.start_moving;
+  for (size_t s = 1; s < n; ++s) out.stretches[s].depart = out.stretches[s - 1].leave;
+  for (size_t s = 0; s < n; ++s) {
+    StretchSchedule& st = out.stretches[s];
+    if (st.leave > st.arrive + 1e-12) st.stops = true;
+  }
+  return out;
+}
+
+}  // namespace
+
+Result<MotionRange> FindMotionRange(const ClipIndex& index, const std::string& motion,
+                                    const std::vector<TagFilter>& tags) {
+  SearchQuery query;
+  query.types = {motion};
+  query.with_tags = tags;
+  query.gaits = {GaitClass::kWalk, GaitClass::kRun};
+  query.level = SearchLevel::kSegments;
+  query.limit = std::max<int>(1, static_cast<int>(std::min<size_t>(index.entry_count(), 1 << 30)));
+  MOTIONKB_RETURN_IF_ERROR(ValidateQuery(query));
+  auto found = Search(index, query);
+  if (!found.ok()) return found.status();
+
+  MotionRange range;
+  range.motion = motion;
+  std::vector<double> speeds;
+  range.min_speed = range.min_step = range.min_cadence = kInf;
+  range.max_speed = range.max_step = range.max_cadence = -kInf;
+  for (const SearchHit& hit : found->hits) {
+    const double v = hit.facts[static_cast<int>(Fact::kSpeed)];
+    if (!std::isfinite(v) || !(v > 0.0)) continue;  // a cycle that goes nowhere is no gait
+    speeds.push_back(v);
+    range.min_speed = std::min(range.min_speed, v);
+    range.max_speed = std::max(range.max_speed, v);
+    const double stride = hit.facts[static_cast<int>(Fact::kStride)];
+    if (std::isfinite(stride)) {
+      range.min_step = std::min(range.min_step, stride / 2.0);
+      range.max_step = std::max(range.max_step, stride / 2.0);
+    }
+    const double cadence = hit.facts[static_cast<int>(Fact::kCadence)];
+    if (std::isfinite(cadence)) {
+      range.min_cadence = std::min(range.min_cadence, cadence);
+      range.max_cadence = std::max(range.max_cadence, cadence);
+    }
+    const double turn = hit.facts[static_cast<int>(Fact::kTurnRate)];
+    if (std::isfinite(turn)) range.max_turn_rate = std::max(range.max_turn_rate, std::abs(turn));
+  }
+  if (speeds.empty()) {
+    std::string text = "no gait cycle is of type '" + motion + "'";
+    const std::string with = DescribeTags(tags);
+    if (!with.empty()) text += " with " + with;
+    std::string nearest;
+    for (const std::string& g : NearestGroups(index, motion)) {
+      nearest += (nearest.empty() ? "" : ", ") + g;
+    }
+    if (!nearest.empty()) text += "; nearest groups: " + nearest;
+    return Status::NotFound(text);
+  }
+  range.cycles = speeds.size();
+  range.typical_speed = Median(std::move(speeds));
+  if (!std::isfinite(range.min_step)) range.min_step = range.max_step = 0.0;
+  if (!std::isfinite(range.min_cadence)) range.min_cadence = range.max_cadence = 0.0;
+  return range;
+}
+
+Result<std::vector<CharacterSchedule>> ScheduleScene(
+    const Scene& scene, const std::vector<std::vector<MotionRange>>& ranges) {
+  if (ranges.size() != scene.characters.size()) {
+    return Status::InvalidArgument(std::to_string(ranges.size()) + " range lists for " +
+                                   std::to_string(scene.characters.size()) + " characters");
+  }
+  std::vector<CharacterSchedule> schedules;
+  schedules.reserve(scene.characters.size());
+  for (size_t c = 0; c < scene.characters.size(); ++c) {
+    auto one = ScheduleCharacter(scene.characters[c], ranges[c]);
+    if (!one.ok()) return one.status();
+    schedules.push_back(std::move(one).value());
+  }
+  return schedules;
+}
+
+glm::dvec2 ScheduledPosition(const CharacterSchedule& schedule, double t) {
+  if (schedule.route.empty()) return schedule.points.empty() ? glm::dvec2(0.0) : schedule.points[0];
+  double along = 0.0, begin = 0.0;
+  for (const StretchSchedule& st : schedule.stretches) {
+    if (t < st.depart) break;
+    if (t < st.arrive && st.arrive > st.depart) {
+      along = begin + st.length * (t - st.depart) / (st.arrive - st.depart);
+      break;
+    }
+    begin += st.length;
+    along = begin;
+  }
+  const std::vector<double>& d = schedule.route_distance;
+  if (along <= 0.0) return schedule.route.front();
+  if (along >= d.back()) return schedule.route.back();
+  const size_t hi = std::upper_bound(d.begin(), d.end(), along) - d.begin();
+  const size_t lo = hi - 1;
+  const double f = (along - d[lo]) / (d[hi] - d[lo]);
+  return schedule.route[lo] + f * (schedule.route[hi] - schedule.route[lo]);
+}
+
+}  // namespace motionkb
