@@ -104,7 +104,8 @@ void RoundCorner(const std::vector<glm::dvec2>& pts, size_t i, double speed, dou
 
 // `speeds[s]`: the speed assumed for stretch s when sizing the corner arcs.
 Route MakeRoute(const SceneCharacter& ch, const std::vector<glm::dvec2>& pts,
-                const std::vector<MotionRange>& ranges, const std::vector<double>& speeds) {
+                const std::vector<MotionRange>& ranges, const std::vector<double>& speeds,
+                const std::vector<bool>& may_wait) {
   Route route;
   Append(route, pts[0]);
   route.point_at.push_back(0.0);
@@ -112,7 +113,8 @@ Route MakeRoute(const SceneCharacter& ch, const std::vector<glm::dvec2>& pts,
   route.cut.push_back(0.0);
   for (size_t i = 1; i + 1 < pts.size(); ++i) {
     const SceneStretch& in = ch.path[i - 1];
-    if (in.wait > 0.0) {  // it stops there: it turns standing, the route goes through
+    if (in.wait > 0.0 || (i - 1 < may_wait.size() && may_wait[i - 1])) {
+      // It stops there (or may): it turns standing, the route goes through the point.
       Append(route, pts[i]);
       route.point_at.push_back(route.distance.back());
       route.radius.push_back(0.0);
@@ -170,9 +172,78 @@ double SolveSharedSpeed(const std::vector<double>& lengths, const std::vector<Sp
   return 0.5 * (lo + hi);
 }
 
-// One character's schedule.
+// Whether the character may stand and wait at point k (-1: the start) to be on time: where it
+// is at rest anyway (the start, unless it starts from a moving state; a wait) or where the sync
+// allows it.
+bool MayRest(const SceneCharacter& ch, const std::vector<bool>& may_wait, bool from_moving, int k) {
+  if (k < 0) return !from_moving;
+  return ch.path[k].wait > 0.0 || (static_cast<size_t>(k) < may_wait.size() && may_wait[k]);
+}
+
+// The speeds of stretches [first, last] where `last` has an arrival time and the character
+// leaves point first - 1 at `clock`: the free stretches (no `speed`) share the time in proportion
+// to length within their ranges; when even the slowest would be early, the character waits the
+// difference at the latest point of the span where it may rest (pre_wait[s]: before stretch s).
+Status TimeSpan(const SceneCharacter& ch, const std::vector<SpeedBounds>& bounds,
+                const std::vector<double>& lengths, const std::vector<bool>& may_wait,
+                bool from_moving, size_t first, size_t last, double clock,
+                std::vector<double>& speed, std::vector<double>& pre_wait,
+                std::vector<std::string>& notes) {
+  double fixed = 0.0, earliest = 0.0, latest = 0.0;
+  std::vector<double> free_lengths;
+  std::vector<SpeedBounds> free_bounds;
+  for (size_t s = first; s <= last; ++s) {
+    if (s < last) fixed += ch.path[s].wait;
+    if (ch.path[s].speed) {
+      fixed += lengths[s] / *ch.path[s].speed;
+    } else {
+      free_lengths.push_back(lengths[s]);
+      free_bounds.push_back(bounds[s]);
+      earliest += lengths[s] / bounds[s].hi;
+      latest += bounds[s].lo > 0.0 ? lengths[s] / bounds[s].lo : kInf;
+    }
+  }
+  const double asked = *ch.path[last].arrive_at;
+  double share = asked - clock - fixed;  // the free stretches' time
+  int rest = -2;                         // the latest point of the span where it may wait
+  for (int k = static_cast<int>(last) - 1; k >= static_cast<int>(first) - 1 && rest == -2; --k) {
+    if (MayRest(ch, may_wait, from_moving, k)) rest = k;
+  }
+  const double slack = kBoundSlack * std::max(1.0, asked);
+  if (share < earliest - slack || (share > latest + slack && rest == -2)) {
+    const std::string range =
+        free_lengths.empty()    ? "at " + Num(clock + fixed, 1) + " s (the speeds are fixed)"
+        : std::isfinite(latest) ? "between " + Num(clock + fixed + earliest, 1) + " s and " +
+                                      Num(clock + fixed + latest, 1) + " s"
+                                : "at " + Num(clock + fixed + earliest, 1) + " s at the earliest";
+    return Status::InvalidArgument(ch.name + ": waypoint " + std::to_string(last) + " asked at " +
+                                   Num(asked, 1) + " s; " + TypesOf(ch, first, last) +
+                                   " reaches it " + range);
+  }
+  share = std::max(share, earliest);
+  if (share > latest + slack) {
+    const double extra = share - latest;
+    pre_wait[rest + 1] += extra;
+    share = latest;
+    notes.push_back("waits " + Num(extra, 2) + " s more at " +
+                    (rest < 0 ? std::string("the start") : "waypoint " + std::to_string(rest)) +
+                    " to reach waypoint " + std::to_string(last) + " at " + Num(asked, 2) +
+                    " s (the slowest " + TypesOf(ch, first, last) + " would be early)");
+  }
+  const double v = free_lengths.empty()
+                       ? 0.0
+                       : SolveSharedSpeed(free_lengths, free_bounds, std::min(share, latest));
+  for (size_t s = first; s <= last; ++s) {
+    speed[s] = ch.path[s].speed ? *ch.path[s].speed : std::clamp(v, bounds[s].lo, bounds[s].hi);
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 Result<CharacterSchedule> ScheduleCharacter(const SceneCharacter& ch,
-                                            const std::vector<MotionRange>& ranges) {
+                                            const std::vector<MotionRange>& ranges,
+                                            const std::vector<bool>& may_wait) {
   const size_t n = ch.path.size();
   if (n == 0) return Status::InvalidArgument(ch.name + ": the path has no stretch");
   if (ranges.size() != n) {
@@ -200,109 +271,50 @@ Result<CharacterSchedule> ScheduleCharacter(const SceneCharacter& ch,
     }
     assumed[s] = st.speed.value_or(ranges[s].typical_speed);
   }
-  const Route route = MakeRoute(ch, out.points, ranges, assumed);
+  const Route route = MakeRoute(ch, out.points, ranges, assumed, may_wait);
   out.route = route.points;
   out.route_distance = route.distance;
   out.stretches.resize(n);
+  std::vector<double> lengths(n);
   for (size_t s = 0; s < n; ++s) {
     StretchSchedule& st = out.stretches[s];
-    st.length = route.point_at[s + 1] - route.point_at[s];
+    lengths[s] = st.length = route.point_at[s + 1] - route.point_at[s];
     st.corner_radius = route.radius[s + 1];
     st.cut = route.cut[s + 1];
-    st.stops = ch.path[s].wait > 0.0 || (s + 1 == n && ch.end == SceneCharacter::End::kStop);
   }
 
   // Spans: from a point whose leaving time is known to the next timed waypoint (or the end).
+  std::vector<double> speed = assumed, pre_wait(n, 0.0);
   double clock = t0;  // when the character leaves the span's first point
-  out.start_moving = t0;
   size_t first = 0;
   while (first < n) {
     size_t last = first;
     while (last < n && !ch.path[last].arrive_at) ++last;
-    const bool timed = last < n;
-    if (!timed) last = n - 1;
-    std::vector<double> speed(last - first + 1, 0.0);
-    if (timed) {
-      double fixed = 0.0, earliest = 0.0, latest = 0.0;
-      std::vector<double> free_lengths;
-      std::vector<SpeedBounds> free_bounds;
-      for (size_t s = first; s <= last; ++s) {
-        const double len = out.stretches[s].length;
-        if (s < last) fixed += ch.path[s].wait;
-        if (ch.path[s].speed) {
-          fixed += len / *ch.path[s].speed;
-        } else {
-          free_lengths.push_back(len);
-          free_bounds.push_back(bounds[s]);
-          earliest += len / bounds[s].hi;
-          latest += bounds[s].lo > 0.0 ? len / bounds[s].lo : kInf;
-        }
-      }
-      const double asked = *ch.path[last].arrive_at;
-      double share = asked - clock - fixed;  // the free stretches' time
-      // At rest where the span begins (the start, or a wait): it may wait longer there.
-      const bool rests = first == 0 ? !from_moving : ch.path[first - 1].wait > 0.0;
-      const double slack = kBoundSlack * std::max(1.0, asked);
-      if (share < earliest - slack || (share > latest + slack && !rests)) {
-        const std::string hi =
-            std::isfinite(latest) ? "between " + Num(clock + fixed + earliest, 1) + " s and " +
-                                        Num(clock + fixed + latest, 1) + " s"
-                                  : "at " + Num(clock + fixed + earliest, 1) + " s at the earliest";
-        return Status::InvalidArgument(
-            ch.name + ": waypoint " + std::to_string(last) + " asked at " + Num(asked, 1) + " s; " +
-            TypesOf(ch, first, last) + " reaches it " +
-            (free_lengths.empty() ? "at " + Num(clock + fixed, 1) + " s (the speeds are fixed)"
-                                  : hi));
-      }
-      share = std::max(share, earliest);
-      if (share > latest + slack) {  // waits where it stands, then goes at the slowest
-        const double extra = share - latest;
-        if (first == 0) {
-          out.start_moving += extra;
-        } else {
-          out.stretches[first - 1].leave += extra;
-        }
-        clock += extra;
-        share = latest;
-        out.adjustments.push_back(
-            "waits " + Num(extra, 2) + " s more at " +
-            (first == 0 ? std::string("the start") : "waypoint " + std::to_string(first - 1)) +
-            " to reach waypoint " + std::to_string(last) + " at " + Num(asked, 2) +
-            " s (the slowest " + TypesOf(ch, first, last) + " would be early)");
-      }
-      const double v = free_lengths.empty()
-                           ? 0.0
-                           : SolveSharedSpeed(free_lengths, free_bounds, std::min(share, latest));
-      for (size_t s = first; s <= last; ++s) {
-        speed[s - first] =
-            ch.path[s].speed ? *ch.path[s].speed : std::clamp(v, bounds[s].lo, bounds[s].hi);
-      }
-    } else {
-      for (size_t s = first; s <= last; ++s) speed[s - first] = assumed[s];
-    }
-    for (size_t s = first; s <= last; ++s) {
-      StretchSchedule& st = out.stretches[s];
-      st.speed = speed[s - first];
-      st.depart = clock;
-      st.arrive = clock + st.length / st.speed;
-      if (s == last && timed) st.arrive = *ch.path[s].arrive_at;  // exact, not summed
-      st.leave = st.arrive + ch.path[s].wait;
-      clock = st.leave;
-    }
+    if (last == n) break;  // the rest at the typical speeds (or `speed`)
+    MOTIONKB_RETURN_IF_ERROR(TimeSpan(ch, bounds, lengths, may_wait, from_moving, first, last,
+                                      clock, speed, pre_wait, out.adjustments));
+    clock = *ch.path[last].arrive_at + ch.path[last].wait;
     first = last + 1;
   }
-  // A wait added at a span's first point moves that point's leaving time; keep the stretches'
-  // departures equal to the previous leaving time.
-  out.stretches[0].depart = out.start_moving;
-  for (size_t s = 1; s < n; ++s) out.stretches[s].depart = out.stretches[s - 1].leave;
+  clock = t0;
   for (size_t s = 0; s < n; ++s) {
     StretchSchedule& st = out.stretches[s];
-    if (st.leave > st.arrive + 1e-12) st.stops = true;
+    clock += pre_wait[s];
+    if (s == 0) out.start_moving = clock;
+    if (s > 0) out.stretches[s - 1].leave = clock;
+    st.speed = speed[s];
+    st.depart = clock;
+    // A timed arrival is the asked time exactly, not a sum of rounded pieces.
+    st.arrive = ch.path[s].arrive_at ? *ch.path[s].arrive_at : clock + lengths[s] / speed[s];
+    st.leave = st.arrive + ch.path[s].wait;
+    clock = st.leave;
+  }
+  for (size_t s = 0; s < n; ++s) {
+    StretchSchedule& st = out.stretches[s];
+    st.stops = st.leave > st.arrive + 1e-12 || (s + 1 == n && ch.end == SceneCharacter::End::kStop);
   }
   return out;
 }
-
-}  // namespace
 
 Result<MotionRange> FindMotionRange(const ClipIndex& index, const std::string& motion,
                                     const std::vector<TagFilter>& tags) {
@@ -367,7 +379,7 @@ Result<std::vector<CharacterSchedule>> ScheduleScene(
   std::vector<CharacterSchedule> schedules;
   schedules.reserve(scene.characters.size());
   for (size_t c = 0; c < scene.characters.size(); ++c) {
-    auto one = ScheduleCharacter(scene.characters[c], ranges[c]);
+    auto one = ScheduleCharacter(scene.characters[c], ranges[c], {});
     if (!one.ok()) return one.status();
     schedules.push_back(std::move(one).value());
   }

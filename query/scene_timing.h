@@ -68,6 +68,14 @@ struct CharacterSchedule {
 Result<std::vector<CharacterSchedule>> ScheduleScene(
     const Scene& scene, const std::vector<std::vector<MotionRange>>& ranges);
 
+// One character's schedule, as ScheduleScene makes it. `may_wait[k]` (when given): the
+// character may also stop and wait at waypoint k to be on time (where the sync lets it yield;
+// otherwise it waits only where it is at rest anyway: the start, unless it starts from a moving
+// state, and points with a `wait`). A point where it may wait is not rounded.
+Result<CharacterSchedule> ScheduleCharacter(const SceneCharacter& character,
+                                            const std::vector<MotionRange>& ranges,
+                                            const std::vector<bool>& may_wait);
+
 // The synchronization controller: applies scene.sync and resolves conflicts (no two pelvises
 // closer than 0.5 m unless a meet asks it; the lower priority yields by slowing, waiting or
 // stepping aside by at most 0.5 m; the higher keeps its timing within 0.1 s). Changes
