@@ -386,18 +386,21 @@ Result<std::vector<CharacterSchedule>> ScheduleScene(
   return schedules;
 }
 
-glm::dvec2 ScheduledPosition(const CharacterSchedule& schedule, double t) {
-  if (schedule.route.empty()) return schedule.points.empty() ? glm::dvec2(0.0) : schedule.points[0];
+double ScheduledDistance(const CharacterSchedule& schedule, double t) {
   double along = 0.0, begin = 0.0;
   for (const StretchSchedule& st : schedule.stretches) {
     if (t < st.depart) break;
     if (t < st.arrive && st.arrive > st.depart) {
-      along = begin + st.length * (t - st.depart) / (st.arrive - st.depart);
-      break;
+      return begin + st.length * (t - st.depart) / (st.arrive - st.depart);
     }
     begin += st.length;
     along = begin;
   }
+  return along;
+}
+
+glm::dvec2 RoutePoint(const CharacterSchedule& schedule, double along) {
+  if (schedule.route.empty()) return schedule.points.empty() ? glm::dvec2(0.0) : schedule.points[0];
   const std::vector<double>& d = schedule.route_distance;
   if (along <= 0.0) return schedule.route.front();
   if (along >= d.back()) return schedule.route.back();
@@ -405,6 +408,10 @@ glm::dvec2 ScheduledPosition(const CharacterSchedule& schedule, double t) {
   const size_t lo = hi - 1;
   const double f = (along - d[lo]) / (d[hi] - d[lo]);
   return schedule.route[lo] + f * (schedule.route[hi] - schedule.route[lo]);
+}
+
+glm::dvec2 ScheduledPosition(const CharacterSchedule& schedule, double t) {
+  return RoutePoint(schedule, ScheduledDistance(schedule, t));
 }
 
 }  // namespace motionkb

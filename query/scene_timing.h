@@ -86,5 +86,8 @@ Status SynchronizeSchedules(const Scene& scene, const std::vector<std::vector<Mo
 // Where a schedule puts the character at scene time t (on its polyline; before start_moving at
 // the start, after the end at the end), for conflict search and tests.
 glm::dvec2 ScheduledPosition(const CharacterSchedule& schedule, double t);
+// The same as a distance along schedule.route, and the route's point at such a distance.
+double ScheduledDistance(const CharacterSchedule& schedule, double t);
+glm::dvec2 RoutePoint(const CharacterSchedule& schedule, double along);
 
 }  // namespace motionkb

@@ -1,0 +1,484 @@
+// The synchronization controller (query/scene_timing.h; docs/scene.md, "How conflicts are
+// solved"). The constraints are applied as edits to a working copy of the scene (a start time,
+// an arrival time, a point where a character may wait, a meeting's end points), each edited
+// character rescheduled with ScheduleCharacter; collisions are then found by sampling the
+// schedules at the scene's fps and solved by delaying the lower priority (slower within its
+// range, then waiting before the conflict) or, when no delay helps, by a step aside of its route.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <tuple>
+#include <variant>
+#include <vector>
+
+#include "query/scene_timing.h"
+
+namespace motionkb {
+namespace {
+
+constexpr double kClearance = 0.5;   // m between pelvises
+constexpr double kMaxAside = 0.5;    // m, the largest step aside
+constexpr double kDelayStep = 0.1;   // s, the delays tried
+constexpr double kMaxDelay = 10.0;   // s, the longest delay tried before stepping aside
+constexpr double kAsideHold = 0.75;  // m either side of the conflict at the full offset
+constexpr double kAsideRamp = 1.0;   // m over which the offset comes and goes
+constexpr int kMaxSyncPasses = 32;   // constraint passes before "does not settle"
+
+std::string Num(double value, int digits) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.*f", digits, value);
+  return text;
+}
+
+struct StepAside {
+  double along = 0.0;   // m along the route at the conflict
+  double offset = 0.0;  // m, + to the character's left
+};
+
+class Controller {
+ public:
+  Controller(const Scene& scene, const std::vector<std::vector<MotionRange>>& ranges,
+             std::vector<CharacterSchedule>* schedules)
+      : scene_(scene), ranges_(ranges), schedules_(*schedules), work_(scene.characters) {
+    for (size_t c = 0; c < work_.size(); ++c) {
+      index_[work_[c].name] = static_cast<int>(c);
+      may_wait_.emplace_back(work_[c].path.size(), false);
+      asides_.emplace_back();
+      notes_.emplace_back(schedules_[c].adjustments);
+    }
+  }
+
+  Status Run() {
+    MOTIONKB_RETURN_IF_ERROR(ApplyMeets());
+    MOTIONKB_RETURN_IF_ERROR(ApplyTimingConstraints());
+    MOTIONKB_RETURN_IF_ERROR(SolveConflicts());
+    for (size_t c = 0; c < schedules_.size(); ++c) schedules_[c].adjustments = notes_[c];
+    return Status::Ok();
+  }
+
+ private:
+  Result<int> Find(const std::string& name, const std::string& where) const {
+    auto it = index_.find(name);
+    if (it == index_.end()) return Status::InvalidArgument(where + ": no character '" + name + "'");
+    return it->second;
+  }
+  Status CheckWaypoint(int c, int w, const std::string& where) const {
+    if (w < 0 || static_cast<size_t>(w) >= work_[c].path.size()) {
+      return Status::InvalidArgument(where + ": " + work_[c].name + " has no waypoint " +
+                                     std::to_string(w));
+    }
+    return Status::Ok();
+  }
+
+  // Schedules character c again from its edited scene, keeping its steps aside.
+  Status Reschedule(int c, const std::string& why) {
+    auto one = ScheduleCharacter(work_[c], ranges_[c], may_wait_[c]);
+    if (!one.ok()) return Status(one.status().code(), why + ": " + one.status().message());
+    const std::optional<double> face = schedules_[c].end_face;
+    schedules_[c] = std::move(one).value();
+    schedules_[c].end_face = face;
+    for (const StepAside& a : asides_[c]) Displace(schedules_[c], a);
+    return Status::Ok();
+  }
+
+  // meet: both end `distance` apart around `at`, facing each other along the line of their
+  // approach (from the point before each one's last), at rest, arriving together.
+  Status ApplyMeets() {
+    for (size_t k = 0; k < scene_.sync.size(); ++k) {
+      const auto* meet = std::get_if<Meet>(&scene_.sync[k]);
+      if (meet == nullptr) continue;
+      const std::string where = "sync[" + std::to_string(k) + "].meet";
+      auto a = Find(meet->characters[0], where);
+      if (!a.ok()) return a.status();
+      auto b = Find(meet->characters[1], where);
+      if (!b.ok()) return b.status();
+      if (*a == *b) return Status::InvalidArgument(where + ": a character cannot meet itself");
+      const CharacterSchedule& sa = schedules_[*a];
+      const CharacterSchedule& sb = schedules_[*b];
+      glm::dvec2 axis = sb.points[sb.points.size() - 2] - sa.points[sa.points.size() - 2];
+      if (glm::length(axis) < 1e-9) axis = sb.points.back() - sa.points.back();
+      if (glm::length(axis) < 1e-9) axis = {0.0, 1.0};
+      axis = glm::normalize(axis);
+      const glm::dvec2 end_a = meet->at - 0.5 * meet->distance * axis;
+      const glm::dvec2 end_b = meet->at + 0.5 * meet->distance * axis;
+      for (const auto& [c, end, facing] :
+           {std::tuple{*a, end_a, axis}, std::tuple{*b, end_b, -axis}}) {
+        SceneCharacter& ch = work_[c];
+        const glm::dvec2 from =
+            ch.path.size() > 1 ? ch.path[ch.path.size() - 2].to : schedules_[c].points.front();
+        if (glm::length(end - from) < 1e-3) {
+          return Status::InvalidArgument(where + ": " + ch.name +
+                                         "'s last stretch would have no length");
+        }
+        ch.path.back().to = end;
+        ch.end = SceneCharacter::End::kStop;
+        schedules_[c].end_face = std::atan2(facing.x, facing.y);
+        notes_[c].push_back("meet: ends at (" + Num(end.x, 2) + ", " + Num(end.y, 2) + ") facing " +
+                            work_[c == *a ? *b : *a].name);
+        MOTIONKB_RETURN_IF_ERROR(Reschedule(c, where));
+      }
+      meet_pairs_.push_back({*a, *b});
+      ArriveTogether together;
+      together.waypoints = {{meet->characters[0], static_cast<int>(work_[*a].path.size()) - 1},
+                            {meet->characters[1], static_cast<int>(work_[*b].path.size()) - 1}};
+      implied_.push_back({where, together});
+    }
+    return Status::Ok();
+  }
+
+  // start_after and arrive_together (and the meetings' arrivals) until nothing changes: each
+  // only ever moves times later, so this settles unless the constraints chase each other.
+  Status ApplyTimingConstraints() {
+    for (int pass = 0; pass < kMaxSyncPasses; ++pass) {
+      bool changed = false;
+      for (size_t k = 0; k < scene_.sync.size(); ++k) {
+        const std::string where = "sync[" + std::to_string(k) + "]";
+        if (const auto* after = std::get_if<StartAfter>(&scene_.sync[k])) {
+          MOTIONKB_RETURN_IF_ERROR(ApplyStartAfter(*after, where + ".start_after", &changed));
+        } else if (const auto* together = std::get_if<ArriveTogether>(&scene_.sync[k])) {
+          MOTIONKB_RETURN_IF_ERROR(
+              ApplyArriveTogether(*together, where + ".arrive_together", &changed));
+        }
+      }
+      for (const auto& [where, together] : implied_) {
+        MOTIONKB_RETURN_IF_ERROR(ApplyArriveTogether(together, where, &changed));
+      }
+      if (!changed) return Status::Ok();
+    }
+    return Status::InvalidArgument("sync: the constraints do not settle (they delay each other)");
+  }
+
+  Status ApplyStartAfter(const StartAfter& after, const std::string& where, bool* changed) {
+    auto b = Find(after.character, where);
+    if (!b.ok()) return b.status();
+    auto a = Find(after.after.character, where);
+    if (!a.ok()) return a.status();
+    MOTIONKB_RETURN_IF_ERROR(CheckWaypoint(*a, after.after.waypoint, where));
+    if (*a == *b) return Status::InvalidArgument(where + ": a character cannot wait for itself");
+    const double t = schedules_[*a].stretches[after.after.waypoint].arrive;
+    if (std::abs(schedules_[*b].start_moving - t) <= 1e-9) return Status::Ok();
+    SceneCharacter& ch = work_[*b];
+    if (ch.from_state) {
+      if (glm::length(ch.from_state->velocity) > 0.05) {
+        return Status::InvalidArgument(where + ": " + ch.name +
+                                       " starts from a moving state and cannot wait for " +
+                                       work_[*a].name);
+      }
+      ch.from_state->time = t;
+    }
+    ch.start_time = t;
+    MOTIONKB_RETURN_IF_ERROR(Reschedule(*b, where));
+    if (std::abs(schedules_[*b].start_moving - t) > 1e-9) {
+      return Status::InvalidArgument(where + ": " + ch.name + " cannot start at " + Num(t, 2) +
+                                     " s, when " + work_[*a].name + " reaches waypoint " +
+                                     std::to_string(after.after.waypoint));
+    }
+    notes_[*b].push_back("start_after: starts moving at " + Num(t, 2) + " s, when " +
+                         work_[*a].name + " reaches waypoint " +
+                         std::to_string(after.after.waypoint));
+    *changed = true;
+    return Status::Ok();
+  }
+
+  // The latest arrival sets the time; each earlier one is asked to arrive then (slower within
+  // its range, or waiting at the point before). An arrival the scene itself asks is not moved.
+  Status ApplyArriveTogether(const ArriveTogether& together, const std::string& where,
+                             bool* changed) {
+    std::vector<std::pair<int, int>> refs;
+    double latest = -INFINITY;
+    for (const WaypointRef& ref : together.waypoints) {
+      auto c = Find(ref.character, where);
+      if (!c.ok()) return c.status();
+      MOTIONKB_RETURN_IF_ERROR(CheckWaypoint(*c, ref.waypoint, where));
+      refs.emplace_back(*c, ref.waypoint);
+      latest = std::max(latest, schedules_[*c].stretches[ref.waypoint].arrive);
+    }
+    for (const auto& [c, w] : refs) {
+      const double t = schedules_[c].stretches[w].arrive;
+      if (t >= latest - 1e-9) continue;
+      const SceneStretch& asked = scene_.characters[c].path[w];
+      if (asked.arrive_at) {
+        return Status::InvalidArgument(where + ": " + work_[c].name + "'s waypoint " +
+                                       std::to_string(w) + " is asked at " +
+                                       Num(*asked.arrive_at, 2) + " s but the others arrive at " +
+                                       Num(latest, 2) + " s at the earliest");
+      }
+      work_[c].path[w].arrive_at = latest;
+      if (w > 0) may_wait_[c][w - 1] = true;
+      MOTIONKB_RETURN_IF_ERROR(Reschedule(c, where));
+      notes_[c].push_back("arrive_together: reaches waypoint " + std::to_string(w) + " at " +
+                          Num(latest, 2) + " s (was " + Num(t, 2) + " s)");
+      *changed = true;
+    }
+    return Status::Ok();
+  }
+
+  bool MeetPair(int a, int b) const {
+    for (const auto& [x, y] : meet_pairs_) {
+      if ((x == a && y == b) || (x == b && y == a)) return true;
+    }
+    return false;
+  }
+  // A meeting pair may come close on their last stretches.
+  bool Exempt(int a, int b, double t) const {
+    if (!MeetPair(a, b)) return false;
+    return t >=
+           std::min(schedules_[a].stretches.back().depart, schedules_[b].stretches.back().depart);
+  }
+
+  double EndTime(const CharacterSchedule& s) const { return s.stretches.back().leave; }
+
+  // Positions of character c at every frame from 0 to a second after its end (it stands at its
+  // last point from then on: At() holds the last sample).
+  void Sample(int c, std::vector<glm::dvec2>& out) const {
+    const int frames = static_cast<int>(std::ceil((EndTime(schedules_[c]) + 1.0) * scene_.fps)) + 1;
+    out.resize(std::max(frames, 1));
+    for (int f = 0; f < frames; ++f) out[f] = ScheduledPosition(schedules_[c], f / scene_.fps);
+  }
+  static glm::dvec2 At(const std::vector<glm::dvec2>& p, int f) {
+    return p[std::min<size_t>(f, p.size() - 1)];
+  }
+
+  struct Conflict {
+    int a = -1, b = -1, frame = -1;
+    double distance = 0.0;
+  };
+  // The first conflict in time; ties in scene order of the pair.
+  Conflict FirstConflict() const {
+    const int n = static_cast<int>(positions_.size());
+    size_t frames = 0;
+    for (const auto& p : positions_) frames = std::max(frames, p.size());
+    for (int f = 0; f < static_cast<int>(frames); ++f) {
+      for (int a = 0; a < n; ++a) {
+        for (int b = a + 1; b < n; ++b) {
+          const double d = glm::length(At(positions_[a], f) - At(positions_[b], f));
+          if (d < kClearance && !Exempt(a, b, f / scene_.fps)) return {a, b, f, d};
+        }
+      }
+    }
+    return {};
+  }
+  bool Clear(int a, int b, const std::vector<glm::dvec2>& pa,
+             const std::vector<glm::dvec2>& pb) const {
+    const int frames = static_cast<int>(std::max(pa.size(), pb.size()));
+    for (int f = 0; f < frames; ++f) {
+      if (glm::length(At(pa, f) - At(pb, f)) < kClearance && !Exempt(a, b, f / scene_.fps)) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  // The stretch character c walks at time t, or -1 when it stands (before its start, waiting,
+  // after its end).
+  int MovingStretch(int c, double t) const {
+    const auto& st = schedules_[c].stretches;
+    for (size_t s = 0; s < st.size(); ++s) {
+      if (t >= st[s].depart && t < st[s].arrive) return static_cast<int>(s);
+    }
+    return -1;
+  }
+
+  Status SolveConflicts() {
+    const int n = static_cast<int>(schedules_.size());
+    positions_.resize(n);
+    for (int c = 0; c < n; ++c) Sample(c, positions_[c]);
+    const int max_rounds = 10 * n + 10;
+    for (int round = 0; round < max_rounds; ++round) {
+      const Conflict conflict = FirstConflict();
+      if (conflict.a < 0) return Status::Ok();
+      const SceneCharacter& ca = scene_.characters[conflict.a];
+      const SceneCharacter& cb = scene_.characters[conflict.b];
+      // The lower priority yields; of equals, the later in the scene.
+      const bool b_yields = cb.priority <= ca.priority;
+      const int high = b_yields ? conflict.a : conflict.b;
+      const int low = b_yields ? conflict.b : conflict.a;
+      const double t = conflict.frame / scene_.fps;
+      if (Delay(high, low, t) || Aside(high, low, t)) continue;
+      return Status::InvalidArgument(
+          "sync: " + work_[low].name + " cannot yield to " + work_[high].name + ": " +
+          Num(conflict.distance, 2) + " m apart at " + Num(t, 2) + " s (no delay up to " +
+          Num(kMaxDelay, 0) + " s or step aside up to " + Num(kMaxAside, 1) + " m keeps them " +
+          Num(kClearance, 1) + " m apart)");
+    }
+    const Conflict left = FirstConflict();
+    return Status::InvalidArgument("sync: the conflicts do not settle; " + work_[left.a].name +
+                                   " and " + work_[left.b].name + " are " + Num(left.distance, 2) +
+                                   " m apart at " + Num(left.frame / scene_.fps, 2) + " s");
+  }
+
+  // Delays `low` on the stretch it walks at t: it arrives at that stretch's end later (slower
+  // within its range over the span, then waiting at the point before); the shortest delay
+  // that keeps it clear of `high` wins.
+  bool Delay(int high, int low, double t) {
+    const int s = MovingStretch(low, t);
+    if (s < 0) return false;
+    const SceneCharacter saved = work_[low];
+    const std::vector<bool> saved_wait = may_wait_[low];
+    const CharacterSchedule saved_schedule = schedules_[low];
+    const double arrive = schedules_[low].stretches[s].arrive;
+    std::vector<glm::dvec2> trial;
+    for (int k = 1; k * kDelayStep <= kMaxDelay + 1e-9; ++k) {
+      const double delay = k * kDelayStep;
+      work_[low].path[s].arrive_at = arrive + delay;
+      if (s > 0) may_wait_[low][s - 1] = true;
+      if (!Reschedule(low, "").ok()) break;  // later times cannot take it: longer cannot either
+      Sample(low, trial);
+      if (Clear(high, low, positions_[high], trial)) {
+        notes_[low].push_back("yields to " + work_[high].name + " at " + Num(t, 2) +
+                              " s: reaches waypoint " + std::to_string(s) + " " + Num(delay, 1) +
+                              " s later");
+        positions_[low] = std::move(trial);
+        PropagateStartAfter(low);
+        return true;
+      }
+    }
+    work_[low] = saved;
+    may_wait_[low] = saved_wait;
+    schedules_[low] = saved_schedule;
+    return false;
+  }
+
+  // Characters that start after `c` reaches a waypoint follow its new times.
+  void PropagateStartAfter(int c) {
+    bool changed = false;
+    for (size_t k = 0; k < scene_.sync.size(); ++k) {
+      const auto* after = std::get_if<StartAfter>(&scene_.sync[k]);
+      if (after == nullptr || after->after.character != work_[c].name) continue;
+      auto b = Find(after->character, "");
+      if (b.ok() &&
+          ApplyStartAfter(*after, "sync[" + std::to_string(k) + "].start_after", &changed).ok()) {
+        Sample(*b, positions_[*b]);
+      }
+    }
+  }
+
+  // Steps `low` aside (away from `high`) around where it is at t, by the smallest of a few
+  // offsets up to 0.5 m that keeps the two clear; its times stay.
+  bool Aside(int high, int low, double t) {
+    CharacterSchedule& s = schedules_[low];
+    const double along = ScheduledDistance(s, t);
+    const glm::dvec2 here = RoutePoint(s, along);
+    glm::dvec2 dir = RoutePoint(s, along + 0.05) - RoutePoint(s, along - 0.05);
+    const int frame = static_cast<int>(std::lround(t * scene_.fps));
+    const glm::dvec2 other = At(positions_[high], frame);
+    if (glm::length(dir) < 1e-9) dir = other - here;  // standing: step across the other's way
+    if (glm::length(dir) < 1e-9) dir = {0.0, 1.0};
+    dir = glm::normalize(dir);
+    const glm::dvec2 left(dir.y, -dir.x);  // heading atan2(x, z): facing +z, the left is +x
+    const double side = glm::dot(left, other - here) > 1e-6 ? -1.0 : 1.0;
+    const CharacterSchedule saved = s;
+    std::vector<glm::dvec2> trial;
+    for (const double amount : {0.25, 0.375, kMaxAside}) {
+      const StepAside aside{along, side * amount};
+      Displace(s, aside);
+      Sample(low, trial);
+      if (Clear(high, low, positions_[high], trial)) {
+        asides_[low].push_back(aside);
+        positions_[low] = std::move(trial);
+        notes_[low].push_back("yields to " + work_[high].name + " at " + Num(t, 2) + " s: steps " +
+                              Num(amount, 2) + " m to the " + (side > 0 ? "left" : "right"));
+        return true;
+      }
+      s = saved;
+    }
+    return false;
+  }
+
+  // Offsets the route sideways around `aside.along`: fully within kAsideHold, easing in and out
+  // over kAsideRamp (smoothstep); the route is resampled every 0.1 m there. The stretches keep
+  // their times; their lengths (and so speeds) follow the longer path.
+  static void Displace(CharacterSchedule& s, const StepAside& aside) {
+    std::vector<double> ends;  // old distances of the stretch ends
+    double sum = 0.0;
+    for (const StretchSchedule& st : s.stretches) ends.push_back(sum += st.length);
+    const double reach = kAsideHold + kAsideRamp;
+    std::vector<double> along;  // old distances of the new samples
+    for (size_t i = 0; i < s.route.size(); ++i) {
+      along.push_back(s.route_distance[i]);
+      if (i + 1 < s.route.size()) {
+        const double lo = std::max(s.route_distance[i], aside.along - reach);
+        const double hi = std::min(s.route_distance[i + 1], aside.along + reach);
+        for (double a = std::ceil(lo / 0.1) * 0.1; a < hi; a += 0.1) {
+          if (a > s.route_distance[i] + 1e-6 && a < s.route_distance[i + 1] - 1e-6) {
+            along.push_back(a);
+          }
+        }
+      }
+    }
+    for (double e : ends) along.push_back(e);
+    std::sort(along.begin(), along.end());
+    along.erase(std::unique(along.begin(), along.end(),
+                            [](double x, double y) { return std::abs(x - y) < 1e-9; }),
+                along.end());
+    std::vector<glm::dvec2> route;
+    for (double a : along) {
+      const double off = std::abs(a - aside.along);
+      double w = 0.0;
+      if (off <= kAsideHold) {
+        w = 1.0;
+      } else if (off < reach) {
+        const double x = 1.0 - (off - kAsideHold) / kAsideRamp;
+        w = x * x * (3.0 - 2.0 * x);
+      }
+      glm::dvec2 p = RoutePoint(s, a);
+      if (w > 0.0) {
+        glm::dvec2 dir = RoutePoint(s, a + 0.05) - RoutePoint(s, a - 0.05);
+        if (glm::length(dir) > 1e-9) {
+          dir = glm::normalize(dir);
+          p += w * aside.offset * glm::dvec2(dir.y, -dir.x);
+        }
+      }
+      route.push_back(p);
+    }
+    std::vector<double> distance(route.size(), 0.0);
+    for (size_t i = 1; i < route.size(); ++i) {
+      distance[i] = distance[i - 1] + glm::length(route[i] - route[i - 1]);
+    }
+    double begin = 0.0;
+    for (size_t k = 0; k < s.stretches.size(); ++k) {
+      const size_t i = std::lower_bound(along.begin(), along.end(), ends[k] - 1e-9) - along.begin();
+      const double end = distance[std::min(i, distance.size() - 1)];
+      StretchSchedule& st = s.stretches[k];
+      st.length = end - begin;
+      if (st.arrive > st.depart) st.speed = st.length / (st.arrive - st.depart);
+      begin = end;
+    }
+    s.route = std::move(route);
+    s.route_distance = std::move(distance);
+  }
+
+  const Scene& scene_;
+  const std::vector<std::vector<MotionRange>>& ranges_;
+  std::vector<CharacterSchedule>& schedules_;
+  std::vector<SceneCharacter> work_;  // the scene with the sync's edits
+  std::map<std::string, int> index_;
+  std::vector<std::vector<bool>> may_wait_;
+  std::vector<std::vector<StepAside>> asides_;
+  std::vector<std::vector<std::string>> notes_;
+  std::vector<std::pair<int, int>> meet_pairs_;
+  std::vector<std::pair<std::string, ArriveTogether>> implied_;  // a meeting's arrivals
+  std::vector<std::vector<glm::dvec2>> positions_;               // per character, per frame
+};
+
+}  // namespace
+
+Status SynchronizeSchedules(const Scene& scene, const std::vector<std::vector<MotionRange>>& ranges,
+                            std::vector<CharacterSchedule>* schedules) {
+  if (schedules == nullptr || schedules->size() != scene.characters.size() ||
+      ranges.size() != scene.characters.size()) {
+    return Status::InvalidArgument("sync: one schedule and one range list per character");
+  }
+  if (!(scene.fps > 0.0) || !std::isfinite(scene.fps)) {
+    return Status::InvalidArgument("fps must be positive");
+  }
+  std::vector<CharacterSchedule> work = *schedules;
+  Controller controller(scene, ranges, &work);
+  MOTIONKB_RETURN_IF_ERROR(controller.Run());
+  *schedules = std::move(work);
+  return Status::Ok();
+}
+
+}  // namespace motionkb
