@@ -6,6 +6,7 @@ add_library(motionkb_query
   motion_quality.cpp
   phase.cpp
   retime.cpp
+  scene_measures.cpp
   scene_sync.cpp
   scene_timing.cpp
   search.cpp

@@ -118,6 +118,7 @@ motionkb_test(query_tests
   unit/query/locomotion_blend_test.cpp
   unit/query/phase_test.cpp
   unit/query/pose_test.cpp
+  unit/query/scene_measures_test.cpp
   unit/query/scene_sync_test.cpp
   unit/query/scene_timing_test.cpp
   unit/query/search_test.cpp
