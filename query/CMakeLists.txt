@@ -7,6 +7,9 @@ add_library(motionkb_query
   phase.cpp
   retime.cpp
   scene.cpp
+  scene_measures.cpp
+  scene_sync.cpp
+  scene_timing.cpp
   search.cpp
   start_stop.cpp
   step_control.cpp
