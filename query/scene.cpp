@@ -7,6 +7,7 @@
 #include <string>
 
 #include "base/json_document.h"
+#include "motion/names.h"
 
 namespace motionkb {
 namespace {
@@ -187,6 +188,12 @@ Status Scene::Validate() const {
   for (size_t c = 0; c < characters.size(); ++c) {
     const std::string& name = characters[c].name;
     if (name.empty()) return Bad(CharacterField(c) + ".name", "a character needs a name");
+    // A character's result becomes a clip of that name and a file of that stem.
+    Status named = CheckClipName(name);
+    if (!named.ok()) {
+      return Bad(CharacterField(c) + ".name",
+                 named.message() + " (a character's name names its clip and its file)");
+    }
     const auto [it, added] = names.emplace(name, c);
     if (!added) {
       return Bad(CharacterField(c) + ".name",

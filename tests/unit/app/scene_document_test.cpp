@@ -223,6 +223,9 @@ TEST(SceneDocumentTest, WhatTheSceneItselfRefuses) {
       "duplicate names", [](json& d) { d["characters"][1]["name"] = "A"; },
       "characters[1].name: 'A' is already the name of characters[0]", "characters[1].name");
   add(
+      "a name that cannot name a file", [](json& d) { d["characters"][1]["name"] = "B/C"; },
+      "(a character's name names its clip and its file)", "characters[1].name");
+  add(
       "zero-length stretch",
       [](json& d) {
         d["characters"][0]["path"][1]["to"] = {1, 4};
