@@ -10,6 +10,8 @@ add_library(motionkb_app
   library_import.cpp
   make_transition.cpp
   measure_quality.cpp
+  plan_output.cpp
+  plan_views.cpp
   retime_clip.cpp
   scene_document.cpp
   sample_clip.cpp

@@ -137,6 +137,7 @@ motionkb_test(app_tests
   unit/app/gltf_analysis_test.cpp
   unit/app/gltf_reader_test.cpp
   unit/app/library_import_test.cpp
+  unit/app/plan_output_test.cpp
   unit/app/scene_document_test.cpp
   unit/app/synthesis_test.cpp
   unit/app/synthesis_variants_test.cpp
