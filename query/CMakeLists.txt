@@ -4,6 +4,8 @@ add_library(motionkb_query
   foot_planting.cpp
   locomotion_blend.cpp
   motion_quality.cpp
+  path_curve.cpp
+  path_motion.cpp
   phase.cpp
   retime.cpp
   scene_timing.cpp

@@ -215,6 +215,7 @@ motionkb_test(variants_tests
   integration/clip_variants_test.cpp
   integration/compat_test.cpp
   integration/motion_carrier_test.cpp
+  integration/plan_bake_test.cpp
   integration/step_control_variants_test.cpp
 )
 target_link_libraries(variants_tests PRIVATE motionkb_test_variants motionkb_api)

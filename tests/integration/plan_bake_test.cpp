@@ -1,0 +1,416 @@
+// Baking a scene character's schedule into frames (query/path_motion.h, docs/scene.md "How a
+// plan is baked"), judged from the written frames only, as an outside viewer would: the
+// pelvis's floor position is the character's position. On the sample library (data/) and on
+// a few Bandai takes (skipped when ../shared/mocap is absent): a straight walk stopping on its
+// point, an L path followed within the deviation bounds, walk -> run -> walk with a timed
+// waypoint, foot skate per contact within the worst source contact + 1 cm, no pelvis jump, and
+// the same bytes when baked twice.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "app/library_import.h"
+#include "db/clip_index.h"
+#include "db/library.h"
+#include "motion/clip_analysis.h"
+#include "motion/forward_kinematics.h"
+#include "query/motion_quality.h"
+#include "query/path_motion.h"
+#include "query/scene_timing.h"
+#include "tests/support/test_support.h"
+
+namespace motionkb {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct TestLibrary {
+  std::unique_ptr<testing::TempDir> temp;
+  std::unique_ptr<Library> library;
+  std::unique_ptr<ClipIndex> index;
+};
+
+// A library of `files`, imported as `./run demo` does.
+std::unique_ptr<TestLibrary> Import(const std::vector<std::string>& files, const std::string& group,
+                                    const std::string& pattern) {
+  auto out = std::make_unique<TestLibrary>();
+  out->temp = std::make_unique<testing::TempDir>();
+  auto library = Library::Open(out->temp->File("plan.mkb"));
+  EXPECT_TRUE(library.ok());
+  if (!library.ok()) return nullptr;
+  ImportOptions options;
+  options.group = group;
+  if (!pattern.empty()) options.name_pattern = *NamePattern::Parse(pattern);
+  const ImportReport report = ImportMotionFiles(**library, files, options);
+  EXPECT_EQ(report.clips, static_cast<int>(files.size()));
+  out->library = std::move(library).value();
+  auto index = ClipIndex::Load(*out->library);
+  EXPECT_TRUE(index.ok());
+  out->index = std::make_unique<ClipIndex>(std::move(index).value());
+  return out;
+}
+
+SceneStretch Stretch(double x, double z, const std::string& motion) {
+  SceneStretch s;
+  s.to = {x, z};
+  s.motion = motion;
+  return s;
+}
+
+// The schedule as the timing half makes it (no synchronization: one character).
+Result<CharacterSchedule> Schedule(const TestLibrary& lib, const SceneCharacter& ch) {
+  Scene scene;
+  scene.characters = {ch};
+  std::vector<std::vector<MotionRange>> ranges(1);
+  for (const SceneStretch& s : ch.path) {
+    auto range = FindMotionRange(*lib.index, s.motion, ch.tags);
+    if (!range.ok()) return range.status();
+    ranges[0].push_back(*range);
+  }
+  auto schedules = ScheduleScene(scene, ranges);
+  if (!schedules.ok()) return schedules.status();
+  return std::move(schedules->front());
+}
+
+struct Baked {
+  CharacterSchedule schedule;
+  CharacterBake bake;
+  std::vector<glm::dvec2> pelvis;  // per frame, floor (x, z)
+  SkateReport skate;
+};
+
+Result<Baked> Bake(const TestLibrary& lib, const SceneCharacter& ch, double fps = 30.0) {
+  Baked out;
+  auto schedule = Schedule(lib, ch);
+  if (!schedule.ok()) return schedule.status();
+  out.schedule = std::move(schedule).value();
+  PathBakeJob job;
+  job.character = &ch;
+  job.schedule = &out.schedule;
+  job.library = lib.library.get();
+  job.index = lib.index.get();
+  job.fps = fps;
+  job.output = &out.bake;
+  MOTIONKB_RETURN_IF_ERROR(job.Run());
+  const Skeleton& sk = out.bake.skeleton;
+  const Clip& clip = out.bake.clip;
+  MOTIONKB_RETURN_IF_ERROR(clip.Validate(sk));
+  auto feet = lib.library->FeetOf(sk);
+  if (!feet.ok()) return feet.status();
+  std::vector<JointTransform> world(static_cast<size_t>(clip.frame_count()) * sk.joint_count());
+  MOTIONKB_RETURN_IF_ERROR(ComputeWorldPoses(sk, clip, world));
+  for (int f = 0; f < clip.frame_count(); ++f) {
+    const glm::vec3 p = world[static_cast<size_t>(f) * sk.joint_count() + feet->pelvis].position;
+    out.pelvis.emplace_back(p.x, p.z);
+  }
+  ClipAnalysis analysis;
+  MOTIONKB_RETURN_IF_ERROR(AnalyzeClip(sk, clip, *feet, {}, &analysis));
+  auto skate = MeasureFootSkate(sk, clip, *feet, analysis);
+  if (!skate.ok()) return skate.status();
+  out.skate = std::move(skate).value();
+  return out;
+}
+
+double DistanceToSegment(glm::dvec2 p, glm::dvec2 a, glm::dvec2 b) {
+  const glm::dvec2 d = b - a;
+  const double u = std::clamp(glm::dot(p - a, d) / glm::dot(d, d), 0.0, 1.0);
+  return glm::length(p - (a + u * d));
+}
+
+double DistanceToPolyline(glm::dvec2 p, const std::vector<glm::dvec2>& points) {
+  double best = 1e300;
+  for (size_t i = 0; i + 1 < points.size(); ++i) {
+    best = std::min(best, DistanceToSegment(p, points[i], points[i + 1]));
+  }
+  return best;
+}
+
+// The issue's deviation: the pelvis smoothed over 1 s (a centred mean) against the polyline, on
+// samples more than 1 m from the (sharp) interior corners and 0.7 m from the ends.
+void Deviation(const Baked& b, const std::vector<glm::dvec2>& points, double fps, double* mean,
+               double* max) {
+  const int n = static_cast<int>(b.pelvis.size()), half = static_cast<int>(std::lround(fps / 2));
+  double sum = 0.0;
+  int counted = 0;
+  *max = 0.0;
+  for (int f = 0; f < n; ++f) {
+    glm::dvec2 s(0.0);
+    int k = 0;
+    for (int g = std::max(0, f - half); g <= std::min(n - 1, f + half); ++g, ++k) s += b.pelvis[g];
+    s /= k;
+    bool near = glm::length(s - points.front()) < 0.7 || glm::length(s - points.back()) < 0.7;
+    for (size_t i = 1; i + 1 < points.size(); ++i) near = near || glm::length(s - points[i]) < 1.0;
+    if (near) continue;
+    const double d = DistanceToPolyline(s, points);
+    sum += d;
+    *max = std::max(*max, d);
+    ++counted;
+  }
+  *mean = counted > 0 ? sum / counted : 0.0;
+  std::printf("  deviation: mean %.3f max %.3f m over %d samples\n", *mean, *max, counted);
+  EXPECT_GT(counted, fps) << "too few samples for the deviation";
+}
+
+// At rest over the last 0.5 s (< 0.1 m/s) within 0.1 m of the end point.
+void ExpectStoppedOn(const Baked& b, glm::dvec2 end, double fps) {
+  const int n = static_cast<int>(b.pelvis.size()), window = static_cast<int>(std::lround(fps / 2));
+  ASSERT_GT(n, window);
+  const double speed = glm::length(b.pelvis[n - 1] - b.pelvis[n - 1 - window]) / 0.5;
+  EXPECT_LT(speed, 0.1);
+  EXPECT_LT(glm::length(b.pelvis.back() - end), 0.1)
+      << "ends at " << b.pelvis.back().x << ", " << b.pelvis.back().y;
+}
+
+// No pelvis jump: no frame step faster than `max_speed`.
+void ExpectNoJump(const Baked& b, double fps, double max_speed) {
+  double worst = 0.0;
+  int at = 0;
+  for (size_t f = 1; f < b.pelvis.size(); ++f) {
+    const double v = glm::length(b.pelvis[f] - b.pelvis[f - 1]) * fps;
+    if (v > worst) {
+      worst = v;
+      at = static_cast<int>(f);
+    }
+  }
+  std::printf("  largest pelvis speed between frames %.2f m/s (frame %d)\n", worst, at);
+  EXPECT_LE(worst, max_speed) << "pelvis step at frame " << at;
+}
+
+std::string Contacts(const SkateReport& skate) {
+  std::string out;
+  for (const ContactSkate& c : skate.per_contact) {
+    out += (c.foot == Side::kLeft ? "L" : "R") + std::to_string(c.first) + "-" +
+           std::to_string(c.last) + ":" + std::to_string(c.cm) + " ";
+  }
+  return out;
+}
+
+void ExpectSkateWithinSources(const Baked& b) {
+  for (const PlannedSegment& s : b.bake.segments) {
+    std::printf("  segment %s %s frames %d-%d clip %lld at %.2f m/s\n", s.kind.c_str(),
+                s.motion.c_str(), s.first_frame, s.last_frame,
+                static_cast<long long>(s.clip_ids.empty() ? 0 : s.clip_ids[0]), s.speed);
+  }
+  for (const std::string& w : b.bake.warnings) std::printf("  warning: %s\n", w.c_str());
+  std::printf(
+      "  skate per contact: mean %.2f max %.2f cm over %d contacts (worst source contact "
+      "%.2f cm); %d frames\n",
+      b.skate.mean_cm, b.skate.max_cm, b.skate.contacts, b.bake.worst_source_contact_cm,
+      b.bake.clip.frame_count());
+  EXPECT_GT(b.skate.contacts, 2);
+  EXPECT_LE(b.skate.max_cm, b.bake.worst_source_contact_cm + 1.0)
+      << "mean " << b.skate.mean_cm << " cm over " << b.skate.contacts << " contacts; "
+      << Contacts(b.skate);
+}
+
+// The closest approach of the raw pelvis to `point`, and its frame.
+int ClosestFrame(const Baked& b, glm::dvec2 point, double* distance) {
+  int best = 0;
+  for (size_t f = 0; f < b.pelvis.size(); ++f) {
+    if (glm::length(b.pelvis[f] - point) < glm::length(b.pelvis[best] - point)) {
+      best = static_cast<int>(f);
+    }
+  }
+  *distance = glm::length(b.pelvis[best] - point);
+  std::printf("  closest approach %.3f m at %.3f s\n", *distance, best / 30.0);
+  return best;
+}
+
+bool SameBytes(const Clip& a, const Clip& b) {
+  auto same = [](const auto& x, const auto& y) {
+    return x.size() == y.size() && std::equal(reinterpret_cast<const char*>(x.data()),
+                                              reinterpret_cast<const char*>(x.data() + x.size()),
+                                              reinterpret_cast<const char*>(y.data()));
+  };
+  return same(a.root_positions, b.root_positions) && same(a.rotations, b.rotations) &&
+         same(a.translations, b.translations);
+}
+
+// --- the sample library -------------------------------------------------------------------
+
+class SamplePlanTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    std::vector<std::string> files;
+    for (const char* name :
+         {"walk_neutral.json", "walk_slow.json", "walk_fast.json", "run_neutral.json"}) {
+      files.push_back((testing::SourceDir() / "data" / name).string());
+    }
+    lib_ = Import(files, "", "").release();
+  }
+  static void TearDownTestSuite() {
+    delete lib_;
+    lib_ = nullptr;
+  }
+  static SceneCharacter Character(std::vector<SceneStretch> path) {
+    SceneCharacter ch;
+    ch.name = "A";
+    ch.path = std::move(path);
+    return ch;
+  }
+  static TestLibrary* lib_;
+};
+TestLibrary* SamplePlanTest::lib_ = nullptr;
+
+constexpr const char* kSampleWalk = "samples/locomotion";
+
+TEST_F(SamplePlanTest, StraightWalkStopsOnItsPointAndBakesTheSameBytesTwice) {
+  ASSERT_NE(lib_, nullptr);
+  SceneCharacter ch = Character({Stretch(0, 6, kSampleWalk)});
+  ch.path[0].speed = 1.3;
+  auto b = Bake(*lib_, ch);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  ExpectStoppedOn(*b, {0, 6}, 30.0);
+  ExpectNoJump(*b, 30.0, 3.0);
+  ExpectSkateWithinSources(*b);
+  // It leaves when scheduled and stands before: frame 0 is scene time 0 at the start point.
+  EXPECT_LT(glm::length(b->pelvis.front()), 0.1);
+  // States every second, stretch and motion named.
+  ASSERT_GE(b->bake.states.size(), 5u);
+  EXPECT_EQ(b->bake.states[2].motion, kSampleWalk);
+  EXPECT_NEAR(b->bake.states[2].time, 2.0, 1e-9);
+  EXPECT_EQ(b->bake.states.back().motion, "stand");
+  auto again = Bake(*lib_, ch);
+  ASSERT_TRUE(again.ok());
+  EXPECT_TRUE(SameBytes(b->bake.clip, again->bake.clip));
+}
+
+TEST_F(SamplePlanTest, LPathFollowedWithinTheDeviationBounds) {
+  ASSERT_NE(lib_, nullptr);
+  SceneCharacter ch = Character({Stretch(0, 5, kSampleWalk), Stretch(5, 5, kSampleWalk)});
+  ch.path[0].speed = ch.path[1].speed = 1.3;
+  auto b = Bake(*lib_, ch);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  double mean = 0.0, max = 0.0;
+  Deviation(*b, {{0, 0}, {0, 5}, {5, 5}}, 30.0, &mean, &max);
+  EXPECT_LE(mean, 0.05);
+  EXPECT_LE(max, 0.15);
+  // The corner is cut by at most 0.3 m.
+  double corner = 0.0;
+  ClosestFrame(*b, {0, 5}, &corner);
+  EXPECT_LE(corner, 0.3 + 0.05);
+  ExpectStoppedOn(*b, {5, 5}, 30.0);
+  ExpectNoJump(*b, 30.0, 3.0);
+  ExpectSkateWithinSources(*b);
+}
+
+TEST_F(SamplePlanTest, WalkRunWalkPassesItsTimedWaypointOnTime) {
+  ASSERT_NE(lib_, nullptr);
+  SceneCharacter ch = Character(
+      {Stretch(0, 4, kSampleWalk), Stretch(0, 12, kSampleWalk), Stretch(0, 16, kSampleWalk)});
+  ch.path[0].speed = 1.3;
+  ch.path[1].speed = 2.9;
+  ch.path[2].speed = 1.3;
+  auto plain = Schedule(*lib_, ch);
+  ASSERT_TRUE(plain.ok()) << plain.status().ToString();
+  // Ask the run's end a little later than the speeds alone would reach it.
+  ch.path[1].speed.reset();
+  ch.path[1].arrive_at = plain->stretches[1].arrive + 0.2;
+  auto b = Bake(*lib_, ch);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  double closest = 0.0;
+  const int frame = ClosestFrame(*b, {0, 12}, &closest);
+  EXPECT_LE(closest, 0.15);
+  EXPECT_NEAR(frame / 30.0, *ch.path[1].arrive_at, 1.0 / 30.0 + 1e-9);
+  ExpectStoppedOn(*b, {0, 16}, 30.0);
+  ExpectNoJump(*b, 30.0, 4.5);
+  ExpectSkateWithinSources(*b);
+  // A run is in it.
+  bool ran = false;
+  for (const PlannedSegment& s : b->bake.segments) ran = ran || s.kind == "transition";
+  EXPECT_TRUE(ran);
+}
+
+TEST_F(SamplePlanTest, AScheduleThatDoesNotMatchThePathIsRefusedNamingTheCharacter) {
+  ASSERT_NE(lib_, nullptr);
+  SceneCharacter ch = Character({Stretch(0, 6, kSampleWalk)});
+  CharacterSchedule schedule;  // no stretches
+  CharacterBake out;
+  PathBakeJob job{&ch, &schedule, lib_->library.get(), lib_->index.get(), 30.0, 0, {}, &out};
+  const Status s = job.Run();
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("character 'A'"), std::string::npos) << s.message();
+  ch.path[0].motion = "samples/none";
+  auto missing = Bake(*lib_, ch);
+  EXPECT_FALSE(missing.ok());
+}
+
+// --- Bandai ---------------------------------------------------------------------------------
+
+class BandaiPlanTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    auto dir = testing::BandaiDir();
+    if (!dir) return;
+    fs::path bandai = *dir;
+    if (fs::exists(bandai / "bandai-namco-1")) bandai /= "bandai-namco-1";
+    std::vector<std::string> files;
+    for (const char* name : {"walk_normal_001", "walk_normal_002", "run_normal_001",
+                             "run_active_001", "run_happy_001"}) {
+      files.push_back((bandai / ("dataset-1_" + std::string(name) + ".bvh")).string());
+    }
+    lib_ = Import(files, "bandai", "dataset-1_{group}_{style}_{_}").release();
+  }
+  static void TearDownTestSuite() {
+    delete lib_;
+    lib_ = nullptr;
+  }
+  void SetUp() override {
+    if (lib_ == nullptr) GTEST_SKIP() << testing::MocapSkipMessage();
+  }
+  static SceneCharacter Character(std::vector<SceneStretch> path) {
+    SceneCharacter ch;
+    ch.name = "B";
+    ch.path = std::move(path);
+    return ch;
+  }
+  static TestLibrary* lib_;
+};
+TestLibrary* BandaiPlanTest::lib_ = nullptr;
+
+TEST_F(BandaiPlanTest, StraightWalkStopsOnItsPoint) {
+  auto b = Bake(*lib_, Character({Stretch(0, 6, "bandai/walk")}));
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  ExpectStoppedOn(*b, {0, 6}, 30.0);
+  ExpectNoJump(*b, 30.0, 3.0);
+  ExpectSkateWithinSources(*b);
+}
+
+TEST_F(BandaiPlanTest, LPathFollowedWithinTheDeviationBounds) {
+  auto b = Bake(*lib_, Character({Stretch(0, 5, "bandai/walk"), Stretch(-5, 5, "bandai/walk")}));
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  double mean = 0.0, max = 0.0;
+  Deviation(*b, {{0, 0}, {0, 5}, {-5, 5}}, 30.0, &mean, &max);
+  EXPECT_LE(mean, 0.05);
+  EXPECT_LE(max, 0.15);
+  ExpectStoppedOn(*b, {-5, 5}, 30.0);
+  ExpectNoJump(*b, 30.0, 3.0);
+  ExpectSkateWithinSources(*b);
+}
+
+TEST_F(BandaiPlanTest, WalkRunWalkPassesItsTimedWaypointOnTime) {
+  SceneCharacter ch = Character(
+      {Stretch(0, 4, "bandai/walk"), Stretch(0, 12, "bandai/run"), Stretch(0, 16, "bandai/walk")});
+  auto plain = Schedule(*lib_, ch);
+  ASSERT_TRUE(plain.ok()) << plain.status().ToString();
+  ch.path[1].arrive_at = plain->stretches[1].arrive + 0.2;
+  auto b = Bake(*lib_, ch);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  double closest = 0.0;
+  const int frame = ClosestFrame(*b, {0, 12}, &closest);
+  EXPECT_LE(closest, 0.15);
+  EXPECT_NEAR(frame / 30.0, *ch.path[1].arrive_at, 1.0 / 30.0 + 1e-9);
+  ExpectStoppedOn(*b, {0, 16}, 30.0);
+  ExpectNoJump(*b, 30.0, 6.0);
+  ExpectSkateWithinSources(*b);
+}
+
+}  // namespace
+}  // namespace motionkb
