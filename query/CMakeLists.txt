@@ -9,6 +9,8 @@ add_library(motionkb_query
   plan.cpp
   phase.cpp
   retime.cpp
+  scene_measures.cpp
+  scene_sync.cpp
   scene_timing.cpp
   search.cpp
   start_stop.cpp
