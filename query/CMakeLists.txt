@@ -9,6 +9,7 @@ add_library(motionkb_query
   plan.cpp
   phase.cpp
   retime.cpp
+  scene.cpp
   scene_measures.cpp
   scene_sync.cpp
   scene_timing.cpp
