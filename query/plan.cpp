@@ -153,7 +153,7 @@ Status PlanJob::Run() const {
     plan.schedule = (*schedules)[c];
     plan.segments = std::move(bake.segments);
     plan.states = std::move(bake.states);
-    plan.worst_source_skate_cm = bake.worst_source_skate_cm;
+    plan.worst_source_skate_cm = bake.worst_source_contact_cm;
     for (std::string& w : bake.warnings) result.warnings.push_back(std::move(w));
     MOTIONKB_RETURN_IF_ERROR(MeasureCharacter(ch, scene->fps, &plan));
     // Foot skate per contact of the written frames, by their own analysis.

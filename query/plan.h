@@ -49,8 +49,9 @@ struct CharacterPlan {
   double mean_deviation = 0.0, max_deviation = 0.0;  // m, smoothed pelvis against the path
   bool stopped = false;  // at rest within 0.1 m of the last point (end = stop)
   SkateReport skate;
-  double worst_source_skate_cm = 0.0;
-  AgainstSources viewer;  // facing and rotation steps against the sources
+  double worst_source_skate_cm = 0.0;  // cm, the worst single contact of the source clips:
+                                       // no contact of `skate` should exceed it by 1 cm
+  AgainstSources viewer;               // facing and rotation steps against the sources
 };
 
 struct PairDistance {

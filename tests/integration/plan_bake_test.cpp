@@ -23,6 +23,7 @@
 #include "motion/forward_kinematics.h"
 #include "query/motion_quality.h"
 #include "query/path_motion.h"
+#include "query/plan.h"
 #include "query/scene_timing.h"
 #include "tests/support/test_support.h"
 
@@ -340,6 +341,64 @@ TEST_F(SamplePlanTest, AScheduleThatDoesNotMatchThePathIsRefusedNamingTheCharact
   ch.path[0].motion = "samples/none";
   auto missing = Bake(*lib_, ch);
   EXPECT_FALSE(missing.ok());
+}
+
+// The whole plan (PlanJob): two characters arriving together from 5 m and 9 m, judged from
+// the written frames; planned twice, the same bytes.
+TEST_F(SamplePlanTest, PlanArrivesTogetherFromFiveAndNineMetresAndIsDeterministic) {
+  ASSERT_NE(lib_, nullptr);
+  Scene scene;
+  SceneCharacter a = Character({Stretch(0, 5, kSampleWalk)});
+  SceneCharacter b = Character({Stretch(2, 5, kSampleWalk)});
+  b.name = "B";
+  b.start_position = {2, -4};
+  scene.characters = {a, b};
+  scene.sync = {ArriveTogether{{{"A", 0}, {"B", 0}}}};
+  PlanResult result;
+  PlanJob job{&scene, lib_->library.get(), lib_->index.get(), {}, &result};
+  const Status run = job.Run();
+  ASSERT_TRUE(run.ok()) << run.ToString();
+  ASSERT_EQ(result.characters.size(), 2u);
+  const CharacterPlan& pa = result.characters[0];
+  const CharacterPlan& pb = result.characters[1];
+  EXPECT_EQ(pa.clip.frame_count(), pb.clip.frame_count());
+  ASSERT_EQ(pa.waypoints.size(), 1u);
+  ASSERT_EQ(pb.waypoints.size(), 1u);
+  std::printf("  arrivals %.3f and %.3f s (closest %.3f, %.3f m)\n", pa.waypoints[0].achieved_time,
+              pb.waypoints[0].achieved_time, pa.waypoints[0].closest_distance,
+              pb.waypoints[0].closest_distance);
+  for (const std::string& line : result.sync_errors) std::printf("  %s\n", line.c_str());
+  EXPECT_LE(std::abs(pa.waypoints[0].achieved_time - pb.waypoints[0].achieved_time),
+            1.0 / scene.fps + 1e-9);
+  EXPECT_TRUE(pa.stopped);
+  EXPECT_TRUE(pb.stopped);
+  EXPECT_LE(pa.skate.max_cm, pa.worst_source_skate_cm + 1.0);
+  EXPECT_LE(pb.skate.max_cm, pb.worst_source_skate_cm + 1.0);
+  ASSERT_EQ(result.pairs.size(), 1u);
+  EXPECT_GE(result.pairs[0].closest, 0.5);
+  ASSERT_EQ(result.sync_errors.size(), 1u);
+  EXPECT_NE(result.sync_errors[0].find("arrive_together"), std::string::npos);
+  PlanResult again;
+  PlanJob twice{&scene, lib_->library.get(), lib_->index.get(), {}, &again};
+  ASSERT_TRUE(twice.Run().ok());
+  for (size_t c = 0; c < 2; ++c) {
+    EXPECT_TRUE(SameBytes(result.characters[c].clip, again.characters[c].clip)) << c;
+  }
+}
+
+TEST_F(SamplePlanTest, PlanRefusesAnUnknownMotionTypeNamingTheFieldAndLeavesTheOutput) {
+  ASSERT_NE(lib_, nullptr);
+  Scene scene;
+  scene.characters = {Character({Stretch(0, 5, kSampleWalk), Stretch(3, 5, "samples/none")})};
+  PlanResult result;
+  result.warnings = {"untouched"};
+  PlanJob job{&scene, lib_->library.get(), lib_->index.get(), {}, &result};
+  const Status run = job.Run();
+  EXPECT_EQ(run.code(), StatusCode::kNotFound);
+  EXPECT_NE(run.message().find("characters[0].path[1].motion"), std::string::npos) << run.message();
+  EXPECT_EQ(result.warnings, std::vector<std::string>{"untouched"});
+  PlanJob empty{nullptr, lib_->library.get(), lib_->index.get(), {}, &result};
+  EXPECT_EQ(empty.Validate().code(), StatusCode::kInvalidArgument);
 }
 
 // --- Bandai ---------------------------------------------------------------------------------
