@@ -4,6 +4,9 @@ add_library(motionkb_query
   foot_planting.cpp
   locomotion_blend.cpp
   motion_quality.cpp
+  path_curve.cpp
+  path_motion.cpp
+  plan.cpp
   phase.cpp
   retime.cpp
   scene.cpp
