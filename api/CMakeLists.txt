@@ -8,6 +8,7 @@ add_library(motionkb_api
   cli/cli_bench.cpp
   cli/cli_blend.cpp
   cli/cli_locomotion.cpp
+  cli/cli_plan.cpp
   cli/cli_skeleton.cpp
   cli/cli_support.cpp
   serve_cli.cpp
@@ -32,6 +33,7 @@ add_library(motionkb_api
   service/handlers_frames.cpp
   service/handlers_groups.cpp
   service/handlers_import.cpp
+  service/handlers_plan.cpp
   service/handlers_search.cpp
   service/handlers_service.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp

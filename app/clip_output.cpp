@@ -21,7 +21,8 @@ std::optional<ExportFormat> FormatOfPath(const std::string& path) {
   return ParseExportFormat(ext);
 }
 
-// A name for bytes that came from no file: the hash of the frame arrays as they are in memory.
+}  // namespace
+
 std::string FramesHash(const Clip& clip) {
   std::string bytes;
   const auto append = [&bytes](const auto& values) {
@@ -33,8 +34,6 @@ std::string FramesHash(const Clip& clip) {
   append(clip.translations);
   return ContentHash(bytes);
 }
-
-}  // namespace
 
 Status ValidateClipOutput(const ClipOutput& output) {
   if (output.path.empty() && output.save_as.empty()) {

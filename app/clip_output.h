@@ -21,6 +21,10 @@ struct ClipOutput {
   bool replace = false;   // --replace: a saved clip replaces one of the same name
 };
 
+// A content hash for frames that came from no file: the hash of the frame arrays as they are in
+// memory (a stored clip's content_hash when it was computed, not imported).
+std::string FramesHash(const Clip& clip);
+
 // kInvalidArgument when neither a file nor --save-as is given, or the file's extension is
 // not one of the formats.
 Status ValidateClipOutput(const ClipOutput& output);

@@ -6,9 +6,11 @@
 #include <system_error>
 #include <utility>
 
+#include "app/clip_output.h"
 #include "app/library_export.h"
 #include "app/plan_views.h"
 #include "base/json_text.h"
+#include "motion/group_path.h"
 #include "motion/names.h"
 
 namespace motionkb {
@@ -140,6 +142,37 @@ Result<std::vector<std::string>> WritePlanOutput(const PlanResult& result,
   }
   MOTIONKB_RETURN_IF_ERROR(WriteFileAtomically(output.path, bytes));
   return std::vector<std::string>{output.path};
+}
+
+Result<std::vector<int64_t>> SavePlanClips(Library& library, const PlanResult& result,
+                                           const PlanSave& save) {
+  auto group = NormalizeGroupPath(save.group);
+  if (!group.ok()) return group.status();
+  auto named = NamedCharacters(result);
+  if (!named.ok()) return named.status();
+  auto transaction = library.BeginTransaction();
+  if (!transaction.ok()) return transaction.status();
+  std::vector<int64_t> ids;
+  for (NamedCharacter& character : *named) {
+    Clip& clip = character.clip;
+    if (character.skeleton.id == 0) {
+      auto skeleton = library.PutSkeleton(character.skeleton);
+      if (!skeleton.ok()) return skeleton.status();
+      character.skeleton.id = *skeleton;
+    }
+    clip.id = 0;
+    clip.skeleton_id = character.skeleton.id;
+    clip.name = save.prefix + clip.name;
+    clip.group = *group;
+    clip.source_file = "";
+    clip.content_hash = FramesHash(clip);
+    clip.description = "planned: character " + character.skeleton.name + " of a scene";
+    auto id = library.PutClip(clip, {.replace = save.replace});
+    if (!id.ok()) return Status(id.status().code(), clip.name + ": " + id.status().message());
+    ids.push_back(*id);
+  }
+  MOTIONKB_RETURN_IF_ERROR(transaction->Commit());
+  return ids;
 }
 
 }  // namespace motionkb

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "base/status.h"
+#include "db/library.h"
 #include "query/plan.h"
 
 namespace motionkb {
@@ -42,5 +43,18 @@ Result<std::string> PlanJsonText(const PlanResult& result);
 // order for BVH. kInvalidArgument for a plan without characters or frames.
 Result<std::vector<std::string>> WritePlanOutput(const PlanResult& result,
                                                  const PlanOutput& output);
+
+// Where POST /v1/plan's save_as stores the characters: each as the clip PREFIX + name in GROUP.
+struct PlanSave {
+  std::string group{};   // a group path; "" the top level
+  std::string prefix{};  // before each character's name (clip names are library-wide)
+  bool replace = false;  // a clip of the same name is replaced instead of refused
+};
+
+// Stores every character's clip (its skeleton stored when it is not), all in one transaction:
+// all or none. Returns the ids in the scene's order. The names' and the group's errors are the
+// library's (kInvalidArgument, kAlreadyExists), naming the clip.
+Result<std::vector<int64_t>> SavePlanClips(Library& library, const PlanResult& result,
+                                           const PlanSave& save);
 
 }  // namespace motionkb

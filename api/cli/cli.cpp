@@ -18,6 +18,7 @@
 #include "api/cli/cli_bench.h"
 #include "api/cli/cli_blend.h"
 #include "api/cli/cli_locomotion.h"
+#include "api/cli/cli_plan.h"
 #include "api/cli/cli_skeleton.h"
 #include "api/cli/cli_support.h"
 #include "app/clip_show.h"
@@ -692,13 +693,14 @@ int RunCli(int argc, char** argv, const std::vector<CommandGroup>& more) {
   AddCheckCommands(app, g, run);
   AddBenchFrontDoor(app, g.library, run);
   std::vector<std::shared_ptr<void>> groups;
-  groups.reserve(more.size() + 5);
+  groups.reserve(more.size() + 6);
   for (const CommandGroup& add : more) groups.push_back(add(app, g.library, run));
   groups.push_back(AddAnalysisCommands(app, g.library, g.json, run));
   groups.push_back(AddAuthoringCommands(app, g.library, g.json, run));
   groups.push_back(AddLocomotionCommands(app, g.library, g.json, run));
   groups.push_back(AddBlendCommands(app, g.library, g.json, run));
   groups.push_back(AddSkeletonCommands(app, g.library, g.json, run));
+  groups.push_back(AddPlanCommand(app, g.library, g.json, run));
 
   try {
     app.parse(argc, argv);

@@ -75,6 +75,7 @@ std::vector<Service::Impl::Route> Service::Impl::MakeRoutes() {
       {"POST", "/v1/search", Role::kReader, Body::kJson, none, &I::SearchClips, {}, {}},
       {"POST", "/v1/sample", Role::kReader, Body::kJson, none, &I::SamplePoses, {}, {}},
       {"POST", "/v1/blend", Role::kReader, Body::kJson, none, &I::Blend, {}, {}},
+      {"POST", "/v1/plan", Role::kReader, Body::kJson, none, &I::Plan, {}, {}},
       {"POST",
        "/v1/import",
        Role::kAdmin,
