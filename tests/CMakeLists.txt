@@ -163,6 +163,7 @@ motionkb_test(cli_tests
   integration/import_naming_test.cpp
   integration/json_cli_test.cpp
   integration/locomotion_cli_test.cpp
+  integration/plan_cli_test.cpp
   integration/sample_library_test.cpp
   integration/search_cli_test.cpp
   integration/work_limits_test.cpp
@@ -184,6 +185,7 @@ motionkb_test(service_tests
   integration/service_library_test.cpp
   integration/service_limits_test.cpp
   integration/service_naming_test.cpp
+  integration/service_plan_test.cpp
   integration/service_routes_test.cpp
   integration/service_search_test.cpp
   integration/service_transition_test.cpp
@@ -203,6 +205,7 @@ motionkb_test(data_tests
   integration/motion_quality_test.cpp
   integration/reference_readers_test.cpp
   integration/retime_test.cpp
+  integration/scene_schema_test.cpp
   integration/transition_test.cpp
 )
 target_link_libraries(data_tests PRIVATE motionkb_api motionkb_test_gltf motionkb_bench assimp::assimp)  # MakeBenchmarkClip
