@@ -192,7 +192,7 @@ class Service::Impl {
   Problem SamplePoses(Call& call);
   Problem Blend(Call& call);
   Problem Synth(Call& call, const nlohmann::json& body);  // POST /v1/blend operation synth
-  Problem Plan(Call& call);                                // POST /v1/plan (handlers_plan.cpp)
+  Problem Plan(Call& call);                               // POST /v1/plan (handlers_plan.cpp)
 
   // The search index, replaced as a whole after committed writes (readers keep the one they
   // took): ReloadIndex, called after each, marks it stale, and the next Index() loads it
