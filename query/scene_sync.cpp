@@ -18,13 +18,13 @@
 namespace motionkb {
 namespace {
 
-constexpr double kClearance = 0.5;   // m between pelvises
-constexpr double kMaxAside = 0.5;    // m, the largest step aside
-constexpr double kDelayStep = 0.1;   // s, the delays tried
-constexpr double kMaxDelay = 10.0;   // s, the longest delay tried before stepping aside
-constexpr double kAsideHold = 0.75;  // m either side of the conflict at the full offset
-constexpr double kAsideRamp = 1.0;   // m over which the offset comes and goes
-constexpr int kMaxSyncPasses = 32;   // constraint passes before "does not settle"
+constexpr double kClearance = 0.5;       // m between pelvises
+constexpr double kMaxAside = 0.5;        // m, the largest step aside
+constexpr double kDelayStep = 0.1;       // s, the delays tried
+constexpr double kMaxDelay = 10.0;       // s, the longest delay tried before stepping aside
+constexpr double kAsideRamp = 1.0;       // m over which the offset comes and goes
+constexpr int kMaxSyncPasses = 32;       // constraint passes before "does not settle"
+constexpr double kConflictMargin = 2.0;  // s after a conflict that its solution keeps clear
 
 std::string Num(double value, int digits) {
   char text[32];
@@ -33,8 +33,9 @@ std::string Num(double value, int digits) {
 }
 
 struct StepAside {
-  double along = 0.0;   // m along the route at the conflict
-  double offset = 0.0;  // m, + to the character's left
+  double along = 0.0;      // m along the route at the conflict
+  glm::dvec2 offset{0.0};  // m, on the floor: at most kMaxAside long
+  double hold = 0.0;       // m either side of `along` at the full offset
 };
 
 class Controller {
@@ -260,9 +261,11 @@ class Controller {
     }
     return {};
   }
-  bool Clear(int a, int b, const std::vector<glm::dvec2>& pa,
-             const std::vector<glm::dvec2>& pb) const {
-    const int frames = static_cast<int>(std::max(pa.size(), pb.size()));
+  // No conflict of a and b before frame `until`: the conflicts are solved in time order, so a
+  // later one is the next round's.
+  bool Clear(int a, int b, const std::vector<glm::dvec2>& pa, const std::vector<glm::dvec2>& pb,
+             int until) const {
+    const int frames = std::min(until, static_cast<int>(std::max(pa.size(), pb.size())));
     for (int f = 0; f < frames; ++f) {
       if (glm::length(At(pa, f) - At(pb, f)) < kClearance && !Exempt(a, b, f / scene_.fps)) {
         return false;
@@ -296,12 +299,31 @@ class Controller {
       const int high = b_yields ? conflict.a : conflict.b;
       const int low = b_yields ? conflict.b : conflict.a;
       const double t = conflict.frame / scene_.fps;
-      if (Delay(high, low, t) || Aside(high, low, t)) continue;
+      // The end of this conflict (the pair apart again), and a margin: what a solution clears.
+      int end = conflict.frame;
+      while (end < static_cast<int>(std::max(positions_[high].size(), positions_[low].size())) &&
+             glm::length(At(positions_[high], end) - At(positions_[low], end)) < kClearance) {
+        ++end;
+      }
+      until_ = end + static_cast<int>(std::lround(kConflictMargin * scene_.fps));
+      if (t <= std::min(schedules_[high].start_moving, schedules_[low].start_moving) + 1e-9) {
+        return Status::InvalidArgument(
+            "sync: " + work_[conflict.a].name + " and " + work_[conflict.b].name + " start " +
+            Num(conflict.distance, 2) + " m apart (at least " + Num(kClearance, 1) + " m)");
+      }
+      if (Delay(high, low, t, false) || Aside(high, low, t) || Delay(high, low, t, true)) continue;
+      std::string standing;
+      for (const int c : {high, low}) {
+        if (MovingStretch(c, t) >= 0) continue;
+        const glm::dvec2 where = ScheduledPosition(schedules_[c], t);
+        standing +=
+            "; " + work_[c].name + " stands at (" + Num(where.x, 2) + ", " + Num(where.y, 2) + ")";
+      }
       return Status::InvalidArgument(
           "sync: " + work_[low].name + " cannot yield to " + work_[high].name + ": " +
-          Num(conflict.distance, 2) + " m apart at " + Num(t, 2) + " s (no delay up to " +
-          Num(kMaxDelay, 0) + " s or step aside up to " + Num(kMaxAside, 1) + " m keeps them " +
-          Num(kClearance, 1) + " m apart)");
+          Num(conflict.distance, 2) + " m apart at " + Num(t, 2) + " s" + standing +
+          " (no delay up to " + Num(kMaxDelay, 0) + " s or step aside up to " + Num(kMaxAside, 1) +
+          " m keeps them " + Num(kClearance, 1) + " m apart)");
     }
     const Conflict left = FirstConflict();
     return Status::InvalidArgument("sync: the conflicts do not settle; " + work_[left.a].name +
@@ -311,26 +333,35 @@ class Controller {
 
   // Delays `low` on the stretch it walks at t: it arrives at that stretch's end later (slower
   // within its range over the span, then waiting at the point before); the shortest delay
-  // that keeps it clear of `high` wins.
-  bool Delay(int high, int low, double t) {
+  // that keeps it clear of `high` wins. With `aside`, each delay (in coarser steps) may be
+  // combined with a step aside.
+  bool Delay(int high, int low, double t, bool aside) {
     const int s = MovingStretch(low, t);
     if (s < 0) return false;
     const SceneCharacter saved = work_[low];
     const std::vector<bool> saved_wait = may_wait_[low];
     const CharacterSchedule saved_schedule = schedules_[low];
+    const std::vector<std::string> saved_notes = notes_[low];
     const double arrive = schedules_[low].stretches[s].arrive;
+    const double step = aside ? 5 * kDelayStep : kDelayStep;
     std::vector<glm::dvec2> trial;
-    for (int k = 1; k * kDelayStep <= kMaxDelay + 1e-9; ++k) {
-      const double delay = k * kDelayStep;
+    for (int k = 1; k * step <= kMaxDelay + 1e-9; ++k) {
+      const double delay = k * step;
       work_[low].path[s].arrive_at = arrive + delay;
       if (s > 0) may_wait_[low][s - 1] = true;
       if (!Reschedule(low, "").ok()) break;  // later times cannot take it: longer cannot either
+      notes_[low] = saved_notes;
+      notes_[low].push_back("yields to " + work_[high].name + " at " + Num(t, 2) +
+                            " s: reaches waypoint " + std::to_string(s) + " " + Num(delay, 1) +
+                            " s later");
       Sample(low, trial);
-      if (Clear(high, low, positions_[high], trial)) {
-        notes_[low].push_back("yields to " + work_[high].name + " at " + Num(t, 2) +
-                              " s: reaches waypoint " + std::to_string(s) + " " + Num(delay, 1) +
-                              " s later");
+      if (Clear(high, low, positions_[high], trial,
+                until_ + static_cast<int>(std::lround(delay * scene_.fps)))) {
         positions_[low] = std::move(trial);
+        PropagateStartAfter(low);
+        return true;
+      }
+      if (aside && Aside(high, low, t)) {
         PropagateStartAfter(low);
         return true;
       }
@@ -338,6 +369,7 @@ class Controller {
     work_[low] = saved;
     may_wait_[low] = saved_wait;
     schedules_[low] = saved_schedule;
+    notes_[low] = saved_notes;
     return false;
   }
 
@@ -368,18 +400,36 @@ class Controller {
     if (glm::length(dir) < 1e-9) dir = {0.0, 1.0};
     dir = glm::normalize(dir);
     const glm::dvec2 left(dir.y, -dir.x);  // heading atan2(x, z): facing +z, the left is +x
-    const double side = glm::dot(left, other - here) > 1e-6 ? -1.0 : 1.0;
+    const double away = glm::dot(left, other - here) > 1e-6 ? -1.0 : 1.0;
+    // Sideways: short holds for crossings, long ones for walking alongside (overtaking,
+    // head-on on one line); the side away from the other first. Standing (at its end, or
+    // waiting), also forward and back.
+    std::vector<std::tuple<glm::dvec2, double, std::string>> tries;
+    for (const auto& [side, amount, hold] :
+         {std::tuple{away, 0.25, 0.75}, std::tuple{away, 0.375, 0.75},
+          std::tuple{away, kMaxAside, 0.75}, std::tuple{-away, kMaxAside, 0.75},
+          std::tuple{away, kMaxAside, 2.0}, std::tuple{-away, kMaxAside, 2.0},
+          std::tuple{away, kMaxAside, 4.0}, std::tuple{-away, kMaxAside, 4.0}}) {
+      tries.emplace_back(side * amount * left, hold,
+                         Num(amount, 2) + " m to the " + (side > 0 ? "left" : "right"));
+    }
+    if (MovingStretch(low, t) < 0) {
+      for (const double sign : {1.0, -1.0}) {
+        tries.emplace_back(sign * kMaxAside * dir, 0.75,
+                           Num(kMaxAside, 2) + (sign > 0 ? " m forward" : " m back"));
+      }
+    }
     const CharacterSchedule saved = s;
     std::vector<glm::dvec2> trial;
-    for (const double amount : {0.25, 0.375, kMaxAside}) {
-      const StepAside aside{along, side * amount};
+    for (const auto& [offset, hold, what] : tries) {
+      const StepAside aside{along, offset, hold};
       Displace(s, aside);
       Sample(low, trial);
-      if (Clear(high, low, positions_[high], trial)) {
+      if (Clear(high, low, positions_[high], trial, until_)) {
         asides_[low].push_back(aside);
         positions_[low] = std::move(trial);
         notes_[low].push_back("yields to " + work_[high].name + " at " + Num(t, 2) + " s: steps " +
-                              Num(amount, 2) + " m to the " + (side > 0 ? "left" : "right"));
+                              what);
         return true;
       }
       s = saved;
@@ -387,14 +437,14 @@ class Controller {
     return false;
   }
 
-  // Offsets the route sideways around `aside.along`: fully within kAsideHold, easing in and out
-  // over kAsideRamp (smoothstep); the route is resampled every 0.1 m there. The stretches keep
+  // Moves the route by aside.offset around `aside.along`: fully within aside.hold, easing in and
+  // out over kAsideRamp (smoothstep); the route is resampled every 0.1 m there. The stretches keep
   // their times; their lengths (and so speeds) follow the longer path.
   static void Displace(CharacterSchedule& s, const StepAside& aside) {
     std::vector<double> ends;  // old distances of the stretch ends
     double sum = 0.0;
     for (const StretchSchedule& st : s.stretches) ends.push_back(sum += st.length);
-    const double reach = kAsideHold + kAsideRamp;
+    const double reach = aside.hold + kAsideRamp;
     std::vector<double> along;  // old distances of the new samples
     for (size_t i = 0; i < s.route.size(); ++i) {
       along.push_back(s.route_distance[i]);
@@ -417,21 +467,13 @@ class Controller {
     for (double a : along) {
       const double off = std::abs(a - aside.along);
       double w = 0.0;
-      if (off <= kAsideHold) {
+      if (off <= aside.hold) {
         w = 1.0;
       } else if (off < reach) {
-        const double x = 1.0 - (off - kAsideHold) / kAsideRamp;
+        const double x = 1.0 - (off - aside.hold) / kAsideRamp;
         w = x * x * (3.0 - 2.0 * x);
       }
-      glm::dvec2 p = RoutePoint(s, a);
-      if (w > 0.0) {
-        glm::dvec2 dir = RoutePoint(s, a + 0.05) - RoutePoint(s, a - 0.05);
-        if (glm::length(dir) > 1e-9) {
-          dir = glm::normalize(dir);
-          p += w * aside.offset * glm::dvec2(dir.y, -dir.x);
-        }
-      }
-      route.push_back(p);
+      route.push_back(RoutePoint(s, a) + w * aside.offset);
     }
     std::vector<double> distance(route.size(), 0.0);
     for (size_t i = 1; i < route.size(); ++i) {
@@ -461,6 +503,7 @@ class Controller {
   std::vector<std::pair<int, int>> meet_pairs_;
   std::vector<std::pair<std::string, ArriveTogether>> implied_;  // a meeting's arrivals
   std::vector<std::vector<glm::dvec2>> positions_;               // per character, per frame
+  int until_ = 0;  // the frame up to which the conflict being solved must be clear
 };
 
 }  // namespace
