@@ -6,6 +6,7 @@
 // range, then waiting before the conflict) or, when no delay helps, by a step aside of its route.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <map>
 #include <string>
@@ -23,6 +24,7 @@ constexpr double kMaxAside = 0.5;        // m, the largest step aside
 constexpr double kDelayStep = 0.1;       // s, the delays tried
 constexpr double kMaxDelay = 10.0;       // s, the longest delay tried before stepping aside
 constexpr double kAsideRamp = 1.0;       // m over which the offset comes and goes
+constexpr double kAsideSample = 0.1;     // m between route points where it is moved
 constexpr int kMaxSyncPasses = 32;       // constraint passes before "does not settle"
 constexpr double kConflictMargin = 2.0;  // s after a conflict that its solution keeps clear
 
@@ -120,11 +122,11 @@ class Controller {
                             work_[c == *a ? *b : *a].name);
         MOTIONKB_RETURN_IF_ERROR(Reschedule(c, where));
       }
-      meet_pairs_.push_back({*a, *b});
+      meet_pairs_.emplace_back(*a, *b);
       ArriveTogether together;
       together.waypoints = {{meet->characters[0], static_cast<int>(work_[*a].path.size()) - 1},
                             {meet->characters[1], static_cast<int>(work_[*b].path.size()) - 1}};
-      implied_.push_back({where, together});
+      implied_.emplace_back(where, together);
     }
     return Status::Ok();
   }
@@ -451,7 +453,9 @@ class Controller {
       if (i + 1 < s.route.size()) {
         const double lo = std::max(s.route_distance[i], aside.along - reach);
         const double hi = std::min(s.route_distance[i + 1], aside.along + reach);
-        for (double a = std::ceil(lo / 0.1) * 0.1; a < hi; a += 0.1) {
+        for (int64_t k = static_cast<int64_t>(std::ceil(lo / kAsideSample)); k * kAsideSample < hi;
+             ++k) {
+          const double a = k * kAsideSample;
           if (a > s.route_distance[i] + 1e-6 && a < s.route_distance[i + 1] - 1e-6) {
             along.push_back(a);
           }
