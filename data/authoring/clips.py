@@ -52,10 +52,21 @@ class Motion:
         """The FootTrack of each side, for checks."""
         return {"Left": self.left, "Right": self.right}
 
+    def floor(self, x, z):
+        """Where a floor point (x, z) of the motion as authored goes, and the turn (radians
+        about +Y) that goes with it there; None: no turn (straight motions)."""
+        return x, z, None
+
+    def turned(self, turn, q):
+        return q if turn is None else qchain(qaxis("Y", turn), q)
+
     def legs(self, pose, hips_q):
         pose.set("Hips", hips_q)
         for side, track in (("Left", self.left), ("Right", self.right)):
             ankle, fq, toe = track.state(self.t)
+            x, z, turn = self.floor(ankle[0], ankle[2])
+            if turn is not None:
+                ankle, fq = (x, ankle[1], z), self.turned(turn, fq)
             solve_leg(pose, side, hips_q, ankle, fq, toe)
 
 
@@ -197,12 +208,13 @@ class Gait(Motion):
         self.t = t
         phi = t / self.period + p["phase0"]
         pose = Pose()
-        x = p["sway"] * math.sin(TAU * (phi - p["sway_lag"]))
-        pose.root = (x, self.height(phi), self.speed * t)
+        x, z, turn = self.floor(p["sway"] * math.sin(TAU * (phi - p["sway_lag"])), self.speed * t)
+        pose.root = (x, self.height(phi), z)
         yaw, roll, hips_q = self.hips(phi)
+        hips_q = self.turned(turn, hips_q)
         self.legs(pose, hips_q)
-        thorax = hips_rotation(-0.6 * yaw, D(p["lean"]), -0.3 * roll)
-        head = hips_rotation(0.0, D(p["head_pitch"]), 0.0)
+        thorax = self.turned(turn, hips_rotation(-0.6 * yaw, D(p["lean"]), -0.3 * roll))
+        head = self.turned(turn, hips_rotation(0.0, D(p["head_pitch"]), 0.0))
         set_spine(pose, hips_q, thorax, head)
         for side, sign in (("Left", -1.0), ("Right", 1.0)):
             c = sign * math.cos(TAU * (phi - p["arm_lag"]))
@@ -212,21 +224,58 @@ class Gait(Motion):
         return pose
 
 
+# walk_neutral's parameters (the curving walks bend the same walk).
+WALK = dict(period=1.1, speed=1.30, cycles=2, keys_per_cycle=16, phase0=0.25,
+            duty=0.61, rocker=0.10, heel_off=0.30, strike_pitch=14.0, toe_off_pitch=55.0,
+            lift=0.075, lift_peak=0.38, hold=(0.06, 0.06), width=0.075, toe_out=6.0,
+            heel_ahead=0.28,
+            knee=((0.0, 4.0), (0.12, 14.0), (0.3, 5.0), (0.45, 6.0)), max_reach=0.999,
+            sway=0.022, sway_lag=0.05,
+            pelvis_yaw=6.0, pelvis_roll=3.0, pelvis_tilt=3.0, lean=3.0, head_pitch=2.0,
+            arm_raise=8.0, arm_mean=4.0, arm_swing=16.0, arm_lag=0.04, elbow=18.0,
+            elbow_swing=8.0, wrist=8.0)
+
 def walk():
-    m = Gait(period=1.1, speed=1.30, cycles=2, keys_per_cycle=16, phase0=0.25,
-             duty=0.61, rocker=0.10, heel_off=0.30, strike_pitch=14.0, toe_off_pitch=55.0,
-             lift=0.075, lift_peak=0.38, hold=(0.06, 0.06), width=0.075, toe_out=6.0,
-             heel_ahead=0.28,
-             knee=((0.0, 4.0), (0.12, 14.0), (0.3, 5.0), (0.45, 6.0)), max_reach=0.999,
-             sway=0.022, sway_lag=0.05,
-             pelvis_yaw=6.0, pelvis_roll=3.0, pelvis_tilt=3.0, lean=3.0, head_pitch=2.0,
-             arm_raise=8.0, arm_mean=4.0, arm_swing=16.0, arm_lag=0.04, elbow=18.0,
-             elbow_swing=8.0, wrist=8.0)
+    m = Gait(**WALK)
     m.name = "walk_neutral"
     m.group = "samples/locomotion"
     m.description = ("A neutral walk along +Z: 2 gait cycles, 1.30 m/s, 110 steps/min, "
                      "heel strike to toe-off, opposite arm swing; loops.")
     m.tags = {"style": "neutral", "gait": "walk", "cycles": "2"}
+    return m
+
+
+class CurvedGait(Gait):
+    """A gait bent onto a circle of `radius` metres (positive: curving left, toward +X):
+    every floor point of the straight gait, planted feet included, is carried onto the circle
+    by its distance along +Z (the arc length) and from the line (the radial offset), and every
+    world rotation turned with the path there, so a planted foot stays planted and the turn
+    rate is speed / radius. Not a loop: it ends turned."""
+
+    def __init__(self, radius, **p):
+        self.radius = radius
+        super().__init__(**p)
+        self.loop = False
+
+    def floor(self, x, z):
+        r, theta = self.radius - x, z / self.radius
+        return self.radius - r * math.cos(theta), r * math.sin(theta), theta
+
+
+CURVE_RADIUS = 4.0  # m: 1.30 m/s turns 18.6 deg/s
+
+
+def walk_curve(side):
+    """walk_neutral's walk on a circle of CURVE_RADIUS, to the left or the right, 3 cycles."""
+    sign = 1.0 if side == "left" else -1.0
+    m = CurvedGait(sign * CURVE_RADIUS, **dict(WALK, cycles=3))
+    m.name = "walk_curve_" + side
+    m.group = "samples/locomotion"
+    turn = math.degrees(m.speed / CURVE_RADIUS)
+    m.description = ("The neutral walk curving %s on a %.0f m circle: 3 gait cycles, 1.30 m/s, "
+                     "%.1f deg/s, %.0f degrees in all." % (side, CURVE_RADIUS, turn,
+                                                           turn * m.duration))
+    m.tags = {"style": "neutral", "gait": "walk", "curve": side}
     return m
 
 
@@ -580,4 +629,5 @@ class Wave(Motion):
 
 
 def all_motions():
-    return [walk(), walk_slow(), walk_fast(), run(), Idle(), TurnLeft(), Jump(), Wave()]
+    return [walk(), walk_slow(), walk_fast(), run(), walk_curve("left"), walk_curve("right"),
+            Idle(), TurnLeft(), Jump(), Wave()]

@@ -235,6 +235,28 @@ TEST_F(SampleLibraryTest, WalkIsAHumanWalk) {
   EXPECT_LT(a.facts.vertical_range, 0.08f);
 }
 
+// The curving walks (issue 12: the library's turning cycles, both ways): the neutral walk bent
+// onto a 4 m circle, so 1.30 m/s turns 1.30 / 4 rad/s (18.6 deg/s), left and right.
+TEST_F(SampleLibraryTest, TheCurvingWalksTurnLeftAndRightAtTheirCircle) {
+  for (const auto& [name, sign] :
+       {std::pair{"walk_curve_left", 1.0f}, {"walk_curve_right", -1.0f}}) {
+    SCOPED_TRACE(name);
+    const Sample* walk = Get(name);
+    ASSERT_NE(walk, nullptr);
+    const ClipAnalysis& a = walk->analysis;
+    EXPECT_EQ(a.gait, GaitClass::kWalk) << ContactsText(a);
+    EXPECT_NEAR(a.facts.speed, 1.30f, 0.05f);
+    EXPECT_NEAR(a.facts.turn_rate, sign * 1.30f / 4.0f, 1.0f * kDeg);
+    EXPECT_NEAR(a.facts.travel_direction, 0.0f, 10.0f * kDeg) << "walks forward";
+    ASSERT_GE(a.cycles.size(), 2u) << ContactsText(a);
+    for (const GaitCycle& cycle : a.cycles) {
+      EXPECT_EQ(cycle.gait, GaitClass::kWalk);
+      EXPECT_NEAR(cycle.facts.turn_rate, sign * 1.30f / 4.0f, 2.0f * kDeg);
+    }
+    EXPECT_FALSE(walk->keys.loop) << "it ends turned";
+  }
+}
+
 TEST_F(SampleLibraryTest, RunIsARunWithFlightFasterThanTheWalk) {
   const Sample* run = Get("run_neutral");
   const Sample* walk = Get("walk_neutral");
