@@ -22,7 +22,7 @@ namespace {
 constexpr double kClearance = 0.5;       // m between pelvises
 constexpr double kMaxAside = 0.5;        // m, the largest step aside
 constexpr double kDelayStep = 0.1;       // s, the delays tried
-constexpr double kMaxDelay = 10.0;       // s, the longest delay tried before stepping aside
+constexpr double kMaxDelay = 10.0;       // s, the most the conflicts may delay one character
 constexpr double kAsideRamp = 1.0;       // m over which the offset comes and goes
 constexpr double kAsideSample = 0.1;     // m between route points where it is moved
 constexpr int kMaxSyncPasses = 32;       // constraint passes before "does not settle"
@@ -249,17 +249,27 @@ class Controller {
     double distance = 0.0;
   };
   // The first conflict in time; ties in scene order of the pair.
+  // Per frame a sweep along x (only pairs less than kClearance apart in x are measured), so a
+  // round costs n log n per frame rather than n^2.
   Conflict FirstConflict() const {
     const int n = static_cast<int>(positions_.size());
     size_t frames = 0;
     for (const auto& p : positions_) frames = std::max(frames, p.size());
+    std::vector<std::pair<double, int>> order(n);
     for (int f = 0; f < static_cast<int>(frames); ++f) {
-      for (int a = 0; a < n; ++a) {
-        for (int b = a + 1; b < n; ++b) {
+      for (int c = 0; c < n; ++c) order[c] = {At(positions_[c], f).x, c};
+      std::sort(order.begin(), order.end());
+      Conflict first;
+      for (int i = 0; i < n; ++i) {
+        for (int k = i + 1; k < n && order[k].first - order[i].first < kClearance; ++k) {
+          const int a = std::min(order[i].second, order[k].second);
+          const int b = std::max(order[i].second, order[k].second);
           const double d = glm::length(At(positions_[a], f) - At(positions_[b], f));
-          if (d < kClearance && !Exempt(a, b, f / scene_.fps)) return {a, b, f, d};
+          if (d >= kClearance || Exempt(a, b, f / scene_.fps)) continue;
+          if (first.a < 0 || a < first.a || (a == first.a && b < first.b)) first = {a, b, f, d};
         }
       }
+      if (first.a >= 0) return first;  // of this frame's conflicts, the first pair in scene order
     }
     return {};
   }
@@ -289,6 +299,7 @@ class Controller {
   Status SolveConflicts() {
     const int n = static_cast<int>(schedules_.size());
     positions_.resize(n);
+    delayed_.assign(n, 0.0);
     for (int c = 0; c < n; ++c) Sample(c, positions_[c]);
     const int max_rounds = 10 * n + 10;
     for (int round = 0; round < max_rounds; ++round) {
@@ -313,7 +324,11 @@ class Controller {
             "sync: " + work_[conflict.a].name + " and " + work_[conflict.b].name + " start " +
             Num(conflict.distance, 2) + " m apart (at least " + Num(kClearance, 1) + " m)");
       }
-      if (Delay(high, low, t, false) || Aside(high, low, t) || Delay(high, low, t, true)) continue;
+      // Last, the higher steps aside itself: its times stay, so it keeps its timing.
+      if (Delay(high, low, t, false) || Aside(high, low, t) || Delay(high, low, t, true) ||
+          Aside(low, high, t)) {
+        continue;
+      }
       std::string standing;
       for (const int c : {high, low}) {
         if (MovingStretch(c, t) >= 0) continue;
@@ -347,7 +362,9 @@ class Controller {
     const double arrive = schedules_[low].stretches[s].arrive;
     const double step = aside ? 5 * kDelayStep : kDelayStep;
     std::vector<glm::dvec2> trial;
-    for (int k = 1; k * step <= kMaxDelay + 1e-9; ++k) {
+    // The delays of one character add up to at most kMaxDelay: a crowd that keeps pushing one
+    // character later is refused rather than stretched without end.
+    for (int k = 1; delayed_[low] + k * step <= kMaxDelay + 1e-9; ++k) {
       const double delay = k * step;
       work_[low].path[s].arrive_at = arrive + delay;
       if (s > 0) may_wait_[low][s - 1] = true;
@@ -359,11 +376,13 @@ class Controller {
       Sample(low, trial);
       if (Clear(high, low, positions_[high], trial,
                 until_ + static_cast<int>(std::lround(delay * scene_.fps)))) {
+        delayed_[low] += delay;
         positions_[low] = std::move(trial);
         PropagateStartAfter(low);
         return true;
       }
       if (aside && Aside(high, low, t)) {
+        delayed_[low] += delay;
         PropagateStartAfter(low);
         return true;
       }
@@ -390,7 +409,8 @@ class Controller {
   }
 
   // Steps `low` aside (away from `high`) around where it is at t, by the smallest of a few
-  // offsets up to 0.5 m that keeps the two clear; its times stay.
+  // offsets up to 0.5 m that keeps the two clear; its times stay. (Called the other way round
+  // when the lower cannot yield: the higher steps aside, keeping its timing.)
   bool Aside(int high, int low, double t) {
     CharacterSchedule& s = schedules_[low];
     const double along = ScheduledDistance(s, t);
@@ -423,7 +443,12 @@ class Controller {
     }
     const CharacterSchedule saved = s;
     std::vector<glm::dvec2> trial;
+    // Steps aside already taken near here count: the route moves at most kMaxAside in all.
+    glm::dvec2 taken(0.0);
+    for (const StepAside& a : asides_[low])
+      taken += Weight(a, std::abs(along - a.along)) * a.offset;
     for (const auto& [offset, hold, what] : tries) {
+      if (glm::length(taken + offset) > kMaxAside + 1e-9) continue;
       const StepAside aside{along, offset, hold};
       Displace(s, aside);
       Sample(low, trial);
@@ -437,6 +462,14 @@ class Controller {
       s = saved;
     }
     return false;
+  }
+
+  // How much of a step aside's offset applies `off` metres along the route from its middle.
+  static double Weight(const StepAside& aside, double off) {
+    if (off <= aside.hold) return 1.0;
+    if (off >= aside.hold + kAsideRamp) return 0.0;
+    const double x = 1.0 - (off - aside.hold) / kAsideRamp;
+    return x * x * (3.0 - 2.0 * x);
   }
 
   // Moves the route by aside.offset around `aside.along`: fully within aside.hold, easing in and
@@ -470,14 +503,7 @@ class Controller {
     std::vector<glm::dvec2> route;
     for (double a : along) {
       const double off = std::abs(a - aside.along);
-      double w = 0.0;
-      if (off <= aside.hold) {
-        w = 1.0;
-      } else if (off < reach) {
-        const double x = 1.0 - (off - aside.hold) / kAsideRamp;
-        w = x * x * (3.0 - 2.0 * x);
-      }
-      route.push_back(RoutePoint(s, a) + w * aside.offset);
+      route.push_back(RoutePoint(s, a) + Weight(aside, off) * aside.offset);
     }
     std::vector<double> distance(route.size(), 0.0);
     for (size_t i = 1; i < route.size(); ++i) {
@@ -507,7 +533,8 @@ class Controller {
   std::vector<std::pair<int, int>> meet_pairs_;
   std::vector<std::pair<std::string, ArriveTogether>> implied_;  // a meeting's arrivals
   std::vector<std::vector<glm::dvec2>> positions_;               // per character, per frame
-  int until_ = 0;  // the frame up to which the conflict being solved must be clear
+  int until_ = 0;                // the frame up to which the conflict being solved must be clear
+  std::vector<double> delayed_;  // s, per character: the delays the conflicts gave it
 };
 
 }  // namespace

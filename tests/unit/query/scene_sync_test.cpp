@@ -165,6 +165,31 @@ TEST(SynchronizeTest, HeadOnTheLowerPriorityStepsAsideByAtMostHalfAMetre) {
       << "the length follows the longer route";
 }
 
+TEST(SynchronizeTest, ALowerPriorityStandingInTheWayStepsOutOfIt) {
+  // B has arrived and stands on A's line when A passes: no delay helps, stepping sideways
+  // along A's line does not either; it steps forward.
+  Scene scene;
+  scene.characters = {Walker("A", {-5, 0}, {{5, 0}}, 1), Walker("B", {0, -3}, {{0, 0.1}}, 0)};
+  auto s = Plan(scene);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_GE(Closest((*s)[0], (*s)[1], 30, 20), 0.5);
+  EXPECT_DOUBLE_EQ((*s)[0].stretches[0].arrive, 10.0 / 1.2) << "A keeps its timing";
+  const glm::dvec2 end = ScheduledPosition((*s)[1], 20.0);
+  EXPECT_GT(glm::length(end - glm::dvec2(0, 0.1)), 0.3);
+  EXPECT_LE(glm::length(end - glm::dvec2(0, 0.1)), 0.5 + 1e-9) << "at most 0.5 m aside";
+  ASSERT_FALSE((*s)[1].adjustments.empty());
+  EXPECT_NE((*s)[1].adjustments.back().find("forward"), std::string::npos)
+      << (*s)[1].adjustments.back();
+}
+
+TEST(SynchronizeTest, CharactersThatStartTooCloseAreRefused) {
+  Scene scene;
+  scene.characters = {Walker("A", {0, 0}, {{0, 5}}), Walker("B", {0.3, 0}, {{3, -5}})};
+  auto s = Plan(scene);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.status().message(), "sync: A and B start 0.30 m apart (at least 0.5 m)");
+}
+
 TEST(SynchronizeTest, TheSameSceneGivesTheSameSchedules) {
   Scene scene;
   for (int k = 0; k < 6; ++k) {
