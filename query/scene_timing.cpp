@@ -333,9 +333,20 @@ Result<MotionRange> FindMotionRange(const ClipIndex& index, const std::string& m
   std::vector<double> speeds;
   range.min_speed = range.min_step = range.min_cadence = kInf;
   range.max_speed = range.max_step = range.max_cadence = -kInf;
-  for (const SearchHit& hit : found->hits) {
+  // One gait class, as the synthesis blends one: the type's main one (the most cycles; walk
+  // on a tie), so that a group holding walks and a run does not report the gap between them.
+  auto moving = [](const SearchHit& hit) {
     const double v = hit.facts[static_cast<int>(Fact::kSpeed)];
-    if (!std::isfinite(v) || !(v > 0.0)) continue;  // a cycle that goes nowhere is no gait
+    return std::isfinite(v) && v > 0.0;  // a cycle that goes nowhere is no gait
+  };
+  size_t walks = 0, runs = 0;
+  for (const SearchHit& hit : found->hits) {
+    if (moving(hit)) ++(hit.gait == GaitClass::kRun ? runs : walks);
+  }
+  const GaitClass gait = runs > walks ? GaitClass::kRun : GaitClass::kWalk;
+  for (const SearchHit& hit : found->hits) {
+    if (!moving(hit) || hit.gait != gait) continue;
+    const double v = hit.facts[static_cast<int>(Fact::kSpeed)];
     speeds.push_back(v);
     range.min_speed = std::min(range.min_speed, v);
     range.max_speed = std::max(range.max_speed, v);

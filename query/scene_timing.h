@@ -17,7 +17,9 @@
 
 namespace motionkb {
 
-// What the library's cycles of one motion type (with a character's tag filter) reach.
+// What the library's cycles of one motion type (with a character's tag filter) reach: its
+// walk and run cycles with a speed, of its main gait class (the one with the most cycles;
+// walk on a tie), as the synthesis blends one class.
 struct MotionRange {
   std::string motion;                           // the type as the scene names it
   size_t cycles = 0;                            // gait cycles found

@@ -87,6 +87,15 @@ TEST(FindMotionRangeTest, SpansTheCyclesOfTheTypeOnly) {
   EXPECT_FLOAT_EQ(run->max_speed, 3.4f);
 }
 
+TEST(FindMotionRangeTest, AGroupOfWalksAndARunReportsTheWalks) {
+  // "bandai" holds walk, walk-back and run: 4 walk cycles with a speed, 2 run cycles.
+  auto all = FindMotionRange(TestIndex(), "bandai", {});
+  ASSERT_TRUE(all.ok()) << all.status().ToString();
+  EXPECT_EQ(all->cycles, 4u);
+  EXPECT_FLOAT_EQ(all->min_speed, 0.8f);
+  EXPECT_FLOAT_EQ(all->max_speed, 1.5f) << "not up to the run's 3.4 m/s";
+}
+
 TEST(FindMotionRangeTest, TheTagFilterNarrowsTheCycles) {
   const ClipIndex index = TestIndex();
   auto happy = FindMotionRange(index, "walk", {{"style", std::string("happy")}});
