@@ -29,6 +29,7 @@
 #include "motion/keyframe_clip.h"
 #include "query/foot_planting.h"
 #include "query/motion_quality.h"
+#include "query/scene_timing.h"
 #include "query/synthesis.h"
 #include "tests/support/test_support.h"
 
@@ -695,13 +696,15 @@ TEST_F(SampleLibraryTest, SlowWalkIsShorterAndCalmerThanTheFastWalk) {
 // six speeds from the slowest walk's to the fastest's: each lands within 5% of its target,
 // and no contact skates more than the worst chosen source's worst contact plus 1 cm (the mean
 // no more than the worst source mean plus 1 cm).
-TEST_F(SampleLibraryTest, SynthesisSweepsTheWalkSpeedsWithinFivePercent) {
+// The index a library of the samples would have (their analyses), and the sample of each id
+// (by_id[id - 1]).
+ClipIndex SampleIndex(const std::map<std::string, Sample>& samples,
+                      std::vector<const Sample*>* by_id) {
   std::vector<ClipIndex::ClipRecord> records;
   std::vector<ClipIndex::SegmentRecord> segments;
-  std::vector<const Sample*> by_id;
-  for (const auto& [name, s] : *samples_) {
+  for (const auto& [name, s] : samples) {
     ClipIndex::ClipRecord r;
-    r.id = static_cast<int64_t>(by_id.size()) + 1;
+    r.id = static_cast<int64_t>(by_id->size()) + 1;
     r.name = name;
     r.group = s.clip.group;
     r.tags = s.clip.tags;
@@ -716,9 +719,32 @@ TEST_F(SampleLibraryTest, SynthesisSweepsTheWalkSpeedsWithinFivePercent) {
                           (cycle.last - cycle.first) / s.clip.fps, cycle.gait, cycle.facts});
     }
     records.push_back(std::move(r));
-    by_id.push_back(&s);
+    by_id->push_back(&s);
   }
-  const ClipIndex index = ClipIndex::Build(std::move(records), segments);
+  return ClipIndex::Build(std::move(records), segments);
+}
+
+// What a scene's stretch of type samples/locomotion reaches (query/scene_timing.h): the walks
+// (the run is the other gait class), turning both ways up to the curving walks' 18.6 deg/s.
+TEST_F(SampleLibraryTest, TheLocomotionGroupsMotionRangeIsItsWalks) {
+  std::vector<const Sample*> by_id;
+  const ClipIndex index = SampleIndex(*samples_, &by_id);
+  auto range = FindMotionRange(index, "samples/locomotion", {});
+  ASSERT_TRUE(range.ok()) << range.status().ToString();
+  EXPECT_NEAR(range->min_speed, 1.0, 0.05) << "walk_slow";
+  EXPECT_NEAR(range->max_speed, 1.6, 0.05) << "walk_fast, not the run";
+  EXPECT_NEAR(range->typical_speed, 1.3, 0.05);
+  EXPECT_NEAR(range->max_turn_rate, 1.30 / 4.0, 2.0 * kDeg) << "the curving walks";
+  EXPECT_GT(range->max_step, range->min_step);
+  auto run = FindMotionRange(index, "samples/locomotion", {{"gait", std::string("run")}});
+  ASSERT_TRUE(run.ok()) << run.status().ToString();
+  EXPECT_NEAR(run->typical_speed, 2.9, 0.1);
+  EXPECT_EQ(FindMotionRange(index, "samples/walking", {}).status().code(), StatusCode::kNotFound);
+}
+
+TEST_F(SampleLibraryTest, SynthesisSweepsTheWalkSpeedsWithinFivePercent) {
+  std::vector<const Sample*> by_id;
+  const ClipIndex index = SampleIndex(*samples_, &by_id);
   const Sample* slow = Get("walk_slow");
   const Sample* fast = Get("walk_fast");
   ASSERT_NE(slow, nullptr);
