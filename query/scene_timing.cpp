@@ -260,7 +260,15 @@ Result<CharacterSchedule> ScheduleCharacter(const SceneCharacter& ch,
   std::vector<SpeedBounds> bounds(n);
   std::vector<double> assumed(n);  // for the corner arcs, before the timing is solved
   for (size_t s = 0; s < n; ++s) {
-    bounds[s] = BoundsOf(ranges[s]);
+    const MotionRange& range = ranges[s];
+    if (!(range.min_speed > 0.0) || !(range.min_speed <= range.typical_speed) ||
+        !(range.typical_speed <= range.max_speed) || !std::isfinite(range.max_speed) ||
+        !std::isfinite(range.max_turn_rate) || range.max_turn_rate < 0.0) {
+      return Status::InvalidArgument(ch.name + ": stretch " + std::to_string(s) +
+                                     ": the range of '" + ch.path[s].motion +
+                                     "' is not 0 < min <= typical <= max speed (FindMotionRange)");
+    }
+    bounds[s] = BoundsOf(range);
     const SceneStretch& st = ch.path[s];
     if (st.speed && (*st.speed < bounds[s].lo * (1.0 - kBoundSlack) ||
                      *st.speed > bounds[s].hi * (1.0 + kBoundSlack))) {

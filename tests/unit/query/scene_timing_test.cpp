@@ -323,6 +323,11 @@ TEST(ScheduleSceneTest, RangesMustMatchTheStretches) {
   auto s = ScheduleScene(scene, {{Range("walk", 1.0, 1.2, 1.4)}});
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.status().code(), StatusCode::kInvalidArgument);
+  // An empty range (no speed) would give infinite times.
+  auto empty = ScheduleScene(scene, {{Range("walk", 1.0, 1.2, 1.4), Range("walk", 0, 0, 0)}});
+  ASSERT_FALSE(empty.ok());
+  EXPECT_NE(empty.status().message().find("A: stretch 1: the range of 'walk'"), std::string::npos)
+      << empty.status().message();
 }
 
 }  // namespace
