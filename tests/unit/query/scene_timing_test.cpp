@@ -246,6 +246,23 @@ TEST(ScheduleSceneTest, TooLateWaitsWhereItStandsElseIsAnError) {
             "B: waypoint 1 asked at 20.0 s; walk reaches it between 5.3 s and 6.9 s");
 }
 
+TEST(ScheduleSceneTest, TheExtraWaitGoesToTheLatestPointWhereItStands) {
+  // Start and waypoint 0 (a 1 s wait) are both rest points before waypoint 2: it waits at
+  // waypoint 0, the later, after walking there at its slowest.
+  SceneCharacter a = Walker("A", {To(0, 2), To(0, 4), To(0, 6)});
+  a.path[0].wait = 1.0;
+  a.path[2].arrive_at = 20.0;
+  auto s = ScheduleOne(a, std::vector<MotionRange>(3, Range("walk", 1.0, 1.2, 1.5)));
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  const CharacterSchedule& c = (*s)[0];
+  EXPECT_DOUBLE_EQ(c.start_moving, 0.0);
+  EXPECT_NEAR(c.stretches[0].arrive, 2.0, 1e-9) << "at the slowest walk";
+  EXPECT_NEAR(c.stretches[0].leave, 20.0 - 4.0, 1e-9) << "1 s asked + 13 s to be on time";
+  EXPECT_NEAR(c.stretches[1].speed, 1.0, 1e-9);
+  EXPECT_DOUBLE_EQ(c.stretches[2].arrive, 20.0);
+  EXPECT_FALSE(c.stretches[1].stops);
+}
+
 TEST(ScheduleSceneTest, AFixedSpeedOutsideTheRangeIsAnError) {
   SceneCharacter a = Walker("A", {To(0, 3, "run")});
   a.path[0].speed = 5.0;
