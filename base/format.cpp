@@ -35,4 +35,10 @@ std::string FormatDuration(double seconds) {
   return text;
 }
 
+std::string FormatFixed(double value, int digits) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.*f", digits, value);
+  return text;
+}
+
 }  // namespace motionkb

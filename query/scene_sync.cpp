@@ -7,13 +7,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <map>
 #include <string>
 #include <tuple>
 #include <variant>
 #include <vector>
 
+#include "base/format.h"
 #include "query/scene_timing.h"
 
 namespace motionkb {
@@ -27,12 +27,6 @@ constexpr double kAsideRamp = 1.0;       // m over which the offset comes and go
 constexpr double kAsideSample = 0.1;     // m between route points where it is moved
 constexpr int kMaxSyncPasses = 32;       // constraint passes before "does not settle"
 constexpr double kConflictMargin = 2.0;  // s after a conflict that its solution keeps clear
-
-std::string Num(double value, int digits) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.*f", digits, value);
-  return text;
-}
 
 struct StepAside {
   double along = 0.0;      // m along the route at the conflict
@@ -118,8 +112,8 @@ class Controller {
         ch.path.back().to = end;
         ch.end = SceneCharacter::End::kStop;
         schedules_[c].end_face = std::atan2(facing.x, facing.y);
-        notes_[c].push_back("meet: ends at (" + Num(end.x, 2) + ", " + Num(end.y, 2) + ") facing " +
-                            work_[c == *a ? *b : *a].name);
+        notes_[c].push_back("meet: ends at (" + FormatFixed(end.x, 2) + ", " +
+                            FormatFixed(end.y, 2) + ") facing " + work_[c == *a ? *b : *a].name);
         MOTIONKB_RETURN_IF_ERROR(Reschedule(c, where));
       }
       meet_pairs_.emplace_back(*a, *b);
@@ -174,11 +168,11 @@ class Controller {
     ch.start_time = t;
     MOTIONKB_RETURN_IF_ERROR(Reschedule(*b, where));
     if (std::abs(schedules_[*b].start_moving - t) > 1e-9) {
-      return Status::InvalidArgument(where + ": " + ch.name + " cannot start at " + Num(t, 2) +
-                                     " s, when " + work_[*a].name + " reaches waypoint " +
-                                     std::to_string(after.after.waypoint));
+      return Status::InvalidArgument(where + ": " + ch.name + " cannot start at " +
+                                     FormatFixed(t, 2) + " s, when " + work_[*a].name +
+                                     " reaches waypoint " + std::to_string(after.after.waypoint));
     }
-    notes_[*b].push_back("start_after: starts moving at " + Num(t, 2) + " s, when " +
+    notes_[*b].push_back("start_after: starts moving at " + FormatFixed(t, 2) + " s, when " +
                          work_[*a].name + " reaches waypoint " +
                          std::to_string(after.after.waypoint));
     *changed = true;
@@ -203,16 +197,16 @@ class Controller {
       if (t >= latest - 1e-9) continue;
       const SceneStretch& asked = scene_.characters[c].path[w];
       if (asked.arrive_at) {
-        return Status::InvalidArgument(where + ": " + work_[c].name + "'s waypoint " +
-                                       std::to_string(w) + " is asked at " +
-                                       Num(*asked.arrive_at, 2) + " s but the others arrive at " +
-                                       Num(latest, 2) + " s at the earliest");
+        return Status::InvalidArgument(
+            where + ": " + work_[c].name + "'s waypoint " + std::to_string(w) + " is asked at " +
+            FormatFixed(*asked.arrive_at, 2) + " s but the others arrive at " +
+            FormatFixed(latest, 2) + " s at the earliest");
       }
       work_[c].path[w].arrive_at = latest;
       if (w > 0) may_wait_[c][w - 1] = true;
       MOTIONKB_RETURN_IF_ERROR(Reschedule(c, where));
       notes_[c].push_back("arrive_together: reaches waypoint " + std::to_string(w) + " at " +
-                          Num(latest, 2) + " s (was " + Num(t, 2) + " s)");
+                          FormatFixed(latest, 2) + " s (was " + FormatFixed(t, 2) + " s)");
       *changed = true;
     }
     return Status::Ok();
@@ -320,9 +314,10 @@ class Controller {
       }
       until_ = end + static_cast<int>(std::lround(kConflictMargin * scene_.fps));
       if (t <= std::min(schedules_[high].start_moving, schedules_[low].start_moving) + 1e-9) {
-        return Status::InvalidArgument(
-            "sync: " + work_[conflict.a].name + " and " + work_[conflict.b].name + " start " +
-            Num(conflict.distance, 2) + " m apart (at least " + Num(kClearance, 1) + " m)");
+        return Status::InvalidArgument("sync: " + work_[conflict.a].name + " and " +
+                                       work_[conflict.b].name + " start " +
+                                       FormatFixed(conflict.distance, 2) + " m apart (at least " +
+                                       FormatFixed(kClearance, 1) + " m)");
       }
       // Last, the higher steps aside itself: its times stay, so it keeps its timing.
       if (Delay(high, low, t, false) || Aside(high, low, t) || Delay(high, low, t, true) ||
@@ -333,19 +328,20 @@ class Controller {
       for (const int c : {high, low}) {
         if (MovingStretch(c, t) >= 0) continue;
         const glm::dvec2 where = ScheduledPosition(schedules_[c], t);
-        standing +=
-            "; " + work_[c].name + " stands at (" + Num(where.x, 2) + ", " + Num(where.y, 2) + ")";
+        standing += "; " + work_[c].name + " stands at (" + FormatFixed(where.x, 2) + ", " +
+                    FormatFixed(where.y, 2) + ")";
       }
       return Status::InvalidArgument(
           "sync: " + work_[low].name + " cannot yield to " + work_[high].name + ": " +
-          Num(conflict.distance, 2) + " m apart at " + Num(t, 2) + " s" + standing +
-          " (no delay up to " + Num(kMaxDelay, 0) + " s or step aside up to " + Num(kMaxAside, 1) +
-          " m keeps them " + Num(kClearance, 1) + " m apart)");
+          FormatFixed(conflict.distance, 2) + " m apart at " + FormatFixed(t, 2) + " s" + standing +
+          " (no delay up to " + FormatFixed(kMaxDelay, 0) + " s or step aside up to " +
+          FormatFixed(kMaxAside, 1) + " m keeps them " + FormatFixed(kClearance, 1) + " m apart)");
     }
     const Conflict left = FirstConflict();
     return Status::InvalidArgument("sync: the conflicts do not settle; " + work_[left.a].name +
-                                   " and " + work_[left.b].name + " are " + Num(left.distance, 2) +
-                                   " m apart at " + Num(left.frame / scene_.fps, 2) + " s");
+                                   " and " + work_[left.b].name + " are " +
+                                   FormatFixed(left.distance, 2) + " m apart at " +
+                                   FormatFixed(left.frame / scene_.fps, 2) + " s");
   }
 
   // Delays `low` on the stretch it walks at t: it arrives at that stretch's end later (slower
@@ -370,9 +366,9 @@ class Controller {
       if (s > 0) may_wait_[low][s - 1] = true;
       if (!Reschedule(low, "").ok()) break;  // later times cannot take it: longer cannot either
       notes_[low] = saved_notes;
-      notes_[low].push_back("yields to " + work_[high].name + " at " + Num(t, 2) +
-                            " s: reaches waypoint " + std::to_string(s) + " " + Num(delay, 1) +
-                            " s later");
+      notes_[low].push_back("yields to " + work_[high].name + " at " + FormatFixed(t, 2) +
+                            " s: reaches waypoint " + std::to_string(s) + " " +
+                            FormatFixed(delay, 1) + " s later");
       Sample(low, trial);
       if (Clear(high, low, positions_[high], trial,
                 until_ + static_cast<int>(std::lround(delay * scene_.fps)))) {
@@ -433,12 +429,12 @@ class Controller {
           std::tuple{away, kMaxAside, 2.0}, std::tuple{-away, kMaxAside, 2.0},
           std::tuple{away, kMaxAside, 4.0}, std::tuple{-away, kMaxAside, 4.0}}) {
       tries.emplace_back(side * amount * left, hold,
-                         Num(amount, 2) + " m to the " + (side > 0 ? "left" : "right"));
+                         FormatFixed(amount, 2) + " m to the " + (side > 0 ? "left" : "right"));
     }
     if (MovingStretch(low, t) < 0) {
       for (const double sign : {1.0, -1.0}) {
         tries.emplace_back(sign * kMaxAside * dir, 0.75,
-                           Num(kMaxAside, 2) + (sign > 0 ? " m forward" : " m back"));
+                           FormatFixed(kMaxAside, 2) + (sign > 0 ? " m forward" : " m back"));
       }
     }
     const CharacterSchedule saved = s;
@@ -455,8 +451,8 @@ class Controller {
       if (Clear(high, low, positions_[high], trial, until_)) {
         asides_[low].push_back(aside);
         positions_[low] = std::move(trial);
-        notes_[low].push_back("yields to " + work_[high].name + " at " + Num(t, 2) + " s: steps " +
-                              what);
+        notes_[low].push_back("yields to " + work_[high].name + " at " + FormatFixed(t, 2) +
+                              " s: steps " + what);
         return true;
       }
       s = saved;

@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <string>
 #include <vector>
 
 #include "base/angles.h"
+#include "base/format.h"
 #include "base/statistics.h"
 #include "query/search.h"
 
@@ -22,12 +22,6 @@ constexpr double kArcPiece = 5.0 * kDeg;
 // Relative slack when a time or speed is compared with a bound: the bounds are float32 facts,
 // and a value equal to one of them as printed must count as inside.
 constexpr double kBoundSlack = 1e-6;
-
-std::string Num(double value, int digits) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.*f", digits, value);
-  return text;
-}
 
 std::string DescribeTags(const std::vector<TagFilter>& tags) {
   std::string text;
@@ -212,12 +206,13 @@ Status TimeSpan(const SceneCharacter& ch, const std::vector<SpeedBounds>& bounds
   const double slack = kBoundSlack * std::max(1.0, asked);
   if (share < earliest - slack || (share > latest + slack && rest == -2)) {
     const std::string range =
-        free_lengths.empty()    ? "at " + Num(clock + fixed, 1) + " s (the speeds are fixed)"
-        : std::isfinite(latest) ? "between " + Num(clock + fixed + earliest, 1) + " s and " +
-                                      Num(clock + fixed + latest, 1) + " s"
-                                : "at " + Num(clock + fixed + earliest, 1) + " s at the earliest";
+        free_lengths.empty() ? "at " + FormatFixed(clock + fixed, 1) + " s (the speeds are fixed)"
+        : std::isfinite(latest)
+            ? "between " + FormatFixed(clock + fixed + earliest, 1) + " s and " +
+                  FormatFixed(clock + fixed + latest, 1) + " s"
+            : "at " + FormatFixed(clock + fixed + earliest, 1) + " s at the earliest";
     return Status::InvalidArgument(ch.name + ": waypoint " + std::to_string(last) + " asked at " +
-                                   Num(asked, 1) + " s; " + TypesOf(ch, first, last) +
+                                   FormatFixed(asked, 1) + " s; " + TypesOf(ch, first, last) +
                                    " reaches it " + range);
   }
   share = std::max(share, earliest);
@@ -225,9 +220,9 @@ Status TimeSpan(const SceneCharacter& ch, const std::vector<SpeedBounds>& bounds
     const double extra = share - latest;
     pre_wait[rest + 1] += extra;
     share = latest;
-    notes.push_back("waits " + Num(extra, 2) + " s more at " +
+    notes.push_back("waits " + FormatFixed(extra, 2) + " s more at " +
                     (rest < 0 ? std::string("the start") : "waypoint " + std::to_string(rest)) +
-                    " to reach waypoint " + std::to_string(last) + " at " + Num(asked, 2) +
+                    " to reach waypoint " + std::to_string(last) + " at " + FormatFixed(asked, 2) +
                     " s (the slowest " + TypesOf(ch, first, last) + " would be early)");
   }
   const double v = free_lengths.empty()
@@ -273,9 +268,9 @@ Result<CharacterSchedule> ScheduleCharacter(const SceneCharacter& ch,
     if (st.speed && (*st.speed < bounds[s].lo * (1.0 - kBoundSlack) ||
                      *st.speed > bounds[s].hi * (1.0 + kBoundSlack))) {
       return Status::InvalidArgument(ch.name + ": stretch " + std::to_string(s) + " asks " +
-                                     Num(*st.speed, 2) + " m/s; " + st.motion + " reaches " +
-                                     Num(ranges[s].min_speed, 2) + " to " +
-                                     Num(ranges[s].max_speed, 2) + " m/s");
+                                     FormatFixed(*st.speed, 2) + " m/s; " + st.motion +
+                                     " reaches " + FormatFixed(ranges[s].min_speed, 2) + " to " +
+                                     FormatFixed(ranges[s].max_speed, 2) + " m/s");
     }
     assumed[s] = st.speed.value_or(ranges[s].typical_speed);
   }

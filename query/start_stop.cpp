@@ -2,23 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <glm/gtc/quaternion.hpp>
 #include <string>
 #include <vector>
 
+#include "base/format.h"
 #include "motion/clip_analysis.h"
 #include "query/foot_planting.h"
 #include "query/pose.h"
 
 namespace motionkb {
 namespace {
-
-std::string Fixed(double value, int digits) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.*f", digits, value);
-  return text;
-}
 
 // The integral over [0, x] (x in 0..1) of 1 - smoothstep(u) = 1 - 3u^2 + 2u^3: the time a ramp
 // of unit length loses against full speed; 1/2 over the whole ramp.
@@ -112,7 +106,8 @@ Result<StartStopResult> StartStopJob::Run() const {
   const int needed = (from_standing ? 1 : 0) + (to_standing ? 1 : 0);
   if (n < needed) {
     return Status::InvalidArgument(
-        Fixed(steps.distance, 2) + " m is " + std::to_string(n) + (n == 1 ? " step" : " steps") +
+        FormatFixed(steps.distance, 2) + " m is " + std::to_string(n) +
+        (n == 1 ? " step" : " steps") +
         ", too few to start from standing and stop to standing: the start and the stop take " +
         std::to_string(needed));
   }
@@ -143,7 +138,8 @@ Result<StartStopResult> StartStopJob::Run() const {
   out.rest_frames_after = static_cast<int>(std::lround(rest_after * fps));
   const int total = out.rest_frames_before + out.moving_frames + out.rest_frames_after;
   MOTIONKB_RETURN_IF_ERROR(steps.limits.CheckFrames(
-      total, walk.joint_count, "starting and stopping over " + Fixed(steps.distance, 2) + " m"));
+      total, walk.joint_count,
+      "starting and stopping over " + FormatFixed(steps.distance, 2) + " m"));
   out.cruise_rate = warp.cruise;
   out.start_seconds = warp.ramp_in;
   out.stop_seconds = warp.ramp_out;

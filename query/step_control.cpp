@@ -2,25 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <vector>
 
+#include "base/format.h"
 #include "motion/forward_kinematics.h"
 
 namespace motionkb {
 namespace {
 
-std::string Fixed(double value, int digits) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.*f", digits, value);
-  return text;
-}
-
 // "1 step", "7 steps".
 std::string Steps(int n) { return std::to_string(n) + (n == 1 ? " step" : " steps"); }
 
 std::string Range(double lo, double hi, int digits, const char* unit) {
-  return Fixed(lo, digits) + ".." + Fixed(hi, digits) + " " + unit;
+  return FormatFixed(lo, digits) + ".." + FormatFixed(hi, digits) + " " + unit;
 }
 
 // The whole numbers of steps [first, last] that `fits` holds, as text ("4..9 steps fit" or
@@ -128,30 +122,32 @@ Result<int> ChooseStepCount(const StepRequest& request, const StepResult& out,
   const double distance = request.distance;
   const double time = request.time;
   const std::string steps_text = "whole steps of " + Range(c.lo, c.hi, 2, "m");
-  const std::string asked =
-      Fixed(distance, 2) + " m" +
-      (time > 0.0 ? " in " + Fixed(time, 2) + " s (" + Fixed(distance / time, 2) + " m/s)" : "");
+  const std::string asked = FormatFixed(distance, 2) + " m" +
+                            (time > 0.0 ? " in " + FormatFixed(time, 2) + " s (" +
+                                              FormatFixed(distance / time, 2) + " m/s)"
+                                        : "");
   const int n = request.steps;
   if (n > 0) {
     const double step = distance / n;
     if (step < c.lo - 1e-9 || step > c.hi + 1e-9) {
-      return Status::InvalidArgument(Fixed(distance, 2) + " m in " + Steps(n) + " is " +
-                                     Fixed(step, 3) + " m a step, outside the step range " +
+      return Status::InvalidArgument(FormatFixed(distance, 2) + " m in " + Steps(n) + " is " +
+                                     FormatFixed(step, 3) + " m a step, outside the step range " +
                                      Range(c.lo, c.hi, 3, "m") + " (" + Fitting(c.fewest, c.most) +
                                      ")");
     }
     const double cadence = time > 0.0 ? 60.0 * n / time : out.cycle_cadence;
     if (time > 0.0 && (cadence < c.clo - 1e-9 || cadence > c.chi + 1e-9)) {
-      return Status::InvalidArgument(Steps(n) + " in " + Fixed(time, 2) + " s is " +
-                                     Fixed(cadence, 1) + " steps/min, outside the cadence range " +
-                                     Range(c.clo, c.chi, 1, "steps/min") + " (" + asked + ": " +
-                                     Fitting(c.first, c.last) + ")");
+      return Status::InvalidArgument(
+          Steps(n) + " in " + FormatFixed(time, 2) + " s is " + FormatFixed(cadence, 1) +
+          " steps/min, outside the cadence range " + Range(c.clo, c.chi, 1, "steps/min") + " (" +
+          asked + ": " + Fitting(c.first, c.last) + ")");
     }
     return n;
   }
   if (c.last < c.first) {
     if (time <= 0.0) {
-      return Status::InvalidArgument(Fixed(distance, 2) + " m cannot be covered in " + steps_text);
+      return Status::InvalidArgument(FormatFixed(distance, 2) + " m cannot be covered in " +
+                                     steps_text);
     }
     return Status::InvalidArgument(
         asked + " cannot be covered in " + steps_text + " at " +
@@ -194,7 +190,7 @@ Status BlendStraight(const PreparedCycle& cycle, const StepRequest& request, Ste
   const double seconds = time > 0.0 ? time : natural;
   MOTIONKB_RETURN_IF_ERROR(request.limits.CheckFrames(
       (seconds + std::max(0.0, request.hold_seconds)) * fps + 1.0, cycle.clip->joint_count,
-      "distance " + Fixed(distance, 2) + " m in " + Steps(n)));
+      "distance " + FormatFixed(distance, 2) + " m in " + Steps(n)));
   const int frames = std::max(1, static_cast<int>(std::lround(seconds * fps)));
   options.time_scale = frames / (natural * fps);
   options.duration = frames / fps;
@@ -239,9 +235,10 @@ Result<StepResult> FitSteps(const PreparedCycle& cycle, const StepRequest& reque
   // a result outside the range is refused rather than reported as in it.
   const double lo = counts->lo, hi = counts->hi;
   if (out.step < lo * 0.99 || out.step > hi * 1.01) {
-    return Status::InvalidArgument("reaching " + Fixed(request.distance, 2) + " m in " +
-                                   Steps(out.steps) + " needs a step of " + Fixed(out.step, 3) +
-                                   " m, outside the step range " + Range(lo, hi, 3, "m"));
+    return Status::InvalidArgument("reaching " + FormatFixed(request.distance, 2) + " m in " +
+                                   Steps(out.steps) + " needs a step of " +
+                                   FormatFixed(out.step, 3) + " m, outside the step range " +
+                                   Range(lo, hi, 3, "m"));
   }
   return out;
 }

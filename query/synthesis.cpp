@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <memory>
 
 #include "base/angles.h"
+#include "base/format.h"
 
 namespace motionkb {
 namespace {
@@ -14,12 +14,6 @@ constexpr double kSpeedScale = 0.1;  // m/s: one unit of distance in weight sele
 constexpr double kTurnScale = 0.1;   // rad/s
 constexpr int kNeighbours = 8;
 constexpr double kSpeedRangeSlack = 0.01;  // of the fastest cycle's speed, see Synthesize
-
-std::string Fixed(double value, int digits) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.*f", digits, value);
-  return text;
-}
 
 struct Point {
   double x = 0.0, y = 0.0;  // normalised speed, turn rate
@@ -194,18 +188,18 @@ Status CheckCovered(const SynthesisRequest& request, const Coverage& cover, Gait
   const double speed_slack = kSpeedRangeSlack * cover.speed_max;
   if (request.speed < cover.speed_min - speed_slack ||
       request.speed > cover.speed_max + speed_slack) {
-    return Status::FailedPrecondition(what + " covers " + Fixed(cover.speed_min, 2) + ".." +
-                                      Fixed(cover.speed_max, 2) + " m/s; " +
-                                      Fixed(request.speed, 2) + " m/s asked");
+    return Status::FailedPrecondition(what + " covers " + FormatFixed(cover.speed_min, 2) + ".." +
+                                      FormatFixed(cover.speed_max, 2) + " m/s; " +
+                                      FormatFixed(request.speed, 2) + " m/s asked");
   }
   // Turn rates: the covered range widened by what the correction may add.
   if (request.turn_rate < cover.turn_min - kMaxExtraTurnRate / 2 ||
       request.turn_rate > cover.turn_max + kMaxExtraTurnRate / 2) {
-    return Status::FailedPrecondition(what + " covers turn rates " +
-                                      Fixed(cover.turn_min / kDeg, 1) + ".." +
-                                      Fixed(cover.turn_max / kDeg, 1) + " deg/s (plus or minus " +
-                                      Fixed(kMaxExtraTurnRate / 2 / kDeg, 1) + " by correction); " +
-                                      Fixed(request.turn_rate / kDeg, 1) + " deg/s asked");
+    return Status::FailedPrecondition(
+        what + " covers turn rates " + FormatFixed(cover.turn_min / kDeg, 1) + ".." +
+        FormatFixed(cover.turn_max / kDeg, 1) + " deg/s (plus or minus " +
+        FormatFixed(kMaxExtraTurnRate / 2 / kDeg, 1) + " by correction); " +
+        FormatFixed(request.turn_rate / kDeg, 1) + " deg/s asked");
   }
   return Status::Ok();
 }

@@ -65,6 +65,7 @@ target_precompile_headers(motionkb_test_service REUSE_FROM motionkb_test_support
 motionkb_test(base_tests
   unit/base/base64_test.cpp
   unit/base/float_text_test.cpp
+  unit/base/format_test.cpp
   unit/base/json_text_test.cpp
 )
 target_link_libraries(base_tests PRIVATE motionkb_base)
