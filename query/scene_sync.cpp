@@ -6,35 +6,32 @@
 // range, then waiting before the conflict) or, when no delay helps, by a step aside of its route.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
+#include <cstdint>
 #include <map>
 #include <string>
 #include <tuple>
 #include <variant>
 #include <vector>
 
+#include "base/format.h"
 #include "query/scene_timing.h"
 
 namespace motionkb {
 namespace {
 
-constexpr double kClearance = 0.5;   // m between pelvises
-constexpr double kMaxAside = 0.5;    // m, the largest step aside
-constexpr double kDelayStep = 0.1;   // s, the delays tried
-constexpr double kMaxDelay = 10.0;   // s, the longest delay tried before stepping aside
-constexpr double kAsideHold = 0.75;  // m either side of the conflict at the full offset
-constexpr double kAsideRamp = 1.0;   // m over which the offset comes and goes
-constexpr int kMaxSyncPasses = 32;   // constraint passes before "does not settle"
-
-std::string Num(double value, int digits) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.*f", digits, value);
-  return text;
-}
+constexpr double kClearance = 0.5;       // m between pelvises
+constexpr double kMaxAside = 0.5;        // m, the largest step aside
+constexpr double kDelayStep = 0.1;       // s, the delays tried
+constexpr double kMaxDelay = 10.0;       // s, the most the conflicts may delay one character
+constexpr double kAsideRamp = 1.0;       // m over which the offset comes and goes
+constexpr double kAsideSample = 0.1;     // m between route points where it is moved
+constexpr int kMaxSyncPasses = 32;       // constraint passes before "does not settle"
+constexpr double kConflictMargin = 2.0;  // s after a conflict that its solution keeps clear
 
 struct StepAside {
-  double along = 0.0;   // m along the route at the conflict
-  double offset = 0.0;  // m, + to the character's left
+  double along = 0.0;      // m along the route at the conflict
+  glm::dvec2 offset{0.0};  // m, on the floor: at most kMaxAside long
+  double hold = 0.0;       // m either side of `along` at the full offset
 };
 
 class Controller {
@@ -115,15 +112,15 @@ class Controller {
         ch.path.back().to = end;
         ch.end = SceneCharacter::End::kStop;
         schedules_[c].end_face = std::atan2(facing.x, facing.y);
-        notes_[c].push_back("meet: ends at (" + Num(end.x, 2) + ", " + Num(end.y, 2) + ") facing " +
-                            work_[c == *a ? *b : *a].name);
+        notes_[c].push_back("meet: ends at (" + FormatFixed(end.x, 2) + ", " +
+                            FormatFixed(end.y, 2) + ") facing " + work_[c == *a ? *b : *a].name);
         MOTIONKB_RETURN_IF_ERROR(Reschedule(c, where));
       }
-      meet_pairs_.push_back({*a, *b});
+      meet_pairs_.emplace_back(*a, *b);
       ArriveTogether together;
       together.waypoints = {{meet->characters[0], static_cast<int>(work_[*a].path.size()) - 1},
                             {meet->characters[1], static_cast<int>(work_[*b].path.size()) - 1}};
-      implied_.push_back({where, together});
+      implied_.emplace_back(where, together);
     }
     return Status::Ok();
   }
@@ -171,11 +168,11 @@ class Controller {
     ch.start_time = t;
     MOTIONKB_RETURN_IF_ERROR(Reschedule(*b, where));
     if (std::abs(schedules_[*b].start_moving - t) > 1e-9) {
-      return Status::InvalidArgument(where + ": " + ch.name + " cannot start at " + Num(t, 2) +
-                                     " s, when " + work_[*a].name + " reaches waypoint " +
-                                     std::to_string(after.after.waypoint));
+      return Status::InvalidArgument(where + ": " + ch.name + " cannot start at " +
+                                     FormatFixed(t, 2) + " s, when " + work_[*a].name +
+                                     " reaches waypoint " + std::to_string(after.after.waypoint));
     }
-    notes_[*b].push_back("start_after: starts moving at " + Num(t, 2) + " s, when " +
+    notes_[*b].push_back("start_after: starts moving at " + FormatFixed(t, 2) + " s, when " +
                          work_[*a].name + " reaches waypoint " +
                          std::to_string(after.after.waypoint));
     *changed = true;
@@ -200,16 +197,16 @@ class Controller {
       if (t >= latest - 1e-9) continue;
       const SceneStretch& asked = scene_.characters[c].path[w];
       if (asked.arrive_at) {
-        return Status::InvalidArgument(where + ": " + work_[c].name + "'s waypoint " +
-                                       std::to_string(w) + " is asked at " +
-                                       Num(*asked.arrive_at, 2) + " s but the others arrive at " +
-                                       Num(latest, 2) + " s at the earliest");
+        return Status::InvalidArgument(
+            where + ": " + work_[c].name + "'s waypoint " + std::to_string(w) + " is asked at " +
+            FormatFixed(*asked.arrive_at, 2) + " s but the others arrive at " +
+            FormatFixed(latest, 2) + " s at the earliest");
       }
       work_[c].path[w].arrive_at = latest;
       if (w > 0) may_wait_[c][w - 1] = true;
       MOTIONKB_RETURN_IF_ERROR(Reschedule(c, where));
       notes_[c].push_back("arrive_together: reaches waypoint " + std::to_string(w) + " at " +
-                          Num(latest, 2) + " s (was " + Num(t, 2) + " s)");
+                          FormatFixed(latest, 2) + " s (was " + FormatFixed(t, 2) + " s)");
       *changed = true;
     }
     return Status::Ok();
@@ -246,23 +243,35 @@ class Controller {
     double distance = 0.0;
   };
   // The first conflict in time; ties in scene order of the pair.
+  // Per frame a sweep along x (only pairs less than kClearance apart in x are measured), so a
+  // round costs n log n per frame rather than n^2.
   Conflict FirstConflict() const {
     const int n = static_cast<int>(positions_.size());
     size_t frames = 0;
     for (const auto& p : positions_) frames = std::max(frames, p.size());
+    std::vector<std::pair<double, int>> order(n);
     for (int f = 0; f < static_cast<int>(frames); ++f) {
-      for (int a = 0; a < n; ++a) {
-        for (int b = a + 1; b < n; ++b) {
+      for (int c = 0; c < n; ++c) order[c] = {At(positions_[c], f).x, c};
+      std::sort(order.begin(), order.end());
+      Conflict first;
+      for (int i = 0; i < n; ++i) {
+        for (int k = i + 1; k < n && order[k].first - order[i].first < kClearance; ++k) {
+          const int a = std::min(order[i].second, order[k].second);
+          const int b = std::max(order[i].second, order[k].second);
           const double d = glm::length(At(positions_[a], f) - At(positions_[b], f));
-          if (d < kClearance && !Exempt(a, b, f / scene_.fps)) return {a, b, f, d};
+          if (d >= kClearance || Exempt(a, b, f / scene_.fps)) continue;
+          if (first.a < 0 || a < first.a || (a == first.a && b < first.b)) first = {a, b, f, d};
         }
       }
+      if (first.a >= 0) return first;  // of this frame's conflicts, the first pair in scene order
     }
     return {};
   }
-  bool Clear(int a, int b, const std::vector<glm::dvec2>& pa,
-             const std::vector<glm::dvec2>& pb) const {
-    const int frames = static_cast<int>(std::max(pa.size(), pb.size()));
+  // No conflict of a and b before frame `until`: the conflicts are solved in time order, so a
+  // later one is the next round's.
+  bool Clear(int a, int b, const std::vector<glm::dvec2>& pa, const std::vector<glm::dvec2>& pb,
+             int until) const {
+    const int frames = std::min(until, static_cast<int>(std::max(pa.size(), pb.size())));
     for (int f = 0; f < frames; ++f) {
       if (glm::length(At(pa, f) - At(pb, f)) < kClearance && !Exempt(a, b, f / scene_.fps)) {
         return false;
@@ -284,6 +293,7 @@ class Controller {
   Status SolveConflicts() {
     const int n = static_cast<int>(schedules_.size());
     positions_.resize(n);
+    delayed_.assign(n, 0.0);
     for (int c = 0; c < n; ++c) Sample(c, positions_[c]);
     const int max_rounds = 10 * n + 10;
     for (int round = 0; round < max_rounds; ++round) {
@@ -296,41 +306,79 @@ class Controller {
       const int high = b_yields ? conflict.a : conflict.b;
       const int low = b_yields ? conflict.b : conflict.a;
       const double t = conflict.frame / scene_.fps;
-      if (Delay(high, low, t) || Aside(high, low, t)) continue;
+      // The end of this conflict (the pair apart again), and a margin: what a solution clears.
+      int end = conflict.frame;
+      while (end < static_cast<int>(std::max(positions_[high].size(), positions_[low].size())) &&
+             glm::length(At(positions_[high], end) - At(positions_[low], end)) < kClearance) {
+        ++end;
+      }
+      until_ = end + static_cast<int>(std::lround(kConflictMargin * scene_.fps));
+      if (t <= std::min(schedules_[high].start_moving, schedules_[low].start_moving) + 1e-9) {
+        return Status::InvalidArgument("sync: " + work_[conflict.a].name + " and " +
+                                       work_[conflict.b].name + " start " +
+                                       FormatFixed(conflict.distance, 2) + " m apart (at least " +
+                                       FormatFixed(kClearance, 1) + " m)");
+      }
+      // Last, the higher steps aside itself: its times stay, so it keeps its timing.
+      if (Delay(high, low, t, false) || Aside(high, low, t) || Delay(high, low, t, true) ||
+          Aside(low, high, t)) {
+        continue;
+      }
+      std::string standing;
+      for (const int c : {high, low}) {
+        if (MovingStretch(c, t) >= 0) continue;
+        const glm::dvec2 where = ScheduledPosition(schedules_[c], t);
+        standing += "; " + work_[c].name + " stands at (" + FormatFixed(where.x, 2) + ", " +
+                    FormatFixed(where.y, 2) + ")";
+      }
       return Status::InvalidArgument(
           "sync: " + work_[low].name + " cannot yield to " + work_[high].name + ": " +
-          Num(conflict.distance, 2) + " m apart at " + Num(t, 2) + " s (no delay up to " +
-          Num(kMaxDelay, 0) + " s or step aside up to " + Num(kMaxAside, 1) + " m keeps them " +
-          Num(kClearance, 1) + " m apart)");
+          FormatFixed(conflict.distance, 2) + " m apart at " + FormatFixed(t, 2) + " s" + standing +
+          " (no delay up to " + FormatFixed(kMaxDelay, 0) + " s or step aside up to " +
+          FormatFixed(kMaxAside, 1) + " m keeps them " + FormatFixed(kClearance, 1) + " m apart)");
     }
     const Conflict left = FirstConflict();
     return Status::InvalidArgument("sync: the conflicts do not settle; " + work_[left.a].name +
-                                   " and " + work_[left.b].name + " are " + Num(left.distance, 2) +
-                                   " m apart at " + Num(left.frame / scene_.fps, 2) + " s");
+                                   " and " + work_[left.b].name + " are " +
+                                   FormatFixed(left.distance, 2) + " m apart at " +
+                                   FormatFixed(left.frame / scene_.fps, 2) + " s");
   }
 
   // Delays `low` on the stretch it walks at t: it arrives at that stretch's end later (slower
   // within its range over the span, then waiting at the point before); the shortest delay
-  // that keeps it clear of `high` wins.
-  bool Delay(int high, int low, double t) {
+  // that keeps it clear of `high` wins. With `aside`, each delay (in coarser steps) may be
+  // combined with a step aside.
+  bool Delay(int high, int low, double t, bool aside) {
     const int s = MovingStretch(low, t);
     if (s < 0) return false;
     const SceneCharacter saved = work_[low];
     const std::vector<bool> saved_wait = may_wait_[low];
     const CharacterSchedule saved_schedule = schedules_[low];
+    const std::vector<std::string> saved_notes = notes_[low];
     const double arrive = schedules_[low].stretches[s].arrive;
+    const double step = aside ? 5 * kDelayStep : kDelayStep;
     std::vector<glm::dvec2> trial;
-    for (int k = 1; k * kDelayStep <= kMaxDelay + 1e-9; ++k) {
-      const double delay = k * kDelayStep;
+    // The delays of one character add up to at most kMaxDelay: a crowd that keeps pushing one
+    // character later is refused rather than stretched without end.
+    for (int k = 1; delayed_[low] + k * step <= kMaxDelay + 1e-9; ++k) {
+      const double delay = k * step;
       work_[low].path[s].arrive_at = arrive + delay;
       if (s > 0) may_wait_[low][s - 1] = true;
       if (!Reschedule(low, "").ok()) break;  // later times cannot take it: longer cannot either
+      notes_[low] = saved_notes;
+      notes_[low].push_back("yields to " + work_[high].name + " at " + FormatFixed(t, 2) +
+                            " s: reaches waypoint " + std::to_string(s) + " " +
+                            FormatFixed(delay, 1) + " s later");
       Sample(low, trial);
-      if (Clear(high, low, positions_[high], trial)) {
-        notes_[low].push_back("yields to " + work_[high].name + " at " + Num(t, 2) +
-                              " s: reaches waypoint " + std::to_string(s) + " " + Num(delay, 1) +
-                              " s later");
+      if (Clear(high, low, positions_[high], trial,
+                until_ + static_cast<int>(std::lround(delay * scene_.fps)))) {
+        delayed_[low] += delay;
         positions_[low] = std::move(trial);
+        PropagateStartAfter(low);
+        return true;
+      }
+      if (aside && Aside(high, low, t)) {
+        delayed_[low] += delay;
         PropagateStartAfter(low);
         return true;
       }
@@ -338,6 +386,7 @@ class Controller {
     work_[low] = saved;
     may_wait_[low] = saved_wait;
     schedules_[low] = saved_schedule;
+    notes_[low] = saved_notes;
     return false;
   }
 
@@ -356,7 +405,8 @@ class Controller {
   }
 
   // Steps `low` aside (away from `high`) around where it is at t, by the smallest of a few
-  // offsets up to 0.5 m that keeps the two clear; its times stay.
+  // offsets up to 0.5 m that keeps the two clear; its times stay. (Called the other way round
+  // when the lower cannot yield: the higher steps aside, keeping its timing.)
   bool Aside(int high, int low, double t) {
     CharacterSchedule& s = schedules_[low];
     const double along = ScheduledDistance(s, t);
@@ -368,18 +418,41 @@ class Controller {
     if (glm::length(dir) < 1e-9) dir = {0.0, 1.0};
     dir = glm::normalize(dir);
     const glm::dvec2 left(dir.y, -dir.x);  // heading atan2(x, z): facing +z, the left is +x
-    const double side = glm::dot(left, other - here) > 1e-6 ? -1.0 : 1.0;
+    const double away = glm::dot(left, other - here) > 1e-6 ? -1.0 : 1.0;
+    // Sideways: short holds for crossings, long ones for walking alongside (overtaking,
+    // head-on on one line); the side away from the other first. Standing (at its end, or
+    // waiting), also forward and back.
+    std::vector<std::tuple<glm::dvec2, double, std::string>> tries;
+    for (const auto& [side, amount, hold] :
+         {std::tuple{away, 0.25, 0.75}, std::tuple{away, 0.375, 0.75},
+          std::tuple{away, kMaxAside, 0.75}, std::tuple{-away, kMaxAside, 0.75},
+          std::tuple{away, kMaxAside, 2.0}, std::tuple{-away, kMaxAside, 2.0},
+          std::tuple{away, kMaxAside, 4.0}, std::tuple{-away, kMaxAside, 4.0}}) {
+      tries.emplace_back(side * amount * left, hold,
+                         FormatFixed(amount, 2) + " m to the " + (side > 0 ? "left" : "right"));
+    }
+    if (MovingStretch(low, t) < 0) {
+      for (const double sign : {1.0, -1.0}) {
+        tries.emplace_back(sign * kMaxAside * dir, 0.75,
+                           FormatFixed(kMaxAside, 2) + (sign > 0 ? " m forward" : " m back"));
+      }
+    }
     const CharacterSchedule saved = s;
     std::vector<glm::dvec2> trial;
-    for (const double amount : {0.25, 0.375, kMaxAside}) {
-      const StepAside aside{along, side * amount};
+    // Steps aside already taken near here count: the route moves at most kMaxAside in all.
+    glm::dvec2 taken(0.0);
+    for (const StepAside& a : asides_[low])
+      taken += Weight(a, std::abs(along - a.along)) * a.offset;
+    for (const auto& [offset, hold, what] : tries) {
+      if (glm::length(taken + offset) > kMaxAside + 1e-9) continue;
+      const StepAside aside{along, offset, hold};
       Displace(s, aside);
       Sample(low, trial);
-      if (Clear(high, low, positions_[high], trial)) {
+      if (Clear(high, low, positions_[high], trial, until_)) {
         asides_[low].push_back(aside);
         positions_[low] = std::move(trial);
-        notes_[low].push_back("yields to " + work_[high].name + " at " + Num(t, 2) + " s: steps " +
-                              Num(amount, 2) + " m to the " + (side > 0 ? "left" : "right"));
+        notes_[low].push_back("yields to " + work_[high].name + " at " + FormatFixed(t, 2) +
+                              " s: steps " + what);
         return true;
       }
       s = saved;
@@ -387,21 +460,31 @@ class Controller {
     return false;
   }
 
-  // Offsets the route sideways around `aside.along`: fully within kAsideHold, easing in and out
-  // over kAsideRamp (smoothstep); the route is resampled every 0.1 m there. The stretches keep
+  // How much of a step aside's offset applies `off` metres along the route from its middle.
+  static double Weight(const StepAside& aside, double off) {
+    if (off <= aside.hold) return 1.0;
+    if (off >= aside.hold + kAsideRamp) return 0.0;
+    const double x = 1.0 - (off - aside.hold) / kAsideRamp;
+    return x * x * (3.0 - 2.0 * x);
+  }
+
+  // Moves the route by aside.offset around `aside.along`: fully within aside.hold, easing in and
+  // out over kAsideRamp (smoothstep); the route is resampled every 0.1 m there. The stretches keep
   // their times; their lengths (and so speeds) follow the longer path.
   static void Displace(CharacterSchedule& s, const StepAside& aside) {
     std::vector<double> ends;  // old distances of the stretch ends
     double sum = 0.0;
     for (const StretchSchedule& st : s.stretches) ends.push_back(sum += st.length);
-    const double reach = kAsideHold + kAsideRamp;
+    const double reach = aside.hold + kAsideRamp;
     std::vector<double> along;  // old distances of the new samples
     for (size_t i = 0; i < s.route.size(); ++i) {
       along.push_back(s.route_distance[i]);
       if (i + 1 < s.route.size()) {
         const double lo = std::max(s.route_distance[i], aside.along - reach);
         const double hi = std::min(s.route_distance[i + 1], aside.along + reach);
-        for (double a = std::ceil(lo / 0.1) * 0.1; a < hi; a += 0.1) {
+        for (int64_t k = static_cast<int64_t>(std::ceil(lo / kAsideSample)); k * kAsideSample < hi;
+             ++k) {
+          const double a = k * kAsideSample;
           if (a > s.route_distance[i] + 1e-6 && a < s.route_distance[i + 1] - 1e-6) {
             along.push_back(a);
           }
@@ -416,22 +499,7 @@ class Controller {
     std::vector<glm::dvec2> route;
     for (double a : along) {
       const double off = std::abs(a - aside.along);
-      double w = 0.0;
-      if (off <= kAsideHold) {
-        w = 1.0;
-      } else if (off < reach) {
-        const double x = 1.0 - (off - kAsideHold) / kAsideRamp;
-        w = x * x * (3.0 - 2.0 * x);
-      }
-      glm::dvec2 p = RoutePoint(s, a);
-      if (w > 0.0) {
-        glm::dvec2 dir = RoutePoint(s, a + 0.05) - RoutePoint(s, a - 0.05);
-        if (glm::length(dir) > 1e-9) {
-          dir = glm::normalize(dir);
-          p += w * aside.offset * glm::dvec2(dir.y, -dir.x);
-        }
-      }
-      route.push_back(p);
+      route.push_back(RoutePoint(s, a) + Weight(aside, off) * aside.offset);
     }
     std::vector<double> distance(route.size(), 0.0);
     for (size_t i = 1; i < route.size(); ++i) {
@@ -461,6 +529,8 @@ class Controller {
   std::vector<std::pair<int, int>> meet_pairs_;
   std::vector<std::pair<std::string, ArriveTogether>> implied_;  // a meeting's arrivals
   std::vector<std::vector<glm::dvec2>> positions_;               // per character, per frame
+  int until_ = 0;                // the frame up to which the conflict being solved must be clear
+  std::vector<double> delayed_;  // s, per character: the delays the conflicts gave it
 };
 
 }  // namespace
