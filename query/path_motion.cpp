@@ -531,12 +531,16 @@ Result<StraightRun> BuildRun(Context& c, int first, int last, bool stops) {
   run.clip = LiftCarrier(skeleton, composed, run.carrier);
   run.skeleton = skeleton;
   MeasureTravel(&run);
-  // The keys: the run leaves its first point when scheduled and passes every point of it at
-  // its scheduled time.
+  // The keys: the run leaves its first point when scheduled, passes its timed waypoints (and
+  // those the job names) at their scheduled times and comes to rest when scheduled.
   const double depart = std::max(sched.stretches[first].depart, sched.start_moving);
   run.warp.t.push_back(depart);
   run.warp.tau.push_back(0.0);
   for (int k = first; k <= last; ++k) {
+    const bool keyed = (k == last && stops) || path[k].arrive_at.has_value() ||
+                       std::find(c.job.keyed_waypoints.begin(), c.job.keyed_waypoints.end(), k) !=
+                           c.job.keyed_waypoints.end();
+    if (!keyed && k != last) continue;
     const double t = sched.stretches[k].arrive;
     const double tau = (k == last && stops) ? run.clip.duration_seconds()
                                             : TimeAtDistance(run, c.point_s[k + 1] - run.s_start);

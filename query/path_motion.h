@@ -47,6 +47,10 @@ struct PathBakeJob {
   const ClipIndex* index = nullptr;             // of `library`
   double fps = 30.0;                            // the scene's
   int frames = 0;  // frames to write (the scene's end); 0: up to the schedule's last leave
+  // Waypoints passed at exactly their scheduled time besides those with `arrive_at` and the
+  // rests (PlanJob: those a sync constraint names). Between them the motion keeps its own
+  // pace: a start from standing takes longer than the schedule's constant speed.
+  std::vector<int> keyed_waypoints;
   WorkLimits limits;
   CharacterBake* output = nullptr;
 

@@ -87,6 +87,22 @@ std::vector<std::string> SyncResults(const Scene& scene, const std::vector<Chara
   return out;
 }
 
+// The waypoints of `name` a sync constraint names: their scheduled times are what the sync
+// solved, so the frames pass them then.
+std::vector<int> SyncedWaypoints(const Scene& scene, const std::string& name) {
+  std::vector<int> out;
+  for (const SyncConstraint& constraint : scene.sync) {
+    if (const auto* together = std::get_if<ArriveTogether>(&constraint)) {
+      for (const WaypointRef& ref : together->waypoints) {
+        if (ref.character == name) out.push_back(ref.waypoint);
+      }
+    } else if (const auto* after = std::get_if<StartAfter>(&constraint)) {
+      if (after->after.character == name) out.push_back(after->after.waypoint);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 Status PlanJob::Validate() const {
@@ -145,6 +161,7 @@ Status PlanJob::Run() const {
     job.frames = frames;
     job.limits = limits;
     job.output = &bake;
+    job.keyed_waypoints = SyncedWaypoints(*scene, ch.name);
     MOTIONKB_RETURN_IF_ERROR(job.Run());
     CharacterPlan plan;
     plan.name = ch.name;

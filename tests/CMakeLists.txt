@@ -117,6 +117,7 @@ motionkb_test(query_tests
   unit/query/foot_planting_test.cpp
   unit/query/locomotion_blend_test.cpp
   unit/query/phase_test.cpp
+  unit/query/path_curve_test.cpp
   unit/query/pose_test.cpp
   unit/query/scene_measures_test.cpp
   unit/query/scene_sync_test.cpp

@@ -147,7 +147,12 @@ void Deviation(const Baked& b, const std::vector<glm::dvec2>& points, double fps
     for (int g = std::max(0, f - half); g <= std::min(n - 1, f + half); ++g, ++k) s += b.pelvis[g];
     s /= k;
     bool near = glm::length(s - points.front()) < 0.7 || glm::length(s - points.back()) < 0.7;
-    for (size_t i = 1; i + 1 < points.size(); ++i) near = near || glm::length(s - points[i]) < 1.0;
+    for (size_t i = 1; i + 1 < points.size(); ++i) {
+      const glm::dvec2 in = points[i] - points[i - 1], out = points[i + 1] - points[i];
+      const double turn = std::acos(
+          std::clamp(glm::dot(in, out) / (glm::length(in) * glm::length(out)), -1.0, 1.0));
+      if (turn > 30.0 * 3.14159265358979 / 180.0) near = near || glm::length(s - points[i]) < 1.0;
+    }
     if (near) continue;
     const double d = DistanceToPolyline(s, points);
     sum += d;
@@ -334,13 +339,61 @@ TEST_F(SamplePlanTest, AScheduleThatDoesNotMatchThePathIsRefusedNamingTheCharact
   SceneCharacter ch = Character({Stretch(0, 6, kSampleWalk)});
   CharacterSchedule schedule;  // no stretches
   CharacterBake out;
-  PathBakeJob job{&ch, &schedule, lib_->library.get(), lib_->index.get(), 30.0, 0, {}, &out};
+  PathBakeJob job;
+  job.character = &ch;
+  job.schedule = &schedule;
+  job.library = lib_->library.get();
+  job.index = lib_->index.get();
+  job.output = &out;
   const Status s = job.Run();
   EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(s.message().find("character 'A'"), std::string::npos) << s.message();
   ch.path[0].motion = "samples/none";
   auto missing = Bake(*lib_, ch);
   EXPECT_FALSE(missing.ok());
+}
+
+// An S curve drawn as a dense polyline (every 0.25 m, no corner near 30 degrees): followed
+// everywhere within the deviation bounds.
+TEST_F(SamplePlanTest, DenseSCurveFollowedWithinTheDeviationBounds) {
+  ASSERT_NE(lib_, nullptr);
+  std::vector<SceneStretch> path;
+  std::vector<glm::dvec2> drawn = {{0, 0}};
+  for (int i = 1; i <= 40; ++i) {
+    const double z = 0.25 * i;
+    const glm::dvec2 p(0.8 * std::sin(z * 2.0 * 3.14159265358979 / 10.0), z);
+    path.push_back(Stretch(p.x, p.y, kSampleWalk));
+    path.back().speed = 1.3;
+    drawn.push_back(p);
+  }
+  auto b = Bake(*lib_, Character(path));
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  double mean = 0.0, max = 0.0;
+  Deviation(*b, drawn, 30.0, &mean, &max);
+  EXPECT_LE(mean, 0.05);
+  EXPECT_LE(max, 0.15);
+  ExpectStoppedOn(*b, drawn.back(), 30.0);
+  ExpectNoJump(*b, 30.0, 3.0);
+  ExpectSkateWithinSources(*b);
+}
+
+// A wait at a corner: at rest on the point for the wait, turning standing, then on.
+TEST_F(SamplePlanTest, WaitAtACornerRestsOnThePointThenGoesOn) {
+  ASSERT_NE(lib_, nullptr);
+  SceneCharacter ch = Character({Stretch(0, 3, kSampleWalk), Stretch(3, 3, kSampleWalk)});
+  ch.path[0].speed = ch.path[1].speed = 1.3;
+  ch.path[0].wait = 2.0;
+  auto b = Bake(*lib_, ch);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  const StretchSchedule& first = b->schedule.stretches[0];
+  ASSERT_GE(first.leave - first.arrive, 2.0 - 1e-9);
+  for (int f = static_cast<int>(std::ceil(first.arrive * 30.0));
+       f <= static_cast<int>(std::floor(first.leave * 30.0)); ++f) {
+    EXPECT_LT(glm::length(b->pelvis[f] - glm::dvec2(0, 3)), 0.1) << "frame " << f;
+  }
+  ExpectStoppedOn(*b, {3, 3}, 30.0);
+  ExpectNoJump(*b, 30.0, 3.0);
+  ExpectSkateWithinSources(*b);
 }
 
 // The whole plan (PlanJob): two characters arriving together from 5 m and 9 m, judged from
