@@ -765,6 +765,11 @@ Status PathBakeJob::Run() const {
                          "': no time to turn from its start heading before it leaves; it starts "
                          "facing its first stretch");
   }
+  if (character->from_state && glm::length(character->from_state->velocity) > 0.05) {
+    c.warnings.push_back("character '" + character->name +
+                         "': starts from standing at its reported state's position, not from "
+                         "the motion it reports (replanning continuity is not baked yet)");
+  }
   Frame a, b, mixed;
   for (int f = 0; f < count; ++f) {
     const double t = f / fps;
