@@ -6,6 +6,7 @@ add_library(motionkb_query
   motion_quality.cpp
   path_curve.cpp
   path_motion.cpp
+  path_run.cpp
   plan.cpp
   phase.cpp
   retime.cpp

@@ -99,7 +99,6 @@ Result<PathCurve> BuildPathCurve(const PathCurveRequest& request) {
     s += line;
     if (last) {
       curve.vertex_s[i + 1] = s;
-      s += request.extend;
       break;
     }
     if (tangent[i + 1] > 0.0) {
