@@ -435,8 +435,8 @@ Status PathBakeJob::Validate() const {
 
 Status PathBakeJob::Run() const {
   MOTIONKB_RETURN_IF_ERROR(Validate());
-  RunContext c{*library, *index, limits, keyed_waypoints, *character, *schedule, {}, {}, {},
-               0.0,      0.0,    {}};
+  RunContext c{*library, *index, limits, keyed_waypoints, *character, *schedule, {}, {}, {}, 0.0,
+               0.0,      {},     {}};
   std::vector<bool> stops;
   MOTIONKB_RETURN_IF_ERROR(MakeRoute(*this, &c, &stops));
   auto made = MakeRuns(c, stops);
@@ -479,6 +479,7 @@ Status PathBakeJob::Run() const {
   out.clip.name = character->name;
   out.worst_source_skate_cm = c.worst_source_skate_cm;
   out.worst_source_contact_cm = c.worst_source_contact_cm;
+  out.source_motions = std::move(c.source_motions);
   // Back onto the rig: the static joints above the carrier as the first run's fit had them.
   MOTIONKB_RETURN_IF_ERROR(
       LowerCarrier(skeleton, runs.front().reference, runs.front().carrier, &out.clip));

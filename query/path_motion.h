@@ -23,6 +23,7 @@
 #include "base/work_limits.h"
 #include "db/clip_index.h"
 #include "db/library.h"
+#include "query/motion_quality.h"
 #include "query/plan.h"
 #include "query/scene.h"
 #include "query/scene_timing.h"
@@ -37,6 +38,7 @@ struct CharacterBake {
   std::vector<CharacterState> states;    // one per whole second, and the last frame
   double worst_source_skate_cm = 0.0;    // mean per contact over each source clip, the worst
   double worst_source_contact_cm = 0.0;  // the worst single contact of the source clips
+  std::vector<BodyMotion> source_motions;  // per source cycle used: what a viewer sees of it
   std::vector<std::string> warnings;
 };
 

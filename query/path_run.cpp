@@ -68,6 +68,12 @@ Result<const ChosenCycle*> ChooseCycle(RunContext& c, const std::string& motion,
     auto skate = MeasureFootSkate(source->skeleton, source->clip, *feet, source->analysis);
     if (!skate.ok()) return Prefixed(skate.status(), Where(c, stretch));
     c.worst_source_contact_cm = std::max(c.worst_source_contact_cm, skate->max_cm);
+    // What a viewer sees of the source cycle, for the plan's comparison (CompareToSources).
+    const WeightedSegment& segment = out->source;
+    auto body = MeasureBodyMotion(source->skeleton, source->clip, *feet, segment.first_frame,
+                                  segment.last_frame);
+    if (!body.ok()) return Prefixed(body.status(), Where(c, stretch));
+    c.source_motions.push_back(std::move(body).value());
   }
   c.cycles.push_back(std::move(out));
   return c.cycles.back().get();

@@ -15,6 +15,7 @@
 #include "db/library.h"
 #include "motion/clip.h"
 #include "motion/skeleton.h"
+#include "query/motion_quality.h"
 #include "query/path_curve.h"
 #include "query/scene.h"
 #include "query/scene_timing.h"
@@ -82,6 +83,7 @@ struct RunContext {
   std::vector<std::string> warnings;
   double worst_source_skate_cm = 0.0;
   double worst_source_contact_cm = 0.0;
+  std::vector<BodyMotion> source_motions;  // per cycle used: its body motion (viewer measures)
   std::vector<std::unique_ptr<ChosenCycle>> cycles;  // every cycle used, alive to the end
 };
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "motion/clip_analysis.h"
+#include "query/motion_quality.h"
 #include "query/path_motion.h"
 #include "query/scene_measures.h"
 
@@ -181,6 +182,19 @@ Status PlanJob::Run() const {
     auto skate = MeasureFootSkate(plan.skeleton, plan.clip, *feet, analysis);
     if (!skate.ok()) return skate.status();
     plan.skate = std::move(skate).value();
+    // What a viewer sees, against the source cycles (equal weights: each played its stretch).
+    auto body = MeasureBodyMotion(plan.skeleton, plan.clip, *feet);
+    if (!body.ok()) return body.status();
+    if (!bake.source_motions.empty()) {
+      const std::vector<double> weights(bake.source_motions.size(),
+                                        1.0 / static_cast<double>(bake.source_motions.size()));
+      auto viewer = CompareToSources(plan.skeleton, *body, bake.source_motions, weights);
+      if (!viewer.ok()) return viewer.status();
+      plan.viewer = std::move(viewer).value();
+      for (const std::string& w : plan.viewer.warnings) {
+        result.warnings.push_back("character '" + ch.name + "': " + w);
+      }
+    }
     result.characters.push_back(std::move(plan));
   }
   auto pairs = MeasurePairs(result.characters, scene->fps);

@@ -427,6 +427,16 @@ TEST_F(SamplePlanTest, PlanArrivesTogetherFromFiveAndNineMetresAndIsDeterministi
   EXPECT_TRUE(pb.stopped);
   EXPECT_LE(pa.skate.max_cm, pa.worst_source_skate_cm + 1.0);
   EXPECT_LE(pb.skate.max_cm, pb.worst_source_skate_cm + 1.0);
+  for (const CharacterPlan* p : {&pa, &pb}) {
+    std::printf(
+        "  %s viewer: facing vs travel median %.1f deg (sources %.1f), worst joint step "
+        "excess %.1f deg, %zu warnings\n",
+        p->name.c_str(), p->viewer.result.facing.median_rad * 57.2958,
+        p->viewer.sources_facing_median_rad * 57.2958, p->viewer.worst_joint_excess_rad * 57.2958,
+        p->viewer.warnings.size());
+    for (const std::string& w : p->viewer.warnings) std::printf("    %s\n", w.c_str());
+    EXPECT_GT(p->viewer.result.facing.frames, 0);
+  }
   ASSERT_EQ(result.pairs.size(), 1u);
   EXPECT_GE(result.pairs[0].closest, 0.5);
   ASSERT_EQ(result.sync_errors.size(), 1u);
