@@ -36,15 +36,21 @@ std::string Fixed(double value, int digits) {
   return text;
 }
 
-// The nearest cycle of `motion` (with the character's tags) to `speed`; a speed outside what
-// the library covers is clamped into it, with a warning (the time warp then makes up the pace).
-Result<const ChosenCycle*> ChooseCycle(RunContext& c, const std::string& motion, double speed,
-                                       int stretch) {
+// The request for the one cycle of `motion` (with the character's tags) nearest `speed`.
+SynthesisRequest OneCycleRequest(const RunContext& c, const std::string& motion, double speed) {
   SynthesisRequest request;
   request.types = {motion};
   request.tags = c.character.tags;
   request.speed = speed;
   request.max_sources = 1;
+  return request;
+}
+
+// The nearest cycle of `motion` (with the character's tags) to `speed`; a speed outside what
+// the library covers is clamped into it, with a warning (the time warp then makes up the pace).
+Result<const ChosenCycle*> ChooseCycle(RunContext& c, const std::string& motion, double speed,
+                                       int stretch) {
+  SynthesisRequest request = OneCycleRequest(c, motion, speed);
   Coverage coverage;
   auto chosen = ChooseSources(c.index, request, &coverage);
   if (!chosen.ok() && chosen.status().code() == StatusCode::kFailedPrecondition &&
@@ -82,11 +88,7 @@ Result<const ChosenCycle*> ChooseCycle(RunContext& c, const std::string& motion,
 // The gait of the cycle ChooseCycle would take (unknown when there is none: ChooseCycle then
 // names the error).
 GaitClass GaitAt(const RunContext& c, const std::string& motion, double speed) {
-  SynthesisRequest request;
-  request.types = {motion};
-  request.tags = c.character.tags;
-  request.speed = speed;
-  request.max_sources = 1;
+  SynthesisRequest request = OneCycleRequest(c, motion, speed);
   Coverage coverage;
   auto chosen = ChooseSources(c.index, request, &coverage);
   if (!chosen.ok() && coverage.cycles > 0) {

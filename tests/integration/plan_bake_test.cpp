@@ -229,6 +229,22 @@ int ClosestFrame(const Baked& b, glm::dvec2 point, double* distance) {
   return best;
 }
 
+// Walk 0..4 m, run 4..12 m (passing (0, 12) at `asked`), walk 12..16 m and stop: the timed
+// waypoint's closest approach within 0.15 m at the asked time +-1 frame, two crossfades (walk
+// to run, run to walk), at rest on the end, no pelvis faster than `max_speed`, skate in bounds.
+void ExpectWalkRunWalk(const Baked& b, double asked, double max_speed) {
+  double closest = 0.0;
+  const int frame = ClosestFrame(b, {0, 12}, &closest);
+  EXPECT_LE(closest, 0.15);
+  EXPECT_NEAR(frame / 30.0, asked, 1.0 / 30.0 + 1e-9);
+  ExpectStoppedOn(b, {0, 16}, 30.0);
+  ExpectNoJump(b, 30.0, max_speed);
+  ExpectSkateWithinSources(b);
+  int transitions = 0;
+  for (const PlannedSegment& s : b.bake.segments) transitions += s.kind == "transition" ? 1 : 0;
+  EXPECT_EQ(transitions, 2);
+}
+
 bool SameBytes(const Clip& a, const Clip& b) {
   auto same = [](const auto& x, const auto& y) {
     return x.size() == y.size() && std::equal(reinterpret_cast<const char*>(x.data()),
@@ -321,17 +337,7 @@ TEST_F(SamplePlanTest, WalkRunWalkPassesItsTimedWaypointOnTime) {
   ch.path[1].arrive_at = plain->stretches[1].arrive + 0.2;
   auto b = Bake(*lib_, ch);
   ASSERT_TRUE(b.ok()) << b.status().ToString();
-  double closest = 0.0;
-  const int frame = ClosestFrame(*b, {0, 12}, &closest);
-  EXPECT_LE(closest, 0.15);
-  EXPECT_NEAR(frame / 30.0, *ch.path[1].arrive_at, 1.0 / 30.0 + 1e-9);
-  ExpectStoppedOn(*b, {0, 16}, 30.0);
-  ExpectNoJump(*b, 30.0, 4.5);
-  ExpectSkateWithinSources(*b);
-  // A run is in it.
-  bool ran = false;
-  for (const PlannedSegment& s : b->bake.segments) ran = ran || s.kind == "transition";
-  EXPECT_TRUE(ran);
+  ExpectWalkRunWalk(*b, *ch.path[1].arrive_at, 4.5);
 }
 
 TEST_F(SamplePlanTest, AScheduleThatDoesNotMatchThePathIsRefusedNamingTheCharacter) {
@@ -525,13 +531,7 @@ TEST_F(BandaiPlanTest, WalkRunWalkPassesItsTimedWaypointOnTime) {
   ch.path[1].arrive_at = plain->stretches[1].arrive + 0.2;
   auto b = Bake(*lib_, ch);
   ASSERT_TRUE(b.ok()) << b.status().ToString();
-  double closest = 0.0;
-  const int frame = ClosestFrame(*b, {0, 12}, &closest);
-  EXPECT_LE(closest, 0.15);
-  EXPECT_NEAR(frame / 30.0, *ch.path[1].arrive_at, 1.0 / 30.0 + 1e-9);
-  ExpectStoppedOn(*b, {0, 16}, 30.0);
-  ExpectNoJump(*b, 30.0, 6.0);
-  ExpectSkateWithinSources(*b);
+  ExpectWalkRunWalk(*b, *ch.path[1].arrive_at, 6.0);
 }
 
 }  // namespace
