@@ -22,6 +22,7 @@
 #include "motion/clip_analysis.h"
 #include "motion/forward_kinematics.h"
 #include "query/motion_quality.h"
+#include "query/path_curve.h"
 #include "query/path_motion.h"
 #include "query/plan.h"
 #include "query/scene_timing.h"
@@ -453,6 +454,59 @@ TEST_F(SamplePlanTest, PlanArrivesTogetherFromFiveAndNineMetresAndIsDeterministi
   for (size_t c = 0; c < 2; ++c) {
     EXPECT_TRUE(SameBytes(result.characters[c].clip, again.characters[c].clip)) << c;
   }
+}
+
+// The hips' facing (forward = (left hip - right hip) x up) at a plan's last frame.
+double LastFacing(const TestLibrary& lib, const CharacterPlan& plan) {
+  auto feet = lib.library->FeetOf(plan.skeleton);
+  EXPECT_TRUE(feet.ok());
+  if (!feet.ok()) return 0.0;
+  const Clip& clip = plan.clip;
+  std::vector<JointTransform> world(static_cast<size_t>(clip.frame_count()) *
+                                    plan.skeleton.joint_count());
+  EXPECT_TRUE(ComputeWorldPoses(plan.skeleton, clip, world).ok());
+  const size_t last = static_cast<size_t>(clip.frame_count() - 1) * plan.skeleton.joint_count();
+  const glm::vec3 across =
+      world[last + feet->left.hip].position - world[last + feet->right.hip].position;
+  const glm::vec3 forward = glm::cross(across, glm::vec3(0, 1, 0));
+  return std::atan2(forward.x, forward.z);
+}
+
+// A meeting: both come to rest 1.2 m apart, facing each other, on the line of their approach.
+TEST_F(SamplePlanTest, PlanMeetingEndsAtRestFacingEachOtherAtTheDistance) {
+  ASSERT_NE(lib_, nullptr);
+  Scene scene;
+  SceneCharacter a = Character({Stretch(0, 5, kSampleWalk)});
+  SceneCharacter b = Character({Stretch(0, 5, kSampleWalk)});
+  b.name = "B";
+  b.start_position = {0, 10};
+  b.start_heading = 3.14159265358979;
+  scene.characters = {a, b};
+  Meet meet;
+  meet.characters = {"A", "B"};
+  meet.at = {0, 5};
+  meet.distance = 1.2;
+  scene.sync = {meet};
+  PlanResult result;
+  PlanJob job{&scene, lib_->library.get(), lib_->index.get(), {}, &result};
+  const Status run = job.Run();
+  ASSERT_TRUE(run.ok()) << run.ToString();
+  const CharacterPlan& pa = result.characters[0];
+  const CharacterPlan& pb = result.characters[1];
+  EXPECT_TRUE(pa.stopped);
+  EXPECT_TRUE(pb.stopped);
+  const CharacterState& ea = pa.states.back();
+  const CharacterState& eb = pb.states.back();
+  const double apart = glm::length(ea.position - eb.position);
+  std::printf("  at rest %.3f m apart, headings %.1f and %.1f deg\n", apart, ea.heading * 57.2958,
+              eb.heading * 57.2958);
+  EXPECT_NEAR(apart, 1.2, 0.1);
+  // Facing each other, by the hips of the last frames: A faces +Z (towards B), B faces -Z.
+  const double fa = LastFacing(*lib_, pa), fb = LastFacing(*lib_, pb);
+  std::printf("  hips facing %.1f and %.1f deg\n", fa * 57.2958, fb * 57.2958);
+  EXPECT_LT(std::abs(HeadingDifference(fa, 0.0)), 0.2);
+  EXPECT_LT(std::abs(HeadingDifference(fb, 3.14159265358979)), 0.2);
+  for (const std::string& line : result.sync_errors) std::printf("  %s\n", line.c_str());
 }
 
 TEST_F(SamplePlanTest, PlanRefusesAnUnknownMotionTypeNamingTheFieldAndLeavesTheOutput) {
