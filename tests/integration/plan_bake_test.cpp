@@ -360,6 +360,27 @@ TEST_F(SamplePlanTest, AScheduleThatDoesNotMatchThePathIsRefusedNamingTheCharact
   EXPECT_FALSE(missing.ok());
 }
 
+// end = continue: it passes its last point at speed and goes on along the last stretch.
+TEST_F(SamplePlanTest, ContinuePassesTheLastPointMoving) {
+  ASSERT_NE(lib_, nullptr);
+  SceneCharacter ch = Character({Stretch(0, 6, kSampleWalk)});
+  ch.path[0].speed = 1.3;
+  ch.end = SceneCharacter::End::kContinue;
+  auto b = Bake(*lib_, ch);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  double closest = 0.0;
+  const int frame = ClosestFrame(*b, {0, 6}, &closest);
+  EXPECT_LE(closest, 0.15);
+  ASSERT_GT(frame, 0);
+  ASSERT_LT(frame + 1, static_cast<int>(b->pelvis.size()));
+  const double speed = glm::length(b->pelvis[frame + 1] - b->pelvis[frame - 1]) * 15.0;
+  std::printf("  passes the end at %.2f m/s, ends at z = %.2f\n", speed, b->pelvis.back().y);
+  EXPECT_GT(speed, 0.8);
+  EXPECT_GT(b->pelvis.back().y, 6.5);
+  EXPECT_LT(std::abs(b->pelvis.back().x), 0.15);
+  ExpectNoJump(*b, 30.0, 3.0);
+}
+
 // An S curve drawn as a dense polyline (every 0.25 m, no corner near 30 degrees): followed
 // everywhere within the deviation bounds.
 TEST_F(SamplePlanTest, DenseSCurveFollowedWithinTheDeviationBounds) {
@@ -575,6 +596,10 @@ TEST_F(BandaiPlanTest, LPathFollowedWithinTheDeviationBounds) {
   ExpectStoppedOn(*b, {-5, 5}, 30.0);
   ExpectNoJump(*b, 30.0, 3.0);
   ExpectSkateWithinSources(*b);
+  auto again =
+      Bake(*lib_, Character({Stretch(0, 5, "bandai/walk"), Stretch(-5, 5, "bandai/walk")}));
+  ASSERT_TRUE(again.ok());
+  EXPECT_TRUE(SameBytes(b->bake.clip, again->bake.clip));
 }
 
 TEST_F(BandaiPlanTest, WalkRunWalkPassesItsTimedWaypointOnTime) {
