@@ -35,9 +35,9 @@ struct CharacterBake {
   Skeleton skeleton;
   Clip clip;  // frame 0 = scene time 0, `frames` frames
   std::vector<PlannedSegment> segments;
-  std::vector<CharacterState> states;    // one per whole second, and the last frame
-  double worst_source_skate_cm = 0.0;    // mean per contact over each source clip, the worst
-  double worst_source_contact_cm = 0.0;  // the worst single contact of the source clips
+  std::vector<CharacterState> states;      // one per whole second, and the last frame
+  double worst_source_skate_cm = 0.0;      // mean per contact over each source clip, the worst
+  double worst_source_contact_cm = 0.0;    // the worst single contact of the source clips
   std::vector<BodyMotion> source_motions;  // per source cycle used: what a viewer sees of it
   std::vector<std::string> warnings;
 };
