@@ -75,7 +75,9 @@ Result<PathCurve> BuildPathCurve(const PathCurveRequest& request) {
   for (size_t i = 1; i + 1 < n; ++i) {
     if (request.stops[i]) continue;
     const double phi = HeadingDifference(heading[i - 1], heading[i]);
-    if (std::abs(phi) < 1e-9) continue;
+    // Straight on: nothing to round. Turning back (within a degree of 180): no arc fits the cut
+    // bounds with any length; the path goes through the point (query/path_motion.h warns).
+    if (std::abs(phi) < 1e-9 || std::abs(phi) > kReversalRad) continue;
     deflection[i] = phi;
     const double half = std::abs(phi) / 2.0;
     const double max_cut = request.timed[i]                   ? kMaxTimedCornerCut

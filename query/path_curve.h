@@ -21,6 +21,8 @@ inline constexpr double kMaxCornerCut = 0.3;
 inline constexpr double kMaxGentleCornerCut = 0.05;
 inline constexpr double kMaxTimedCornerCut = 0.1;
 inline constexpr double kGentleCornerRad = 0.5235987755982988;  // 30 deg
+// A corner turning back further than this is not rounded (the path goes through the point).
+inline constexpr double kReversalRad = 3.12413936106985;  // 179 deg
 
 struct PathCurve {
   // One piece: a straight line (turn == 0) or an arc turning `turn` rad (positive left) over

@@ -31,6 +31,8 @@ namespace {
 constexpr double kShortestTurn = 0.3;
 // The standing pose of one run becomes the next run's over at most this long.
 constexpr double kStandBlendSeconds = 0.5;
+// Corners sharper than this are warned of when the character does not rest there.
+constexpr double kSharpestMovingTurn = 2.6179938779914944;  // 150 deg
 // A contact is planted again when the path turns the body by more than this during it.
 constexpr double kReplantTurn = 0.01;  // rad
 
@@ -153,6 +155,21 @@ Status MakeRoute(const PathBakeJob& job, RunContext* c, std::vector<bool>* stops
     geometry.timed[point_index[k + 1]] = character.path[k].arrive_at.has_value();
   }
   if (!ends_stopped) geometry.extend = 2.0 * std::max(schedule.stretches.back().speed, 0.5);
+  // A sharp turn without a rest is taken by the moving root turning over a tight arc; beyond
+  // kSharpestMovingTurn (or turning back) the body turns within a few frames: say so.
+  for (size_t k = 1; k < n; ++k) {
+    if ((*stops)[k]) continue;
+    const glm::dvec2 in = schedule.points[k] - schedule.points[k - 1];
+    const glm::dvec2 out = schedule.points[k + 1] - schedule.points[k];
+    const double turn =
+        std::abs(HeadingDifference(std::atan2(in.x, in.y), std::atan2(out.x, out.y)));
+    if (turn > kSharpestMovingTurn) {
+      c->warnings.push_back(Who(character) + ": waypoint " + std::to_string(k - 1) + " turns " +
+                            std::to_string(static_cast<int>(std::lround(turn * 57.29578))) +
+                            " deg without a rest; the body turns within a few frames there (give "
+                            "it a wait to turn standing)");
+    }
+  }
   auto curve = BuildPathCurve(geometry);
   if (!curve.ok()) return Prefixed(curve.status(), Who(character));
   c->curve = std::move(curve).value();

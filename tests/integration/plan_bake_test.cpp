@@ -381,6 +381,21 @@ TEST_F(SamplePlanTest, ContinuePassesTheLastPointMoving) {
   ExpectNoJump(*b, 30.0, 3.0);
 }
 
+// Turning back without a rest: baked (finite frames, no pelvis jump) and warned of.
+TEST_F(SamplePlanTest, TurningBackWithoutARestIsBakedAndWarnedOf) {
+  ASSERT_NE(lib_, nullptr);
+  SceneCharacter ch = Character({Stretch(0, 3, kSampleWalk), Stretch(0, 0.5, kSampleWalk)});
+  ch.path[0].speed = ch.path[1].speed = 1.3;
+  auto b = Bake(*lib_, ch);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  bool warned = false;
+  for (const std::string& w : b->bake.warnings)
+    warned = warned || w.find("waypoint 0 turns 180") != std::string::npos;
+  EXPECT_TRUE(warned);
+  ExpectStoppedOn(*b, {0, 0.5}, 30.0);
+  ExpectNoJump(*b, 30.0, 3.0);
+}
+
 // An S curve drawn as a dense polyline (every 0.25 m, no corner near 30 degrees): followed
 // everywhere within the deviation bounds.
 TEST_F(SamplePlanTest, DenseSCurveFollowedWithinTheDeviationBounds) {
