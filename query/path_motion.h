@@ -23,6 +23,7 @@
 #include "base/work_limits.h"
 #include "db/clip_index.h"
 #include "db/library.h"
+#include "query/motion_quality.h"
 #include "query/plan.h"
 #include "query/scene.h"
 #include "query/scene_timing.h"
@@ -34,9 +35,10 @@ struct CharacterBake {
   Skeleton skeleton;
   Clip clip;  // frame 0 = scene time 0, `frames` frames
   std::vector<PlannedSegment> segments;
-  std::vector<CharacterState> states;    // one per whole second, and the last frame
-  double worst_source_skate_cm = 0.0;    // mean per contact over each source clip, the worst
-  double worst_source_contact_cm = 0.0;  // the worst single contact of the source clips
+  std::vector<CharacterState> states;      // one per whole second, and the last frame
+  double worst_source_skate_cm = 0.0;      // mean per contact over each source clip, the worst
+  double worst_source_contact_cm = 0.0;    // the worst single contact of the source clips
+  std::vector<BodyMotion> source_motions;  // per source cycle used: what a viewer sees of it
   std::vector<std::string> warnings;
 };
 
@@ -47,6 +49,10 @@ struct PathBakeJob {
   const ClipIndex* index = nullptr;             // of `library`
   double fps = 30.0;                            // the scene's
   int frames = 0;  // frames to write (the scene's end); 0: up to the schedule's last leave
+  // Waypoints passed at exactly their scheduled time besides those with `arrive_at` and the
+  // rests (PlanJob: those a sync constraint names). Between them the motion keeps its own
+  // pace: a start from standing takes longer than the schedule's constant speed.
+  std::vector<int> keyed_waypoints;
   WorkLimits limits;
   CharacterBake* output = nullptr;
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "motion/clip_analysis.h"
+#include "query/motion_quality.h"
 #include "query/path_motion.h"
 #include "query/scene_measures.h"
 
@@ -87,6 +88,22 @@ std::vector<std::string> SyncResults(const Scene& scene, const std::vector<Chara
   return out;
 }
 
+// The waypoints of `name` a sync constraint names: their scheduled times are what the sync
+// solved, so the frames pass them then.
+std::vector<int> SyncedWaypoints(const Scene& scene, const std::string& name) {
+  std::vector<int> out;
+  for (const SyncConstraint& constraint : scene.sync) {
+    if (const auto* together = std::get_if<ArriveTogether>(&constraint)) {
+      for (const WaypointRef& ref : together->waypoints) {
+        if (ref.character == name) out.push_back(ref.waypoint);
+      }
+    } else if (const auto* after = std::get_if<StartAfter>(&constraint)) {
+      if (after->after.character == name) out.push_back(after->after.waypoint);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 Status PlanJob::Validate() const {
@@ -145,6 +162,7 @@ Status PlanJob::Run() const {
     job.frames = frames;
     job.limits = limits;
     job.output = &bake;
+    job.keyed_waypoints = SyncedWaypoints(*scene, ch.name);
     MOTIONKB_RETURN_IF_ERROR(job.Run());
     CharacterPlan plan;
     plan.name = ch.name;
@@ -164,6 +182,19 @@ Status PlanJob::Run() const {
     auto skate = MeasureFootSkate(plan.skeleton, plan.clip, *feet, analysis);
     if (!skate.ok()) return skate.status();
     plan.skate = std::move(skate).value();
+    // What a viewer sees, against the source cycles (equal weights: each played its stretch).
+    auto body = MeasureBodyMotion(plan.skeleton, plan.clip, *feet);
+    if (!body.ok()) return body.status();
+    if (!bake.source_motions.empty()) {
+      const std::vector<double> weights(bake.source_motions.size(),
+                                        1.0 / static_cast<double>(bake.source_motions.size()));
+      auto viewer = CompareToSources(plan.skeleton, *body, bake.source_motions, weights);
+      if (!viewer.ok()) return viewer.status();
+      plan.viewer = std::move(viewer).value();
+      for (const std::string& w : plan.viewer.warnings) {
+        result.warnings.push_back("character '" + ch.name + "': " + w);
+      }
+    }
     result.characters.push_back(std::move(plan));
   }
   auto pairs = MeasurePairs(result.characters, scene->fps);

@@ -22,6 +22,7 @@
 #include "motion/clip_analysis.h"
 #include "motion/forward_kinematics.h"
 #include "query/motion_quality.h"
+#include "query/path_curve.h"
 #include "query/path_motion.h"
 #include "query/plan.h"
 #include "query/scene_timing.h"
@@ -147,7 +148,12 @@ void Deviation(const Baked& b, const std::vector<glm::dvec2>& points, double fps
     for (int g = std::max(0, f - half); g <= std::min(n - 1, f + half); ++g, ++k) s += b.pelvis[g];
     s /= k;
     bool near = glm::length(s - points.front()) < 0.7 || glm::length(s - points.back()) < 0.7;
-    for (size_t i = 1; i + 1 < points.size(); ++i) near = near || glm::length(s - points[i]) < 1.0;
+    for (size_t i = 1; i + 1 < points.size(); ++i) {
+      const glm::dvec2 in = points[i] - points[i - 1], out = points[i + 1] - points[i];
+      const double turn = std::acos(
+          std::clamp(glm::dot(in, out) / (glm::length(in) * glm::length(out)), -1.0, 1.0));
+      if (turn > 30.0 * 3.14159265358979 / 180.0) near = near || glm::length(s - points[i]) < 1.0;
+    }
     if (near) continue;
     const double d = DistanceToPolyline(s, points);
     sum += d;
@@ -222,6 +228,22 @@ int ClosestFrame(const Baked& b, glm::dvec2 point, double* distance) {
   *distance = glm::length(b.pelvis[best] - point);
   std::printf("  closest approach %.3f m at %.3f s\n", *distance, best / 30.0);
   return best;
+}
+
+// Walk 0..4 m, run 4..12 m (passing (0, 12) at `asked`), walk 12..16 m and stop: the timed
+// waypoint's closest approach within 0.15 m at the asked time +-1 frame, two crossfades (walk
+// to run, run to walk), at rest on the end, no pelvis faster than `max_speed`, skate in bounds.
+void ExpectWalkRunWalk(const Baked& b, double asked, double max_speed) {
+  double closest = 0.0;
+  const int frame = ClosestFrame(b, {0, 12}, &closest);
+  EXPECT_LE(closest, 0.15);
+  EXPECT_NEAR(frame / 30.0, asked, 1.0 / 30.0 + 1e-9);
+  ExpectStoppedOn(b, {0, 16}, 30.0);
+  ExpectNoJump(b, 30.0, max_speed);
+  ExpectSkateWithinSources(b);
+  int transitions = 0;
+  for (const PlannedSegment& s : b.bake.segments) transitions += s.kind == "transition" ? 1 : 0;
+  EXPECT_EQ(transitions, 2);
 }
 
 bool SameBytes(const Clip& a, const Clip& b) {
@@ -316,17 +338,7 @@ TEST_F(SamplePlanTest, WalkRunWalkPassesItsTimedWaypointOnTime) {
   ch.path[1].arrive_at = plain->stretches[1].arrive + 0.2;
   auto b = Bake(*lib_, ch);
   ASSERT_TRUE(b.ok()) << b.status().ToString();
-  double closest = 0.0;
-  const int frame = ClosestFrame(*b, {0, 12}, &closest);
-  EXPECT_LE(closest, 0.15);
-  EXPECT_NEAR(frame / 30.0, *ch.path[1].arrive_at, 1.0 / 30.0 + 1e-9);
-  ExpectStoppedOn(*b, {0, 16}, 30.0);
-  ExpectNoJump(*b, 30.0, 4.5);
-  ExpectSkateWithinSources(*b);
-  // A run is in it.
-  bool ran = false;
-  for (const PlannedSegment& s : b->bake.segments) ran = ran || s.kind == "transition";
-  EXPECT_TRUE(ran);
+  ExpectWalkRunWalk(*b, *ch.path[1].arrive_at, 4.5);
 }
 
 TEST_F(SamplePlanTest, AScheduleThatDoesNotMatchThePathIsRefusedNamingTheCharacter) {
@@ -334,13 +346,97 @@ TEST_F(SamplePlanTest, AScheduleThatDoesNotMatchThePathIsRefusedNamingTheCharact
   SceneCharacter ch = Character({Stretch(0, 6, kSampleWalk)});
   CharacterSchedule schedule;  // no stretches
   CharacterBake out;
-  PathBakeJob job{&ch, &schedule, lib_->library.get(), lib_->index.get(), 30.0, 0, {}, &out};
+  PathBakeJob job;
+  job.character = &ch;
+  job.schedule = &schedule;
+  job.library = lib_->library.get();
+  job.index = lib_->index.get();
+  job.output = &out;
   const Status s = job.Run();
   EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(s.message().find("character 'A'"), std::string::npos) << s.message();
   ch.path[0].motion = "samples/none";
   auto missing = Bake(*lib_, ch);
   EXPECT_FALSE(missing.ok());
+}
+
+// end = continue: it passes its last point at speed and goes on along the last stretch.
+TEST_F(SamplePlanTest, ContinuePassesTheLastPointMoving) {
+  ASSERT_NE(lib_, nullptr);
+  SceneCharacter ch = Character({Stretch(0, 6, kSampleWalk)});
+  ch.path[0].speed = 1.3;
+  ch.end = SceneCharacter::End::kContinue;
+  auto b = Bake(*lib_, ch);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  double closest = 0.0;
+  const int frame = ClosestFrame(*b, {0, 6}, &closest);
+  EXPECT_LE(closest, 0.15);
+  ASSERT_GT(frame, 0);
+  ASSERT_LT(frame + 1, static_cast<int>(b->pelvis.size()));
+  const double speed = glm::length(b->pelvis[frame + 1] - b->pelvis[frame - 1]) * 15.0;
+  std::printf("  passes the end at %.2f m/s, ends at z = %.2f\n", speed, b->pelvis.back().y);
+  EXPECT_GT(speed, 0.8);
+  EXPECT_GT(b->pelvis.back().y, 6.5);
+  EXPECT_LT(std::abs(b->pelvis.back().x), 0.15);
+  ExpectNoJump(*b, 30.0, 3.0);
+}
+
+// Turning back without a rest: baked (finite frames, no pelvis jump) and warned of.
+TEST_F(SamplePlanTest, TurningBackWithoutARestIsBakedAndWarnedOf) {
+  ASSERT_NE(lib_, nullptr);
+  SceneCharacter ch = Character({Stretch(0, 3, kSampleWalk), Stretch(0, 0.5, kSampleWalk)});
+  ch.path[0].speed = ch.path[1].speed = 1.3;
+  auto b = Bake(*lib_, ch);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  bool warned = false;
+  for (const std::string& w : b->bake.warnings)
+    warned = warned || w.find("waypoint 0 turns 180") != std::string::npos;
+  EXPECT_TRUE(warned);
+  ExpectStoppedOn(*b, {0, 0.5}, 30.0);
+  ExpectNoJump(*b, 30.0, 3.0);
+}
+
+// An S curve drawn as a dense polyline (every 0.25 m, no corner near 30 degrees): followed
+// everywhere within the deviation bounds.
+TEST_F(SamplePlanTest, DenseSCurveFollowedWithinTheDeviationBounds) {
+  ASSERT_NE(lib_, nullptr);
+  std::vector<SceneStretch> path;
+  std::vector<glm::dvec2> drawn = {{0, 0}};
+  for (int i = 1; i <= 40; ++i) {
+    const double z = 0.25 * i;
+    const glm::dvec2 p(0.8 * std::sin(z * 2.0 * 3.14159265358979 / 10.0), z);
+    path.push_back(Stretch(p.x, p.y, kSampleWalk));
+    path.back().speed = 1.3;
+    drawn.push_back(p);
+  }
+  auto b = Bake(*lib_, Character(path));
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  double mean = 0.0, max = 0.0;
+  Deviation(*b, drawn, 30.0, &mean, &max);
+  EXPECT_LE(mean, 0.05);
+  EXPECT_LE(max, 0.15);
+  ExpectStoppedOn(*b, drawn.back(), 30.0);
+  ExpectNoJump(*b, 30.0, 3.0);
+  ExpectSkateWithinSources(*b);
+}
+
+// A wait at a corner: at rest on the point for the wait, turning standing, then on.
+TEST_F(SamplePlanTest, WaitAtACornerRestsOnThePointThenGoesOn) {
+  ASSERT_NE(lib_, nullptr);
+  SceneCharacter ch = Character({Stretch(0, 3, kSampleWalk), Stretch(3, 3, kSampleWalk)});
+  ch.path[0].speed = ch.path[1].speed = 1.3;
+  ch.path[0].wait = 2.0;
+  auto b = Bake(*lib_, ch);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  const StretchSchedule& first = b->schedule.stretches[0];
+  ASSERT_GE(first.leave - first.arrive, 2.0 - 1e-9);
+  for (int f = static_cast<int>(std::ceil(first.arrive * 30.0));
+       f <= static_cast<int>(std::floor(first.leave * 30.0)); ++f) {
+    EXPECT_LT(glm::length(b->pelvis[f] - glm::dvec2(0, 3)), 0.1) << "frame " << f;
+  }
+  ExpectStoppedOn(*b, {3, 3}, 30.0);
+  ExpectNoJump(*b, 30.0, 3.0);
+  ExpectSkateWithinSources(*b);
 }
 
 // The whole plan (PlanJob): two characters arriving together from 5 m and 9 m, judged from
@@ -374,6 +470,16 @@ TEST_F(SamplePlanTest, PlanArrivesTogetherFromFiveAndNineMetresAndIsDeterministi
   EXPECT_TRUE(pb.stopped);
   EXPECT_LE(pa.skate.max_cm, pa.worst_source_skate_cm + 1.0);
   EXPECT_LE(pb.skate.max_cm, pb.worst_source_skate_cm + 1.0);
+  for (const CharacterPlan* p : {&pa, &pb}) {
+    std::printf(
+        "  %s viewer: facing vs travel median %.1f deg (sources %.1f), worst joint step "
+        "excess %.1f deg, %zu warnings\n",
+        p->name.c_str(), p->viewer.result.facing.median_rad * 57.2958,
+        p->viewer.sources_facing_median_rad * 57.2958, p->viewer.worst_joint_excess_rad * 57.2958,
+        p->viewer.warnings.size());
+    for (const std::string& w : p->viewer.warnings) std::printf("    %s\n", w.c_str());
+    EXPECT_GT(p->viewer.result.facing.frames, 0);
+  }
   ASSERT_EQ(result.pairs.size(), 1u);
   EXPECT_GE(result.pairs[0].closest, 0.5);
   ASSERT_EQ(result.sync_errors.size(), 1u);
@@ -384,6 +490,59 @@ TEST_F(SamplePlanTest, PlanArrivesTogetherFromFiveAndNineMetresAndIsDeterministi
   for (size_t c = 0; c < 2; ++c) {
     EXPECT_TRUE(SameBytes(result.characters[c].clip, again.characters[c].clip)) << c;
   }
+}
+
+// The hips' facing (forward = (left hip - right hip) x up) at a plan's last frame.
+double LastFacing(const TestLibrary& lib, const CharacterPlan& plan) {
+  auto feet = lib.library->FeetOf(plan.skeleton);
+  EXPECT_TRUE(feet.ok());
+  if (!feet.ok()) return 0.0;
+  const Clip& clip = plan.clip;
+  std::vector<JointTransform> world(static_cast<size_t>(clip.frame_count()) *
+                                    plan.skeleton.joint_count());
+  EXPECT_TRUE(ComputeWorldPoses(plan.skeleton, clip, world).ok());
+  const size_t last = static_cast<size_t>(clip.frame_count() - 1) * plan.skeleton.joint_count();
+  const glm::vec3 across =
+      world[last + feet->left.hip].position - world[last + feet->right.hip].position;
+  const glm::vec3 forward = glm::cross(across, glm::vec3(0, 1, 0));
+  return std::atan2(forward.x, forward.z);
+}
+
+// A meeting: both come to rest 1.2 m apart, facing each other, on the line of their approach.
+TEST_F(SamplePlanTest, PlanMeetingEndsAtRestFacingEachOtherAtTheDistance) {
+  ASSERT_NE(lib_, nullptr);
+  Scene scene;
+  SceneCharacter a = Character({Stretch(0, 5, kSampleWalk)});
+  SceneCharacter b = Character({Stretch(0, 5, kSampleWalk)});
+  b.name = "B";
+  b.start_position = {0, 10};
+  b.start_heading = 3.14159265358979;
+  scene.characters = {a, b};
+  Meet meet;
+  meet.characters = {"A", "B"};
+  meet.at = {0, 5};
+  meet.distance = 1.2;
+  scene.sync = {meet};
+  PlanResult result;
+  PlanJob job{&scene, lib_->library.get(), lib_->index.get(), {}, &result};
+  const Status run = job.Run();
+  ASSERT_TRUE(run.ok()) << run.ToString();
+  const CharacterPlan& pa = result.characters[0];
+  const CharacterPlan& pb = result.characters[1];
+  EXPECT_TRUE(pa.stopped);
+  EXPECT_TRUE(pb.stopped);
+  const CharacterState& ea = pa.states.back();
+  const CharacterState& eb = pb.states.back();
+  const double apart = glm::length(ea.position - eb.position);
+  std::printf("  at rest %.3f m apart, headings %.1f and %.1f deg\n", apart, ea.heading * 57.2958,
+              eb.heading * 57.2958);
+  EXPECT_NEAR(apart, 1.2, 0.1);
+  // Facing each other, by the hips of the last frames: A faces +Z (towards B), B faces -Z.
+  const double fa = LastFacing(*lib_, pa), fb = LastFacing(*lib_, pb);
+  std::printf("  hips facing %.1f and %.1f deg\n", fa * 57.2958, fb * 57.2958);
+  EXPECT_LT(std::abs(HeadingDifference(fa, 0.0)), 0.2);
+  EXPECT_LT(std::abs(HeadingDifference(fb, 3.14159265358979)), 0.2);
+  for (const std::string& line : result.sync_errors) std::printf("  %s\n", line.c_str());
 }
 
 TEST_F(SamplePlanTest, PlanRefusesAnUnknownMotionTypeNamingTheFieldAndLeavesTheOutput) {
@@ -452,6 +611,10 @@ TEST_F(BandaiPlanTest, LPathFollowedWithinTheDeviationBounds) {
   ExpectStoppedOn(*b, {-5, 5}, 30.0);
   ExpectNoJump(*b, 30.0, 3.0);
   ExpectSkateWithinSources(*b);
+  auto again =
+      Bake(*lib_, Character({Stretch(0, 5, "bandai/walk"), Stretch(-5, 5, "bandai/walk")}));
+  ASSERT_TRUE(again.ok());
+  EXPECT_TRUE(SameBytes(b->bake.clip, again->bake.clip));
 }
 
 TEST_F(BandaiPlanTest, WalkRunWalkPassesItsTimedWaypointOnTime) {
@@ -462,13 +625,7 @@ TEST_F(BandaiPlanTest, WalkRunWalkPassesItsTimedWaypointOnTime) {
   ch.path[1].arrive_at = plain->stretches[1].arrive + 0.2;
   auto b = Bake(*lib_, ch);
   ASSERT_TRUE(b.ok()) << b.status().ToString();
-  double closest = 0.0;
-  const int frame = ClosestFrame(*b, {0, 12}, &closest);
-  EXPECT_LE(closest, 0.15);
-  EXPECT_NEAR(frame / 30.0, *ch.path[1].arrive_at, 1.0 / 30.0 + 1e-9);
-  ExpectStoppedOn(*b, {0, 16}, 30.0);
-  ExpectNoJump(*b, 30.0, 6.0);
-  ExpectSkateWithinSources(*b);
+  ExpectWalkRunWalk(*b, *ch.path[1].arrive_at, 6.0);
 }
 
 }  // namespace
