@@ -13,7 +13,10 @@ add_library(motionkb_app
   manage_groups.cpp
   manage_skeletons.cpp
   measure_quality.cpp
+  plan_output.cpp
+  plan_views.cpp
   retime_clip.cpp
+  scene_document.cpp
   sample_clip.cpp
   search_library.cpp
   setting_spelling.cpp

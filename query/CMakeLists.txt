@@ -4,8 +4,16 @@ add_library(motionkb_query
   foot_planting.cpp
   locomotion_blend.cpp
   motion_quality.cpp
+  path_curve.cpp
+  path_motion.cpp
+  path_run.cpp
+  plan.cpp
   phase.cpp
   retime.cpp
+  scene.cpp
+  scene_measures.cpp
+  scene_sync.cpp
+  scene_timing.cpp
   search.cpp
   start_stop.cpp
   step_control.cpp

@@ -7,6 +7,7 @@
 // them into frames. Deterministic: the same inputs give the same schedule.
 
 #include <glm/vec2.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,7 +17,9 @@
 
 namespace motionkb {
 
-// What the library's cycles of one motion type (with a character's tag filter) reach.
+// What the library's cycles of one motion type (with a character's tag filter) reach: its
+// walk and run cycles with a speed, of its main gait class (the one with the most cycles;
+// walk on a tie), as the synthesis blends one class.
 struct MotionRange {
   std::string motion;                           // the type as the scene names it
   size_t cycles = 0;                            // gait cycles found
@@ -39,13 +42,25 @@ struct StretchSchedule {
   double speed = 0.0;   // m/s along the stretch (its length / (arrive - depart))
   double length = 0.0;  // m, along the (corner-cut) path
   bool stops = false;   // comes to rest at `to` (a wait, the end, or a sync wait)
+  // The corner at `to` (docs/scene.md, "Corners"): the route rounds it with an arc of this
+  // radius that passes `cut` m from the point; 0 and 0 when the route goes through the point
+  // (the last point, a stop, a straight continuation).
+  double corner_radius = 0.0;  // m
+  double cut = 0.0;            // m, <= 0.3 (<= 0.1 at a timed waypoint)
 };
 struct CharacterSchedule {
   std::string name;
   std::vector<glm::dvec2> points;          // start, then each stretch's `to`
   std::vector<StretchSchedule> stretches;  // one per path stretch
   double start_moving = 0.0;               // s: before it the start pose is held
-  std::vector<std::string> adjustments;    // what the sync changed and why, for the report
+  // The floor path the character walks: the points with their corners rounded (an arc is a
+  // run of points 5 deg apart; stretch s ends at its arc's middle) and any step aside the sync
+  // added. route_distance[i] is the distance along it from route[0] to route[i]; the stretches'
+  // lengths add up to route_distance.back().
+  std::vector<glm::dvec2> route;
+  std::vector<double> route_distance;
+  std::optional<double> end_face;        // rad: the heading to turn to at rest at the end (meet)
+  std::vector<std::string> adjustments;  // what the sync changed and why, for the report
 };
 
 // Per character and stretch: speed from `speed`, or from the `arrive_at` times, or the type's
@@ -54,6 +69,14 @@ struct CharacterSchedule {
 // character c.
 Result<std::vector<CharacterSchedule>> ScheduleScene(
     const Scene& scene, const std::vector<std::vector<MotionRange>>& ranges);
+
+// One character's schedule, as ScheduleScene makes it. `may_wait[k]` (when given): the
+// character may also stop and wait at waypoint k to be on time (where the sync lets it yield;
+// otherwise it waits only where it is at rest anyway: the start, unless it starts from a moving
+// state, and points with a `wait`). A point where it may wait is not rounded.
+Result<CharacterSchedule> ScheduleCharacter(const SceneCharacter& character,
+                                            const std::vector<MotionRange>& ranges,
+                                            const std::vector<bool>& may_wait);
 
 // The synchronization controller: applies scene.sync and resolves conflicts (no two pelvises
 // closer than 0.5 m unless a meet asks it; the lower priority yields by slowing, waiting or
@@ -65,5 +88,8 @@ Status SynchronizeSchedules(const Scene& scene, const std::vector<std::vector<Mo
 // Where a schedule puts the character at scene time t (on its polyline; before start_moving at
 // the start, after the end at the end), for conflict search and tests.
 glm::dvec2 ScheduledPosition(const CharacterSchedule& schedule, double t);
+// The same as a distance along schedule.route, and the route's point at such a distance.
+double ScheduledDistance(const CharacterSchedule& schedule, double t);
+glm::dvec2 RoutePoint(const CharacterSchedule& schedule, double along);
 
 }  // namespace motionkb

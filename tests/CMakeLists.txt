@@ -65,6 +65,7 @@ target_precompile_headers(motionkb_test_service REUSE_FROM motionkb_test_support
 motionkb_test(base_tests
   unit/base/base64_test.cpp
   unit/base/float_text_test.cpp
+  unit/base/format_test.cpp
   unit/base/json_text_test.cpp
 )
 target_link_libraries(base_tests PRIVATE motionkb_base)
@@ -117,7 +118,11 @@ motionkb_test(query_tests
   unit/query/foot_planting_test.cpp
   unit/query/locomotion_blend_test.cpp
   unit/query/phase_test.cpp
+  unit/query/path_curve_test.cpp
   unit/query/pose_test.cpp
+  unit/query/scene_measures_test.cpp
+  unit/query/scene_sync_test.cpp
+  unit/query/scene_timing_test.cpp
   unit/query/search_test.cpp
   unit/query/step_control_test.cpp
 )
@@ -138,6 +143,8 @@ motionkb_test(app_tests
   unit/app/manage_groups_test.cpp
   unit/app/manage_skeletons_test.cpp
   unit/app/search_library_test.cpp
+  unit/app/plan_output_test.cpp
+  unit/app/scene_document_test.cpp
   unit/app/skeleton_reference_test.cpp
   unit/app/synthesis_test.cpp
   unit/app/synthesis_variants_test.cpp
@@ -164,6 +171,7 @@ motionkb_test(cli_tests
   integration/import_naming_test.cpp
   integration/json_cli_test.cpp
   integration/locomotion_cli_test.cpp
+  integration/plan_cli_test.cpp
   integration/sample_library_test.cpp
   integration/search_cli_test.cpp
   integration/work_limits_test.cpp
@@ -185,6 +193,7 @@ motionkb_test(service_tests
   integration/service_library_test.cpp
   integration/service_limits_test.cpp
   integration/service_naming_test.cpp
+  integration/service_plan_test.cpp
   integration/service_routes_test.cpp
   integration/service_search_test.cpp
   integration/service_transition_test.cpp
@@ -204,6 +213,7 @@ motionkb_test(data_tests
   integration/motion_quality_test.cpp
   integration/reference_readers_test.cpp
   integration/retime_test.cpp
+  integration/scene_schema_test.cpp
   integration/transition_test.cpp
 )
 target_link_libraries(data_tests PRIVATE motionkb_api motionkb_test_gltf motionkb_bench assimp::assimp)  # MakeBenchmarkClip
@@ -220,6 +230,7 @@ motionkb_test(variants_tests
   integration/clip_variants_test.cpp
   integration/compat_test.cpp
   integration/motion_carrier_test.cpp
+  integration/plan_bake_test.cpp
   integration/step_control_variants_test.cpp
 )
 target_link_libraries(variants_tests PRIVATE motionkb_test_variants motionkb_api)

@@ -29,6 +29,7 @@
 #include "motion/keyframe_clip.h"
 #include "query/foot_planting.h"
 #include "query/motion_quality.h"
+#include "query/scene_timing.h"
 #include "query/synthesis.h"
 #include "tests/support/test_support.h"
 
@@ -233,6 +234,28 @@ TEST_F(SampleLibraryTest, WalkIsAHumanWalk) {
   EXPECT_NEAR(a.facts.turn_rate, 0.0f, 5.0f * kDeg) << "walks straight";
   EXPECT_GT(a.facts.vertical_range, 0.02f) << "the pelvis rises and falls";
   EXPECT_LT(a.facts.vertical_range, 0.08f);
+}
+
+// The curving walks (issue 12: the library's turning cycles, both ways): the neutral walk bent
+// onto a 4 m circle, so 1.30 m/s turns 1.30 / 4 rad/s (18.6 deg/s), left and right.
+TEST_F(SampleLibraryTest, TheCurvingWalksTurnLeftAndRightAtTheirCircle) {
+  for (const auto& [name, sign] :
+       {std::pair{"walk_curve_left", 1.0f}, {"walk_curve_right", -1.0f}}) {
+    SCOPED_TRACE(name);
+    const Sample* walk = Get(name);
+    ASSERT_NE(walk, nullptr);
+    const ClipAnalysis& a = walk->analysis;
+    EXPECT_EQ(a.gait, GaitClass::kWalk) << ContactsText(a);
+    EXPECT_NEAR(a.facts.speed, 1.30f, 0.05f);
+    EXPECT_NEAR(a.facts.turn_rate, sign * 1.30f / 4.0f, 1.0f * kDeg);
+    EXPECT_NEAR(a.facts.travel_direction, 0.0f, 10.0f * kDeg) << "walks forward";
+    ASSERT_GE(a.cycles.size(), 2u) << ContactsText(a);
+    for (const GaitCycle& cycle : a.cycles) {
+      EXPECT_EQ(cycle.gait, GaitClass::kWalk);
+      EXPECT_NEAR(cycle.facts.turn_rate, sign * 1.30f / 4.0f, 2.0f * kDeg);
+    }
+    EXPECT_FALSE(walk->keys.loop) << "it ends turned";
+  }
 }
 
 TEST_F(SampleLibraryTest, RunIsARunWithFlightFasterThanTheWalk) {
@@ -673,13 +696,15 @@ TEST_F(SampleLibraryTest, SlowWalkIsShorterAndCalmerThanTheFastWalk) {
 // six speeds from the slowest walk's to the fastest's: each lands within 5% of its target,
 // and no contact skates more than the worst chosen source's worst contact plus 1 cm (the mean
 // no more than the worst source mean plus 1 cm).
-TEST_F(SampleLibraryTest, SynthesisSweepsTheWalkSpeedsWithinFivePercent) {
+// The index a library of the samples would have (their analyses), and the sample of each id
+// (by_id[id - 1]).
+ClipIndex SampleIndex(const std::map<std::string, Sample>& samples,
+                      std::vector<const Sample*>* by_id) {
   std::vector<ClipIndex::ClipRecord> records;
   std::vector<ClipIndex::SegmentRecord> segments;
-  std::vector<const Sample*> by_id;
-  for (const auto& [name, s] : *samples_) {
+  for (const auto& [name, s] : samples) {
     ClipIndex::ClipRecord r;
-    r.id = static_cast<int64_t>(by_id.size()) + 1;
+    r.id = static_cast<int64_t>(by_id->size()) + 1;
     r.name = name;
     r.group = s.clip.group;
     r.tags = s.clip.tags;
@@ -694,9 +719,32 @@ TEST_F(SampleLibraryTest, SynthesisSweepsTheWalkSpeedsWithinFivePercent) {
                           (cycle.last - cycle.first) / s.clip.fps, cycle.gait, cycle.facts});
     }
     records.push_back(std::move(r));
-    by_id.push_back(&s);
+    by_id->push_back(&s);
   }
-  const ClipIndex index = ClipIndex::Build(std::move(records), segments);
+  return ClipIndex::Build(std::move(records), segments);
+}
+
+// What a scene's stretch of type samples/locomotion reaches (query/scene_timing.h): the walks
+// (the run is the other gait class), turning both ways up to the curving walks' 18.6 deg/s.
+TEST_F(SampleLibraryTest, TheLocomotionGroupsMotionRangeIsItsWalks) {
+  std::vector<const Sample*> by_id;
+  const ClipIndex index = SampleIndex(*samples_, &by_id);
+  auto range = FindMotionRange(index, "samples/locomotion", {});
+  ASSERT_TRUE(range.ok()) << range.status().ToString();
+  EXPECT_NEAR(range->min_speed, 1.0, 0.05) << "walk_slow";
+  EXPECT_NEAR(range->max_speed, 1.6, 0.05) << "walk_fast, not the run";
+  EXPECT_NEAR(range->typical_speed, 1.3, 0.05);
+  EXPECT_NEAR(range->max_turn_rate, 1.30 / 4.0, 2.0 * kDeg) << "the curving walks";
+  EXPECT_GT(range->max_step, range->min_step);
+  auto run = FindMotionRange(index, "samples/locomotion", {{"gait", std::string("run")}});
+  ASSERT_TRUE(run.ok()) << run.status().ToString();
+  EXPECT_NEAR(run->typical_speed, 2.9, 0.1);
+  EXPECT_EQ(FindMotionRange(index, "samples/walking", {}).status().code(), StatusCode::kNotFound);
+}
+
+TEST_F(SampleLibraryTest, SynthesisSweepsTheWalkSpeedsWithinFivePercent) {
+  std::vector<const Sample*> by_id;
+  const ClipIndex index = SampleIndex(*samples_, &by_id);
   const Sample* slow = Get("walk_slow");
   const Sample* fast = Get("walk_fast");
   ASSERT_NE(slow, nullptr);
