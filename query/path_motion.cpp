@@ -108,6 +108,7 @@ struct FrameSource {
   int run = -1;      // -1: not moving
   double tau = 0.0;  // clip time of that run
   double heading = 0.0;
+  bool blending = false;  // one standing pose becoming the next run's
 };
 
 double TurnBetween(double from, double to, double u) {
@@ -250,6 +251,7 @@ Status PoseAtTime(const PathBakeJob& job, const RunContext& c, const std::vector
     const double w = blend > 0.0 ? Smoothstep((t - (depart - blend)) / blend) : 1.0;
     Mix(scratch->a, scratch->b, static_cast<float>(w), &mixed);
     src->heading = h;
+    src->blending = w > 0.0 && w < 1.0;
     return Status::Ok();
   }
   if (t <= run.warp.t.back() || !run.stops) {
@@ -295,9 +297,10 @@ Status AssembleFrames(const PathBakeJob& job, const RunContext& c,
 }
 
 // The contacts of the straight motion (`analysis`), planted again in `world` where the route
-// turned the body during them.
+// turned the body during them, or one standing pose became the next (the feet would slide
+// from one stance to the other).
 Status Replant(const Skeleton& skeleton, const SkeletonFeet& feet, const Clip& straight,
-               const ClipAnalysis& analysis, Clip* world) {
+               const ClipAnalysis& analysis, const std::vector<FrameSource>& sources, Clip* world) {
   const int count = world->frame_count();
   std::vector<double> heading(count);
   for (int f = 0; f < count; ++f) {
@@ -313,7 +316,9 @@ Status Replant(const Skeleton& skeleton, const SkeletonFeet& feet, const Clip& s
     for (int f = contact.first + 1; f <= contact.last; ++f) {
       turned += std::abs(HeadingDifference(heading[f - 1], heading[f]));
     }
-    if (turned > kReplantTurn) {
+    bool blending = false;
+    for (int f = contact.first; f <= contact.last && !blending; ++f) blending = sources[f].blending;
+    if (turned > kReplantTurn || blending) {
       contacts.push_back({contact.foot, contact.first, contact.last, -1, {}, {}});
     }
   }
@@ -489,7 +494,7 @@ Status PathBakeJob::Run() const {
       AssembleFrames(*this, c, runs, skeleton, count, &world, &straight, &sources));
   ClipAnalysis analysis;
   MOTIONKB_RETURN_IF_ERROR(AnalyzeClip(skeleton, straight, feet, {}, &analysis));
-  MOTIONKB_RETURN_IF_ERROR(Replant(skeleton, feet, straight, analysis, &world));
+  MOTIONKB_RETURN_IF_ERROR(Replant(skeleton, feet, straight, analysis, sources, &world));
   CharacterBake out;
   out.skeleton = skeleton;
   out.clip = std::move(world);
