@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <glm/gtc/quaternion.hpp>
 #include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "base/format.h"
 #include "motion/clip_analysis.h"
 #include "motion/feet.h"
 #include "motion/forward_kinematics.h"
@@ -35,12 +35,6 @@ constexpr double kStandBlendSeconds = 0.5;
 constexpr double kSharpestMovingTurn = 2.6179938779914944;  // 150 deg
 // A contact is planted again when the path turns the body by more than this during it.
 constexpr double kReplantTurn = 0.01;  // rad
-
-std::string Fixed(double value, int digits) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.*f", digits, value);
-  return text;
-}
 
 double Smoothstep(double x) {
   x = std::clamp(x, 0.0, 1.0);
@@ -429,7 +423,7 @@ Status PathBakeJob::Validate() const {
                                    "its index and an output");
   }
   if (!(fps > 0.0 && fps <= 240.0)) {
-    return Status::InvalidArgument(who + ": fps " + Fixed(fps, 3) + " is outside (0, 240]");
+    return Status::InvalidArgument(who + ": fps " + FormatFixed(fps, 3) + " is outside (0, 240]");
   }
   if (character->path.empty() || schedule->stretches.size() != character->path.size() ||
       schedule->points.size() != character->path.size() + 1) {
@@ -446,8 +440,8 @@ Status PathBakeJob::Validate() const {
         s.arrive <= s.depart || s.leave < s.arrive || s.depart < previous - 1e-9) {
       return Status::InvalidArgument(who + " stretch " + std::to_string(k) +
                                      ": scheduled times are not increasing (depart " +
-                                     Fixed(s.depart, 3) + ", arrive " + Fixed(s.arrive, 3) +
-                                     ", leave " + Fixed(s.leave, 3) + ")");
+                                     FormatFixed(s.depart, 3) + ", arrive " + FormatFixed(s.arrive, 3) +
+                                     ", leave " + FormatFixed(s.leave, 3) + ")");
     }
     previous = s.leave;
   }

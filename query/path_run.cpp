@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <glm/gtc/quaternion.hpp>
 #include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "base/format.h"
 #include "motion/clip_analysis.h"
 #include "motion/feet.h"
 #include "motion/motion_carrier.h"
@@ -30,12 +30,6 @@ constexpr double kShortestChord = 0.2;
 constexpr double kTransitionSeconds = 0.4;
 // How far a fit's own pace may leave its cycle's (stride and cadence together, FitSteps).
 constexpr double kMaxFitPace = 1.1;
-std::string Fixed(double value, int digits) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.*f", digits, value);
-  return text;
-}
-
 // The request for the one cycle of `motion` (with the character's tags) nearest `speed`.
 SynthesisRequest OneCycleRequest(const RunContext& c, const std::string& motion, double speed) {
   SynthesisRequest request;
@@ -57,8 +51,8 @@ Result<const ChosenCycle*> ChooseCycle(RunContext& c, const std::string& motion,
       coverage.cycles > 0) {
     request.speed = std::clamp(speed, coverage.speed_min, coverage.speed_max);
     c.warnings.push_back(Where(c, stretch) + ": " + motion + " covers " +
-                         Fixed(coverage.speed_min, 2) + ".." + Fixed(coverage.speed_max, 2) +
-                         " m/s; " + Fixed(speed, 2) + " m/s asked, the nearest cycle is retimed");
+                         FormatFixed(coverage.speed_min, 2) + ".." + FormatFixed(coverage.speed_max, 2) +
+                         " m/s; " + FormatFixed(speed, 2) + " m/s asked, the nearest cycle is retimed");
     chosen = ChooseSources(c.index, request, &coverage);
   }
   if (!chosen.ok()) return Prefixed(chosen.status(), Where(c, stretch));
@@ -313,7 +307,7 @@ Result<Clip> ComposeRun(RunContext& c, const std::vector<Group>& groups, bool st
     const double extra = last_group ? 0.0 : g.cycle->cycle().stride;
     const double time = g.time * (distance + extra) / std::max(g.length, 1e-6);
     if (!(distance + extra > 0.1)) {
-      return Status::InvalidArgument(Where(c, g.first) + ": " + Fixed(g.length, 2) +
+      return Status::InvalidArgument(Where(c, g.first) + ": " + FormatFixed(g.length, 2) +
                                      " m is too short to change to " + span.motion + " and back");
     }
     auto fit = FitPiece(c, *g.cycle, distance + extra, time, first_group, last_group && stops,

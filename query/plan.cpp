@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <map>
 #include <string>
 #include <utility>
 #include <variant>
 #include <vector>
 
+#include "base/format.h"
 #include "motion/clip_analysis.h"
 #include "query/motion_quality.h"
 #include "query/path_motion.h"
@@ -16,12 +16,6 @@
 
 namespace motionkb {
 namespace {
-
-std::string Fixed(double value, int digits) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.*f", digits, value);
-  return text;
-}
 
 // After the last leave a stopping character stands this long, so that its rest is in the
 // frames (the stop is judged over the last 0.5 s).
@@ -57,8 +51,8 @@ std::vector<std::string> SyncResults(const Scene& scene, const std::vector<Chara
         lo = std::min(lo, t);
         hi = std::max(hi, t);
       }
-      out.push_back(at + " arrive_together: spread " + Fixed((hi - lo) * scene.fps, 2) +
-                    " frames (" + Fixed(hi - lo, 3) + " s)");
+      out.push_back(at + " arrive_together: spread " + FormatFixed((hi - lo) * scene.fps, 2) +
+                    " frames (" + FormatFixed(hi - lo, 3) + " s)");
     } else if (const auto* meet = std::get_if<Meet>(&scene.sync[i])) {
       double closest = -1.0;
       for (const PairDistance& p : pairs) {
@@ -74,15 +68,15 @@ std::vector<std::string> SyncResults(const Scene& scene, const std::vector<Chara
       if (a && b && !a->states.empty() && !b->states.empty()) {
         end_distance = glm::length(a->states.back().position - b->states.back().position);
       }
-      out.push_back(at + " meet: at rest " + Fixed(end_distance, 3) + " m apart (asked " +
-                    Fixed(meet->distance, 3) + "), closest " + Fixed(closest, 3) + " m");
+      out.push_back(at + " meet: at rest " + FormatFixed(end_distance, 3) + " m apart (asked " +
+                    FormatFixed(meet->distance, 3) + "), closest " + FormatFixed(closest, 3) + " m");
     } else if (const auto* after = std::get_if<StartAfter>(&scene.sync[i])) {
       const double reached = Achieved(plans, after->after);
       const CharacterPlan* p = Find(plans, after->character);
       const double starts = p ? p->schedule.start_moving : -1.0;
-      out.push_back(at + " start_after: " + after->character + " starts at " + Fixed(starts, 3) +
+      out.push_back(at + " start_after: " + after->character + " starts at " + FormatFixed(starts, 3) +
                     " s, " + after->after.character + " reaches waypoint " +
-                    std::to_string(after->after.waypoint) + " at " + Fixed(reached, 3) + " s");
+                    std::to_string(after->after.waypoint) + " at " + FormatFixed(reached, 3) + " s");
     }
   }
   return out;
