@@ -178,176 +178,226 @@ Status ValidateQuery(const SearchQuery& q) {
   return Status::Ok();
 }
 
-Result<SearchResult> Search(const ClipIndex& index, const SearchQuery& q,
-                            std::span<const int64_t> text_clips) {
-  MOTIONKB_RETURN_IF_ERROR(ValidateQuery(q));
-  SearchResult result;
+namespace {
 
-  // Groups of the wanted types.
+// The groups of the wanted types (every group when the query names none); a type no group has
+// goes to `unknown_types` with the groups nearest to it.
+std::vector<uint8_t> WantedGroups(const ClipIndex& index, const SearchQuery& q,
+                                  std::vector<UnknownType>& unknown_types) {
   const int groups = index.group_count();
   std::vector<uint8_t> group_ok(groups, q.types.empty() ? 1 : 0);
-  if (!q.types.empty()) {
-    std::vector<std::string> types;
-    for (const std::string& type : q.types) types.push_back(*NormalizeGroupPath(type));
-    for (const std::string& type : types) {
-      bool known = false;
-      for (int g = 0; g < groups; ++g) {
-        if (GroupHasType(index.group_path(g), type)) {
-          group_ok[g] = 1;
-          known = true;
-        }
+  if (q.types.empty()) return group_ok;
+  std::vector<std::string> types;
+  for (const std::string& type : q.types) types.push_back(*NormalizeGroupPath(type));
+  for (const std::string& type : types) {
+    bool known = false;
+    for (int g = 0; g < groups; ++g) {
+      if (GroupHasType(index.group_path(g), type)) {
+        group_ok[g] = 1;
+        known = true;
       }
-      if (!known) result.unknown_types.push_back({type, NearestGroups(index, type)});
     }
+    if (!known) unknown_types.push_back({type, NearestGroups(index, type)});
   }
+  return group_ok;
+}
 
-  // Clips that pass the tag and text filters.
-  std::vector<uint8_t> clip_ok;
+// The clips (by ordinal) that pass the tag and text filters into `clip_ok`, left empty when the
+// query has none of them (every clip passes). False when a wanted tag is on no clip, so no
+// clip can pass.
+bool PassingClips(const ClipIndex& index, const SearchQuery& q, std::span<const int64_t> text_clips,
+                  std::vector<uint8_t>& clip_ok) {
   const int clips = index.clip_count();
-  if (!q.with_tags.empty() || !q.without_tags.empty() || !q.text.empty()) {
-    clip_ok.assign(clips, 0);
-    if (q.with_tags.empty()) {
-      std::fill(clip_ok.begin(), clip_ok.end(), 1);
-    } else {
-      std::vector<int> tags;
-      for (const TagFilter& t : q.with_tags) {
-        const int tag = index.FindTag(t.key, t.value);
-        if (tag < 0) return result;  // no clip has it
-        tags.push_back(tag);
-      }
-      // Count memberships; a clip passes when it is in every list.
-      std::vector<uint16_t> count(clips, 0);
-      for (int tag : tags) {
-        for (int32_t c : index.TagClips(tag)) ++count[c];
-      }
-      for (int c = 0; c < clips; ++c) clip_ok[c] = count[c] == tags.size() ? 1 : 0;
-    }
-    for (const TagFilter& t : q.without_tags) {
+  if (q.with_tags.empty() && q.without_tags.empty() && q.text.empty()) return true;
+  clip_ok.assign(clips, 0);
+  if (q.with_tags.empty()) {
+    std::fill(clip_ok.begin(), clip_ok.end(), 1);
+  } else {
+    std::vector<int> tags;
+    for (const TagFilter& t : q.with_tags) {
       const int tag = index.FindTag(t.key, t.value);
-      if (tag < 0) continue;
-      for (int32_t c : index.TagClips(tag)) clip_ok[c] = 0;
+      if (tag < 0) return false;  // no clip has it
+      tags.push_back(tag);
     }
-    if (!q.text.empty()) {
-      std::vector<uint8_t> text_ok(clips, 0);
-      for (int64_t id : text_clips) {
-        const int c = index.ClipOrdinal(id);
-        if (c >= 0) text_ok[c] = 1;
-      }
-      for (int c = 0; c < clips; ++c) clip_ok[c] &= text_ok[c];
+    // Count memberships; a clip passes when it is in every list.
+    std::vector<uint16_t> count(clips, 0);
+    for (int tag : tags) {
+      for (int32_t c : index.TagClips(tag)) ++count[c];
     }
+    for (int c = 0; c < clips; ++c) clip_ok[c] = count[c] == tags.size() ? 1 : 0;
   }
+  for (const TagFilter& t : q.without_tags) {
+    const int tag = index.FindTag(t.key, t.value);
+    if (tag < 0) continue;
+    for (int32_t c : index.TagClips(tag)) clip_ok[c] = 0;
+  }
+  if (!q.text.empty()) {
+    std::vector<uint8_t> text_ok(clips, 0);
+    for (int64_t id : text_clips) {
+      const int c = index.ClipOrdinal(id);
+      if (c >= 0) text_ok[c] = 1;
+    }
+    for (int c = 0; c < clips; ++c) clip_ok[c] &= text_ok[c];
+  }
+  return true;
+}
 
+// The per-entry filters and ranking of a query, compiled against the index's columns. The
+// speed range is kept apart: within a group entries are ordered by speed, so it narrows the
+// group's range of entries instead of being tested per entry.
+struct EntryTest {
   bool gait_ok[kGaitClassCount];
-  for (int g = 0; g < kGaitClassCount; ++g) gait_ok[g] = q.gaits.empty();
-  for (GaitClass g : q.gaits) gait_ok[static_cast<int>(g)] = true;
+  std::optional<FactRange> speed_range;
+  std::vector<ActiveRange> ranges;
+  std::vector<ActiveTarget> targets;
+  std::array<const float*, kFactCount> column{};
+  const int32_t* entry_clip = nullptr;
+  const uint8_t* entry_gait = nullptr;
+};
+
+EntryTest CompileEntryTest(const ClipIndex& index, const SearchQuery& q) {
+  EntryTest test;
+  for (int g = 0; g < kGaitClassCount; ++g) test.gait_ok[g] = q.gaits.empty();
+  for (GaitClass g : q.gaits) test.gait_ok[static_cast<int>(g)] = true;
 
   const int speed = static_cast<int>(Fact::kSpeed);
-  std::optional<FactRange> speed_range = q.ranges[speed];
-  std::vector<ActiveRange> ranges;
+  test.speed_range = q.ranges[speed];
   for (int f = 0; f < kFactCount; ++f) {
     if (!q.ranges[f] || f == speed) continue;
     const FactRange& r = *q.ranges[f];
     if (FactIsAngle(static_cast<Fact>(f))) {
       const double width = r.hi - r.lo >= kTwoPi ? kTwoPi : Turn(r.hi - r.lo);
-      ranges.push_back({f, true, r.lo, width});
+      test.ranges.push_back({f, true, r.lo, width});
     } else {
-      ranges.push_back({f, false, r.lo, r.hi});
+      test.ranges.push_back({f, false, r.lo, r.hi});
     }
   }
-  std::vector<ActiveTarget> targets;
   for (const FactTarget& t : q.targets) {
     const int f = static_cast<int>(t.fact);
     const double spread = index.spread(t.fact);
-    targets.push_back({f, FactIsAngle(t.fact), t.value, t.weight / (spread * spread)});
+    test.targets.push_back({f, FactIsAngle(t.fact), t.value, t.weight / (spread * spread)});
   }
-  std::array<const float*, kFactCount> column{};
-  for (int f = 0; f < kFactCount; ++f) column[f] = index.column(static_cast<Fact>(f)).data();
-  const int32_t* entry_clip = index.clip_column().data();
-  const uint8_t* entry_gait = index.gait_column().data();
+  for (int f = 0; f < kFactCount; ++f) {
+    test.column[f] = index.column(static_cast<Fact>(f)).data();
+  }
+  test.entry_clip = index.clip_column().data();
+  test.entry_gait = index.gait_column().data();
+  return test;
+}
 
-  const size_t limit = static_cast<size_t>(q.limit);
-  std::vector<Candidate> best;  // a max-heap under Better: the worst kept hit on top
-  best.reserve(limit + 1);
-  auto consider = [&](const Candidate& c) {
-    if (best.size() < limit) {
-      best.push_back(c);
-      std::push_heap(best.begin(), best.end(), Better);
-    } else if (Better(c, best.front())) {
-      std::pop_heap(best.begin(), best.end(), Better);
-      best.back() = c;
-      std::push_heap(best.begin(), best.end(), Better);
+// Entry i's squared score when it passes the gait, range and target tests (a target fact not
+// measured fails it); nullopt when it does not.
+std::optional<double> EntryScore2(const EntryTest& test, size_t i) {
+  if (!test.gait_ok[test.entry_gait[i]]) return std::nullopt;
+  for (const ActiveRange& r : test.ranges) {
+    const double x = test.column[r.fact][i];
+    const bool pass = r.angle ? !std::isnan(x) && Turn(x - r.lo) <= r.hi + 1e-9
+                              : x >= r.lo && x <= r.hi;  // false for NaN
+    if (!pass) return std::nullopt;
+  }
+  double score2 = 0.0;
+  for (const ActiveTarget& t : test.targets) {
+    const double x = test.column[t.fact][i];
+    if (std::isnan(x)) return std::nullopt;
+    const double d = t.angle ? AngleDelta(x, t.value) : x - t.value;
+    score2 += t.scale * d * d;
+  }
+  return score2;
+}
+
+// The best `limit` candidates seen, kept as a max-heap under Better (the worst kept on top).
+class BestHits {
+ public:
+  explicit BestHits(size_t limit) : limit_(limit) { best_.reserve(limit + 1); }
+
+  void Consider(const Candidate& c) {
+    if (best_.size() < limit_) {
+      best_.push_back(c);
+      std::push_heap(best_.begin(), best_.end(), Better);
+    } else if (Better(c, best_.front())) {
+      std::pop_heap(best_.begin(), best_.end(), Better);
+      best_.back() = c;
+      std::push_heap(best_.begin(), best_.end(), Better);
     }
-  };
+  }
 
+  // The kept candidates, best first.
+  std::vector<Candidate> Sorted() && {
+    std::sort(best_.begin(), best_.end(), Better);
+    return std::move(best_);
+  }
+
+ private:
+  size_t limit_;
+  std::vector<Candidate> best_;
+};
+
+// Group g's entries of `kind`, narrowed to the query's speed range when it has one.
+std::pair<size_t, size_t> GroupEntries(const ClipIndex& index, const EntryTest& test,
+                                       EntryKind kind, int g) {
+  auto [begin, end] = index.GroupRange(kind, g);
+  if (begin == end || !test.speed_range) return {begin, end};
+  // Within a group entries are ordered by speed, missing speeds last.
+  const float* speeds = test.column[static_cast<int>(Fact::kSpeed)];
+  const double lo = test.speed_range->lo, hi = test.speed_range->hi;
+  begin = static_cast<size_t>(
+      std::partition_point(speeds + begin, speeds + end, [&](float x) { return x < lo; }) - speeds);
+  end =
+      static_cast<size_t>(std::partition_point(speeds + begin, speeds + end,
+                                               [&](float x) { return x <= hi && !std::isnan(x); }) -
+                          speeds);
+  return {begin, end};
+}
+
+SearchHit MakeHit(const ClipIndex& index, const EntryTest& test, const Candidate& c) {
+  SearchHit hit;
+  const size_t i = c.entry;
+  hit.kind = index.kind(i);
+  hit.clip_id = index.clip_id(c.clip);
+  hit.clip_name = index.clip_name(c.clip);
+  hit.group = index.group_path(index.clip_group(c.clip));
+  hit.segment = index.segment_index(i);
+  hit.first_frame = index.first_frame(i);
+  hit.last_frame = index.last_frame(i);
+  hit.gait = index.gait(i);
+  for (int f = 0; f < kFactCount; ++f) hit.facts[f] = test.column[f][i];
+  hit.score = std::sqrt(c.score2);
+  return hit;
+}
+
+}  // namespace
+
+Result<SearchResult> Search(const ClipIndex& index, const SearchQuery& q,
+                            std::span<const int64_t> text_clips) {
+  MOTIONKB_RETURN_IF_ERROR(ValidateQuery(q));
+  SearchResult result;
+  const std::vector<uint8_t> group_ok = WantedGroups(index, q, result.unknown_types);
+  std::vector<uint8_t> clip_ok;  // empty: every clip
+  if (!PassingClips(index, q, text_clips, clip_ok)) return result;
+  const EntryTest test = CompileEntryTest(index, q);
+
+  BestHits best(static_cast<size_t>(q.limit));
   for (EntryKind kind : {EntryKind::kClip, EntryKind::kSegment}) {
     if (q.level == SearchLevel::kClips && kind != EntryKind::kClip) continue;
     if (q.level == SearchLevel::kSegments && kind != EntryKind::kSegment) continue;
-    for (int g = 0; g < groups; ++g) {
+    for (int g = 0; g < index.group_count(); ++g) {
       if (!group_ok[g]) continue;
-      auto [begin, end] = index.GroupRange(kind, g);
-      if (begin == end) continue;
-      const float* speeds = column[speed];
-      if (speed_range) {
-        // Within a group entries are ordered by speed, missing speeds last.
-        const double lo = speed_range->lo, hi = speed_range->hi;
-        begin = static_cast<size_t>(
-            std::partition_point(speeds + begin, speeds + end, [&](float x) { return x < lo; }) -
-            speeds);
-        end = static_cast<size_t>(
-            std::partition_point(speeds + begin, speeds + end,
-                                 [&](float x) { return x <= hi && !std::isnan(x); }) -
-            speeds);
-      }
+      const auto [begin, end] = GroupEntries(index, test, kind, g);
       for (size_t i = begin; i < end; ++i) {
-        const int32_t c = entry_clip[i];
+        const int32_t c = test.entry_clip[i];
         if (!clip_ok.empty() && !clip_ok[c]) continue;
-        if (!gait_ok[entry_gait[i]]) continue;
-        bool pass = true;
-        for (const ActiveRange& r : ranges) {
-          const double x = column[r.fact][i];
-          if (r.angle) {
-            pass = !std::isnan(x) && Turn(x - r.lo) <= r.hi + 1e-9;
-          } else {
-            pass = x >= r.lo && x <= r.hi;  // false for NaN
-          }
-          if (!pass) break;
-        }
-        if (!pass) continue;
-        double score2 = 0.0;
-        for (const ActiveTarget& t : targets) {
-          const double x = column[t.fact][i];
-          if (std::isnan(x)) {
-            pass = false;
-            break;
-          }
-          const double d = t.angle ? AngleDelta(x, t.value) : x - t.value;
-          score2 += t.scale * d * d;
-        }
-        if (!pass) continue;
+        const std::optional<double> score2 = EntryScore2(test, i);
+        if (!score2) continue;
         ++result.matched;
-        consider({score2, c, static_cast<uint8_t>(kind), index.first_frame(i),
-                  static_cast<uint32_t>(i)});
+        best.Consider({*score2, c, static_cast<uint8_t>(kind), index.first_frame(i),
+                       static_cast<uint32_t>(i)});
       }
     }
   }
 
-  std::sort(best.begin(), best.end(), Better);
-  result.hits.reserve(best.size());
-  for (const Candidate& c : best) {
-    SearchHit hit;
-    const size_t i = c.entry;
-    hit.kind = index.kind(i);
-    hit.clip_id = index.clip_id(c.clip);
-    hit.clip_name = index.clip_name(c.clip);
-    hit.group = index.group_path(index.clip_group(c.clip));
-    hit.segment = index.segment_index(i);
-    hit.first_frame = index.first_frame(i);
-    hit.last_frame = index.last_frame(i);
-    hit.gait = index.gait(i);
-    for (int f = 0; f < kFactCount; ++f) hit.facts[f] = column[f][i];
-    hit.score = std::sqrt(c.score2);
-    result.hits.push_back(std::move(hit));
-  }
+  const std::vector<Candidate> kept = std::move(best).Sorted();
+  result.hits.reserve(kept.size());
+  for (const Candidate& c : kept) result.hits.push_back(MakeHit(index, test, c));
   return result;
 }
 
