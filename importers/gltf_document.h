@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "base/status.h"
+#include "importers/gltf_extras.h"
 #include "importers/gltf_reader.h"
 
 namespace motionkb::gltf_internal {
@@ -36,6 +37,9 @@ struct LocalRest {
   glm::dvec3 scale{1.0};
   bool given = false;  // the node states a translation, rotation or matrix
 };
+
+struct Track;            // an animation channel's keys (gltf_animation.cpp)
+struct AnimationTracks;  // an animation's channels, read
 
 // The parsed model of glTF bytes; errors name `label`. External URIs resolve inside
 // `base_dir` only ("" refuses them all).
@@ -74,7 +78,19 @@ class Reader {
   Result<LocalRest> NodeRest(int node) const;
   Status BuildRest(int skin);
   void BuildEndSites();
+  // Animation `index` to a clip in `out` (or a note saying why none).
   Status ReadAnimation(int index, ImportedMotions& out);
+  // The steps of ReadAnimation: the channels' tracks; one sampler's keys, checked, hashed as
+  // stored and its rotations normalized; the tracks sampled at fps over the rest pose; the
+  // clip's name, group, tags and source from the animation and its extras.
+  Status ReadTracks(const tinygltf::Animation& animation, const std::string& label,
+                    AnimationTracks& read) const;
+  Status ReadTrack(const tinygltf::AnimationSampler& sampler, const std::string& sampler_label,
+                   gltf_extras::MotionHasher& hasher, Track& track) const;
+  Clip SampleTracks(const std::vector<Track>& tracks, double fps, double start, int frames) const;
+  void NameClip(const tinygltf::Animation& animation, int index,
+                const gltf_extras::ClipFacts& facts, const std::string& motion_hash, int frames,
+                Clip& clip) const;
 
   const Model& model_;
   std::string label_;
