@@ -298,6 +298,92 @@ Status NameClips(const ImportOptions& options, const std::string& stem,
   return Status::Ok();
 }
 
+// Names that came from the file system need not be UTF-8 (base/utf8.h): read as Latin-1 where
+// they are not, as the library's text rule says.
+void FileNamesAsUtf8(FileMotions& file) {
+  file.motions.skeleton.name = Utf8FromLatin1Bytes(file.motions.skeleton.name);
+  for (Skeleton& other : file.others) other.name = Utf8FromLatin1Bytes(other.name);
+  for (Clip& clip : file.motions.clips) {
+    clip.name = Utf8FromLatin1Bytes(clip.name);
+    clip.source_file = Utf8FromLatin1Bytes(clip.source_file);
+  }
+}
+
+// Gives the file's named clips their tags (the options', then the name pattern's) and group
+// (`group`, else the clip's own), listing them in the report; `unchanged` marks those the
+// library already holds with the same content and group (never with options.replace). Authored
+// keys carry the clip's final name, group and tags too.
+Status PlaceClips(Library& library, const ImportOptions& options, const std::string& group,
+                  const std::optional<NameMatch>& match, FileMotions& file, FileReport& report,
+                  std::vector<bool>& unchanged) {
+  std::vector<Clip>& clips = file.motions.clips;
+  unchanged.assign(clips.size(), false);
+  for (size_t c = 0; c < clips.size(); ++c) {
+    Clip& clip = clips[c];
+    for (const auto& [key, value] : options.tags) clip.tags[key] = value;
+    if (match) {
+      for (auto& [key, value] : match->tags) clip.tags[key] = value;
+    }
+    auto normalized = NormalizeGroupPath(group.empty() ? clip.group : group);
+    if (!normalized.ok()) return normalized.status();
+    clip.group = *normalized;
+    report.clips.push_back(clip.name);
+    report.frames += clip.frame_count();
+    if (!options.replace) {
+      auto existing = library.FindClip(clip.name);
+      unchanged[c] = existing.ok() && existing->content_hash == clip.content_hash &&
+                     existing->group == clip.group;
+    }
+  }
+  for (size_t c = 0; c < clips.size(); ++c) {
+    if (!file.keys[c]) continue;
+    const Clip& clip = clips[c];
+    KeyframeClip& keys = *file.keys[c];
+    keys.name = clip.name;
+    keys.group = clip.group;
+    keys.tags = clip.tags;
+    keys.description = clip.description;
+    keys.source_file = clip.source_file;
+    keys.content_hash = clip.content_hash;
+  }
+  return Status::Ok();
+}
+
+// Stores the file's skeletons and its clips that are not `unchanged`, the joint limits applied,
+// in a savepoint of its own: on an error the library is as it was before this file.
+Status StoreFile(Library& library, const ImportOptions& options, const std::vector<bool>& unchanged,
+                 FileMotions& file, FileReport& report) {
+  auto savepoint = library.BeginSavepoint();
+  if (!savepoint.ok()) return savepoint.status();
+  // Each skeleton's record; the stored record's limits rule (a skeleton stored before may have
+  // had limits set).
+  std::vector<Skeleton> stored;
+  for (size_t k = 0; k <= file.others.size(); ++k) {
+    auto skeleton_id = library.PutSkeleton(k == 0 ? file.motions.skeleton : file.others[k - 1]);
+    if (!skeleton_id.ok()) return skeleton_id.status();
+    auto record = library.GetSkeleton(*skeleton_id);
+    if (!record.ok()) return record.status();
+    stored.push_back(std::move(record).value());
+  }
+  MOTIONKB_RETURN_IF_ERROR(ApplyLimits(options, stored, unchanged, file, report));
+  for (size_t c = 0; c < file.motions.clips.size(); ++c) {
+    if (unchanged[c]) continue;
+    Clip& clip = file.motions.clips[c];
+    const int64_t skeleton_id = stored[file.skeleton_of.empty() ? 0 : file.skeleton_of[c]].id;
+    clip.skeleton_id = skeleton_id;
+    Result<int64_t> clip_id = int64_t{0};
+    if (file.keys[c]) {
+      file.keys[c]->skeleton_id = skeleton_id;
+      clip_id = library.PutKeyframeClip(*file.keys[c], {.replace = options.replace});
+    } else {
+      clip_id = library.PutClip(clip, {.replace = options.replace});
+    }
+    if (!clip_id.ok()) return clip_id.status();
+    ++report.written;
+  }
+  return savepoint->Release();
+}
+
 // Reads, names and stores one file inside the caller's transaction.
 void ImportOne(Library& library, BvhReader& reader, const ImportOptions& options,
                const MotionFile& found, FileReport& report) {
@@ -327,14 +413,7 @@ void ImportOne(Library& library, BvhReader& reader, const ImportOptions& options
   report.unit_scale = motions->skeleton.unit_scale;
   report.unit = UnitName(report.unit_scale);
   report.unit_detected = file->unit_detected;
-  // Names that came from the file system need not be UTF-8 (base/utf8.h): read as Latin-1 where
-  // they are not, as the library's text rule says.
-  motions->skeleton.name = Utf8FromLatin1Bytes(motions->skeleton.name);
-  for (Skeleton& other : file->others) other.name = Utf8FromLatin1Bytes(other.name);
-  for (Clip& clip : motions->clips) {
-    clip.name = Utf8FromLatin1Bytes(clip.name);
-    clip.source_file = Utf8FromLatin1Bytes(clip.source_file);
-  }
+  FileNamesAsUtf8(*file);
   const std::string stem = Utf8FromLatin1Bytes(fs::path(report.path).stem().string());
   std::optional<NameMatch> match;
   if (options.name_pattern) {
@@ -352,38 +431,11 @@ void ImportOne(Library& library, BvhReader& reader, const ImportOptions& options
     report.error = report.path + ": " + named.message();
     return;
   }
-  std::vector<bool> unchanged(motions->clips.size(), false);
-  for (size_t c = 0; c < motions->clips.size(); ++c) {
-    Clip& clip = motions->clips[c];
-    for (const auto& [key, value] : options.tags) clip.tags[key] = value;
-    if (match) {
-      for (auto& [key, value] : match->tags) clip.tags[key] = value;
-    }
-    auto normalized = NormalizeGroupPath(group.empty() ? clip.group : group);
-    if (!normalized.ok()) {
-      report.error = report.path + ": " + normalized.status().message();
-      return;
-    }
-    clip.group = *normalized;
-    report.clips.push_back(clip.name);
-    report.frames += clip.frame_count();
-    if (!options.replace) {
-      auto existing = library.FindClip(clip.name);
-      unchanged[c] = existing.ok() && existing->content_hash == clip.content_hash &&
-                     existing->group == clip.group;
-    }
-  }
-  // Authored keys carry the clip's final name, group and tags too.
-  for (size_t c = 0; c < motions->clips.size(); ++c) {
-    if (!file->keys[c]) continue;
-    const Clip& clip = motions->clips[c];
-    KeyframeClip& keys = *file->keys[c];
-    keys.name = clip.name;
-    keys.group = clip.group;
-    keys.tags = clip.tags;
-    keys.description = clip.description;
-    keys.source_file = clip.source_file;
-    keys.content_hash = clip.content_hash;
+  std::vector<bool> unchanged;
+  if (Status placed = PlaceClips(library, options, group, match, *file, report, unchanged);
+      !placed.ok()) {
+    report.error = report.path + ": " + placed.message();
+    return;
   }
   report.clip_name = motions->clips.front().name;
   report.group = motions->clips.front().group;
@@ -392,54 +444,8 @@ void ImportOne(Library& library, BvhReader& reader, const ImportOptions& options
     report.unchanged = true;
     return;
   }
-  // A savepoint per file: a failure below leaves the library as it was before this file.
-  auto savepoint = library.BeginSavepoint();
-  if (!savepoint.ok()) {
-    report.error = report.path + ": " + savepoint.status().message();
-    return;
-  }
-  // Each skeleton's record; the stored record's limits rule (a skeleton stored before may have
-  // had limits set).
-  std::vector<Skeleton> stored;
-  for (size_t k = 0; k <= file->others.size(); ++k) {
-    auto skeleton_id = library.PutSkeleton(k == 0 ? motions->skeleton : file->others[k - 1]);
-    if (!skeleton_id.ok()) {
-      report.error = report.path + ": " + skeleton_id.status().message();
-      return;
-    }
-    auto record = library.GetSkeleton(*skeleton_id);
-    if (!record.ok()) {
-      report.error = report.path + ": " + record.status().message();
-      return;
-    }
-    stored.push_back(std::move(record).value());
-  }
-  Status limited = ApplyLimits(options, stored, unchanged, *file, report);
-  if (!limited.ok()) {
-    report.error = report.path + ": " + limited.message();
-    return;
-  }
-  for (size_t c = 0; c < motions->clips.size(); ++c) {
-    if (unchanged[c]) continue;
-    Clip& clip = motions->clips[c];
-    const int64_t skeleton_id = stored[file->skeleton_of.empty() ? 0 : file->skeleton_of[c]].id;
-    clip.skeleton_id = skeleton_id;
-    Result<int64_t> clip_id = int64_t{0};
-    if (file->keys[c]) {
-      file->keys[c]->skeleton_id = skeleton_id;
-      clip_id = library.PutKeyframeClip(*file->keys[c], {.replace = options.replace});
-    } else {
-      clip_id = library.PutClip(clip, {.replace = options.replace});
-    }
-    if (!clip_id.ok()) {
-      report.error = report.path + ": " + clip_id.status().message();
-      return;
-    }
-    ++report.written;
-  }
-  Status released = savepoint->Release();
-  if (!released.ok()) {
-    report.error = report.path + ": " + released.message();
+  if (Status stored = StoreFile(library, options, unchanged, *file, report); !stored.ok()) {
+    report.error = report.path + ": " + stored.message();
     return;
   }
   report.ok = true;
