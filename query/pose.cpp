@@ -203,8 +203,12 @@ Status SamplePose(const Clip& clip, const Skeleton& skeleton, double t, TimeWrap
   return Status::Ok();
 }
 
-Status BlendPoses(std::span<const PoseView> poses, std::span<const float> weights,
-                  std::span<const float> joint_weights, PoseSpan out) {
+namespace {
+
+// The argument checks of BlendPoses (query/pose.h); `total` gets the weights' sum.
+Status CheckBlendArguments(std::span<const PoseView> poses, std::span<const float> weights,
+                           std::span<const float> joint_weights, const PoseSpan& out,
+                           float& total) {
   const size_t n = poses.size();
   const size_t joints = out.rotations.size();
   if (n == 0) return Status::InvalidArgument("no poses to blend");
@@ -221,7 +225,7 @@ Status BlendPoses(std::span<const PoseView> poses, std::span<const float> weight
     return Status::InvalidArgument(
         SizeError("output translations", out.translations.size(), joints));
   }
-  float total = 0.0f;
+  total = 0.0f;
   for (size_t i = 0; i < n; ++i) {
     if (!Finite(weights[i]) || weights[i] < 0.0f) {
       return Status::InvalidArgument("weight of pose " + std::to_string(i) +
@@ -239,59 +243,70 @@ Status BlendPoses(std::span<const PoseView> poses, std::span<const float> weight
     }
   }
   if (!(total > 0.0f)) return Status::InvalidArgument("weights sum to 0");
-  const bool masked = !joint_weights.empty();
-  if (masked) {
-    if (joint_weights.size() != n * joints) {
-      return Status::InvalidArgument("joint_weights holds " + std::to_string(joint_weights.size()) +
-                                     " entries for " + std::to_string(n) + " poses of " +
-                                     std::to_string(joints) + " joints");
-    }
-    for (size_t k = 0; k < joint_weights.size(); ++k) {
-      if (!Finite(joint_weights[k]) || joint_weights[k] < 0.0f) {
-        return Status::InvalidArgument("joint_weights of pose " + std::to_string(k / joints) +
-                                       ", joint " + std::to_string(k % joints) +
-                                       " is negative or not finite");
-      }
+  if (joint_weights.empty()) return Status::Ok();
+  if (joint_weights.size() != n * joints) {
+    return Status::InvalidArgument("joint_weights holds " + std::to_string(joint_weights.size()) +
+                                   " entries for " + std::to_string(n) + " poses of " +
+                                   std::to_string(joints) + " joints");
+  }
+  for (size_t k = 0; k < joint_weights.size(); ++k) {
+    if (!Finite(joint_weights[k]) || joint_weights[k] < 0.0f) {
+      return Status::InvalidArgument("joint_weights of pose " + std::to_string(k / joints) +
+                                     ", joint " + std::to_string(k % joints) +
+                                     " is negative or not finite");
     }
   }
+  return Status::Ok();
+}
 
+// The blend with one weight per pose (no mask): rotations summed on the heaviest pose's
+// hemisphere and normalized, positions and translations averaged.
+void BlendUnmasked(std::span<const PoseView> poses, std::span<const float> weights, float total,
+                   PoseSpan out) {
+  const size_t n = poses.size();
+  const size_t joints = out.rotations.size();
+  const bool want_translations = !out.translations.empty();
+  const float inv_total = 1.0f / total;
+  const size_t reference =
+      static_cast<size_t>(std::max_element(weights.begin(), weights.end()) - weights.begin());
+  glm::vec3 root(0.0f);
+  for (size_t i = 0; i < n; ++i) {
+    root += (weights[i] * inv_total) * poses[i].root_position;
+  }
+  *out.root_position = root;
+  for (size_t j = 0; j < joints; ++j) {
+    const glm::quat& ref = poses[reference].rotations[j];
+    float qw = 0.0f, qx = 0.0f, qy = 0.0f, qz = 0.0f;
+    for (size_t i = 0; i < n; ++i) {
+      const glm::quat& q = poses[i].rotations[j];
+      const float d = ref.w * q.w + ref.x * q.x + ref.y * q.y + ref.z * q.z;
+      const float wi = d < 0.0f ? -weights[i] : weights[i];
+      qw += wi * q.w;
+      qx += wi * q.x;
+      qy += wi * q.y;
+      qz += wi * q.z;
+    }
+    const float inv = 1.0f / std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
+    out.rotations[j] = glm::quat(qw * inv, qx * inv, qy * inv, qz * inv);
+    if (want_translations && j > 0) {
+      glm::vec3 tr(0.0f);
+      for (size_t i = 0; i < n; ++i) tr += (weights[i] * inv_total) * poses[i].translations[j];
+      out.translations[j] = tr;
+    }
+  }
+  if (want_translations) out.translations[0] = root;
+}
+
+// The blend with a weight per pose and joint (weights[i] * joint_weights[i * joints + j]): each
+// joint on its own heaviest pose's hemisphere; a joint nothing weighs on takes pose 0's value.
+void BlendMasked(std::span<const PoseView> poses, std::span<const float> weights,
+                 std::span<const float> joint_weights, PoseSpan out) {
+  const size_t n = poses.size();
+  const size_t joints = out.rotations.size();
+  const bool want_translations = !out.translations.empty();
   // Poses beyond this many are blended in chunks of weights computed on the fly.
   constexpr size_t kMaxInline = 16;
   float w[kMaxInline];
-  const float inv_total = 1.0f / total;
-
-  if (!masked) {
-    const size_t reference =
-        static_cast<size_t>(std::max_element(weights.begin(), weights.end()) - weights.begin());
-    glm::vec3 root(0.0f);
-    for (size_t i = 0; i < n; ++i) {
-      root += (weights[i] * inv_total) * poses[i].root_position;
-    }
-    *out.root_position = root;
-    for (size_t j = 0; j < joints; ++j) {
-      const glm::quat& ref = poses[reference].rotations[j];
-      float qw = 0.0f, qx = 0.0f, qy = 0.0f, qz = 0.0f;
-      for (size_t i = 0; i < n; ++i) {
-        const glm::quat& q = poses[i].rotations[j];
-        const float d = ref.w * q.w + ref.x * q.x + ref.y * q.y + ref.z * q.z;
-        const float wi = d < 0.0f ? -weights[i] : weights[i];
-        qw += wi * q.w;
-        qx += wi * q.x;
-        qy += wi * q.y;
-        qz += wi * q.z;
-      }
-      const float inv = 1.0f / std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
-      out.rotations[j] = glm::quat(qw * inv, qx * inv, qy * inv, qz * inv);
-      if (want_translations && j > 0) {
-        glm::vec3 tr(0.0f);
-        for (size_t i = 0; i < n; ++i) tr += (weights[i] * inv_total) * poses[i].translations[j];
-        out.translations[j] = tr;
-      }
-    }
-    if (want_translations) out.translations[0] = root;
-    return Status::Ok();
-  }
-
   const auto weight_of = [&](size_t i, size_t j) {
     return weights[i] * joint_weights[i * joints + j];
   };
@@ -343,6 +358,19 @@ Status BlendPoses(std::span<const PoseView> poses, std::span<const float> weight
     }
   }
   if (want_translations) out.translations[0] = *out.root_position;
+}
+
+}  // namespace
+
+Status BlendPoses(std::span<const PoseView> poses, std::span<const float> weights,
+                  std::span<const float> joint_weights, PoseSpan out) {
+  float total = 0.0f;
+  MOTIONKB_RETURN_IF_ERROR(CheckBlendArguments(poses, weights, joint_weights, out, total));
+  if (joint_weights.empty()) {
+    BlendUnmasked(poses, weights, total, out);
+  } else {
+    BlendMasked(poses, weights, joint_weights, out);
+  }
   return Status::Ok();
 }
 
