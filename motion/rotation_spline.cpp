@@ -496,15 +496,8 @@ double Continue(RotationFit& fit, std::vector<glm::dquat>& c, std::vector<glm::d
   return std::numeric_limits<double>::infinity();
 }
 
-}  // namespace
-
-Result<RotationSpline> RotationSpline::Fit(std::span<const double> times,
-                                           std::span<const glm::dquat> values,
-                                           const SplineEnds& ends) {
-  if (values.size() != times.size()) {
-    return Status::InvalidArgument("spline: " + std::to_string(values.size()) + " values for " +
-                                   std::to_string(times.size()) + " key times");
-  }
+// The keys as unit quaternions; an error names a key that is zero or not finite.
+Result<std::vector<glm::dquat>> UnitKeys(std::span<const glm::dquat> values) {
   std::vector<glm::dquat> keys(values.begin(), values.end());
   for (size_t i = 0; i < keys.size(); ++i) {
     const glm::dquat& q = keys[i];
@@ -515,6 +508,87 @@ Result<RotationSpline> RotationSpline::Fit(std::span<const double> times,
     }
     keys[i] = q / len;
   }
+  return keys;
+}
+
+// The keys of step i (periodic: step n is key n-1 to key 0).
+std::pair<int, int> StepKeys(std::span<const glm::dquat> keys, int i) {
+  return {i - 1, i % static_cast<int>(keys.size())};
+}
+
+// The angle the curve turns through between the keys of step i.
+double StepAngle(std::span<const glm::dquat> keys, int i) {
+  const auto [a, b] = StepKeys(keys, i);
+  return 2.0 * glm::length(QuatLog(glm::conjugate(keys[a]) * keys[b]));
+}
+
+// "keys 3 and 4 are 95.0 deg apart", for the errors.
+std::string StepText(std::span<const glm::dquat> keys, int i) {
+  const auto [a, b] = StepKeys(keys, i);
+  const double degrees = StepAngle(keys, i) * 180.0 / kPi;
+  char text[96];
+  std::snprintf(text, sizeof(text), "keys %d and %d are %.1f deg apart", a, b, degrees);
+  return std::string(text);
+}
+
+// When Iterate from the starting guess fails: continuation from the starting guess, whose own
+// values at the key times it meets (the targets move from those values to the keys, and the
+// end rows to natural), then from rest (every step between keys grows from nothing to its full
+// turn; at s = 0 all keys are key 0 and the constant curve fits them). Returns the error of
+// the first that fits, else `direct_error`; the fit's targets are the keys again after it.
+double FitByContinuation(RotationFit& fit, std::span<const double> times,
+                         std::span<const glm::dquat> keys, bool periodic, double direct_error,
+                         std::vector<glm::dquat>& c, std::vector<glm::dvec3>& w, int& iteration) {
+  const int n = static_cast<int>(keys.size());
+  StartingGuess(fit.basis(), times, keys, c, w);
+  std::vector<glm::dquat> from(n);
+  std::vector<glm::dvec3> missing(n);
+  for (int i = 0; i < n; ++i) {
+    from[i] = fit.CurveAtKey(c, w, i);
+    missing[i] = QuatLog(glm::conjugate(from[i]) * keys[i]);
+  }
+  const glm::dvec3 start_from = periodic ? glm::dvec3(0.0) : fit.Row(c, w, 1);
+  const glm::dvec3 end_from = periodic ? glm::dvec3(0.0) : fit.Row(c, w, n);
+  double error = Continue(
+      fit, c, w,
+      [&](double s, std::vector<glm::dquat>& targets, glm::dvec3& start, glm::dvec3& end) {
+        for (int i = 0; i < n; ++i) targets[i] = from[i] * QuatExp(s * missing[i]);
+        start = (1.0 - s) * start_from;
+        end = (1.0 - s) * end_from;
+      },
+      iteration);
+  if (error > kRotationFitTolerance * 10.0) {
+    std::vector<glm::dvec3> step(n);
+    for (int i = 1; i < n; ++i) step[i] = QuatLog(glm::conjugate(keys[i - 1]) * keys[i]);
+    std::fill(c.begin(), c.end(), keys[0]);
+    std::fill(w.begin(), w.end(), glm::dvec3(0.0));
+    error = Continue(
+        fit, c, w,
+        [&](double s, std::vector<glm::dquat>& targets, glm::dvec3& start, glm::dvec3& end) {
+          targets[0] = keys[0];
+          for (int i = 1; i < n; ++i) targets[i] = targets[i - 1] * QuatExp(s * step[i]);
+          start = glm::dvec3(0.0);
+          end = glm::dvec3(0.0);
+        },
+        iteration);
+  }
+  if (error > kRotationFitTolerance * 10.0) error = direct_error;
+  fit.SetTargets(keys, glm::dvec3(0.0), glm::dvec3(0.0));
+  return error;
+}
+
+}  // namespace
+
+Result<RotationSpline> RotationSpline::Fit(std::span<const double> times,
+                                           std::span<const glm::dquat> values,
+                                           const SplineEnds& ends) {
+  if (values.size() != times.size()) {
+    return Status::InvalidArgument("spline: " + std::to_string(values.size()) + " values for " +
+                                   std::to_string(times.size()) + " key times");
+  }
+  auto unit_keys = UnitKeys(values);
+  if (!unit_keys.ok()) return unit_keys.status();
+  std::vector<glm::dquat> keys = std::move(unit_keys).value();
   auto basis = BSplineBasis::Make(times, ends);
   if (!basis.ok()) return basis.status();
   RotationSpline spline;
@@ -530,24 +604,10 @@ Result<RotationSpline> RotationSpline::Fit(std::span<const double> times,
     spline.constant_ = keys[0];
     return spline;
   }
-  auto key_pair = [&](int i) {  // the keys of step i (periodic: step n is key n-1 to key 0)
-    return std::pair<int, int>(i - 1, i % n);
-  };
-  auto step_angle = [&](int i) {
-    const auto [a, b] = key_pair(i);
-    return 2.0 * glm::length(QuatLog(glm::conjugate(keys[a]) * keys[b]));
-  };
-  auto pair_text = [&](int i) {
-    const auto [a, b] = key_pair(i);
-    const double degrees = step_angle(i) * 180.0 / kPi;
-    char text[96];
-    std::snprintf(text, sizeof(text), "keys %d and %d are %.1f deg apart", a, b, degrees);
-    return std::string(text);
-  };
   const int steps = ends.periodic ? n : n - 1;
   for (int i = 1; i <= steps; ++i) {
-    if (step_angle(i) > kMaxKeyStep) {
-      return Status::InvalidArgument(pair_text(i) +
+    if (StepAngle(keys, i) > kMaxKeyStep) {
+      return Status::InvalidArgument(StepText(keys, i) +
                                      ": so close to a half turn, which way round the curve "
                                      "should go is ambiguous; add a key between them");
     }
@@ -561,56 +621,18 @@ Result<RotationSpline> RotationSpline::Fit(std::span<const double> times,
   int iteration = 0;
   double error = Iterate(fit, c, w, kRotationFitTolerance, iteration);
   if (error > kRotationFitTolerance * 10.0) {
-    // Continuation from the starting guess, whose own values at the key times it meets: the
-    // targets move from those values to the keys (and the end rows to natural).
-    const double direct_error = error;
-    StartingGuess(spline.basis_, times, keys, c, w);
-    std::vector<glm::dquat> from(n);
-    std::vector<glm::dvec3> missing(n);
-    for (int i = 0; i < n; ++i) {
-      from[i] = fit.CurveAtKey(c, w, i);
-      missing[i] = QuatLog(glm::conjugate(from[i]) * keys[i]);
-    }
-    const glm::dvec3 start_from = ends.periodic ? glm::dvec3(0.0) : fit.Row(c, w, 1);
-    const glm::dvec3 end_from = ends.periodic ? glm::dvec3(0.0) : fit.Row(c, w, n);
-    error = Continue(
-        fit, c, w,
-        [&](double s, std::vector<glm::dquat>& targets, glm::dvec3& start, glm::dvec3& end) {
-          for (int i = 0; i < n; ++i) targets[i] = from[i] * QuatExp(s * missing[i]);
-          start = (1.0 - s) * start_from;
-          end = (1.0 - s) * end_from;
-        },
-        iteration);
-    if (error > kRotationFitTolerance * 10.0) {
-      // Continuation from rest: every step between keys grows from nothing to its full turn
-      // (at s = 0 all keys are key 0 and the constant curve fits them).
-      std::vector<glm::dvec3> step(n);
-      for (int i = 1; i < n; ++i) step[i] = QuatLog(glm::conjugate(keys[i - 1]) * keys[i]);
-      std::fill(c.begin(), c.end(), keys[0]);
-      std::fill(w.begin(), w.end(), glm::dvec3(0.0));
-      error = Continue(
-          fit, c, w,
-          [&](double s, std::vector<glm::dquat>& targets, glm::dvec3& start, glm::dvec3& end) {
-            targets[0] = keys[0];
-            for (int i = 1; i < n; ++i) targets[i] = targets[i - 1] * QuatExp(s * step[i]);
-            start = glm::dvec3(0.0);
-            end = glm::dvec3(0.0);
-          },
-          iteration);
-    }
-    if (error > kRotationFitTolerance * 10.0) error = direct_error;
-    fit.SetTargets(keys, glm::dvec3(0.0), glm::dvec3(0.0));
+    error = FitByContinuation(fit, times, keys, ends.periodic, error, c, w, iteration);
   }
   if (error > kRotationFitTolerance * 10.0) {
     // Name the widest step between keys: the usual cause is keys far apart.
     int widest = 1;
     for (int i = 2; i <= steps; ++i) {
-      if (step_angle(i) > step_angle(widest)) widest = i;
+      if (StepAngle(keys, i) > StepAngle(keys, widest)) widest = i;
     }
     return Status::InvalidArgument("the rotation curve cannot pass through its keys (still " +
                                    std::to_string(error) + " rad off after " +
                                    std::to_string(iteration) + " iterations); " +
-                                   pair_text(widest) + ": add a key between them");
+                                   StepText(keys, widest) + ": add a key between them");
   }
   // Signs: each control as its predecessor times its step, so that the curve is continuous as
   // a quaternion across spans (only the seam of a periodic curve may change sign).
