@@ -566,6 +566,134 @@ std::string FileName(const std::string& label) {
   return std::filesystem::path(label).filename().string();
 }
 
+// The fields a clip document gives its clip, dense or keyed.
+struct ClipFields {
+  std::string name, group, description;
+  std::map<std::string, std::string> tags;
+  double fps = 0.0;
+};
+
+// name, group (normalized), description, tags and fps of the document `root`.
+Status ReadClipFields(const DocumentReader& reader, const json& root, const WorkLimits& limits,
+                      ClipFields& fields) {
+  const Path top;
+  MOTIONKB_RETURN_IF_ERROR(reader.GetString(root["name"], top.Field("name"), &fields.name));
+  if (fields.name.empty()) return reader.Error(top.Field("name"), "a clip needs a name");
+  if (root.contains("group")) {
+    MOTIONKB_RETURN_IF_ERROR(reader.GetString(root["group"], top.Field("group"), &fields.group));
+    auto normalized = NormalizeGroupPath(fields.group);
+    if (!normalized.ok()) return reader.Error(top.Field("group"), normalized.status().message());
+    fields.group = *normalized;
+  }
+  if (root.contains("description")) {
+    MOTIONKB_RETURN_IF_ERROR(
+        reader.GetString(root["description"], top.Field("description"), &fields.description));
+  }
+  if (root.contains("tags")) {
+    const json& object = root["tags"];
+    const Path tags_path = top.Field("tags");
+    if (!object.is_object()) return reader.Expected(tags_path, "an object of strings", object);
+    for (const auto& item : object.items()) {
+      if (item.key().empty()) return reader.Error(tags_path, "a tag needs a key");
+      std::string value;
+      MOTIONKB_RETURN_IF_ERROR(reader.GetString(item.value(), tags_path.Field(item.key()), &value));
+      fields.tags[item.key()] = std::move(value);
+    }
+  }
+  MOTIONKB_RETURN_IF_ERROR(reader.GetPositive(root["fps"], top.Field("fps"), &fields.fps));
+  if (Status s = limits.CheckFps(fields.fps, ""); !s.ok())
+    return reader.Error(top.Field("fps"), s.message());
+  return Status::Ok();
+}
+
+// The document's skeleton into out.skeleton: a reference the resolver resolves, or inline.
+Status ReadClipSkeleton(const DocumentReader& reader, const json& root,
+                        const SkeletonResolver& resolver, JsonClip& out) {
+  const json& skeleton = root["skeleton"];
+  const Path top;
+  const Path skeleton_path = top.Field("skeleton");
+  if (skeleton.is_string()) {
+    out.skeleton_reference = skeleton.get<std::string>();
+    if (out.skeleton_reference.empty()) {
+      return reader.Error(skeleton_path, "an empty skeleton reference");
+    }
+    if (!resolver) {
+      return reader.Error(skeleton_path, "refers to skeleton '" + out.skeleton_reference +
+                                             "', and nothing here can resolve references");
+    }
+    auto resolved = resolver(out.skeleton_reference);
+    if (!resolved.ok()) {
+      return Status(resolved.status().code(),
+                    reader.label() + ": skeleton: " + resolved.status().message());
+    }
+    out.skeleton = std::move(resolved).value();
+  } else if (skeleton.is_object()) {
+    MOTIONKB_RETURN_IF_ERROR(reader.ReadSkeleton(skeleton, skeleton_path, false, &out.skeleton));
+    // An unnamed inline skeleton is called after its root joint, as BVH rigs are.
+    if (out.skeleton.name.empty()) out.skeleton.name = out.skeleton.joints.front().name;
+  } else {
+    return reader.Expected(skeleton_path, "a reference (string) or an inline skeleton (object)",
+                           skeleton);
+  }
+  return Status::Ok();
+}
+
+// The document's dense frames into out.clip.
+Status ReadDenseClip(const DocumentReader& reader, const json& root, const ClipFields& fields,
+                     const WorkLimits& limits, JsonClip& out) {
+  const Path top;
+  const int64_t joints = out.skeleton.joint_count();
+  Clip clip;
+  clip.name = fields.name;
+  clip.group = fields.group;
+  clip.description = fields.description;
+  clip.tags = fields.tags;
+  clip.fps = fields.fps;
+  clip.skeleton_id = out.skeleton.id;
+  clip.source_file = out.source_file;
+  clip.content_hash = out.content_hash;
+  if (root["frames"].is_array()) {
+    if (Status s = limits.CheckFrames(static_cast<double>(root["frames"].size()), joints, "");
+        !s.ok()) {
+      return reader.Error(top.Field("frames"), s.message());
+    }
+  }
+  MOTIONKB_RETURN_IF_ERROR(
+      reader.ReadFrames(root["frames"], top.Field("frames"), out.skeleton, &clip));
+  Status valid = clip.Validate(out.skeleton);
+  if (!valid.ok()) return reader.Error(top.Field("frames"), valid.message());
+  out.clip = std::move(clip);
+  return Status::Ok();
+}
+
+// The document's keys into out.keys, checked against the limits before anything is baked.
+Status ReadKeyedClip(const DocumentReader& reader, const json& root, const ClipFields& fields,
+                     const WorkLimits& limits, JsonClip& out) {
+  const Path top;
+  const int64_t joints = out.skeleton.joint_count();
+  KeyframeClip keys;
+  keys.name = fields.name;
+  keys.group = fields.group;
+  keys.description = fields.description;
+  keys.tags = fields.tags;
+  keys.fps = fields.fps;
+  keys.skeleton_id = out.skeleton.id;
+  MOTIONKB_RETURN_IF_ERROR(reader.ReadKeys(root["keys"], top.Field("keys"), out.skeleton, &keys));
+  // Checked before anything is baked: duration x fps frames of every joint.
+  if (Status s = limits.CheckFrames(keys.duration * fields.fps + 1.0, joints, ""); !s.ok()) {
+    return reader.Error(top.Field("keys").Field("duration"), s.message());
+  }
+  int64_t key_count = static_cast<int64_t>(keys.root_keys.size());
+  for (const auto& track : keys.rotation_keys) key_count += static_cast<int64_t>(track.size());
+  if (Status s = limits.CheckKeys(key_count, ""); !s.ok()) {
+    return reader.Error(top.Field("keys"), s.message());
+  }
+  Status valid = keys.Validate(out.skeleton);  // what the fields alone cannot say (loop seams)
+  if (!valid.ok()) return reader.Error(top.Field("keys"), valid.message());
+  out.keys = std::move(keys);
+  return Status::Ok();
+}
+
 }  // namespace
 
 Result<JsonClip> ParseJsonClip(std::string_view text, const std::string& label,
@@ -587,111 +715,18 @@ Result<JsonClip> ParseJsonClip(std::string_view text, const std::string& label,
                                         : "holds neither frames (dense) nor keys (keyframes); "
                                           "give exactly one");
   }
-
-  std::string name, group, description;
-  std::map<std::string, std::string> tags;
-  double fps = 0.0;
-  MOTIONKB_RETURN_IF_ERROR(reader.GetString(root["name"], top.Field("name"), &name));
-  if (name.empty()) return reader.Error(top.Field("name"), "a clip needs a name");
-  if (root.contains("group")) {
-    MOTIONKB_RETURN_IF_ERROR(reader.GetString(root["group"], top.Field("group"), &group));
-    auto normalized = NormalizeGroupPath(group);
-    if (!normalized.ok()) return reader.Error(top.Field("group"), normalized.status().message());
-    group = *normalized;
-  }
-  if (root.contains("description")) {
-    MOTIONKB_RETURN_IF_ERROR(
-        reader.GetString(root["description"], top.Field("description"), &description));
-  }
-  if (root.contains("tags")) {
-    const json& object = root["tags"];
-    const Path tags_path = top.Field("tags");
-    if (!object.is_object()) return reader.Expected(tags_path, "an object of strings", object);
-    for (const auto& item : object.items()) {
-      if (item.key().empty()) return reader.Error(tags_path, "a tag needs a key");
-      std::string value;
-      MOTIONKB_RETURN_IF_ERROR(reader.GetString(item.value(), tags_path.Field(item.key()), &value));
-      tags[item.key()] = std::move(value);
-    }
-  }
-  MOTIONKB_RETURN_IF_ERROR(reader.GetPositive(root["fps"], top.Field("fps"), &fps));
-  if (Status s = limits.CheckFps(fps, ""); !s.ok())
-    return reader.Error(top.Field("fps"), s.message());
+  ClipFields fields;
+  MOTIONKB_RETURN_IF_ERROR(ReadClipFields(reader, root, limits, fields));
 
   JsonClip out;
   out.source_file = FileName(label);
   out.content_hash = ContentHash(text);
-  const json& skeleton = root["skeleton"];
-  const Path skeleton_path = top.Field("skeleton");
-  if (skeleton.is_string()) {
-    out.skeleton_reference = skeleton.get<std::string>();
-    if (out.skeleton_reference.empty()) {
-      return reader.Error(skeleton_path, "an empty skeleton reference");
-    }
-    if (!resolver) {
-      return reader.Error(skeleton_path, "refers to skeleton '" + out.skeleton_reference +
-                                             "', and nothing here can resolve references");
-    }
-    auto resolved = resolver(out.skeleton_reference);
-    if (!resolved.ok()) {
-      return Status(resolved.status().code(), label + ": skeleton: " + resolved.status().message());
-    }
-    out.skeleton = std::move(resolved).value();
-  } else if (skeleton.is_object()) {
-    MOTIONKB_RETURN_IF_ERROR(reader.ReadSkeleton(skeleton, skeleton_path, false, &out.skeleton));
-    // An unnamed inline skeleton is called after its root joint, as BVH rigs are.
-    if (out.skeleton.name.empty()) out.skeleton.name = out.skeleton.joints.front().name;
-  } else {
-    return reader.Expected(skeleton_path, "a reference (string) or an inline skeleton (object)",
-                           skeleton);
+  MOTIONKB_RETURN_IF_ERROR(ReadClipSkeleton(reader, root, resolver, out));
+  if (Status s = limits.CheckJoints(out.skeleton.joint_count(), ""); !s.ok()) {
+    return reader.Error(top.Field("skeleton"), s.message());
   }
-  const int64_t joints = out.skeleton.joint_count();
-  if (Status s = limits.CheckJoints(joints, ""); !s.ok())
-    return reader.Error(skeleton_path, s.message());
-
-  if (has_frames) {
-    Clip clip;
-    clip.name = name;
-    clip.group = group;
-    clip.description = description;
-    clip.tags = tags;
-    clip.fps = fps;
-    clip.skeleton_id = out.skeleton.id;
-    clip.source_file = out.source_file;
-    clip.content_hash = out.content_hash;
-    if (root["frames"].is_array()) {
-      if (Status s = limits.CheckFrames(static_cast<double>(root["frames"].size()), joints, "");
-          !s.ok()) {
-        return reader.Error(top.Field("frames"), s.message());
-      }
-    }
-    MOTIONKB_RETURN_IF_ERROR(
-        reader.ReadFrames(root["frames"], top.Field("frames"), out.skeleton, &clip));
-    Status valid = clip.Validate(out.skeleton);
-    if (!valid.ok()) return reader.Error(top.Field("frames"), valid.message());
-    out.clip = std::move(clip);
-  } else {
-    KeyframeClip keys;
-    keys.name = name;
-    keys.group = group;
-    keys.description = description;
-    keys.tags = tags;
-    keys.fps = fps;
-    keys.skeleton_id = out.skeleton.id;
-    MOTIONKB_RETURN_IF_ERROR(reader.ReadKeys(root["keys"], top.Field("keys"), out.skeleton, &keys));
-    // Checked before anything is baked: duration x fps frames of every joint.
-    if (Status s = limits.CheckFrames(keys.duration * fps + 1.0, joints, ""); !s.ok()) {
-      return reader.Error(top.Field("keys").Field("duration"), s.message());
-    }
-    int64_t key_count = static_cast<int64_t>(keys.root_keys.size());
-    for (const auto& track : keys.rotation_keys) key_count += static_cast<int64_t>(track.size());
-    if (Status s = limits.CheckKeys(key_count, ""); !s.ok()) {
-      return reader.Error(top.Field("keys"), s.message());
-    }
-    Status valid = keys.Validate(out.skeleton);  // what the fields alone cannot say (loop seams)
-    if (!valid.ok()) return reader.Error(top.Field("keys"), valid.message());
-    out.keys = std::move(keys);
-  }
+  MOTIONKB_RETURN_IF_ERROR(has_frames ? ReadDenseClip(reader, root, fields, limits, out)
+                                      : ReadKeyedClip(reader, root, fields, limits, out));
   return out;
 }
 
