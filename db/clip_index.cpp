@@ -111,42 +111,54 @@ std::pair<size_t, size_t> ClipIndex::GroupRange(EntryKind kind, int g) const {
   return {group_ranges_[k], group_ranges_[k + 1]};
 }
 
+// An entry, one per clip and one per segment, before the entries are stored by columns.
+struct ClipIndex::EntryRow {
+  uint8_t kind;
+  int32_t clip, group, first, last, segment;
+  uint8_t gait;
+  std::array<float, kFactCount> facts;
+};
+
 ClipIndex ClipIndex::Build(std::vector<ClipRecord> clips,
                            const std::vector<SegmentRecord>& segments) {
   ClipIndex index;
   std::sort(clips.begin(), clips.end(), [](const ClipRecord& a, const ClipRecord& b) {
     return a.name != b.name ? a.name < b.name : a.id < b.id;
   });
+  index.AddClips(clips);
+  index.SetEntries(index.EntryRows(clips, segments));
+  return index;
+}
+
+void ClipIndex::AddClips(std::vector<ClipRecord>& clips) {
   const int clip_count = static_cast<int>(clips.size());
 
   // Groups by path.
-  for (const ClipRecord& c : clips) index.group_paths_.push_back(c.group);
-  std::sort(index.group_paths_.begin(), index.group_paths_.end());
-  index.group_paths_.erase(std::unique(index.group_paths_.begin(), index.group_paths_.end()),
-                           index.group_paths_.end());
+  for (const ClipRecord& c : clips) group_paths_.push_back(c.group);
+  std::sort(group_paths_.begin(), group_paths_.end());
+  group_paths_.erase(std::unique(group_paths_.begin(), group_paths_.end()), group_paths_.end());
   auto group_of = [&](const std::string& path) {
-    return static_cast<int32_t>(
-        std::lower_bound(index.group_paths_.begin(), index.group_paths_.end(), path) -
-        index.group_paths_.begin());
+    return static_cast<int32_t>(std::lower_bound(group_paths_.begin(), group_paths_.end(), path) -
+                                group_paths_.begin());
   };
 
   // Clips, and their tags as posting lists ("key" and "key=value").
   std::vector<std::vector<int32_t>> postings;
   auto post = [&](const std::string& tag, int32_t c) {
-    auto [it, inserted] = index.tag_ids_.emplace(tag, static_cast<int32_t>(postings.size()));
+    auto [it, inserted] = tag_ids_.emplace(tag, static_cast<int32_t>(postings.size()));
     if (inserted) postings.emplace_back();
     std::vector<int32_t>& list = postings[it->second];
     if (list.empty() || list.back() != c) list.push_back(c);
   };
-  index.clip_ids_.reserve(clip_count);
-  index.clip_names_.reserve(clip_count);
-  index.clip_groups_.reserve(clip_count);
+  clip_ids_.reserve(clip_count);
+  clip_names_.reserve(clip_count);
+  clip_groups_.reserve(clip_count);
   for (int32_t c = 0; c < clip_count; ++c) {
     ClipRecord& r = clips[c];
-    index.clip_ids_.push_back(r.id);
-    index.clip_names_.push_back(std::move(r.name));
-    index.clip_groups_.push_back(group_of(r.group));
-    index.ordinal_of_id_.emplace(r.id, c);
+    clip_ids_.push_back(r.id);
+    clip_names_.push_back(std::move(r.name));
+    clip_groups_.push_back(group_of(r.group));
+    ordinal_of_id_.emplace(r.id, c);
     // The derived gait tag never overrides the clip's own.
     if (r.analysed && !r.tags.count("gait")) r.tags.emplace("gait", GaitClassName(r.gait));
     for (const auto& [key, value] : r.tags) {
@@ -154,43 +166,45 @@ ClipIndex ClipIndex::Build(std::vector<ClipRecord> clips,
       post(key + "=" + value, c);
     }
   }
-  index.tag_offsets_.push_back(0);
+  tag_offsets_.push_back(0);
   for (const std::vector<int32_t>& list : postings) {
-    index.tag_clips_.insert(index.tag_clips_.end(), list.begin(), list.end());
-    index.tag_offsets_.push_back(static_cast<uint32_t>(index.tag_clips_.size()));
+    tag_clips_.insert(tag_clips_.end(), list.begin(), list.end());
+    tag_offsets_.push_back(static_cast<uint32_t>(tag_clips_.size()));
   }
+}
 
-  // Entries: one per clip, one per segment; then ordered.
-  struct Row {
-    uint8_t kind;
-    int32_t clip, group, first, last, segment;
-    uint8_t gait;
-    std::array<float, kFactCount> facts;
-  };
-  std::vector<Row> rows;
+std::vector<ClipIndex::EntryRow> ClipIndex::EntryRows(
+    const std::vector<ClipRecord>& clips, const std::vector<SegmentRecord>& segments) const {
+  std::vector<EntryRow> rows;
   rows.reserve(clips.size() + segments.size());
-  for (int32_t c = 0; c < clip_count; ++c) {
+  for (int32_t c = 0; c < static_cast<int32_t>(clips.size()); ++c) {
     const ClipRecord& r = clips[c];
-    Row row{static_cast<uint8_t>(EntryKind::kClip), c,  index.clip_groups_[c],        0,
-            std::max(0, r.frame_count - 1),         -1, static_cast<uint8_t>(r.gait), {}};
+    EntryRow row{static_cast<uint8_t>(EntryKind::kClip),
+                 c,
+                 clip_groups_[c],
+                 0,
+                 std::max(0, r.frame_count - 1),
+                 -1,
+                 static_cast<uint8_t>(r.gait),
+                 {}};
     SetFacts(row.facts, r.facts, r.duration);
     rows.push_back(row);
   }
   for (const SegmentRecord& s : segments) {
-    const int c = index.ClipOrdinal(s.clip_id);
+    const int c = ClipOrdinal(s.clip_id);
     if (c < 0) continue;
-    Row row{static_cast<uint8_t>(EntryKind::kSegment),
-            c,
-            index.clip_groups_[c],
-            s.first_frame,
-            s.last_frame,
-            s.index,
-            static_cast<uint8_t>(s.gait),
-            {}};
+    EntryRow row{static_cast<uint8_t>(EntryKind::kSegment),
+                 c,
+                 clip_groups_[c],
+                 s.first_frame,
+                 s.last_frame,
+                 s.index,
+                 static_cast<uint8_t>(s.gait),
+                 {}};
     SetFacts(row.facts, s.facts, s.duration);
     rows.push_back(row);
   }
-  std::sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) {
+  std::sort(rows.begin(), rows.end(), [](const EntryRow& a, const EntryRow& b) {
     if (a.kind != b.kind) return a.kind < b.kind;
     if (a.group != b.group) return a.group < b.group;
     const float sa = a.facts[0], sb = b.facts[0];
@@ -200,40 +214,43 @@ ClipIndex ClipIndex::Build(std::vector<ClipRecord> clips,
     if (a.clip != b.clip) return a.clip < b.clip;
     return a.first < b.first;
   });
+  return rows;
+}
+
+void ClipIndex::SetEntries(const std::vector<EntryRow>& rows) {
   const size_t n = rows.size();
-  index.kinds_.resize(n);
-  index.entry_clips_.resize(n);
-  index.entry_groups_.resize(n);
-  index.first_frames_.resize(n);
-  index.last_frames_.resize(n);
-  index.segments_.resize(n);
-  index.gaits_.resize(n);
-  for (std::vector<float>& column : index.facts_) column.resize(n);
+  kinds_.resize(n);
+  entry_clips_.resize(n);
+  entry_groups_.resize(n);
+  first_frames_.resize(n);
+  last_frames_.resize(n);
+  segments_.resize(n);
+  gaits_.resize(n);
+  for (std::vector<float>& column : facts_) column.resize(n);
   for (size_t i = 0; i < n; ++i) {
-    const Row& r = rows[i];
-    index.kinds_[i] = r.kind;
-    index.entry_clips_[i] = r.clip;
-    index.entry_groups_[i] = r.group;
-    index.first_frames_[i] = r.first;
-    index.last_frames_[i] = r.last;
-    index.segments_[i] = r.segment;
-    index.gaits_[i] = r.gait;
-    for (int f = 0; f < kFactCount; ++f) index.facts_[f][i] = r.facts[f];
+    const EntryRow& r = rows[i];
+    kinds_[i] = r.kind;
+    entry_clips_[i] = r.clip;
+    entry_groups_[i] = r.group;
+    first_frames_[i] = r.first;
+    last_frames_[i] = r.last;
+    segments_[i] = r.segment;
+    gaits_[i] = r.gait;
+    for (int f = 0; f < kFactCount; ++f) facts_[f][i] = r.facts[f];
   }
-  const size_t groups = index.group_paths_.size();
-  index.group_ranges_.assign(2 * groups * 2, 0);
+  const size_t groups = group_paths_.size();
+  group_ranges_.assign(2 * groups * 2, 0);
   for (size_t i = 0; i < n;) {
     size_t end = i;
     while (end < n && rows[end].kind == rows[i].kind && rows[end].group == rows[i].group) ++end;
     const size_t k = (static_cast<size_t>(rows[i].kind) * groups + rows[i].group) * 2;
-    index.group_ranges_[k] = static_cast<uint32_t>(i);
-    index.group_ranges_[k + 1] = static_cast<uint32_t>(end);
+    group_ranges_[k] = static_cast<uint32_t>(i);
+    group_ranges_[k + 1] = static_cast<uint32_t>(end);
     i = end;
   }
   for (int f = 0; f < kFactCount; ++f) {
-    index.spreads_[f] = Spread(index.facts_[f], FactIsAngle(static_cast<Fact>(f)), kSpreadFloor[f]);
+    spreads_[f] = Spread(facts_[f], FactIsAngle(static_cast<Fact>(f)), kSpreadFloor[f]);
   }
-  return index;
 }
 
 Result<ClipIndex> ClipIndex::Load(Library& library) {

@@ -110,6 +110,15 @@ class ClipIndex {
   float spread(Fact f) const { return spreads_[static_cast<int>(f)]; }
 
  private:
+  struct EntryRow;  // an entry before the entries are stored by columns
+  // The steps of Build over clips ordered by name: the groups, the clips and their tags'
+  // posting lists; the entries of the clips and the segments of known clips, ordered by kind,
+  // group and speed; those stored by columns with each group's ranges and the facts' spreads.
+  void AddClips(std::vector<ClipRecord>& clips);
+  std::vector<EntryRow> EntryRows(const std::vector<ClipRecord>& clips,
+                                  const std::vector<SegmentRecord>& segments) const;
+  void SetEntries(const std::vector<EntryRow>& rows);
+
   std::vector<int64_t> clip_ids_;
   std::vector<std::string> clip_names_;
   std::vector<int32_t> clip_groups_;
