@@ -102,10 +102,13 @@ Result<std::vector<std::string>> Library::RepairText() {
   return changed;
 }
 
-Result<CheckReport> Library::Check() {
-  CheckReport report;
+namespace {
+
+// What SQLite itself can say: its integrity check, stored text that is not UTF-8, and foreign
+// keys that point nowhere.
+Status CheckDatabase(sqlite::Database& db, CheckReport& report) {
   Status status;
-  auto integrity = db_.Prepare("PRAGMA integrity_check");
+  auto integrity = db.Prepare("PRAGMA integrity_check");
   if (!integrity.ok()) return integrity.status();
   while (integrity->Step(&status)) {
     std::string line = integrity->ColumnText(0);
@@ -113,7 +116,7 @@ Result<CheckReport> Library::Check() {
   }
   if (!status.ok()) return status;
   for (const TextColumn& column : kTextColumns) {
-    auto bad = FindBadText(db_, column);
+    auto bad = FindBadText(db, column);
     if (!bad.ok()) return bad.status();
     for (const BadText& text : *bad) {
       report.problems.push_back(CheckUtf8(text.bytes, text.row + " " + std::string(column.what) +
@@ -122,16 +125,22 @@ Result<CheckReport> Library::Check() {
                                 "; motionkb repair reads it as Latin-1");
     }
   }
-  auto foreign = db_.Prepare("PRAGMA foreign_key_check");
+  auto foreign = db.Prepare("PRAGMA foreign_key_check");
   if (!foreign.ok()) return foreign.status();
   while (foreign->Step(&status)) {
     report.problems.push_back("foreign key: table " + foreign->ColumnText(0) + " row " +
                               std::to_string(foreign->ColumnInt(1)) + " refers to a missing " +
                               foreign->ColumnText(2) + " row");
   }
-  if (!status.ok()) return status;
+  return status;
+}
+
+// The links foreign keys cannot state: each group to its parent by path, each clip to the
+// record of its current revision.
+Status CheckLinks(sqlite::Database& db, CheckReport& report) {
+  Status status;
   auto groups =
-      db_.Prepare("SELECT g.path, p.path FROM groups g LEFT JOIN groups p ON p.id = g.parent_id");
+      db.Prepare("SELECT g.path, p.path FROM groups g LEFT JOIN groups p ON p.id = g.parent_id");
   if (!groups.ok()) return groups.status();
   while (groups->Step(&status)) {
     const std::string path = groups->ColumnText(0);
@@ -142,7 +151,7 @@ Result<CheckReport> Library::Check() {
   }
   if (!status.ok()) return status;
 
-  auto revisions = db_.Prepare(
+  auto revisions = db.Prepare(
       "SELECT c.name, c.revision FROM clips c WHERE NOT EXISTS (SELECT 1 FROM clip_revisions r "
       "WHERE r.clip_id = c.id AND r.revision = c.revision)");
   if (!revisions.ok()) return revisions.status();
@@ -151,7 +160,31 @@ Result<CheckReport> Library::Check() {
                               "' has no record of its revision " +
                               std::to_string(revisions->ColumnInt(1)));
   }
-  if (!status.ok()) return status;
+  return status;
+}
+
+// Every clip has an analysis, and its gait cycles lie inside the clip.
+Status CheckAnalysisRows(sqlite::Database& db, CheckReport& report) {
+  Status status;
+  auto analysis = db.Prepare(
+      "SELECT c.name, 'has no analysis (run motionkb analyze)' FROM clips c "
+      "WHERE NOT EXISTS (SELECT 1 FROM clip_analysis a WHERE a.clip_id = c.id) "
+      "UNION ALL SELECT c.name, 'has a gait cycle outside its frames (run motionkb analyze)' "
+      "FROM clips c WHERE EXISTS (SELECT 1 FROM clip_segments s WHERE s.clip_id = c.id AND "
+      "(s.first_frame < 0 OR s.last_frame >= c.frame_count))");
+  if (!analysis.ok()) return analysis.status();
+  while (analysis->Step(&status)) {
+    report.problems.push_back("clip '" + analysis->ColumnText(0) + "' " + analysis->ColumnText(1));
+  }
+  return status;
+}
+
+}  // namespace
+
+Result<CheckReport> Library::Check() {
+  CheckReport report;
+  MOTIONKB_RETURN_IF_ERROR(CheckDatabase(db_, report));
+  MOTIONKB_RETURN_IF_ERROR(CheckLinks(db_, report));
 
   auto skeletons = ListSkeletons();
   if (!skeletons.ok()) return skeletons.status();
@@ -210,18 +243,7 @@ Result<CheckReport> Library::Check() {
           std::to_string(info.frame_count) + " at " + std::to_string(info.fps));
     }
   }
-  // Every clip has an analysis, and its gait cycles lie inside the clip.
-  auto analysis = db_.Prepare(
-      "SELECT c.name, 'has no analysis (run motionkb analyze)' FROM clips c "
-      "WHERE NOT EXISTS (SELECT 1 FROM clip_analysis a WHERE a.clip_id = c.id) "
-      "UNION ALL SELECT c.name, 'has a gait cycle outside its frames (run motionkb analyze)' "
-      "FROM clips c WHERE EXISTS (SELECT 1 FROM clip_segments s WHERE s.clip_id = c.id AND "
-      "(s.first_frame < 0 OR s.last_frame >= c.frame_count))");
-  if (!analysis.ok()) return analysis.status();
-  while (analysis->Step(&status)) {
-    report.problems.push_back("clip '" + analysis->ColumnText(0) + "' " + analysis->ColumnText(1));
-  }
-  if (!status.ok()) return status;
+  MOTIONKB_RETURN_IF_ERROR(CheckAnalysisRows(db_, report));
   return report;
 }
 
