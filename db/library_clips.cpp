@@ -31,6 +31,19 @@ constexpr std::string_view kClipInfoSelect =
     "(SELECT length(data) FROM clip_frames f WHERE f.clip_id = c.id) "
     "FROM clips c JOIN groups g ON g.id = c.group_id ";
 
+// The record's fields that both stored forms of a clip carry, its dense frames (Clip) and its
+// keys (KeyframeClip): name, group, skeleton, tags, description and source.
+template <class StoredClip>
+void SetRecordFields(const ClipInfo& info, StoredClip& out) {
+  out.name = info.name;
+  out.group = info.group;
+  out.skeleton_id = info.skeleton_id;
+  out.tags = info.tags;
+  out.description = info.description;
+  out.source_file = info.source_file;
+  out.content_hash = info.content_hash;
+}
+
 ClipInfo ClipInfoFromRow(const sqlite::Statement& row) {
   ClipInfo info;
   info.id = row.ColumnInt(0);
@@ -219,15 +232,9 @@ Result<Clip> Library::ReadClip(int64_t id) {
   auto info = GetClipInfo(id);
   if (!info.ok()) return info.status();
   Clip clip;
+  SetRecordFields(*info, clip);
   clip.id = info->id;
-  clip.name = info->name;
-  clip.group = info->group;
-  clip.skeleton_id = info->skeleton_id;
   clip.fps = info->fps;
-  clip.tags = info->tags;
-  clip.description = info->description;
-  clip.source_file = info->source_file;
-  clip.content_hash = info->content_hash;
   auto frames = db_.Prepare("SELECT layout_version, data FROM clip_frames WHERE clip_id = ?");
   if (!frames.ok()) return frames.status();
   frames->Bind(1, id);
@@ -517,13 +524,7 @@ Result<KeyframeClip> Library::GetKeyframeClip(int64_t clip_id) {
                             "' has no keys: it is stored as dense frames only");
   }
   KeyframeClip keys;
-  keys.name = info->name;
-  keys.group = info->group;
-  keys.skeleton_id = info->skeleton_id;
-  keys.tags = info->tags;
-  keys.description = info->description;
-  keys.source_file = info->source_file;
-  keys.content_hash = info->content_hash;
+  SetRecordFields(*info, keys);
   if (row->ColumnInt(0) != kKeyBlobVersion) {
     return Status::Corruption("clip '" + info->name + "': keys have layout version " +
                               std::to_string(row->ColumnInt(0)));
