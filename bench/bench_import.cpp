@@ -7,12 +7,11 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "app/library_import.h"
+#include "base/file_bytes.h"
 #include "base/json_text.h"
 #include "base/statistics.h"
 #include "importers/bvh_reader.h"
@@ -64,10 +63,12 @@ int RunImportBenchmark(const BenchImportArgs& args) {
   std::vector<std::string> texts;
   int64_t bytes = 0;
   for (const std::string& file : files) {
-    std::ifstream in(file, std::ios::binary);
-    std::ostringstream buffer;
-    buffer << in.rdbuf();
-    texts.push_back(buffer.str());
+    auto text = ReadFileBytes(file);
+    if (!text.ok()) {
+      std::fprintf(stderr, "motionkb: %s\n", text.status().message().c_str());
+      return 1;
+    }
+    texts.push_back(std::move(text).value());
     bytes += static_cast<int64_t>(texts.back().size());
   }
   if (texts.empty()) {

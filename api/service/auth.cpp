@@ -8,10 +8,10 @@
 #include <array>
 #include <cerrno>
 #include <cstring>
-#include <fstream>
 #include <sstream>
 
 #include "base/base64.h"
+#include "base/file_bytes.h"
 
 namespace motionkb {
 namespace {
@@ -142,11 +142,9 @@ Status TokenVerifier::ReloadFileIfChanged() {
   const auto mtime = std::filesystem::last_write_time(file_, ec);
   if (ec) return Status::IoError(file_ + ": " + ec.message());
   if (mtime == file_mtime_ && !cache_.empty()) return Status::Ok();
-  std::ifstream in(file_, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in.good() && !in.eof()) return Status::IoError(file_ + ": cannot read");
-  auto entries = ParseTokensFile(text.str(), file_);
+  auto text = ReadFileBytes(file_);
+  if (!text.ok()) return text.status();
+  auto entries = ParseTokensFile(*text, file_);
   if (!entries.ok()) return entries.status();
   cache_.clear();
   const auto never = std::chrono::steady_clock::time_point::max();
