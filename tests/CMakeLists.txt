@@ -42,10 +42,19 @@ endfunction()
 
 
 # Data nobody tuned for: variants of takes (turned, moved, re-rigged with a static root, other
-# units and names, other performers) as BVH text (BvhText needs the BVH writer).
-add_library(motionkb_test_variants STATIC support/clip_variants.cpp)
-target_link_libraries(motionkb_test_variants PUBLIC motionkb_test_support motionkb_exporters)
+# units and names, other performers), and as BVH text. The variants need only the motion model
+# (motionkb_test_variants_motion, for the query unit tests); BvhText needs the BVH writer.
+add_library(motionkb_test_variants_motion STATIC support/clip_variants.cpp)
+target_link_libraries(motionkb_test_variants_motion PUBLIC motionkb_test_support)
+target_precompile_headers(motionkb_test_variants_motion REUSE_FROM motionkb_test_support)
+add_library(motionkb_test_variants STATIC support/clip_variants_bvh.cpp)
+target_link_libraries(motionkb_test_variants PUBLIC motionkb_test_variants_motion
+  motionkb_exporters)
 target_precompile_headers(motionkb_test_variants REUSE_FROM motionkb_test_support)
+# The query jobs' fixtures and checks that the query unit tests and the Bandai data tests share.
+add_library(motionkb_test_query STATIC support/query_checks.cpp)
+target_link_libraries(motionkb_test_query PUBLIC motionkb_test_support motionkb_query)
+target_precompile_headers(motionkb_test_query REUSE_FROM motionkb_test_support)
 
 # Helpers more than one binary uses, compiled once: glTF fixtures (app, cli and data tests), the
 # search tests' library (query and cli tests), the service process (service and crash tests).
@@ -108,20 +117,24 @@ motionkb_test(exporters_tests
 )
 target_link_libraries(exporters_tests PRIVATE motionkb_exporters)
 
-# query/: search, pose blending, phase, step control, foot planting, facing measures (synthetic
-# clips and clip_variants). Transitions, retiming and quality read Bandai takes with the BVH
-# reader, so their tests are in data_tests.
+# query/: search, pose blending, phase, step control, foot planting, facing measures,
+# transitions, retiming, quality (synthetic clips and clip_variants; the same checks on Bandai
+# takes need the BVH reader and are in data_tests).
 motionkb_test(query_tests
   unit/query/clip_analysis_test.cpp
   unit/query/facing_measures_test.cpp
   unit/query/foot_planting_test.cpp
   unit/query/locomotion_blend_test.cpp
+  unit/query/motion_quality_test.cpp
   unit/query/phase_test.cpp
   unit/query/pose_test.cpp
+  unit/query/retime_test.cpp
   unit/query/search_test.cpp
   unit/query/step_control_test.cpp
+  unit/query/transition_test.cpp
 )
-target_link_libraries(query_tests PRIVATE motionkb_query motionkb_test_search motionkb_test_variants)
+target_link_libraries(query_tests PRIVATE motionkb_query motionkb_test_query motionkb_test_search
+  motionkb_test_variants_motion)
 
 # app/: the shared use cases (import, export, output) and the units whose tests go through
 # them: CSV and glTF reading, synthesis over an imported library; disk full and I/O errors at
@@ -187,20 +200,19 @@ motionkb_test(service_tests
 target_link_libraries(service_tests PRIVATE motionkb_test_service motionkb_bench)  # ConnectFromLoopback
 
 # Real motion capture (the Bandai set: whole-set checks, and the transition, retiming and quality
-# tests that also run on Bandai takes) and external references (Assimp, three.js, the Khronos
+# checks of the query unit tests on Bandai takes) and external references (Assimp, three.js, the Khronos
 # glTF validator, ajv for the JSON clip schema).
 motionkb_test(data_tests
   support/assimp_reference.cpp
   integration/bandai_analysis_test.cpp
+  integration/bandai_query_test.cpp
   integration/bandai_test.cpp
   integration/gltf_writer_test.cpp
   integration/json_schema_test.cpp
-  integration/motion_quality_test.cpp
   integration/reference_readers_test.cpp
-  integration/retime_test.cpp
-  integration/transition_test.cpp
 )
-target_link_libraries(data_tests PRIVATE motionkb_api motionkb_test_gltf motionkb_bench assimp::assimp)  # MakeBenchmarkClip
+target_link_libraries(data_tests PRIVATE motionkb_api motionkb_test_gltf motionkb_test_query
+  motionkb_bench assimp::assimp)  # MakeBenchmarkClip
 
 # Crash tests: the real `motionkb import` and `motionkb serve` killed with SIGKILL at random
 # points (MOTIONKB_CRASH_TRIALS, MOTIONKB_CRASH_SEED; `./run crash-test [TRIALS]` runs more).
@@ -216,4 +228,5 @@ motionkb_test(variants_tests
   integration/motion_carrier_test.cpp
   integration/step_control_variants_test.cpp
 )
-target_link_libraries(variants_tests PRIVATE motionkb_test_variants motionkb_api)
+target_link_libraries(variants_tests PRIVATE motionkb_test_variants motionkb_test_query
+  motionkb_api)

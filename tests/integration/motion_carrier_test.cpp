@@ -27,6 +27,7 @@
 #include "query/step_control.h"
 #include "query/transition.h"
 #include "tests/support/clip_variants.h"
+#include "tests/support/query_checks.h"
 #include "tests/support/synthetic_gait.h"
 #include "tests/support/test_support.h"
 
@@ -224,28 +225,6 @@ TEST(MotionCarrierTest, TransitionMovesTheBodyNotTheStaticRoot) {
   }
 }
 
-struct PreparedSource {
-  SyntheticGait gait;
-  Skeleton skeleton;
-  Clip clip;
-  SkeletonFeet feet;
-  ClipAnalysis analysis;
-  PreparedCycle cycle;
-};
-
-std::unique_ptr<PreparedSource> Prepare(const Skeleton& skeleton, const Clip& clip) {
-  auto s = std::make_unique<PreparedSource>();
-  s->skeleton = skeleton;
-  s->clip = clip;
-  s->feet = DetectFeet(s->skeleton);
-  EXPECT_TRUE(AnalyzeClip(s->skeleton, s->clip, s->feet, {}, &s->analysis).ok());
-  auto p = PrepareCycle(CycleSource{&s->clip, &s->skeleton, &s->analysis,
-                                    static_cast<int>(s->analysis.cycles.size()) / 2, s->feet});
-  EXPECT_TRUE(p.ok()) << p.status().ToString();
-  if (p.ok()) s->cycle = std::move(p).value();
-  return s;
-}
-
 // Synthesis and fit-steps from two walks crossing the room in different directions, on a
 // static root: the body is the ordinary rig's, joint 0 stays put.
 TEST(MotionCarrierTest, BlendAndFitStepsMoveTheBodyNotTheStaticRoot) {
@@ -258,10 +237,10 @@ TEST(MotionCarrierTest, BlendAndFitStepsMoveTheBodyNotTheStaticRoot) {
       RotatedAboutVertical(other.skeleton, other.clip, 2.5, glm::vec3(-2.0f, 0.0f, 4.0f));
   const ClipVariant a = WithStaticRoot(walk.skeleton, walk.clip);
   const ClipVariant b = WithStaticRoot(other_turned.skeleton, other_turned.clip);
-  const auto plain_a = Prepare(walk.skeleton, walk.clip);
-  const auto plain_b = Prepare(other_turned.skeleton, other_turned.clip);
-  const auto rigged_a = Prepare(a.skeleton, a.clip);
-  const auto rigged_b = Prepare(b.skeleton, b.clip);
+  const auto plain_a = PrepareSource(walk.skeleton, walk.clip);
+  const auto plain_b = PrepareSource(other_turned.skeleton, other_turned.clip);
+  const auto rigged_a = PrepareSource(a.skeleton, a.clip);
+  const auto rigged_b = PrepareSource(b.skeleton, b.clip);
   EXPECT_EQ(rigged_a->cycle.carrier, 1);
   const PreparedCycle plain_cycles[] = {plain_a->cycle, plain_b->cycle};
   const PreparedCycle rigged_cycles[] = {rigged_a->cycle, rigged_b->cycle};

@@ -5,7 +5,6 @@
 #include <glm/gtc/quaternion.hpp>
 #include <vector>
 
-#include "exporters/bvh_writer.h"
 #include "motion/forward_kinematics.h"
 
 namespace motionkb::testing {
@@ -108,14 +107,6 @@ ClipVariant RenamedJoints(const Skeleton& skeleton, const Clip& clip,
   out.clip.skeleton_id = 0;
   for (Joint& joint : out.skeleton.joints) joint.name = rename(joint.name);
   return out;
-}
-
-std::string BvhText(const Skeleton& skeleton, const Clip& clip, double metres_per_unit) {
-  std::string text;
-  const Status written =
-      WriteBvh(skeleton, clip, {.scale = static_cast<float>(metres_per_unit)}, text);
-  EXPECT_TRUE(written.ok()) << written.ToString();
-  return text;
 }
 
 }  // namespace motionkb::testing

@@ -49,7 +49,8 @@ ClipVariant RenamedJoints(const Skeleton& skeleton, const Clip& clip,
                           const std::function<std::string(const std::string&)>& rename);
 
 // BVH text of the motion in units of `metres_per_unit` (0.01 for centimetres, kInch for
-// inches, kCmuUnit for the CMU database), rotation order ZXY.
+// inches, kCmuUnit for the CMU database), rotation order ZXY. Defined in clip_variants_bvh.cpp:
+// link motionkb_test_variants (with the BVH writer), not motionkb_test_variants_motion.
 std::string BvhText(const Skeleton& skeleton, const Clip& clip, double metres_per_unit);
 
 // The CMU motion-capture database's BVH unit: 1/0.45 inch, about 5.64 cm.

@@ -17,39 +17,19 @@
 #include "motion/clip_analysis.h"
 #include "motion/feet.h"
 #include "tests/support/clip_variants.h"
+#include "tests/support/query_checks.h"
 #include "tests/support/synthetic_gait.h"
 
 namespace motionkb {
 namespace {
 
 using testing::GaitSpec;
+using testing::PreparedSource;
+using testing::PrepareSource;
 
-// A source clip, its analysis and its middle gait cycle, prepared. Held by pointer: the
-// prepared cycle points into the clip, skeleton and analysis.
-struct Source {
-  Skeleton skeleton;
-  Clip clip;
-  SkeletonFeet feet;
-  ClipAnalysis analysis;
-  PreparedCycle cycle;
-};
-
-std::unique_ptr<Source> Prepare(const Skeleton& skeleton, const Clip& clip) {
-  auto s = std::make_unique<Source>();
-  s->skeleton = skeleton;
-  s->clip = clip;
-  s->feet = DetectFeet(s->skeleton);
-  EXPECT_TRUE(AnalyzeClip(s->skeleton, s->clip, s->feet, {}, &s->analysis).ok());
-  auto p = PrepareCycle(CycleSource{&s->clip, &s->skeleton, &s->analysis,
-                                    static_cast<int>(s->analysis.cycles.size()) / 2, s->feet});
-  EXPECT_TRUE(p.ok()) << p.status().ToString();
-  if (p.ok()) s->cycle = std::move(p).value();
-  return s;
-}
-
-std::unique_ptr<Source> PrepareGait(const GaitSpec& spec) {
+std::unique_ptr<PreparedSource> PrepareGait(const GaitSpec& spec) {
   const testing::SyntheticGait gait = testing::MakeGait(spec);
-  return Prepare(gait.skeleton, gait.clip);
+  return PrepareSource(gait.skeleton, gait.clip);
 }
 
 GaitSpec Walk(double speed, double cadence, double fps = 30.0) {
@@ -83,11 +63,11 @@ class LocomotionBlendTest : public ::testing::Test {
     delete fast_;
   }
   static std::vector<PreparedCycle> Both() { return {slow_->cycle, fast_->cycle}; }
-  static Source* slow_;
-  static Source* fast_;
+  static PreparedSource* slow_;
+  static PreparedSource* fast_;
 };
-Source* LocomotionBlendTest::slow_ = nullptr;
-Source* LocomotionBlendTest::fast_ = nullptr;
+PreparedSource* LocomotionBlendTest::slow_ = nullptr;
+PreparedSource* LocomotionBlendTest::fast_ = nullptr;
 
 // Weights are normalised: any positive multiple gives the same clip, bit for bit, and the
 // blended cycle's duration is the normalised weighted mean of the sources'.
@@ -252,7 +232,7 @@ TEST_F(LocomotionBlendTest, StaticRootIsPlacedAtTheOriginAndHeldStill) {
     rigged.clip.root_positions[f] = glm::vec3(3.0f, 0.0f, -2.0f);
     rigged.clip.rotations[static_cast<size_t>(f) * joints] = yaw;
   }
-  auto source = Prepare(rigged.skeleton, rigged.clip);
+  auto source = PrepareSource(rigged.skeleton, rigged.clip);
   ASSERT_EQ(source->cycle.carrier, 1);
   const float one = 1.0f;
   BlendOptions options;

@@ -1,26 +1,22 @@
-// Retiming (query/retime.h): the same path over a new duration, ends kept, source frames hit
-// where output frames land on them, and no foot sliding beyond the source's (synthetic gait
-// and a Bandai walk).
-#include "query/retime.h"
+#include "tests/support/query_checks.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <glm/gtc/quaternion.hpp>
 #include <string>
 #include <vector>
 
-#include "importers/bvh_reader.h"
-#include "motion/bspline.h"
-#include "motion/clip_analysis.h"
 #include "motion/feet.h"
 #include "motion/forward_kinematics.h"
 #include "motion/rotation_spline.h"
-#include "tests/support/synthetic_gait.h"
-#include "tests/support/test_support.h"
+#include "query/motion_quality.h"
+#include "query/retime.h"
+#include "query/transition.h"
 
-namespace motionkb {
+namespace motionkb::testing {
 namespace {
 
 double AngleBetween(const glm::quat& a, const glm::quat& b) {
@@ -70,7 +66,38 @@ Skate MeasureSkate(const Skeleton& skeleton, const Clip& clip, const Clip& refer
   return skate;
 }
 
-// Retimes to `factor` times the duration and checks ends, landing frames and foot skate.
+}  // namespace
+
+std::unique_ptr<PreparedSource> PrepareSource(const Skeleton& skeleton, const Clip& clip) {
+  auto s = std::make_unique<PreparedSource>();
+  s->skeleton = skeleton;
+  s->clip = clip;
+  s->feet = DetectFeet(s->skeleton);
+  EXPECT_TRUE(AnalyzeClip(s->skeleton, s->clip, s->feet, {}, &s->analysis).ok());
+  auto p = PrepareCycle(CycleSource{&s->clip, &s->skeleton, &s->analysis,
+                                    static_cast<int>(s->analysis.cycles.size()) / 2, s->feet});
+  EXPECT_TRUE(p.ok()) << p.status().ToString();
+  if (p.ok()) s->cycle = std::move(p).value();
+  return s;
+}
+
+ClipAnalysis Analyze(const Skeleton& skeleton, const Clip& clip) {
+  ClipAnalysis analysis;
+  EXPECT_TRUE(AnalyzeClip(skeleton, clip, DetectFeet(skeleton), AnalysisOptions{}, &analysis).ok());
+  return analysis;
+}
+
+int LeftOnsetAfter(const ClipAnalysis& analysis, double seconds) {
+  for (const FootContact& c : analysis.contacts) {
+    if (c.foot == Side::kLeft && c.step && c.first >= seconds * analysis.fps) return c.first;
+  }
+  return -1;
+}
+
+int LeftOnsetAfter(const Skeleton& skeleton, const Clip& clip, double seconds) {
+  return LeftOnsetAfter(Analyze(skeleton, clip), seconds);
+}
+
 void ExpectRetimedWell(const Skeleton& skeleton, const Clip& source, double factor,
                        double skate_per_contact, const std::string& what) {
   const double duration = source.duration_seconds() * factor;
@@ -139,55 +166,74 @@ void ExpectRetimedWell(const Skeleton& skeleton, const Clip& source, double fact
               ringing.metres, ringing.planted);
 }
 
-TEST(RetimeTest, SyntheticWalkSlowerAndFasterKeepsPathAndFeet) {
-  testing::GaitSpec spec;
-  spec.seconds = 4.0;
-  const testing::SyntheticGait gait = testing::MakeGait(spec);
-  // The synthetic feet are exactly still during contacts (the source measures 0), and its
-  // swing meets the stance with a kink in the foot's velocity that an interpolating cubic
-  // rings over for a frame or two (3.6 mm of ankle travel per contact at x1.5, 1.4 mm at
-  // x0.75); re-planting the source's contacts takes that away: at most 0.5 mm per contact.
-  ExpectRetimedWell(gait.skeleton, gait.clip, 1.5, 0.0005, "synthetic walk x1.5");
-  ExpectRetimedWell(gait.skeleton, gait.clip, 0.75, 0.0005, "synthetic walk x0.75");
-}
-
-TEST(RetimeTest, BandaiWalkSlowerKeepsPathAndFeet) {
-  MOTIONKB_REQUIRE_BANDAI(dir);
-  BvhReader reader;
-  auto motion = reader.ReadFile((dir / "dataset-1_walk_active_001.bvh").string());
-  ASSERT_TRUE(motion.ok()) << motion.status().ToString();
-  // Captured feet slide a little already; the retimed walk may not slide more, by the ankle or
-  // by the planted point.
-  ExpectRetimedWell(motion->skeleton, motion->clip, 1.5, 0.0, "bandai walk_active_001 x1.5");
-}
-
-TEST(RetimeTest, BadDurationsAreRejectedNamingTheClip) {
-  const testing::SyntheticGait gait = testing::MakeGait({});
-  for (double bad : {0.0, -1.0, std::nan(""), 1e9}) {
-    auto retimed = RetimeClip(gait.clip, gait.skeleton, bad);
-    ASSERT_FALSE(retimed.ok()) << bad;
-    EXPECT_EQ(retimed.status().code(), StatusCode::kInvalidArgument);
-    EXPECT_NE(retimed.status().message().find("'" + gait.clip.name + "'"), std::string::npos)
-        << retimed.status().message();
-  }
-  Clip broken = gait.clip;
-  broken.rotations.pop_back();
-  EXPECT_FALSE(RetimeClip(broken, gait.skeleton, 2.0).ok());
-}
-
-TEST(RetimeTest, SingleFrameClipHoldsItsPose) {
-  const testing::SyntheticGait gait = testing::MakeGait({});
-  Clip one = gait.clip;
-  one.root_positions.resize(1);
-  one.rotations.resize(one.joint_count);
-  if (one.has_translations()) one.translations.resize(one.joint_count);
-  auto retimed = RetimeClip(one, gait.skeleton, 1.0);
-  ASSERT_TRUE(retimed.ok()) << retimed.status().ToString();
-  EXPECT_EQ(retimed->frame_count(), static_cast<int>(std::round(one.fps)) + 1);
-  for (int g = 0; g < retimed->frame_count(); ++g) {
-    EXPECT_EQ(retimed->root_positions[g], one.root_positions[0]);
+void ExpectPerContactSkateBound(const Skeleton& skeleton, const Clip& a, const Clip& b,
+                                const std::string& label) {
+  const int i = LeftOnsetAfter(skeleton, a, 1.5), j = LeftOnsetAfter(skeleton, b, 1.0);
+  ASSERT_GE(i, 0) << label;
+  ASSERT_GE(j, 0) << label;
+  auto qa = MeasureMotionQuality(skeleton, a), qb = MeasureMotionQuality(skeleton, b);
+  ASSERT_TRUE(qa.ok() && qb.ok()) << label;
+  const double worst_mean = std::max(qa->skate.mean_cm, qb->skate.mean_cm);
+  const double worst_max = std::max(qa->skate.max_cm, qb->skate.max_cm);
+  for (TransitionMethod method : {TransitionMethod::kCrossfade, TransitionMethod::kInertialize}) {
+    TransitionOptions options;
+    options.method = method;
+    TransitionInfo info;
+    auto out = Transition(a, i, b, j, skeleton, options, &info);
+    ASSERT_TRUE(out.ok()) << out.status().ToString();
+    options.plant_feet = false;
+    auto raw = Transition(a, i, b, j, skeleton, options);
+    ASSERT_TRUE(raw.ok());
+    auto q = MeasureMotionQuality(skeleton, *out), q_raw = MeasureMotionQuality(skeleton, *raw);
+    ASSERT_TRUE(q.ok() && q_raw.ok());
+    std::printf(
+        "%s %s: skate per contact mean %.2f max %.2f cm (unplanted %.2f / %.2f; sources' worst "
+        "%.2f / %.2f), %d contacts planted\n",
+        label.c_str(), TransitionMethodName(method), q->skate.mean_cm, q->skate.max_cm,
+        q_raw->skate.mean_cm, q_raw->skate.max_cm, worst_mean, worst_max, info.planted_contacts);
+    EXPECT_GE(info.planted_contacts, 1) << label;
+    EXPECT_LE(q->skate.max_cm, worst_max + 1.0) << label << " " << TransitionMethodName(method);
+    EXPECT_LE(q->skate.mean_cm, worst_mean + 1.0) << label << " " << TransitionMethodName(method);
+    EXPECT_TRUE(q->continuity.finite);
+    EXPECT_EQ(out->frame_count(), raw->frame_count());
   }
 }
 
-}  // namespace
-}  // namespace motionkb
+void ExpectTransitionSkateBound(const Skeleton& skeleton, const Clip& a, const Clip& b,
+                                const char* label) {
+  const ClipAnalysis analysis_a = Analyze(skeleton, a), analysis_b = Analyze(skeleton, b);
+  const int i = LeftOnsetAfter(analysis_a, 1.5), j = LeftOnsetAfter(analysis_b, 1.0);
+  ASSERT_GE(i, 0) << label;
+  ASSERT_GE(j, 0) << label;
+  auto qa = MeasureMotionQuality(skeleton, a), qb = MeasureMotionQuality(skeleton, b);
+  ASSERT_TRUE(qa.ok() && qb.ok());
+  const double worst = std::max(qa->skate.mean_cm, qb->skate.mean_cm);
+  for (TransitionMethod method : {TransitionMethod::kCrossfade, TransitionMethod::kInertialize}) {
+    TransitionOptions options;
+    options.method = method;
+    options.duration = 0.4;
+    TransitionInfo info;
+    auto out = Transition(a, i, b, j, skeleton, options, &info);
+    ASSERT_TRUE(out.ok()) << out.status().ToString();
+    auto q = MeasureMotionQuality(skeleton, *out);
+    ASSERT_TRUE(q.ok()) << q.status().ToString();
+    // The contacts that overlap the transition itself (and a few frames after it).
+    const ClipAnalysis analysis_out = Analyze(skeleton, *out);
+    auto window =
+        MeasureFootSkate(skeleton, *out, DetectFeet(skeleton), analysis_out, info.switch_frame,
+                         info.switch_frame + info.transition_frames + 5);
+    ASSERT_TRUE(window.ok()) << window.status().ToString();
+    std::printf(
+        "%s %s (A@%d B@%d): skate mean %.2f max %.2f p95 %.2f cm per contact over %d "
+        "contacts (transition window: %d contacts, mean %.2f max %.2f); sources mean "
+        "%.2f / %.2f max %.2f / %.2f; max rotation step %.3f rad, %d flips\n",
+        label, TransitionMethodName(method), i, j, q->skate.mean_cm, q->skate.max_cm,
+        q->skate.p95_cm, q->skate.contacts, window->contacts, window->mean_cm, window->max_cm,
+        qa->skate.mean_cm, qb->skate.mean_cm, qa->skate.max_cm, qb->skate.max_cm,
+        q->continuity.max_step_rad, q->continuity.sign_flips);
+    EXPECT_LE(q->skate.mean_cm, worst + 1.0) << label << " " << TransitionMethodName(method);
+    EXPECT_TRUE(q->continuity.finite);
+  }
+}
+
+}  // namespace motionkb::testing

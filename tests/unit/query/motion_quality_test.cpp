@@ -1,6 +1,6 @@
 // Motion quality (query/motion_quality.h): foot skate with known truth on synthetic gaits,
 // continuity (NaN, flips, jumps), joint limits; and the skate bound of transitions on
-// synthetic clips and on the Bandai walks and runs.
+// synthetic clips (on the Bandai walks and runs: tests/integration/bandai_query_test.cpp).
 
 #include "query/motion_quality.h"
 
@@ -10,22 +10,17 @@
 #include <cstdio>
 #include <string>
 
-#include "importers/bvh_reader.h"
-#include "query/transition.h"
+#include "motion/feet.h"
+#include "tests/support/query_checks.h"
 #include "tests/support/synthetic_gait.h"
-#include "tests/support/test_support.h"
 
 namespace motionkb {
 namespace {
 
+using testing::Analyze;
+using testing::ExpectTransitionSkateBound;
 using testing::GaitSpec;
 using testing::MakeGait;
-
-ClipAnalysis Analyze(const Skeleton& skeleton, const Clip& clip) {
-  ClipAnalysis analysis;
-  EXPECT_TRUE(AnalyzeClip(skeleton, clip, DetectFeet(skeleton), AnalysisOptions{}, &analysis).ok());
-  return analysis;
-}
 
 TEST(FootSkateTest, PlantedFeetDoNotSkate) {
   const auto gait = MakeGait(GaitSpec{});
@@ -145,56 +140,6 @@ TEST(MotionQualityTest, MeasuresSkateAndContinuityTogether) {
   EXPECT_FALSE(MeasureMotionQuality(gait.skeleton, wrong).ok());
 }
 
-// The first step onset of the left foot at or after `seconds`.
-int LeftOnsetAfter(const ClipAnalysis& analysis, double seconds) {
-  for (const FootContact& c : analysis.contacts) {
-    if (c.foot == Side::kLeft && c.step && c.first >= seconds * analysis.fps) return c.first;
-  }
-  return -1;
-}
-
-struct SkateCase {
-  const char* a;
-  const char* b;
-};
-
-// Mean skate per contact of the transition vs its worst source: at most 1 cm more.
-void ExpectSkateBound(const Skeleton& skeleton, const Clip& a, const Clip& b, const char* label) {
-  const ClipAnalysis analysis_a = Analyze(skeleton, a), analysis_b = Analyze(skeleton, b);
-  const int i = LeftOnsetAfter(analysis_a, 1.5), j = LeftOnsetAfter(analysis_b, 1.0);
-  ASSERT_GE(i, 0) << label;
-  ASSERT_GE(j, 0) << label;
-  auto qa = MeasureMotionQuality(skeleton, a), qb = MeasureMotionQuality(skeleton, b);
-  ASSERT_TRUE(qa.ok() && qb.ok());
-  const double worst = std::max(qa->skate.mean_cm, qb->skate.mean_cm);
-  for (TransitionMethod method : {TransitionMethod::kCrossfade, TransitionMethod::kInertialize}) {
-    TransitionOptions options;
-    options.method = method;
-    options.duration = 0.4;
-    TransitionInfo info;
-    auto out = Transition(a, i, b, j, skeleton, options, &info);
-    ASSERT_TRUE(out.ok()) << out.status().ToString();
-    auto q = MeasureMotionQuality(skeleton, *out);
-    ASSERT_TRUE(q.ok()) << q.status().ToString();
-    // The contacts that overlap the transition itself (and a few frames after it).
-    const ClipAnalysis analysis_out = Analyze(skeleton, *out);
-    auto window =
-        MeasureFootSkate(skeleton, *out, DetectFeet(skeleton), analysis_out, info.switch_frame,
-                         info.switch_frame + info.transition_frames + 5);
-    ASSERT_TRUE(window.ok()) << window.status().ToString();
-    std::printf(
-        "%s %s (A@%d B@%d): skate mean %.2f max %.2f p95 %.2f cm per contact over %d "
-        "contacts (transition window: %d contacts, mean %.2f max %.2f); sources mean "
-        "%.2f / %.2f max %.2f / %.2f; max rotation step %.3f rad, %d flips\n",
-        label, TransitionMethodName(method), i, j, q->skate.mean_cm, q->skate.max_cm,
-        q->skate.p95_cm, q->skate.contacts, window->contacts, window->mean_cm, window->max_cm,
-        qa->skate.mean_cm, qb->skate.mean_cm, qa->skate.max_cm, qb->skate.max_cm,
-        q->continuity.max_step_rad, q->continuity.sign_flips);
-    EXPECT_LE(q->skate.mean_cm, worst + 1.0) << label << " " << TransitionMethodName(method);
-    EXPECT_TRUE(q->continuity.finite);
-  }
-}
-
 TEST(TransitionSkateTest, SyntheticWalkToWalkAndWalkToRun) {
   GaitSpec walk;
   const auto a = MakeGait(walk);
@@ -203,32 +148,14 @@ TEST(TransitionSkateTest, SyntheticWalkToWalkAndWalkToRun) {
   faster.cadence = 125;
   faster.initial_heading = 0.8;
   const auto b = MakeGait(faster);
-  ExpectSkateBound(a.skeleton, a.clip, b.clip, "synthetic walk->walk");
+  ExpectTransitionSkateBound(a.skeleton, a.clip, b.clip, "synthetic walk->walk");
   GaitSpec run;
   run.run = true;
   run.speed = 3.0;
   run.cadence = 165;
   run.initial_heading = -0.5;
   const auto c = MakeGait(run);
-  ExpectSkateBound(a.skeleton, a.clip, c.clip, "synthetic walk->run");
-}
-
-TEST(TransitionSkateTest, BandaiWalksAndRuns) {
-  MOTIONKB_REQUIRE_BANDAI(dir);
-  BvhReader reader;
-  auto load = [&](const std::string& name) {
-    auto motion = reader.ReadFile((dir / ("dataset-1_" + name + "_001.bvh")).string());
-    EXPECT_TRUE(motion.ok()) << motion.status().ToString();
-    return std::move(motion).value();
-  };
-  const ImportedMotion walk = load("walk_normal");
-  const ImportedMotion walk_happy = load("walk_happy");
-  const ImportedMotion run = load("run_happy");
-  ASSERT_TRUE(walk.skeleton.SameStructure(run.skeleton, 1e-3f));
-  ASSERT_TRUE(walk.skeleton.SameStructure(walk_happy.skeleton, 1e-3f));
-  ExpectSkateBound(walk.skeleton, walk.clip, walk_happy.clip, "bandai walk_normal->walk_happy");
-  ExpectSkateBound(walk.skeleton, walk.clip, run.clip, "bandai walk_normal->run_happy");
-  ExpectSkateBound(walk.skeleton, run.clip, walk.clip, "bandai run_happy->walk_normal");
+  ExpectTransitionSkateBound(a.skeleton, a.clip, c.clip, "synthetic walk->run");
 }
 
 }  // namespace

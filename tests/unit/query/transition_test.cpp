@@ -1,5 +1,6 @@
 // Transitions (query/transition.h): re-alignment of B onto A's position and heading, continuity
-// at the switch, inertialization's offset decay, bad input; on synthetic gaits.
+// at the switch, inertialization's offset decay, bad input, foot planting; on synthetic gaits
+// (the planting bound on Bandai takes: tests/integration/bandai_query_test.cpp).
 
 #include "query/transition.h"
 
@@ -11,18 +12,19 @@
 #include <string>
 #include <vector>
 
-#include "importers/bvh_reader.h"
 #include "motion/clip_analysis.h"
 #include "motion/feet.h"
 #include "motion/forward_kinematics.h"
 #include "query/motion_quality.h"
+#include "tests/support/query_checks.h"
 #include "tests/support/synthetic_gait.h"
-#include "tests/support/test_support.h"
 
 namespace motionkb {
 namespace {
 
+using testing::ExpectPerContactSkateBound;
 using testing::GaitSpec;
+using testing::LeftOnsetAfter;
 using testing::MakeGait;
 
 std::vector<JointTransform> World(const Skeleton& skeleton, const Clip& clip) {
@@ -324,52 +326,6 @@ TEST_F(InertializeTest, CrossfadeUsesPhasesWhenBothClipsHaveThem) {
 
 // ------------------------------------------------------------------ foot planting
 
-// The first left step onset at or after `seconds` in the clip's analysis, or -1.
-int LeftOnsetAfter(const Skeleton& skeleton, const Clip& clip, double seconds) {
-  ClipAnalysis analysis;
-  EXPECT_TRUE(AnalyzeClip(skeleton, clip, DetectFeet(skeleton), {}, &analysis).ok());
-  for (const FootContact& c : analysis.contacts) {
-    if (c.foot == Side::kLeft && c.step && c.first >= seconds * clip.fps) return c.first;
-  }
-  return -1;
-}
-
-// The bound, per contact: no contact of the transition skates more than the worst
-// contact of either source plus 1 cm, and the mean per contact no more than the worse source's
-// mean plus 1 cm. Both methods, switching at a left onset in both clips.
-void ExpectPerContactSkateBound(const Skeleton& skeleton, const Clip& a, const Clip& b,
-                                const std::string& label) {
-  const int i = LeftOnsetAfter(skeleton, a, 1.5), j = LeftOnsetAfter(skeleton, b, 1.0);
-  ASSERT_GE(i, 0) << label;
-  ASSERT_GE(j, 0) << label;
-  auto qa = MeasureMotionQuality(skeleton, a), qb = MeasureMotionQuality(skeleton, b);
-  ASSERT_TRUE(qa.ok() && qb.ok()) << label;
-  const double worst_mean = std::max(qa->skate.mean_cm, qb->skate.mean_cm);
-  const double worst_max = std::max(qa->skate.max_cm, qb->skate.max_cm);
-  for (TransitionMethod method : {TransitionMethod::kCrossfade, TransitionMethod::kInertialize}) {
-    TransitionOptions options;
-    options.method = method;
-    TransitionInfo info;
-    auto out = Transition(a, i, b, j, skeleton, options, &info);
-    ASSERT_TRUE(out.ok()) << out.status().ToString();
-    options.plant_feet = false;
-    auto raw = Transition(a, i, b, j, skeleton, options);
-    ASSERT_TRUE(raw.ok());
-    auto q = MeasureMotionQuality(skeleton, *out), q_raw = MeasureMotionQuality(skeleton, *raw);
-    ASSERT_TRUE(q.ok() && q_raw.ok());
-    std::printf(
-        "%s %s: skate per contact mean %.2f max %.2f cm (unplanted %.2f / %.2f; sources' worst "
-        "%.2f / %.2f), %d contacts planted\n",
-        label.c_str(), TransitionMethodName(method), q->skate.mean_cm, q->skate.max_cm,
-        q_raw->skate.mean_cm, q_raw->skate.max_cm, worst_mean, worst_max, info.planted_contacts);
-    EXPECT_GE(info.planted_contacts, 1) << label;
-    EXPECT_LE(q->skate.max_cm, worst_max + 1.0) << label << " " << TransitionMethodName(method);
-    EXPECT_LE(q->skate.mean_cm, worst_mean + 1.0) << label << " " << TransitionMethodName(method);
-    EXPECT_TRUE(q->continuity.finite);
-    EXPECT_EQ(out->frame_count(), raw->frame_count());
-  }
-}
-
 TEST(TransitionPlantingTest, SyntheticGaitsStayWithinTheirSkatePerContact) {
   GaitSpec walk;
   walk.seconds = 5.0;
@@ -388,27 +344,6 @@ TEST(TransitionPlantingTest, SyntheticGaitsStayWithinTheirSkatePerContact) {
   ExpectPerContactSkateBound(a.skeleton, a.clip, b.clip, "synthetic walk->walk");
   ExpectPerContactSkateBound(a.skeleton, a.clip, c.clip, "synthetic walk->run");
   ExpectPerContactSkateBound(a.skeleton, c.clip, a.clip, "synthetic run->walk");
-}
-
-TEST(TransitionPlantingTest, BandaiWalksAndRunsStayWithinTheirSkatePerContact) {
-  MOTIONKB_REQUIRE_BANDAI(dir);
-  BvhReader reader;
-  auto load = [&](const std::string& name) {
-    auto motion = reader.ReadFile((dir / ("dataset-1_" + name + ".bvh")).string());
-    EXPECT_TRUE(motion.ok()) << motion.status().ToString();
-    return std::move(motion).value();
-  };
-  const std::pair<const char*, const char*> pairs[] = {
-      {"walk_normal_001", "walk_happy_001"}, {"walk_active_001", "walk_tired_001"},
-      {"walk_normal_001", "run_happy_001"},  {"walk_angry_001", "run_angry_001"},
-      {"run_happy_001", "walk_normal_001"},  {"run_sad_001", "walk_sad_001"},
-  };
-  for (const auto& [from, to] : pairs) {
-    const ImportedMotion a = load(from), b = load(to);
-    ASSERT_TRUE(a.skeleton.SameStructure(b.skeleton, 1e-3f)) << from << " " << to;
-    ExpectPerContactSkateBound(a.skeleton, a.clip, b.clip,
-                               std::string("bandai ") + from + "->" + to);
-  }
 }
 
 // Planting touches only the contacts around the transition: A's head before them and B's tail
