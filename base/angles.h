@@ -11,6 +11,11 @@ inline constexpr double kPi = std::numbers::pi;
 // Radians per degree: `degrees * kDeg` is radians, `radians / kDeg` is degrees.
 inline constexpr double kDeg = kPi / 180.0;
 
+// Degrees per radian, for the readers and writers of angle text: `radians * kDegPerRad` is
+// degrees and `degrees / kDegPerRad` radians, one constant both ways so that a written angle
+// reads back as the same float. (Degrees() and Radians() round differently in the last bit.)
+inline constexpr double kDegPerRad = 180.0 / kPi;
+
 constexpr double Degrees(double radians) { return radians / kDeg; }
 constexpr double Radians(double degrees) { return degrees * kDeg; }
 

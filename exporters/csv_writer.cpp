@@ -3,6 +3,8 @@
 #include <charconv>
 #include <string_view>
 
+#include "base/angles.h"
+
 namespace motionkb {
 namespace {
 
@@ -67,7 +69,7 @@ Status WriteCsvTable(const Skeleton& skeleton, const Clip& clip, const CsvExport
         EulerFromQuat(options.order, clip.rotations[static_cast<size_t>(f) * joints + j]);
     for (int i = 0; i < 3; ++i) {
       out += ',';
-      AppendFloat(out, static_cast<float>(angles[i] * kCsvDegreesPerRadian));
+      AppendFloat(out, static_cast<float>(angles[i] * kDegPerRad));
     }
   };
   auto append_translation = [&](int f, int j) {

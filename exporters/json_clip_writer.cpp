@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "base/angles.h"
 #include "base/json_text.h"
 
 namespace motionkb {
@@ -36,9 +37,9 @@ void AppendDouble(std::string& out, double value) {
 // A radian angle as degrees: the shortest float text when it reads back to the same float,
 // else the exact double.
 void AppendDegrees(std::string& out, float radians) {
-  const double degrees = static_cast<double>(radians) * kJsonDegreesPerRadian;
+  const double degrees = static_cast<double>(radians) * kDegPerRad;
   const auto as_float = static_cast<float>(degrees);
-  if (static_cast<float>(static_cast<double>(as_float) / kJsonDegreesPerRadian) == radians) {
+  if (static_cast<float>(static_cast<double>(as_float) / kDegPerRad) == radians) {
     AppendFloat(out, as_float);
   } else {
     AppendDouble(out, degrees);

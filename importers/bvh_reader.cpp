@@ -11,6 +11,7 @@
 #include <unordered_set>
 #include <utility>
 
+#include "base/angles.h"
 #include "base/content_hash.h"
 #include "base/file_bytes.h"
 #include "base/float_text.h"
@@ -21,7 +22,8 @@
 namespace motionkb {
 namespace {
 
-constexpr float kDegreesToRadians = 3.14159265358979323846f / 180.0f;
+// base/angles.h's kDeg as a float: the same float as pi / 180 computed in floats.
+constexpr float kDegreesToRadians = static_cast<float>(kDeg);
 
 bool IsSpace(char c) {
   return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v';

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <unordered_map>
 
+#include "base/angles.h"
 #include "base/content_hash.h"
 
 namespace motionkb {
@@ -321,7 +322,7 @@ class ClipBuilder {
     for (int i = 0; i < 3; ++i) {
       double degrees = 0.0;
       MOTIONKB_RETURN_IF_ERROR(ParseNumber(f[i], "an angle in degrees", cursor_, &degrees));
-      angles[i] = static_cast<float>(degrees / kCsvDegreesPerRadian);
+      angles[i] = static_cast<float>(degrees / kDegPerRad);
     }
     clip_.rotations[static_cast<size_t>(current_) * joints_ + j] =
         glm::normalize(QuatFromEuler(header_.order, angles));

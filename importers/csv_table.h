@@ -27,10 +27,6 @@ namespace motionkb {
 
 enum class CsvLayout { kLong, kWide };
 
-// Degrees per radian of the angle columns: one constant both ways, so a table written from a
-// clip reads back as the same floats.
-inline constexpr double kCsvDegreesPerRadian = 180.0 / 3.14159265358979323846;
-
 // The name of the `i`th rotation column (0..2) of `order`: "rz_deg" for i = 0 of ZXY.
 std::string CsvRotationColumn(EulerOrder order, int i);
 

@@ -7,12 +7,12 @@
 #include <cmath>
 #include <cstdio>
 
+#include "base/angles.h"
+
 namespace motionkb::gltf_extras {
 namespace {
 
 using Value = tinygltf::Value;
-
-constexpr double kDegreesPerRadian = 180.0 / 3.14159265358979323846;
 
 Value Object(Value::Object object) { return Value(std::move(object)); }
 Value Text(const std::string& text) { return Value(text); }
@@ -69,14 +69,14 @@ double Short(float value) {
 // Sets object[key] to a fact (an angle in degrees when `angle`); unmeasured facts are left out.
 void PutFact(Value::Object& object, const char* key, float value, bool angle = false) {
   if (!std::isfinite(value)) return;
-  object[key] = Number(
-      Short(angle ? static_cast<float>(static_cast<double>(value) * kDegreesPerRadian) : value));
+  object[key] =
+      Number(Short(angle ? static_cast<float>(static_cast<double>(value) * kDegPerRad) : value));
 }
 
 float FactMember(const Value* object, const char* key, bool angle = false) {
   const std::optional<double> value = NumberMember(object, key);
   if (!value) return kNoFact;
-  return static_cast<float>(angle ? *value / kDegreesPerRadian : *value);
+  return static_cast<float>(angle ? *value / kDegPerRad : *value);
 }
 
 std::optional<int> IntMember(const Value* object, const char* key) {
@@ -191,8 +191,8 @@ Value JointExtras(const Skeleton& skeleton, int joint) {
   }
   if (const auto& limits = skeleton.joints[joint].limits) {
     ours["limits"] = Object({{"order", Text(std::string(EulerOrderName(limits->order)))},
-                             {"min_deg", Vec3(limits->min, kDegreesPerRadian)},
-                             {"max_deg", Vec3(limits->max, kDegreesPerRadian)}});
+                             {"min_deg", Vec3(limits->min, kDegPerRad)},
+                             {"max_deg", Vec3(limits->max, kDegPerRad)}});
   }
   if (ours.empty()) return Value();
   return Object({{kKey, Object(std::move(ours))}});
@@ -332,8 +332,8 @@ std::optional<JointLimits> ReadJointLimits(const Value& extras) {
   auto order_name = StringMember(limits, "order");
   if (!order_name) return std::nullopt;
   auto order = ParseEulerOrder(*order_name);
-  auto min = Vec3Member(limits, "min_deg", 1.0 / kDegreesPerRadian);
-  auto max = Vec3Member(limits, "max_deg", 1.0 / kDegreesPerRadian);
+  auto min = Vec3Member(limits, "min_deg", 1.0 / kDegPerRad);
+  auto max = Vec3Member(limits, "max_deg", 1.0 / kDegPerRad);
   if (!order || !min || !max) return std::nullopt;
   return JointLimits{*order, *min, *max};
 }

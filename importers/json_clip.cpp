@@ -7,11 +7,11 @@
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <numbers>
 #include <set>
 #include <utility>
 #include <vector>
 
+#include "base/angles.h"
 #include "base/content_hash.h"
 #include "base/file_bytes.h"
 #include "base/json_text.h"
@@ -240,8 +240,8 @@ class DocumentReader {
         return Error(path, "min_deg[" + std::to_string(i) + "] " + Number(lo[i]) +
                                " is above max_deg[" + std::to_string(i) + "] " + Number(hi[i]));
       }
-      limits.min[i] = static_cast<float>(lo[i] / kJsonDegreesPerRadian);
-      limits.max[i] = static_cast<float>(hi[i] / kJsonDegreesPerRadian);
+      limits.min[i] = static_cast<float>(lo[i] / kDegPerRad);
+      limits.max[i] = static_cast<float>(hi[i] / kDegPerRad);
     }
     *out = limits;
     return Status::Ok();
@@ -506,7 +506,7 @@ class DocumentReader {
               double deg = 0.0;
               MOTIONKB_RETURN_IF_ERROR(
                   GetDouble(angles[static_cast<size_t>(i)], angles_path.At(i), &deg));
-              radians[i] = static_cast<float>(deg / kJsonDegreesPerRadian);
+              radians[i] = static_cast<float>(deg / kDegPerRad);
             }
             key.rotation = glm::normalize(QuatFromEuler(order, radians));
           }

@@ -8,7 +8,6 @@
 // Errors name the file and the field by its JSON path ("walk.json: keys.joints.LeftLeg.keys[3]
 // .t: expected a number, found a string"); a syntax error names the file, line and column.
 #include <functional>
-#include <numbers>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -21,13 +20,12 @@
 
 namespace motionkb {
 
-// The vocabulary reader and writer share: the documents' "format" values, the one "version"
-// this build reads and writes, and the degrees-per-radian factor of every *_deg field (one
-// constant both ways, so that a written angle reads back as the same float).
+// The vocabulary reader and writer share: the documents' "format" values and the one "version"
+// this build reads and writes (every *_deg field converts with base/angles.h's kDegPerRad both
+// ways, so that a written angle reads back as the same float).
 inline constexpr std::string_view kJsonClipFormat = "motionkb-clip";
 inline constexpr std::string_view kJsonSkeletonFormat = "motionkb-skeleton";
 inline constexpr int kJsonFormatVersion = 1;
-inline constexpr double kJsonDegreesPerRadian = 180.0 / std::numbers::pi;
 
 // The skeleton a reference string names ("#12", "humanoid.skeleton.json" beside the clip, a
 // stored skeleton's name), or an error saying why not. The api layer provides it.

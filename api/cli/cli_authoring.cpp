@@ -8,11 +8,11 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
-#include <numbers>
 #include <optional>
 
 #include "api/cli/cli_support.h"
 #include "app/clip_views.h"
+#include "base/angles.h"
 #include "base/json_text.h"
 #include "importers/json_clip.h"
 
@@ -29,8 +29,6 @@ struct AuthoringCommands {
 namespace {
 
 using nlohmann::json;
-
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
 std::optional<double> ParseNumber(std::string_view text) {
   if (!text.empty() && text.front() == '+') text.remove_prefix(1);
@@ -170,7 +168,7 @@ int CmdLimits(const std::string& library_path, bool as_json, const AuthoringComm
                     ", not " + a.limits_order + "; --clear it first to change the order");
       }
       if (!current) {
-        const auto pi = static_cast<float>(std::numbers::pi);
+        const auto pi = static_cast<float>(kPi);
         current = JointLimits{order.value_or(EulerOrder::kZXY), glm::vec3(-pi), glm::vec3(pi)};
       }
       int slot = -1;
