@@ -573,6 +573,17 @@ struct ClipFields {
   double fps = 0.0;
 };
 
+// The fields on the form the document's motion takes (Clip for frames, KeyframeClip for keys).
+template <class Motion>
+void SetClipFields(const ClipFields& fields, int64_t skeleton_id, Motion& out) {
+  out.name = fields.name;
+  out.group = fields.group;
+  out.description = fields.description;
+  out.tags = fields.tags;
+  out.fps = fields.fps;
+  out.skeleton_id = skeleton_id;
+}
+
 // name, group (normalized), description, tags and fps of the document `root`.
 Status ReadClipFields(const DocumentReader& reader, const json& root, const WorkLimits& limits,
                       ClipFields& fields) {
@@ -644,12 +655,7 @@ Status ReadDenseClip(const DocumentReader& reader, const json& root, const ClipF
   const Path top;
   const int64_t joints = out.skeleton.joint_count();
   Clip clip;
-  clip.name = fields.name;
-  clip.group = fields.group;
-  clip.description = fields.description;
-  clip.tags = fields.tags;
-  clip.fps = fields.fps;
-  clip.skeleton_id = out.skeleton.id;
+  SetClipFields(fields, out.skeleton.id, clip);
   clip.source_file = out.source_file;
   clip.content_hash = out.content_hash;
   if (root["frames"].is_array()) {
@@ -672,12 +678,7 @@ Status ReadKeyedClip(const DocumentReader& reader, const json& root, const ClipF
   const Path top;
   const int64_t joints = out.skeleton.joint_count();
   KeyframeClip keys;
-  keys.name = fields.name;
-  keys.group = fields.group;
-  keys.description = fields.description;
-  keys.tags = fields.tags;
-  keys.fps = fields.fps;
-  keys.skeleton_id = out.skeleton.id;
+  SetClipFields(fields, out.skeleton.id, keys);
   MOTIONKB_RETURN_IF_ERROR(reader.ReadKeys(root["keys"], top.Field("keys"), out.skeleton, &keys));
   // Checked before anything is baked: duration x fps frames of every joint.
   if (Status s = limits.CheckFrames(keys.duration * fields.fps + 1.0, joints, ""); !s.ok()) {
