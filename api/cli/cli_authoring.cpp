@@ -7,11 +7,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
-#include <numbers>
 #include <optional>
 
 #include "api/cli/cli_support.h"
 #include "app/manage_skeletons.h"
+#include "base/angles.h"
 #include "importers/json_clip.h"
 
 namespace motionkb {
@@ -26,7 +26,6 @@ struct AuthoringCommands {
 
 namespace {
 
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
 std::optional<double> ParseNumber(std::string_view text) {
   if (!text.empty() && text.front() == '+') text.remove_prefix(1);
