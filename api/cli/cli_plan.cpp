@@ -113,7 +113,7 @@ std::shared_ptr<PlanCommand> AddPlanCommand(CLI::App& app, const std::string& li
       ->check(CLI::IsMember({"glb", "gltf", "bvh", "json"}));
   plan->add_option("--mesh", a.mesh,
                    "glTF body: mannequin (default), none, or a mesh file (OBJ, PLY, OFF, STL)");
-  plan->add_flag("--json", json, "print the report as JSON");
+  AddJsonFlag(*plan, json, "print the report as JSON");
   plan->callback([&run, &library, &json, &a] { run = [&] { return CmdPlan(library, json, a); }; });
   return args;
 }
