@@ -5,13 +5,14 @@
 
 #include <cmath>
 #include <nlohmann/json.hpp>
-#include <numbers>
+
+#include "base/angles.h"
 
 namespace motionkb::json_numbers {
 
-// Degrees per radian. Multiplying by it (not dividing by base/angles.h kDeg) is what every view
-// has always done; the last bit of a written angle depends on which.
-inline constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+// Views multiply by base/angles.h kDegPerRad (not divide by kDeg), as they always have; the
+// last bit of a written angle depends on which.
+using motionkb::kDegPerRad;
 
 inline nlohmann::json Number(double value) {
   return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
