@@ -10,23 +10,28 @@
 #include <map>
 #include <string>
 #include <tuple>
+#include <unordered_map>
 #include <variant>
 #include <vector>
 
+#include "base/angles.h"
 #include "base/format.h"
 #include "query/scene_timing.h"
 
 namespace motionkb {
 namespace {
 
-constexpr double kClearance = 0.5;       // m between pelvises
-constexpr double kMaxAside = 0.5;        // m, the largest step aside
-constexpr double kDelayStep = 0.1;       // s, the delays tried
-constexpr double kMaxDelay = 10.0;       // s, the most the conflicts may delay one character
-constexpr double kAsideRamp = 1.0;       // m over which the offset comes and goes
-constexpr double kAsideSample = 0.1;     // m between route points where it is moved
-constexpr int kMaxSyncPasses = 32;       // constraint passes before "does not settle"
-constexpr double kConflictMargin = 2.0;  // s after a conflict that its solution keeps clear
+constexpr double kClearance = 0.5;          // m between pelvises
+constexpr double kMaxAside = 0.5;           // m, the largest step aside
+constexpr double kDelayStep = 0.1;          // s, the delays tried
+constexpr double kMaxDelay = 10.0;          // s, the most the conflicts may delay one character
+constexpr double kAsideRamp = 1.0;          // m over which the offset comes and goes
+constexpr double kAsideSample = 0.1;        // m between route points where it is moved
+constexpr int kMaxSyncPasses = 32;          // constraint passes before "does not settle"
+constexpr double kConflictMargin = 2.0;     // s after a conflict that its solution keeps clear
+constexpr int kMaxReservePasses = 4;        // priority passes before "does not settle"
+constexpr int kMaxRoundsPerCharacter = 64;  // conflicts one character solves in a pass
+constexpr int kNoLimit = 1 << 30;           // frames: a check to the end of every track
 
 struct StepAside {
   double along = 0.0;      // m along the route at the conflict
@@ -267,10 +272,77 @@ class Controller {
     }
     return {};
   }
-  // No conflict of a and b before frame `until`: the conflicts are solved in time order, so a
-  // later one is the next round's.
-  bool Clear(int a, int b, const std::vector<glm::dvec2>& pa, const std::vector<glm::dvec2>& pb,
-             int until) const {
+  // The reserved tracks (docs/scene.md, "How conflicts are solved"): a grid of kClearance cells
+  // per frame, so that a character is checked against the characters near it, not all of them.
+  // A track's last sample holds from its frame on (the character stands at its end).
+  static int Cell(double v) { return static_cast<int>(std::floor(v / kClearance)); }
+  static uint64_t Key(int frame, int cx, int cy) {
+    return (static_cast<uint64_t>(static_cast<uint32_t>(frame)) << 42) ^
+           (static_cast<uint64_t>(static_cast<uint32_t>(cx) & 0x1FFFFFu) << 21) ^
+           (static_cast<uint64_t>(static_cast<uint32_t>(cy) & 0x1FFFFFu));
+  }
+  void Reserve(int c) {
+    const std::vector<glm::dvec2>& p = positions_[c];
+    for (size_t f = 0; f + 1 < p.size(); ++f) {
+      cells_[Key(static_cast<int>(f), Cell(p[f].x), Cell(p[f].y))].push_back(c);
+    }
+    rest_[Key(0, Cell(p.back().x), Cell(p.back().y))].push_back(c);
+    reserved_[c] = true;
+  }
+  void Unreserve(int c) {
+    const std::vector<glm::dvec2>& p = positions_[c];
+    const auto drop = [c](std::vector<int>& v) {
+      v.erase(std::remove(v.begin(), v.end(), c), v.end());
+    };
+    for (size_t f = 0; f + 1 < p.size(); ++f) {
+      drop(cells_[Key(static_cast<int>(f), Cell(p[f].x), Cell(p[f].y))]);
+    }
+    drop(rest_[Key(0, Cell(p.back().x), Cell(p.back().y))]);
+    reserved_[c] = false;
+  }
+  // Replaces character c's samples, keeping its reservation (if any) in step.
+  void SetPositions(int c, std::vector<glm::dvec2> p) {
+    const bool was = reserved_[c];
+    if (was) Unreserve(c);
+    positions_[c] = std::move(p);
+    if (was) Reserve(c);
+  }
+  // The first frame before `until` where `trial` (character c's samples) comes closer than
+  // kClearance to a reserved track other than c's; of one frame's, the first in scene order.
+  Conflict FirstReservedConflict(int c, const std::vector<glm::dvec2>& trial, int until) const {
+    size_t horizon = trial.size();
+    for (size_t r = 0; r < positions_.size(); ++r) {
+      if (reserved_[r]) horizon = std::max(horizon, positions_[r].size());
+    }
+    const int frames = std::min(until, static_cast<int>(horizon));
+    for (int f = 0; f < frames; ++f) {
+      const glm::dvec2 p = At(trial, f);
+      const int cx = Cell(p.x), cy = Cell(p.y);
+      Conflict first;
+      const auto check = [&](int r) {
+        if (r == c || (first.b >= 0 && r >= first.b)) return;
+        const double d = glm::length(At(positions_[r], f) - p);
+        if (d < kClearance && !Exempt(c, r, f / scene_.fps)) first = {c, r, f, d};
+      };
+      for (int dx = -1; dx <= 1; ++dx) {
+        for (int dy = -1; dy <= 1; ++dy) {
+          if (auto it = cells_.find(Key(f, cx + dx, cy + dy)); it != cells_.end()) {
+            for (const int r : it->second) check(r);
+          }
+          if (auto it = rest_.find(Key(0, cx + dx, cy + dy)); it != rest_.end()) {
+            for (const int r : it->second) {
+              if (f + 1 >= static_cast<int>(positions_[r].size())) check(r);
+            }
+          }
+        }
+      }
+      if (first.b >= 0) return first;
+    }
+    return {};
+  }
+  // No conflict of a and b before frame `until`.
+  bool PairClear(int a, int b, const std::vector<glm::dvec2>& pa, int until) const {
+    const std::vector<glm::dvec2>& pb = positions_[b];
     const int frames = std::min(until, static_cast<int>(std::max(pa.size(), pb.size())));
     for (int f = 0; f < frames; ++f) {
       if (glm::length(At(pa, f) - At(pb, f)) < kClearance && !Exempt(a, b, f / scene_.fps)) {
@@ -278,6 +350,15 @@ class Controller {
       }
     }
     return true;
+  }
+  // Whether `trial` (the mover's new samples, yielding to `other`) is clear: of every reserved
+  // track before frame `until` (the conflicts are solved in time order, so a later one is the
+  // next round's). A reserved mover (the higher stepping aside) must stay clear of the other
+  // reserved tracks to their ends, and of `other` until `until`.
+  bool Clear(int mover, int other, const std::vector<glm::dvec2>& trial, int until) const {
+    if (!reserved_[mover]) return FirstReservedConflict(mover, trial, until).b < 0;
+    return PairClear(mover, other, trial, until) &&
+           FirstReservedConflict(mover, trial, kNoLimit).b < 0;
   }
 
   // The stretch character c walks at time t, or -1 when it stands (before its start, waiting,
@@ -290,21 +371,47 @@ class Controller {
     return -1;
   }
 
+  // Priority-ordered reservation (docs/scene.md, "How conflicts are solved"): the characters in
+  // priority order (ties: scene order), each one's track fixed against the reserved tracks of
+  // all before it, its conflicts solved in time order, then reserved. A start_after that follows
+  // a delayed character may move a track reserved before it, so the whole scene is checked
+  // after each pass and a pass repeated (the settled characters cost one check each).
   Status SolveConflicts() {
     const int n = static_cast<int>(schedules_.size());
     positions_.resize(n);
     delayed_.assign(n, 0.0);
     for (int c = 0; c < n; ++c) Sample(c, positions_[c]);
-    const int max_rounds = 10 * n + 10;
-    for (int round = 0; round < max_rounds; ++round) {
-      const Conflict conflict = FirstConflict();
-      if (conflict.a < 0) return Status::Ok();
-      const SceneCharacter& ca = scene_.characters[conflict.a];
-      const SceneCharacter& cb = scene_.characters[conflict.b];
-      // The lower priority yields; of equals, the later in the scene.
-      const bool b_yields = cb.priority <= ca.priority;
-      const int high = b_yields ? conflict.a : conflict.b;
-      const int low = b_yields ? conflict.b : conflict.a;
+    std::vector<int> order(n);
+    for (int c = 0; c < n; ++c) order[c] = c;
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+      return scene_.characters[a].priority > scene_.characters[b].priority;
+    });
+    for (int pass = 0; pass < kMaxReservePasses; ++pass) {
+      cells_.clear();
+      rest_.clear();
+      reserved_.assign(n, false);
+      for (const int c : order) {
+        MOTIONKB_RETURN_IF_ERROR(FitAgainstReserved(c));
+        Reserve(c);
+      }
+      if (FirstConflict().a < 0) return Status::Ok();
+    }
+    const Conflict left = FirstConflict();
+    return Status::InvalidArgument("sync: the conflicts do not settle; " + work_[left.a].name +
+                                   " and " + work_[left.b].name + " are " +
+                                   FormatFixed(left.distance, 2) + " m apart at " +
+                                   FormatFixed(left.frame / scene_.fps, 2) + " s");
+  }
+
+  // Solves character c's conflicts with the reserved tracks, first in time first: it yields
+  // (slower, waiting, stepping aside, or a delay with a step aside); when it cannot, the
+  // reserved one steps aside, keeping its timing and its clearance of the other reserved.
+  Status FitAgainstReserved(int low) {
+    for (int round = 0; round < kMaxRoundsPerCharacter; ++round) {
+      const Conflict conflict = FirstReservedConflict(low, positions_[low], kNoLimit);
+      if (conflict.b < 0) return Status::Ok();
+      const int high = conflict.b;
+      const int first = std::min(high, low), second = std::max(high, low);
       const double t = conflict.frame / scene_.fps;
       // The end of this conflict (the pair apart again), and a margin: what a solution clears.
       int end = conflict.frame;
@@ -314,10 +421,9 @@ class Controller {
       }
       until_ = end + static_cast<int>(std::lround(kConflictMargin * scene_.fps));
       if (t <= std::min(schedules_[high].start_moving, schedules_[low].start_moving) + 1e-9) {
-        return Status::InvalidArgument("sync: " + work_[conflict.a].name + " and " +
-                                       work_[conflict.b].name + " start " +
-                                       FormatFixed(conflict.distance, 2) + " m apart (at least " +
-                                       FormatFixed(kClearance, 1) + " m)");
+        return Status::InvalidArgument("sync: " + work_[first].name + " and " + work_[second].name +
+                                       " start " + FormatFixed(conflict.distance, 2) +
+                                       " m apart (at least " + FormatFixed(kClearance, 1) + " m)");
       }
       // Last, the higher steps aside itself: its times stay, so it keeps its timing.
       if (Delay(high, low, t, false) || Aside(high, low, t) || Delay(high, low, t, true) ||
@@ -337,8 +443,8 @@ class Controller {
           " (no delay up to " + FormatFixed(kMaxDelay, 0) + " s or step aside up to " +
           FormatFixed(kMaxAside, 1) + " m keeps them " + FormatFixed(kClearance, 1) + " m apart)");
     }
-    const Conflict left = FirstConflict();
-    return Status::InvalidArgument("sync: the conflicts do not settle; " + work_[left.a].name +
+    const Conflict left = FirstReservedConflict(low, positions_[low], kNoLimit);
+    return Status::InvalidArgument("sync: the conflicts do not settle; " + work_[low].name +
                                    " and " + work_[left.b].name + " are " +
                                    FormatFixed(left.distance, 2) + " m apart at " +
                                    FormatFixed(left.frame / scene_.fps, 2) + " s");
@@ -346,11 +452,17 @@ class Controller {
 
   // Delays `low` on the stretch it walks at t: it arrives at that stretch's end later (slower
   // within its range over the span, then waiting at the point before); the shortest delay
-  // that keeps it clear of `high` wins. With `aside`, each delay (in coarser steps) may be
-  // combined with a step aside.
+  // that keeps it clear of `high` (and every reserved track) wins. In a crowd the point before
+  // may be crowded while it waits there, so the two stretches before are tried next (waiting
+  // earlier). With `aside`, each delay (in coarser steps) may be combined with a step aside.
   bool Delay(int high, int low, double t, bool aside) {
-    const int s = MovingStretch(low, t);
-    if (s < 0) return false;
+    const int walking = MovingStretch(low, t);
+    for (int s = walking; s >= 0 && s >= walking - 2; --s) {
+      if (DelayStretch(high, low, t, aside, s)) return true;
+    }
+    return false;
+  }
+  bool DelayStretch(int high, int low, double t, bool aside, int s) {
     const SceneCharacter saved = work_[low];
     const std::vector<bool> saved_wait = may_wait_[low];
     const CharacterSchedule saved_schedule = schedules_[low];
@@ -370,10 +482,9 @@ class Controller {
                             " s: reaches waypoint " + std::to_string(s) + " " +
                             FormatFixed(delay, 1) + " s later");
       Sample(low, trial);
-      if (Clear(high, low, positions_[high], trial,
-                until_ + static_cast<int>(std::lround(delay * scene_.fps)))) {
+      if (Clear(low, high, trial, until_ + static_cast<int>(std::lround(delay * scene_.fps)))) {
         delayed_[low] += delay;
-        positions_[low] = std::move(trial);
+        SetPositions(low, std::move(trial));
         PropagateStartAfter(low);
         return true;
       }
@@ -399,7 +510,9 @@ class Controller {
       auto b = Find(after->character, "");
       if (b.ok() &&
           ApplyStartAfter(*after, "sync[" + std::to_string(k) + "].start_after", &changed).ok()) {
-        Sample(*b, positions_[*b]);
+        std::vector<glm::dvec2> moved;
+        Sample(*b, moved);
+        SetPositions(*b, std::move(moved));
       }
     }
   }
@@ -419,6 +532,10 @@ class Controller {
     dir = glm::normalize(dir);
     const glm::dvec2 left(dir.y, -dir.x);  // heading atan2(x, z): facing +z, the left is +x
     const double away = glm::dot(left, other - here) > 1e-6 ? -1.0 : 1.0;
+    // Steps aside already taken near here count: the route moves at most kMaxAside in all.
+    glm::dvec2 taken(0.0);
+    for (const StepAside& a : asides_[low])
+      taken += Weight(a, std::abs(along - a.along)) * a.offset;
     // Sideways: short holds for crossings, long ones for walking alongside (overtaking,
     // head-on on one line); the side away from the other first. Standing (at its end, or
     // waiting), also forward and back.
@@ -436,21 +553,29 @@ class Controller {
         tries.emplace_back(sign * kMaxAside * dir, 0.75,
                            FormatFixed(kMaxAside, 2) + (sign > 0 ? " m forward" : " m back"));
       }
+      // In a crowd the ways above may be taken by other reserved tracks (or by its own steps
+      // aside): where it stands may be anywhere within kMaxAside of its drawn place, so the
+      // places on two circles round it (16 ways) are tried too.
+      for (const double radius : {0.5 * kMaxAside, kMaxAside}) {
+        for (int k = 0; k < 16; ++k) {
+          const double angle = k * kPi / 8.0;
+          const glm::dvec2 place = radius * (std::cos(angle) * dir + std::sin(angle) * left);
+          tries.emplace_back(place - taken, 0.75,
+                             "to " + FormatFixed(radius, 2) + " m from its place, at " +
+                                 FormatFixed(angle / kDeg, 0) + " deg from its heading");
+        }
+      }
     }
     const CharacterSchedule saved = s;
     std::vector<glm::dvec2> trial;
-    // Steps aside already taken near here count: the route moves at most kMaxAside in all.
-    glm::dvec2 taken(0.0);
-    for (const StepAside& a : asides_[low])
-      taken += Weight(a, std::abs(along - a.along)) * a.offset;
     for (const auto& [offset, hold, what] : tries) {
       if (glm::length(taken + offset) > kMaxAside + 1e-9) continue;
       const StepAside aside{along, offset, hold};
       Displace(s, aside);
       Sample(low, trial);
-      if (Clear(high, low, positions_[high], trial, until_)) {
+      if (Clear(low, high, trial, until_)) {
         asides_[low].push_back(aside);
-        positions_[low] = std::move(trial);
+        SetPositions(low, std::move(trial));
         notes_[low].push_back("yields to " + work_[high].name + " at " + FormatFixed(t, 2) +
                               " s: steps " + what);
         return true;
@@ -531,6 +656,11 @@ class Controller {
   std::vector<std::vector<glm::dvec2>> positions_;               // per character, per frame
   int until_ = 0;                // the frame up to which the conflict being solved must be clear
   std::vector<double> delayed_;  // s, per character: the delays the conflicts gave it
+  // The reserved tracks: (frame, cell) -> the characters moving there; (cell) -> the characters
+  // standing there at their end, from their last sample on.
+  std::unordered_map<uint64_t, std::vector<int>> cells_;
+  std::unordered_map<uint64_t, std::vector<int>> rest_;
+  std::vector<bool> reserved_;
 };
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -237,6 +238,66 @@ TEST(SynchronizeTest, BadConstraintsNameThemselves) {
   auto waypoint = Plan(scene);
   ASSERT_FALSE(waypoint.ok());
   EXPECT_NE(waypoint.status().message().find("A has no waypoint 3"), std::string::npos);
+}
+
+// A crowd of `count` walkers with `points` random waypoints each in a `side` m square, starts
+// at least 1 m apart; priorities 0..2 except the first, the one highest. A 64-bit LCG, not
+// <random>'s distributions, so that every standard library draws the same scene.
+Scene RandomCrowd(uint64_t seed, int count, int points, double side) {
+  uint64_t state = seed;
+  const auto next = [&state] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) / static_cast<double>(1ull << 53);
+  };
+  Scene scene;
+  std::vector<glm::dvec2> starts;
+  while (static_cast<int>(starts.size()) < count) {
+    const glm::dvec2 p(next() * side, next() * side);
+    bool apart = true;
+    for (const glm::dvec2& q : starts) apart = apart && glm::length(p - q) >= 1.0;
+    if (apart) starts.push_back(p);
+  }
+  for (int c = 0; c < count; ++c) {
+    std::vector<glm::dvec2> to;
+    for (int k = 0; k < points; ++k) to.emplace_back(next() * side, next() * side);
+    const int priority = c == 0 ? 10 : static_cast<int>(next() * 3.0);
+    scene.characters.push_back(Walker("C" + std::to_string(c), starts[c], to, priority));
+  }
+  return scene;
+}
+
+TEST(SynchronizeTest, ARandomCrowdOfTwentySolvesWithEveryPairHalfAMetreApart) {
+  // 20 characters x 4 points in a 30 m square: the greedy pair-by-pair controller solved 3 of
+  // 5 such scenes; the priority-ordered reservation must solve each of these seeds.
+  for (const uint64_t seed : {1u, 2u, 3u, 4u, 5u}) {
+    const Scene scene = RandomCrowd(seed, 20, 4, 30.0);
+    const auto ranges = Ranges(scene);
+    auto before = ScheduleScene(scene, ranges);
+    ASSERT_TRUE(before.ok()) << before.status().ToString();
+    auto s = Plan(scene);
+    ASSERT_TRUE(s.ok()) << "seed " << seed << ": " << s.status().ToString();
+    double end = 0.0;
+    for (const CharacterSchedule& c : *s) end = std::max(end, c.stretches.back().leave + 1.0);
+    for (size_t a = 0; a < s->size(); ++a) {
+      for (size_t b = a + 1; b < s->size(); ++b) {
+        EXPECT_GE(Closest((*s)[a], (*s)[b], scene.fps, end), 0.5)
+            << "seed " << seed << ": " << a << " and " << b;
+      }
+    }
+    // The highest priority is scheduled first against nothing: unchanged.
+    const CharacterSchedule& top = (*s)[0];
+    EXPECT_TRUE(top.adjustments.empty()) << "seed " << seed << ": " << top.adjustments[0];
+    ASSERT_EQ(top.stretches.size(), (*before)[0].stretches.size());
+    for (size_t k = 0; k < top.stretches.size(); ++k) {
+      EXPECT_EQ(top.stretches[k].arrive, (*before)[0].stretches[k].arrive);
+      EXPECT_EQ(top.stretches[k].leave, (*before)[0].stretches[k].leave);
+    }
+    EXPECT_EQ(top.route, (*before)[0].route);
+    // Someone had to yield, or the scene tested nothing.
+    size_t yielded = 0;
+    for (const CharacterSchedule& c : *s) yielded += c.adjustments.empty() ? 0 : 1;
+    EXPECT_GT(yielded, 0u) << "seed " << seed;
+  }
 }
 
 }  // namespace
