@@ -9,6 +9,7 @@ add_library(motionkb_bench
   bench_gltf.cpp
   bench_import.cpp
   bench_locomotion.cpp
+  bench_plan.cpp
   bench_search.cpp
   bench_upload.cpp
   loopback_socket.cpp

@@ -11,6 +11,7 @@
 #include "bench/bench_gltf.h"
 #include "bench/bench_import.h"
 #include "bench/bench_locomotion.h"
+#include "bench/bench_plan.h"
 #include "bench/bench_search.h"
 #include "bench/bench_upload.h"
 
@@ -31,6 +32,7 @@ struct BenchArgs {
   BenchAnalyzeArgs analyze;
   BenchBlendArgs blend;
   BenchSynthArgs synth;
+  BenchPlanArgs plan;
 };
 
 // import, gltf, bake: readers, writers and the B-splines on files and synthetic clips.
@@ -138,6 +140,12 @@ void AddMotionBenchmarks(CLI::App& app, BenchArgs& a, std::function<int()>& run)
   bench_blend->add_option("--dir", a.blend.dir,
                           "Bandai BVH folder (default $MOTIONKB_MOCAP_DIR/bandai-namco-1)");
   bench_blend->callback([&run, &a] { run = [&] { return RunBlendBenchmark(a.blend); }; });
+
+  auto* bench_plan = app.add_subcommand(
+      "plan", "schedule + sync of random crowds (2 x 30 s, 100 x 60 s), ms and us/character-s");
+  bench_plan->add_option("--repeat", a.plan.repeat, "runs per crowd (median; default 5)")
+      ->check(CLI::Range(1, 1000));
+  bench_plan->callback([&run, &a] { run = [&] { return RunPlanBenchmark(a.plan); }; });
 }
 
 }  // namespace
