@@ -139,6 +139,7 @@ json MeasureCrowd(const CrowdSpec& spec, int repeat) {
     for (const CharacterSchedule& s : result) end = std::max(end, s.stretches.back().leave + 1.0);
     for (int f = 0; f <= end * scene.fps; ++f) {
       std::vector<glm::dvec2> at;
+      at.reserve(result.size());
       for (const CharacterSchedule& s : result) at.push_back(ScheduledPosition(s, f / scene.fps));
       for (size_t a = 0; a < at.size(); ++a) {
         for (size_t b = a + 1; b < at.size(); ++b)
