@@ -1,9 +1,10 @@
 // The synchronization controller (query/scene_timing.h; docs/scene.md, "How conflicts are
 // solved"). The constraints are applied as edits to a working copy of the scene (a start time,
 // an arrival time, a point where a character may wait, a meeting's end points), each edited
-// character rescheduled with ScheduleCharacter; collisions are then found by sampling the
-// schedules at the scene's fps and solved by delaying the lower priority (slower within its
-// range, then waiting before the conflict) or, when no delay helps, by a step aside of its route.
+// character rescheduled with ScheduleCharacter; collisions are then solved by priority-ordered
+// reservation: in priority order each character's sampled track (the scene's fps) is fitted
+// against the reserved tracks of all before it, by a delay (slower within its range, then
+// waiting before the conflict) or, when no delay helps, by a step aside of its route.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
