@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <variant>
@@ -69,14 +70,16 @@ std::vector<std::string> SyncResults(const Scene& scene, const std::vector<Chara
         end_distance = glm::length(a->states.back().position - b->states.back().position);
       }
       out.push_back(at + " meet: at rest " + FormatFixed(end_distance, 3) + " m apart (asked " +
-                    FormatFixed(meet->distance, 3) + "), closest " + FormatFixed(closest, 3) + " m");
+                    FormatFixed(meet->distance, 3) + "), closest " + FormatFixed(closest, 3) +
+                    " m");
     } else if (const auto* after = std::get_if<StartAfter>(&scene.sync[i])) {
       const double reached = Achieved(plans, after->after);
       const CharacterPlan* p = Find(plans, after->character);
       const double starts = p ? p->schedule.start_moving : -1.0;
-      out.push_back(at + " start_after: " + after->character + " starts at " + FormatFixed(starts, 3) +
-                    " s, " + after->after.character + " reaches waypoint " +
-                    std::to_string(after->after.waypoint) + " at " + FormatFixed(reached, 3) + " s");
+      out.push_back(at + " start_after: " + after->character + " starts at " +
+                    FormatFixed(starts, 3) + " s, " + after->after.character +
+                    " reaches waypoint " + std::to_string(after->after.waypoint) + " at " +
+                    FormatFixed(reached, 3) + " s");
     }
   }
   return out;
@@ -114,18 +117,21 @@ Status PlanJob::Run() const {
   std::vector<std::vector<MotionRange>> ranges(count);
   for (size_t c = 0; c < count; ++c) {
     const SceneCharacter& ch = scene->characters[c];
-    std::map<std::string, MotionRange> seen;
+    // Keyed by the type and the speed the stretch asks, which may choose the gait class.
+    std::map<std::pair<std::string, std::optional<double>>, MotionRange> seen;
     for (size_t s = 0; s < ch.path.size(); ++s) {
       const std::string& motion = ch.path[s].motion;
-      auto it = seen.find(motion);
+      const std::optional<double> speed = StretchSpeedHint(ch, s);
+      const std::pair<std::string, std::optional<double>> key{motion, speed};
+      auto it = seen.find(key);
       if (it == seen.end()) {
-        auto range = FindMotionRange(*index, motion, ch.tags);
+        auto range = FindMotionRange(*index, motion, ch.tags, speed);
         if (!range.ok()) {
           return Status(range.status().code(), "characters[" + std::to_string(c) + "].path[" +
                                                    std::to_string(s) +
                                                    "].motion: " + range.status().message());
         }
-        it = seen.emplace(motion, std::move(range).value()).first;
+        it = seen.emplace(key, std::move(range).value()).first;
       }
       ranges[c].push_back(it->second);
     }

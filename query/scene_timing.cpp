@@ -22,6 +22,9 @@ constexpr double kArcPiece = 5.0 * kDeg;
 // Relative slack when a time or speed is compared with a bound: the bounds are float32 facts,
 // and a value equal to one of them as printed must count as inside.
 constexpr double kBoundSlack = 1e-6;
+// An asked speed this close (relative) to the cycles' range is taken: a user asking 2.9 m/s of
+// a run measured at 2.9000144 means that run, and the bake's fit retimes by far more (10%).
+constexpr double kAskedSpeedTolerance = 0.01;
 
 std::string DescribeTags(const std::vector<TagFilter>& tags) {
   std::string text;
@@ -265,8 +268,8 @@ Result<CharacterSchedule> ScheduleCharacter(const SceneCharacter& ch,
     }
     bounds[s] = BoundsOf(range);
     const SceneStretch& st = ch.path[s];
-    if (st.speed && (*st.speed < bounds[s].lo * (1.0 - kBoundSlack) ||
-                     *st.speed > bounds[s].hi * (1.0 + kBoundSlack))) {
+    if (st.speed && (*st.speed < bounds[s].lo * (1.0 - kAskedSpeedTolerance) ||
+                     *st.speed > bounds[s].hi * (1.0 + kAskedSpeedTolerance))) {
       return Status::InvalidArgument(ch.name + ": stretch " + std::to_string(s) + " asks " +
                                      FormatFixed(*st.speed, 2) + " m/s; " + st.motion +
                                      " reaches " + FormatFixed(ranges[s].min_speed, 2) + " to " +
@@ -319,8 +322,39 @@ Result<CharacterSchedule> ScheduleCharacter(const SceneCharacter& ch,
   return out;
 }
 
+std::optional<double> StretchSpeedHint(const SceneCharacter& character, size_t s) {
+  const std::vector<SceneStretch>& path = character.path;
+  if (s >= path.size()) return std::nullopt;
+  if (path[s].speed) return path[s].speed;
+  size_t last = s;  // the span's timed end
+  while (last < path.size() && !path[last].arrive_at) ++last;
+  if (last == path.size()) return std::nullopt;
+  size_t first = s;  // the span's first stretch: after the previous timed point
+  while (first > 0 && !path[first - 1].arrive_at) --first;
+  double t = first > 0 ? *path[first - 1].arrive_at + path[first - 1].wait
+                       : (character.from_state ? character.from_state->time : character.start_time);
+  glm::dvec2 from = first > 0 ? path[first - 1].to
+                              : (character.from_state ? character.from_state->position
+                                                      : character.start_position);
+  double length = 0.0;  // of the span's stretches without a speed of their own
+  for (size_t k = first; k <= last; ++k) {
+    const double piece = glm::length(path[k].to - from);
+    from = path[k].to;
+    if (path[k].speed) {
+      t += piece / *path[k].speed;  // a stretch with its own speed takes its own time
+    } else {
+      length += piece;
+    }
+    if (k < last) t += path[k].wait;
+  }
+  const double time = *path[last].arrive_at - t;
+  if (!(time > 0.0) || !(length > 0.0)) return std::nullopt;
+  return length / time;
+}
+
 Result<MotionRange> FindMotionRange(const ClipIndex& index, const std::string& motion,
-                                    const std::vector<TagFilter>& tags) {
+                                    const std::vector<TagFilter>& tags,
+                                    std::optional<double> speed) {
   SearchQuery query;
   query.types = {motion};
   query.with_tags = tags;
@@ -336,17 +370,31 @@ Result<MotionRange> FindMotionRange(const ClipIndex& index, const std::string& m
   std::vector<double> speeds;
   range.min_speed = range.min_step = range.min_cadence = kInf;
   range.max_speed = range.max_step = range.max_cadence = -kInf;
-  // One gait class, as the synthesis blends one: the type's main one (the most cycles; walk
-  // on a tie), so that a group holding walks and a run does not report the gap between them.
+  // One gait class, as the synthesis blends one (see the header), so that a group holding
+  // walks and a run does not report the gap between them.
   auto moving = [](const SearchHit& hit) {
     const double v = hit.facts[static_cast<int>(Fact::kSpeed)];
     return std::isfinite(v) && v > 0.0;  // a cycle that goes nowhere is no gait
   };
   size_t walks = 0, runs = 0;
+  // How far each class's speeds are from the asked one (0 inside its range).
+  double walk_lo = kInf, walk_hi = -kInf, run_lo = kInf, run_hi = -kInf;
   for (const SearchHit& hit : found->hits) {
-    if (moving(hit)) ++(hit.gait == GaitClass::kRun ? runs : walks);
+    if (!moving(hit)) continue;
+    const double v = hit.facts[static_cast<int>(Fact::kSpeed)];
+    const bool run = hit.gait == GaitClass::kRun;
+    ++(run ? runs : walks);
+    double& lo = run ? run_lo : walk_lo;
+    double& hi = run ? run_hi : walk_hi;
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
   }
-  const GaitClass gait = runs > walks ? GaitClass::kRun : GaitClass::kWalk;
+  GaitClass gait = runs > walks ? GaitClass::kRun : GaitClass::kWalk;
+  if (speed && walks > 0 && runs > 0) {
+    const double walk_gap = std::max({0.0, walk_lo - *speed, *speed - walk_hi});
+    const double run_gap = std::max({0.0, run_lo - *speed, *speed - run_hi});
+    if (walk_gap != run_gap) gait = run_gap < walk_gap ? GaitClass::kRun : GaitClass::kWalk;
+  }
   for (const SearchHit& hit : found->hits) {
     if (!moving(hit) || hit.gait != gait) continue;
     const double v = hit.facts[static_cast<int>(Fact::kSpeed)];

@@ -29,10 +29,20 @@ struct MotionRange {
   double min_cadence = 0.0, max_cadence = 0.0;  // steps/min
   double max_turn_rate = 0.0;                   // rad/s, the largest |turn rate| of a cycle
 };
-// kNotFound naming the type and the nearest existing groups when the library has no cycle of
-// it with those tags.
+// The range of one gait class, as synthesis blends one: with `speed` (a stretch that asks one),
+// the class whose cycles reach it, else the one whose range is nearest; without, the type's main
+// class (the most cycles; walk on a tie). So a group of walks and runs answers a 2.9 m/s
+// stretch with its runs and an untimed one with its walks. kNotFound naming the type and the
+// nearest existing groups when the library has no cycle of it with those tags.
 Result<MotionRange> FindMotionRange(const ClipIndex& index, const std::string& motion,
-                                    const std::vector<TagFilter>& tags);
+                                    const std::vector<TagFilter>& tags,
+                                    std::optional<double> speed = std::nullopt);
+
+// The speed stretch `s` of `character` asks, as a hint for FindMotionRange's choice of gait
+// class: its `speed`; else, when it lies in a span ending at an `arrive_at`, the mean speed
+// the span's untimed stretches need (their length over the time its waits and its stretches
+// with a speed leave); else none. A hint: starting and stopping take time it does not count.
+std::optional<double> StretchSpeedHint(const SceneCharacter& character, size_t s);
 
 // One stretch of a schedule. Times are scene seconds.
 struct StretchSchedule {

@@ -71,8 +71,9 @@ Result<CharacterSchedule> Schedule(const TestLibrary& lib, const SceneCharacter&
   Scene scene;
   scene.characters = {ch};
   std::vector<std::vector<MotionRange>> ranges(1);
-  for (const SceneStretch& s : ch.path) {
-    auto range = FindMotionRange(*lib.index, s.motion, ch.tags);
+  for (size_t k = 0; k < ch.path.size(); ++k) {
+    const SceneStretch& s = ch.path[k];
+    auto range = FindMotionRange(*lib.index, s.motion, ch.tags, StretchSpeedHint(ch, k));
     if (!range.ok()) return range.status();
     ranges[0].push_back(*range);
   }

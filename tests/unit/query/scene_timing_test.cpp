@@ -96,6 +96,46 @@ TEST(FindMotionRangeTest, AGroupOfWalksAndARunReportsTheWalks) {
   EXPECT_FLOAT_EQ(all->max_speed, 1.5f) << "not up to the run's 3.4 m/s";
 }
 
+TEST(FindMotionRangeTest, AnAskedSpeedChoosesTheGaitClassThatReachesIt) {
+  // The same mixed group: a stretch asking 3.2 m/s means its runs, 1.2 m/s its walks, and a
+  // speed between the two ranges the class nearer to it.
+  const ClipIndex index = TestIndex();
+  auto run = FindMotionRange(index, "bandai", {}, 3.2);
+  ASSERT_TRUE(run.ok()) << run.status().ToString();
+  EXPECT_EQ(run->cycles, 2u);
+  EXPECT_FLOAT_EQ(run->min_speed, 3.0f);
+  EXPECT_FLOAT_EQ(run->max_speed, 3.4f);
+  auto walk = FindMotionRange(index, "bandai", {}, 1.2);
+  ASSERT_TRUE(walk.ok());
+  EXPECT_FLOAT_EQ(walk->max_speed, 1.5f);
+  auto nearer_run = FindMotionRange(index, "bandai", {}, 2.6);
+  ASSERT_TRUE(nearer_run.ok());
+  EXPECT_FLOAT_EQ(nearer_run->min_speed, 3.0f)
+      << "2.6 m/s is 0.4 from the runs, 1.1 from the walks";
+}
+
+TEST(StretchSpeedHintTest, AnAskedSpeedOrTheMeanATimedSpanNeeds) {
+  SceneCharacter ch;
+  ch.name = "A";
+  ch.start_time = 1.0;
+  ch.path.resize(4);
+  ch.path[0].to = {0, 4};
+  ch.path[0].speed = 2.0;  // 2 s
+  ch.path[1].to = {0, 10};
+  ch.path[1].wait = 1.0;
+  ch.path[2].to = {0, 16};
+  ch.path[2].arrive_at = 10.0;  // 12 m untimed in 10 - 1 - 2 - 1 = 6 s
+  ch.path[3].to = {0, 20};      // after the last timed point: nothing asked
+  EXPECT_DOUBLE_EQ(*StretchSpeedHint(ch, 0), 2.0);
+  ASSERT_TRUE(StretchSpeedHint(ch, 1).has_value());
+  EXPECT_DOUBLE_EQ(*StretchSpeedHint(ch, 1), 2.0);
+  EXPECT_DOUBLE_EQ(*StretchSpeedHint(ch, 2), 2.0);
+  EXPECT_FALSE(StretchSpeedHint(ch, 3).has_value());
+  EXPECT_FALSE(StretchSpeedHint(ch, 4).has_value()) << "no such stretch";
+  ch.path[2].arrive_at = 3.5;  // no time left after the fixed stretch and the wait
+  EXPECT_FALSE(StretchSpeedHint(ch, 1).has_value());
+}
+
 TEST(FindMotionRangeTest, TheTagFilterNarrowsTheCycles) {
   const ClipIndex index = TestIndex();
   auto happy = FindMotionRange(index, "walk", {{"style", std::string("happy")}});
