@@ -438,10 +438,10 @@ Status PathBakeJob::Validate() const {
     const StretchSchedule& s = schedule->stretches[k];
     if (!std::isfinite(s.depart) || !std::isfinite(s.arrive) || !std::isfinite(s.leave) ||
         s.arrive <= s.depart || s.leave < s.arrive || s.depart < previous - 1e-9) {
-      return Status::InvalidArgument(who + " stretch " + std::to_string(k) +
-                                     ": scheduled times are not increasing (depart " +
-                                     FormatFixed(s.depart, 3) + ", arrive " + FormatFixed(s.arrive, 3) +
-                                     ", leave " + FormatFixed(s.leave, 3) + ")");
+      return Status::InvalidArgument(
+          who + " stretch " + std::to_string(k) + ": scheduled times are not increasing (depart " +
+          FormatFixed(s.depart, 3) + ", arrive " + FormatFixed(s.arrive, 3) + ", leave " +
+          FormatFixed(s.leave, 3) + ")");
     }
     previous = s.leave;
   }

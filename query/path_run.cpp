@@ -51,8 +51,9 @@ Result<const ChosenCycle*> ChooseCycle(RunContext& c, const std::string& motion,
       coverage.cycles > 0) {
     request.speed = std::clamp(speed, coverage.speed_min, coverage.speed_max);
     c.warnings.push_back(Where(c, stretch) + ": " + motion + " covers " +
-                         FormatFixed(coverage.speed_min, 2) + ".." + FormatFixed(coverage.speed_max, 2) +
-                         " m/s; " + FormatFixed(speed, 2) + " m/s asked, the nearest cycle is retimed");
+                         FormatFixed(coverage.speed_min, 2) + ".." +
+                         FormatFixed(coverage.speed_max, 2) + " m/s; " + FormatFixed(speed, 2) +
+                         " m/s asked, the nearest cycle is retimed");
     chosen = ChooseSources(c.index, request, &coverage);
   }
   if (!chosen.ok()) return Prefixed(chosen.status(), Where(c, stretch));

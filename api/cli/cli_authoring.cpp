@@ -26,7 +26,6 @@ struct AuthoringCommands {
 
 namespace {
 
-
 std::optional<double> ParseNumber(std::string_view text) {
   if (!text.empty() && text.front() == '+') text.remove_prefix(1);
   double value = 0.0;
