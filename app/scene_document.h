@@ -19,8 +19,10 @@ namespace motionkb {
 // How much work one document may ask for before any library is looked at; the errors name
 // the limit. (Each character's frames are held to base/work_limits.h by the planner.)
 struct SceneLimits {
-  size_t max_bytes = 8u << 20;     // of the document's text
-  size_t max_characters = 1000;    // of the scene
+  size_t max_bytes = 8u << 20;  // of the document's text
+  // Of the scene: the crowd controller's cost grows with the square of the characters
+  // (100 x 60 s on random paths takes seconds), and one request must not hold the service.
+  size_t max_characters = 200;
   size_t max_stretches = 100'000;  // over every character's path (a dense polyline is many)
   size_t max_sync = 10'000;        // constraints
 };

@@ -468,8 +468,10 @@ Status PathBakeJob::Run() const {
   const double end_time =
       schedule->stretches.back().leave +
       (ends_stopped ? 1.0 : runs.back().warp.t.back() - schedule->stretches.back().arrive);
-  const int count = frames > 0 ? frames : static_cast<int>(std::ceil(end_time * fps)) + 1;
-  MOTIONKB_RETURN_IF_ERROR(limits.CheckFrames(count, skeleton.joint_count(), Who(*character)));
+  // Checked as a double before the conversion, so a far schedule is refused, not overflowed.
+  const double wanted = frames > 0 ? frames : std::ceil(end_time * fps) + 1.0;
+  MOTIONKB_RETURN_IF_ERROR(limits.CheckFrames(wanted, skeleton.joint_count(), Who(*character)));
+  const int count = static_cast<int>(wanted);
   const double first_depart = runs.front().warp.t.front();
   if (std::abs(HeadingDifference(character->start_heading, c.curve.HeadingAt(0.0))) > 0.09 &&
       first_depart < kShortestTurn) {

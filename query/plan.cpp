@@ -101,6 +101,17 @@ std::vector<int> SyncedWaypoints(const Scene& scene, const std::string& name) {
   return out;
 }
 
+// The scene's frames: it ends a second after the last character stops (a double, unbounded).
+double SceneFrames(const std::vector<CharacterSchedule>& schedules, double fps) {
+  double end_time = 0.0;
+  for (const CharacterSchedule& s : schedules) {
+    if (!s.stretches.empty()) {
+      end_time = std::max(end_time, s.stretches.back().leave + kEndStanding);
+    }
+  }
+  return std::ceil(end_time * fps - 1e-9) + 1.0;
+}
+
 }  // namespace
 
 Status PlanJob::Validate() const {
@@ -138,15 +149,15 @@ Status PlanJob::Run() const {
   }
   auto schedules = ScheduleScene(*scene, ranges);
   if (!schedules.ok()) return schedules.status();
+  // Bounded before the sync, which samples every schedule at the scene's fps, and after it.
+  MOTIONKB_RETURN_IF_ERROR(limits.CheckFrames(SceneFrames(*schedules, scene->fps), 1, "the scene"));
   MOTIONKB_RETURN_IF_ERROR(SynchronizeSchedules(*scene, ranges, &*schedules));
-
-  // One frame count for every character: the scene ends a second after the last one stops.
-  double end_time = 0.0;
-  for (const CharacterSchedule& s : *schedules) {
-    if (!s.stretches.empty())
-      end_time = std::max(end_time, s.stretches.back().leave + kEndStanding);
-  }
-  const int frames = static_cast<int>(std::ceil(end_time * scene->fps - 1e-9)) + 1;
+  // One frame count for every character. Checked as a double first: a far arrive_at must be
+  // refused, not overflow the conversion.
+  const double frame_count = SceneFrames(*schedules, scene->fps);
+  MOTIONKB_RETURN_IF_ERROR(limits.CheckFrames(frame_count, 1, "the scene"));
+  const int frames = static_cast<int>(frame_count);
+  int64_t joints_so_far = 0;  // every character's clip counts against one request's samples
 
   PlanResult result;
   result.fps = scene->fps;
@@ -164,6 +175,9 @@ Status PlanJob::Run() const {
     job.output = &bake;
     job.keyed_waypoints = SyncedWaypoints(*scene, ch.name);
     MOTIONKB_RETURN_IF_ERROR(job.Run());
+    joints_so_far += bake.skeleton.joint_count();
+    MOTIONKB_RETURN_IF_ERROR(
+        limits.CheckFrames(frame_count, joints_so_far, "the scene's characters (all together)"));
     CharacterPlan plan;
     plan.name = ch.name;
     plan.skeleton = std::move(bake.skeleton);

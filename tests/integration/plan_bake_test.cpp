@@ -660,5 +660,40 @@ TEST_F(BandaiPlanTest, WalkRunWalkPassesItsTimedWaypointOnTime) {
   ExpectWalkRunWalk(*b, *ch.path[1].arrive_at, 6.0);
 }
 
+// A plan bounded as one request: a waypoint asked a million years away is refused naming the
+// limit before any frame is made (not an integer overflow), and the characters' frames count
+// together against the samples limit.
+TEST_F(SamplePlanTest, APlanPastTheWorkLimitsIsRefusedNamingTheLimit) {
+  ASSERT_NE(lib_, nullptr);
+  Scene far;
+  SceneCharacter a = Character({Stretch(0, 5, kSampleWalk)});
+  a.path[0].arrive_at = 3.2e13;
+  far.characters = {a};
+  PlanResult result;
+  const Status too_far = PlanJob{&far, lib_->library.get(), lib_->index.get(), {}, &result}.Run();
+  EXPECT_EQ(too_far.code(), StatusCode::kInvalidArgument) << too_far.ToString();
+  EXPECT_NE(too_far.message().find("--max-frames"), std::string::npos) << too_far.message();
+  EXPECT_TRUE(result.characters.empty()) << "nothing half-done";
+
+  Scene two;
+  SceneCharacter b = Character({Stretch(2, 5, kSampleWalk)});
+  b.name = "B";
+  b.start_position = {2, 0};
+  two.characters = {Character({Stretch(0, 5, kSampleWalk)}), b};
+  PlanResult alone;
+  const Status plain = PlanJob{&two, lib_->library.get(), lib_->index.get(), {}, &alone}.Run();
+  ASSERT_TRUE(plain.ok()) << plain.ToString();
+  const int64_t frames = alone.characters[0].clip.frame_count();
+  const int64_t joints = alone.characters[0].skeleton.joint_count();
+  // Room for one character's frames x joints but not for both.
+  WorkLimits limits;
+  limits.max_samples = frames * joints + frames * joints / 2;
+  PlanResult bounded;
+  const Status both = PlanJob{&two, lib_->library.get(), lib_->index.get(), limits, &bounded}.Run();
+  EXPECT_EQ(both.code(), StatusCode::kInvalidArgument) << both.ToString();
+  EXPECT_NE(both.message().find("all together"), std::string::npos) << both.message();
+  EXPECT_TRUE(bounded.characters.empty());
+}
+
 }  // namespace
 }  // namespace motionkb
