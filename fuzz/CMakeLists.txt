@@ -17,6 +17,7 @@ add_library(motionkb_fuzz_readers STATIC
   ${PROJECT_SOURCE_DIR}/importers/gltf_reader.cpp
   ${PROJECT_SOURCE_DIR}/importers/gltf_skeleton.cpp
   ${PROJECT_SOURCE_DIR}/importers/json_clip.cpp
+  ${PROJECT_SOURCE_DIR}/base/json_document.cpp
   ${PROJECT_SOURCE_DIR}/base/json_text.cpp
   ${PROJECT_SOURCE_DIR}/motion/bspline.cpp
   ${PROJECT_SOURCE_DIR}/motion/rotation_spline.cpp
