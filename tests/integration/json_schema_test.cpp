@@ -24,20 +24,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// Runs tests/js/validate_json_schema.mjs over `files`; false (with the reason) when node or ajv
-// is missing. A script that fails while both are present is a test failure.
+// validate_json_schema.mjs with docs/json-clip.schema.json (tests/support/test_support.h).
 bool ValidateWithAjv(const std::vector<std::string>& files, json* report, std::string* why) {
-  std::vector<std::string> args{(testing::SourceDir() / "docs" / "json-clip.schema.json").string()};
-  args.insert(args.end(), files.begin(), files.end());
-  if (!testing::RunNodeScript("validate_json_schema.mjs", args, {"ajv"}, report, why)) {
-    return false;
-  }
-  if (!(*report)["files"].is_array() || (*report)["files"].size() != files.size()) {
-    *why = "validate_json_schema.mjs printed something unexpected: " + report->dump();
-    ADD_FAILURE() << *why;
-    return false;
-  }
-  return true;
+  return testing::ValidateJsonSchema("json-clip.schema.json", files, report, why);
 }
 
 json Skeleton3() {

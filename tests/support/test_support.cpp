@@ -148,4 +148,17 @@ bool RunNodeScript(const std::string& script, const std::vector<std::string>& ar
   return true;
 }
 
+bool ValidateJsonSchema(const std::string& schema, const std::vector<std::string>& files,
+                        nlohmann::json* report, std::string* why) {
+  std::vector<std::string> args{(SourceDir() / "docs" / schema).string()};
+  args.insert(args.end(), files.begin(), files.end());
+  if (!RunNodeScript("validate_json_schema.mjs", args, {"ajv"}, report, why)) return false;
+  if (!(*report)["files"].is_array() || (*report)["files"].size() != files.size()) {
+    *why = "validate_json_schema.mjs printed something unexpected: " + report->dump();
+    ADD_FAILURE() << *why;
+    return false;
+  }
+  return true;
+}
+
 }  // namespace motionkb::testing

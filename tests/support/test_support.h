@@ -74,6 +74,11 @@ bool RunNodeScript(const std::string& script, const std::vector<std::string>& ar
                    const std::vector<std::string>& packages, nlohmann::json* out, std::string* why);
 // The repository root (set by CMake).
 std::filesystem::path SourceDir();
+// Runs tests/js/validate_json_schema.mjs with docs/SCHEMA over `files` into *report; false
+// (with the reason) when node or ajv is missing. A script that fails, or answers for another
+// number of files, while both are present is a test failure.
+bool ValidateJsonSchema(const std::string& schema, const std::vector<std::string>& files,
+                        nlohmann::json* report, std::string* why);
 
 }  // namespace motionkb::testing
 
